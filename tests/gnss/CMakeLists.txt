@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: MIT
+canyon_add_test(gnss_time_test time_test.cpp)
+canyon_add_test(gnss_satellite_test satellite_test.cpp)
+canyon_add_test(gnss_frames_test frames_test.cpp)
