@@ -1,0 +1,223 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file heading.hpp
+/// Walking direction of each step (paper Section III.C.1(c)).
+///
+/// 1. Principal-component analysis (PCA) of the horizontal acceleration: the East and North
+///    components of the low-passed acceleration in the ENU frame are smoothed by a centred moving
+///    average (`moving_average_s`), and in a window of `window_s` centred on the step the 2x2
+///    covariance is decomposed; the eigenvector of the largest eigenvalue is the axis of
+///    forward-backward motion (ref. [30] of the paper).
+/// 2. Forward or backward (ref. [45]): forward acceleration peaks right after the vertical dip
+///    the step was detected at (the body is slowest at the top of its arc, mid-stance, then
+///    accelerates forward as it falls onto the next foot). For every step dip in the window the
+///    acceleration along the axis is summed over the half step period after the dip; a positive sum
+///    means the axis points forward. With `sign_consensus_steps > 0` a step whose sign disagrees
+///    with a consistent majority of its neighbours (compared through the device-to-walking-direction
+///    offset, which stays constant while the phone is held the same way) is flipped.
+/// 3. Fallback where PCA is ill-conditioned (standing, turning, a window with a gap): the ratio of
+///    the eigenvalues is below `min_eigen_ratio`, the largest below `min_variance_mps4`, or the
+///    device turned by more than `max_turn_rad` within the window. Then heading = device azimuth
+///    (the heading of the device's reference axis, from the magnetometer via getRotationMatrix, see
+///    orientation.hpp) + the offset between walking direction and device learned from the nearest
+///    steps where PCA was good (0 if there are none: the device's axis is assumed to point forward).
+///
+/// Angles are azimuths: radians clockwise from the frame's North (true north with declination
+/// applied, magnetic north without, the device's reference axis when there is no magnetometer).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "canyon/pdr/step_detector.hpp"
+
+namespace canyon::pdr {
+
+/// Wraps an angle to (-pi, pi].
+inline double wrap_pi(double a) noexcept {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a <= 0.0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+/// Where a step's heading came from.
+enum class HeadingSource : std::uint8_t {
+  pca,             ///< PCA axis with the vertical-forward sign rule
+  pca_flipped,     ///< PCA axis, sign overruled by the neighbours' consensus
+  device_offset,   ///< fallback: device azimuth + offset learned from neighbouring PCA steps
+  device_only,     ///< fallback: device azimuth, no PCA step to learn the offset from
+};
+
+/// Heading of one step.
+struct StepHeading {
+  double heading_rad = 0.0;  ///< azimuth of the walking direction
+  double sigma_rad = 0.0;    ///< 1-sigma uncertainty
+  HeadingSource source = HeadingSource::device_only;
+  double eigen_ratio = 0.0;  ///< lambda1 / lambda2 of the PCA window (0 if not computed)
+  double sign_confidence = 0.0;  ///< |sum| / sum|.| of the forward test, in [0, 1]
+};
+
+/// Inputs the heading estimator needs, all on one uniform time grid.
+struct HeadingSignals {
+  double t0_s = 0.0, dt_s = 0.01;
+  std::vector<Eigen::Vector2d> horizontal_mps2;  ///< (East, North) acceleration, eq. (8)-filtered
+  std::vector<double> vertical_mps2;             ///< a_V (for reference only; not required)
+  std::vector<double> device_azimuth_rad;        ///< azimuth of the device's reference axis
+  std::vector<std::uint8_t> valid;               ///< empty = all valid
+  bool device_azimuth_tracks_rotation = true;    ///< false without magnetometer (azimuth constant)
+};
+
+class PcaHeadingEstimator {
+ public:
+  struct Settings {
+    double moving_average_s = 0.1;   ///< smoothing before PCA (paper: "a moving average")
+    double window_s = 1.2;           ///< PCA window centred on the step (about one stride, 2 steps)
+    double min_eigen_ratio = 2.0;    ///< below: the forward axis is ill-defined (standing, turning)
+    double min_variance_mps4 = 0.005;  ///< below: too little horizontal motion for PCA, (m/s^2)^2
+    double max_turn_rad = 0.5;       ///< device turned more than this within the window: fallback
+    int sign_consensus_steps = 4;    ///< neighbours on each side for the sign vote (0: off)
+    double sigma_pca_rad = 0.10;     ///< heading 1-sigma of a well-conditioned PCA step (~6 deg)
+    double sigma_fallback_rad = 0.25;  ///< device azimuth + learned offset (~14 deg)
+    double sigma_unknown_rad = M_PI / 2.0;  ///< device azimuth without any learned offset
+  };
+
+  PcaHeadingEstimator() = default;
+  explicit PcaHeadingEstimator(const Settings& s) : s_(s) {}
+  const Settings& settings() const noexcept { return s_; }
+
+  std::vector<StepHeading> estimate(const std::vector<DetectedStep>& steps, const HeadingSignals& sig) const {
+    const std::size_t n = sig.horizontal_mps2.size();
+    auto ok = [&](std::size_t i) { return sig.valid.empty() || sig.valid[i] != 0; };
+    // Centred moving average of the horizontal acceleration.
+    const std::size_t hm = static_cast<std::size_t>(std::lround(0.5 * s_.moving_average_s / sig.dt_s));
+    std::vector<Eigen::Vector2d> pre(n + 1, Eigen::Vector2d::Zero());
+    for (std::size_t i = 0; i < n; ++i) pre[i + 1] = pre[i] + (ok(i) ? sig.horizontal_mps2[i] : Eigen::Vector2d::Zero());
+    std::vector<Eigen::Vector2d> sm(n, Eigen::Vector2d::Zero());
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t lo = i > hm ? i - hm : 0, hi = std::min(n, i + hm + 1);
+      sm[i] = (pre[hi] - pre[lo]) / static_cast<double>(hi - lo);
+    }
+    auto device_az = [&](std::size_t i) {
+      return i < sig.device_azimuth_rad.size() ? sig.device_azimuth_rad[i] : 0.0;
+    };
+
+    std::vector<StepHeading> out(steps.size());
+    std::vector<char> good(steps.size(), 0);
+    const std::size_t hw = static_cast<std::size_t>(std::lround(0.5 * s_.window_s / sig.dt_s));
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      StepHeading& h = out[k];
+      const std::size_t c = std::min(steps[k].index, n ? n - 1 : 0);
+      if (n == 0) continue;
+      const std::size_t lo = c > hw ? c - hw : 0, hi = std::min(n - 1, c + hw);
+      bool window_ok = true;
+      for (std::size_t i = lo; i <= hi; ++i) window_ok = window_ok && ok(i);
+      if (sig.device_azimuth_tracks_rotation && window_ok) {
+        double max_turn = 0.0;
+        for (std::size_t i = lo; i <= hi; ++i)
+          max_turn = std::max(max_turn, std::abs(wrap_pi(device_az(i) - device_az(c))));
+        if (max_turn > s_.max_turn_rad) window_ok = false;
+      }
+      if (!window_ok) continue;
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (std::size_t i = lo; i <= hi; ++i) mean += sm[i];
+      mean /= static_cast<double>(hi - lo + 1);
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      for (std::size_t i = lo; i <= hi; ++i) cov += (sm[i] - mean) * (sm[i] - mean).transpose();
+      cov /= static_cast<double>(hi - lo + 1);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+      const double l1 = es.eigenvalues()(1), l2 = std::max(es.eigenvalues()(0), 1e-12);
+      h.eigen_ratio = l1 / l2;
+      if (l1 < s_.min_variance_mps4 || h.eigen_ratio < s_.min_eigen_ratio) continue;
+      Eigen::Vector2d u = es.eigenvectors().col(1);  // (East, North) of the principal axis
+      // Forward test over the step dips inside the window.
+      double sum = 0.0, sum_abs = 0.0;
+      for (std::size_t j = 0; j < steps.size(); ++j) {
+        if (steps[j].index < lo || steps[j].index > hi) continue;
+        const double period = std::max(steps[j].t_s - steps[j].t_begin_s, 2.0 * sig.dt_s);
+        const std::size_t end = std::min(n - 1, steps[j].index + static_cast<std::size_t>(0.5 * period / sig.dt_s));
+        for (std::size_t i = steps[j].index; i <= end; ++i) {
+          const double f = sm[i].dot(u);
+          sum += f;
+          sum_abs += std::abs(f);
+        }
+      }
+      if (sum < 0.0) u = -u;
+      h.sign_confidence = sum_abs > 0.0 ? std::abs(sum) / sum_abs : 0.0;
+      h.heading_rad = std::atan2(u.x(), u.y());
+      h.source = HeadingSource::pca;
+      // Well-conditioned (ratio >= 4): sigma_pca; approaching the threshold: up to twice that.
+      const double q = std::clamp((h.eigen_ratio - s_.min_eigen_ratio) / (4.0 - s_.min_eigen_ratio), 0.0, 1.0);
+      h.sigma_rad = s_.sigma_pca_rad * (2.0 - q);
+      good[k] = 1;
+    }
+
+    // Offsets walking direction - device azimuth at the good steps.
+    std::vector<double> offset(steps.size(), 0.0);
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      if (good[k]) offset[k] = wrap_pi(out[k].heading_rad - device_az(std::min(steps[k].index, n - 1)));
+
+    // Sign consensus among neighbours.
+    if (s_.sign_consensus_steps > 0) {
+      std::vector<double> flipped = offset;
+      for (std::size_t k = 0; k < steps.size(); ++k) {
+        if (!good[k]) continue;
+        Eigen::Vector2d r = Eigen::Vector2d::Zero();
+        int m = 0;
+        const std::size_t kl = k > static_cast<std::size_t>(s_.sign_consensus_steps) ? k - s_.sign_consensus_steps : 0;
+        const std::size_t kh = std::min(steps.size() - 1, k + s_.sign_consensus_steps);
+        for (std::size_t j = kl; j <= kh; ++j) {
+          if (j == k || !good[j]) continue;
+          r += Eigen::Vector2d(std::sin(offset[j]), std::cos(offset[j]));
+          ++m;
+        }
+        if (m < 2) continue;
+        const double resultant = r.norm() / m;
+        const double consensus = std::atan2(r.x(), r.y());
+        if (resultant > 0.5 && std::abs(wrap_pi(offset[k] - consensus)) > M_PI / 2.0) {
+          flipped[k] = wrap_pi(offset[k] + M_PI);
+          out[k].heading_rad = wrap_pi(out[k].heading_rad + M_PI);
+          out[k].source = HeadingSource::pca_flipped;
+        }
+      }
+      offset = flipped;
+    }
+
+    // Fallback for the ill-conditioned steps: offset from the nearest good steps (up to 3 each side).
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      if (good[k]) continue;
+      StepHeading& h = out[k];
+      const double dev = device_az(std::min(steps[k].index, n ? n - 1 : 0));
+      Eigen::Vector2d r = Eigen::Vector2d::Zero();
+      int found = 0;
+      for (int side : {-1, 1}) {
+        int taken = 0;
+        for (long j = static_cast<long>(k) + side; j >= 0 && j < static_cast<long>(steps.size()) && taken < 3; j += side) {
+          if (!good[static_cast<std::size_t>(j)]) continue;
+          r += Eigen::Vector2d(std::sin(offset[j]), std::cos(offset[j]));
+          ++taken;
+          ++found;
+        }
+      }
+      if (found > 0) {
+        h.heading_rad = wrap_pi(dev + std::atan2(r.x(), r.y()));
+        h.source = HeadingSource::device_offset;
+        h.sigma_rad = s_.sigma_fallback_rad;
+      } else {
+        h.heading_rad = wrap_pi(dev);
+        h.source = HeadingSource::device_only;
+        h.sigma_rad = s_.sigma_unknown_rad;
+      }
+    }
+    return out;
+  }
+
+ private:
+  Settings s_{};
+};
+
+}  // namespace canyon::pdr

@@ -1,0 +1,264 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file pdr_pipeline.hpp
+/// The paper's PDR (Section III.C.1) from accelerometer and magnetometer to steps:
+///   sanitize + resample (imu_preprocess.hpp) -> low-pass, eqs. (8)-(9) (low_pass.hpp)
+///   -> orientation (Android getRotationMatrix, orientation.hpp) -> ENU acceleration
+///   -> steps on a_V (step_detector.hpp) -> length, eq. (10) (stride_length.hpp)
+///   -> heading, PCA + forward test + magnetometer fallback (heading.hpp) -> PdrTrack (pdr_track.hpp).
+///
+/// \code
+///   canyon::pdr::PdrPipeline pdr;                  // paper defaults
+///   canyon::pdr::PdrResult r = pdr.run(imu_log);   // ImuLog from any reader or the simulator
+///   auto d = r.track.displacement_ecef(t_prev_epoch, t_epoch, p_ref_ecef);  // PDR factor, eq. (11)
+/// \endcode
+///
+/// Orientation. getRotationMatrix needs gravity and the magnetic field. Gravity is the accelerometer
+/// smoothed by a zero-phase (forward-backward) first-order filter of time constant
+/// `gravity_time_constant_s` (1 s): the eq. (8) output (time constant 0.04 s) still carries every
+/// step's dynamics, and fed as "gravity" it would tilt the frame by ~10 degrees each step and leak
+/// horizontal acceleration into a_V. The eq. (8)-filtered acceleration is then rotated by R. The
+/// magnetic field is the eq. (9) output. Where the magnetometer is missing or the rotation fails
+/// (free fall, field along gravity, a magnetometer gap), the gravity-only frame is used, turned by
+/// the last good magnetic frame's yaw if there was one; the counts are in PdrReport.
+///
+/// Without a magnetometer (e.g. canyon's walk-imu-rtk data) the steps, their lengths and the walked
+/// distance are unaffected; headings are relative to the device's reference axis
+/// (HeadingReference::device: PCA still gives the walking direction in that frame, and turns of
+/// the walker that the device shares are invisible).
+///
+/// Step quality q in [0, 1]: min(1, depth / (2 depth_thr)) (a dip barely over the threshold is
+/// 0.5) x 0.5 if a sample of the step was saturated x (1 for a PCA heading, 0.7 for device + learned
+/// offset, 0.4 for a bare device azimuth).
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "canyon/pdr/heading.hpp"
+#include "canyon/pdr/imu_preprocess.hpp"
+#include "canyon/pdr/imu_sample.hpp"
+#include "canyon/pdr/low_pass.hpp"
+#include "canyon/pdr/orientation.hpp"
+#include "canyon/pdr/pdr_track.hpp"
+#include "canyon/pdr/step_detector.hpp"
+#include "canyon/pdr/stride_length.hpp"
+
+namespace canyon::pdr {
+
+/// What the pipeline found in its input and how it coped.
+struct PdrReport {
+  SanitizeReport accel;
+  SanitizeReport mag;
+  double processing_rate_hz = 0.0;
+  std::size_t grid_samples = 0;
+  std::size_t invalid_grid_samples = 0;      ///< grid points inside accelerometer gaps
+  std::size_t magnetic_frame_samples = 0;    ///< grid points oriented with getRotationMatrix
+  std::size_t gravity_frame_samples = 0;     ///< grid points oriented from gravity alone
+  std::size_t rotation_failures = 0;         ///< getRotationMatrix rejections with a magnetometer sample present
+  HeadingReference heading_reference = HeadingReference::device;
+  std::size_t pca_headings = 0, flipped_headings = 0, fallback_headings = 0;
+  std::size_t saturated_steps = 0;
+};
+
+/// Intermediate signals on the processing grid (for diagnostics, plots and tests).
+struct PdrSignals {
+  gnss::GpsTime origin{};
+  double t0_s = 0.0, dt_s = 0.01;
+  std::vector<Eigen::Vector3d> accel_enu_mps2;  ///< eq. (8)-filtered acceleration in ENU
+  std::vector<double> vertical_mps2;            ///< its Up component, a_V
+  std::vector<double> device_azimuth_rad;
+  std::vector<std::uint8_t> valid;
+  double t_s(std::size_t i) const noexcept { return t0_s + static_cast<double>(i) * dt_s; }
+};
+
+struct PdrResult {
+  PdrTrack track;
+  PdrReport report;
+  std::vector<DetectedStep> detections;  ///< times relative to signals.origin
+  std::vector<StepHeading> headings;     ///< one per detection
+  PdrSignals signals;
+};
+
+class PdrPipeline {
+ public:
+  struct Settings {
+    double processing_rate_hz = 100.0;     ///< internal grid (inputs of 20-500 Hz are resampled to it)
+    SanitizeSettings sanitize{};           ///< includes max_gap_s (0.25 s): longer holes are gaps
+    ExponentialLowPass::Settings accel_filter = ExponentialLowPass::accelerometer();  ///< eq. (8)
+    ExponentialLowPass::Settings mag_filter = ExponentialLowPass::magnetometer();     ///< eq. (9)
+    double gravity_time_constant_s = 1.0;  ///< gravity estimate for the orientation (see above)
+    bool use_magnetometer = true;
+    /// Magnetic declination (positive east), if known: headings then refer to true north.
+    std::optional<double> declination_rad;
+    StepDetector::Settings steps{};
+    WeinbergStrideLength::Settings stride{};
+    PcaHeadingEstimator::Settings heading{};
+    double stride_sigma_rel = 0.10;        ///< per-step length 1-sigma, relative (Weinberg ~10%)
+    double stride_sigma_abs_m = 0.02;      ///< plus this
+    PdrTrack::Settings track{};
+    bool keep_signals = true;              ///< fill PdrResult::signals
+  };
+
+  PdrPipeline() = default;
+  explicit PdrPipeline(const Settings& s) : s_(s) {}
+  const Settings& settings() const noexcept { return s_; }
+  Settings& settings() noexcept { return s_; }
+
+  PdrResult run(const ImuLog& log) const { return run(log.accel_mps2, s_.use_magnetometer ? &log.mag_ut : nullptr); }
+
+  /// Runs on an accelerometer series and, optionally, a magnetometer series (any origins).
+  PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr) const {
+    PdrResult res;
+    PdrReport& rep = res.report;
+    const CleanSeries acc = sanitize(accel, rep.accel, s_.sanitize);
+    rep.processing_rate_hz = s_.processing_rate_hz;
+    if (acc.size() < 2) {
+      res.track = PdrTrack({}, HeadingReference::device, s_.track);
+      return res;
+    }
+    UniformSeries a_raw = resample_uniform(acc, s_.processing_rate_hz, s_.sanitize.max_gap_s);
+    const std::size_t n = a_raw.size();
+    rep.grid_samples = n;
+    for (std::size_t i = 0; i < n; ++i) rep.invalid_grid_samples += a_raw.valid[i] ? 0 : 1;
+
+    // Magnetometer on the accelerometer's grid.
+    UniformSeries m_f;
+    bool have_mag = false;
+    if (mag != nullptr && !mag->empty()) {
+      CleanSeries mc = sanitize(*mag, rep.mag, s_.sanitize);
+      const double shift = mc.origin - acc.origin;
+      for (double& t : mc.t_s) t += shift;
+      mc.origin = acc.origin;
+      // Magnetometers run slower (often 50 Hz or less): allow a wider hole before calling it a gap.
+      m_f = resample_uniform(mc, s_.processing_rate_hz, std::max(s_.sanitize.max_gap_s, 0.5), a_raw.t0_s,
+                             a_raw.t_s(n - 1));
+      m_f.valid.resize(n, 0);
+      m_f.value.resize(n, Eigen::Vector3d::Zero());
+      ExponentialLowPass(s_.mag_filter).apply(m_f);  // eq. (9)
+      have_mag = mc.size() >= 2;
+    }
+
+    // Gravity: zero-phase first-order low-pass of the raw acceleration.
+    std::vector<Eigen::Vector3d> grav = a_raw.value;
+    {
+      const double ag = std::exp(-a_raw.dt_s / s_.gravity_time_constant_s);
+      for (int pass = 0; pass < 2; ++pass) {
+        bool have = false;
+        Eigen::Vector3d st = Eigen::Vector3d::Zero();
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::size_t i = pass == 0 ? k : n - 1 - k;
+          if (!a_raw.valid[i]) {
+            have = false;
+            continue;
+          }
+          st = have ? Eigen::Vector3d(ag * st + (1.0 - ag) * grav[i]) : grav[i];
+          have = true;
+          grav[i] = st;
+        }
+      }
+    }
+    Eigen::Vector3d mean_g = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i)
+      if (a_raw.valid[i]) mean_g += grav[i];
+    const Eigen::Vector3d ref_axis = pick_reference_axis(mean_g.norm() > 0 ? mean_g : Eigen::Vector3d::UnitZ());
+
+    // eq. (8)
+    UniformSeries a_f = a_raw;
+    ExponentialLowPass(s_.accel_filter).apply(a_f);
+
+    // Orientation and ENU acceleration.
+    PdrSignals sig;
+    sig.origin = a_raw.origin;
+    sig.t0_s = a_raw.t0_s;
+    sig.dt_s = a_raw.dt_s;
+    sig.valid = a_raw.valid;
+    sig.accel_enu_mps2.assign(n, Eigen::Vector3d::Zero());
+    sig.vertical_mps2.assign(n, 0.0);
+    sig.device_azimuth_rad.assign(n, 0.0);
+    std::optional<Eigen::Matrix3d> last_yaw;  // R_mag * R_grav^T at the last good magnetic sample
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!a_raw.valid[i]) continue;
+      const std::optional<Eigen::Matrix3d> rg = gravity_only_rotation(grav[i], ref_axis);
+      std::optional<Eigen::Matrix3d> r;
+      if (have_mag && m_f.valid[i]) {
+        r = rotation_matrix(grav[i], m_f.value[i]);
+        if (!r) ++rep.rotation_failures;
+      }
+      if (r) {
+        if (s_.declination_rad) *r = apply_declination(*r, *s_.declination_rad);
+        if (rg) last_yaw = *r * rg->transpose();
+        ++rep.magnetic_frame_samples;
+      } else if (rg) {
+        r = last_yaw ? Eigen::Matrix3d(*last_yaw * *rg) : *rg;
+        ++rep.gravity_frame_samples;
+      } else {
+        sig.valid[i] = 0;  // free fall / degenerate: no frame
+        continue;
+      }
+      sig.accel_enu_mps2[i] = *r * a_f.value[i];
+      sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
+      const Eigen::Vector3d ax = *r * ref_axis;
+      sig.device_azimuth_rad[i] = std::atan2(ax.x(), ax.y());
+    }
+    const bool magnetic = rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
+    rep.heading_reference = !magnetic ? HeadingReference::device
+                            : s_.declination_rad ? HeadingReference::true_north
+                                                 : HeadingReference::magnetic_north;
+
+    // Steps, lengths, headings.
+    res.detections = StepDetector(s_.steps).detect(sig.vertical_mps2, sig.t0_s, sig.dt_s, sig.valid, a_raw.saturated);
+    HeadingSignals hs;
+    hs.t0_s = sig.t0_s;
+    hs.dt_s = sig.dt_s;
+    hs.horizontal_mps2.resize(n);
+    for (std::size_t i = 0; i < n; ++i) hs.horizontal_mps2[i] = sig.accel_enu_mps2[i].head<2>();
+    hs.device_azimuth_rad = sig.device_azimuth_rad;
+    hs.valid = sig.valid;
+    hs.device_azimuth_tracks_rotation = magnetic;
+    res.headings = PcaHeadingEstimator(s_.heading).estimate(res.detections, hs);
+
+    const WeinbergStrideLength stride(s_.stride);
+    std::vector<Step> steps;
+    steps.reserve(res.detections.size());
+    for (std::size_t k = 0; k < res.detections.size(); ++k) {
+      const DetectedStep& d = res.detections[k];
+      const StepHeading& h = res.headings[k];
+      Step st;
+      st.t = sig.origin + d.t_s;
+      st.t_begin = sig.origin + d.t_begin_s;
+      st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);  // eq. (10)
+      st.length_sigma_m = s_.stride_sigma_rel * st.length_m + s_.stride_sigma_abs_m;
+      st.heading_rad = h.heading_rad;
+      st.heading_sigma_rad = h.sigma_rad;
+      st.heading_source = h.source;
+      st.saturated = d.saturated;
+      double q = d.threshold_depth_mps2 > 0 ? std::min(1.0, d.depth_mps2 / (2.0 * d.threshold_depth_mps2)) : 1.0;
+      if (d.saturated) {
+        q *= 0.5;
+        st.length_sigma_m *= 2.0;  // a clipped peak makes a_max, hence l, too small
+        ++rep.saturated_steps;
+      }
+      switch (h.source) {
+        case HeadingSource::pca: ++rep.pca_headings; break;
+        case HeadingSource::pca_flipped: ++rep.pca_headings; ++rep.flipped_headings; break;
+        case HeadingSource::device_offset: q *= 0.7; ++rep.fallback_headings; break;
+        case HeadingSource::device_only: q *= 0.4; ++rep.fallback_headings; break;
+      }
+      st.quality = q;
+      steps.push_back(st);
+    }
+    res.track = PdrTrack(std::move(steps), rep.heading_reference, s_.track);
+    if (s_.keep_signals) res.signals = std::move(sig);
+    return res;
+  }
+
+ private:
+  Settings s_{};
+};
+
+}  // namespace canyon::pdr

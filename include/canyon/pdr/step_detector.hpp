@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file step_detector.hpp
+/// Step detection on the vertical acceleration (paper Section III.C.1(a)): every foot impact makes a
+/// peak and a dip in the vertical specific force a_V (East-North-Up "Up" component of the low-passed
+/// accelerometer, gravity included: about 9.81 m/s^2 at rest); a step is counted at each dip.
+///
+/// The threshold decision. The paper prints "a dip threshold at 7.5 m/s" without saying what it
+/// is compared with. The only reading consistent with its units and size is: a dip is a_V falling
+/// below 7.5 m/s^2 with gravity included, i.e. 2.31 m/s^2 below g (a gravity-removed acceleration
+/// of 7.5 m/s^2 would be larger than walking produces anywhere but on the foot). That is what
+/// `Settings::dip_threshold_mps2` means. It suits a phone in a trouser pocket (the paper's setting:
+/// a_V swings roughly between 6 and 14 m/s^2 there), but a phone or device held in the hand sees a
+/// far smoother a_V (dips of 0.5-1.5 m/s^2 below g on canyon's walk-imu-rtk recording, so a fixed
+/// 7.5 detects almost no steps). With `adaptive` (default) the dip depth required below the local
+/// baseline b(t) (centred moving mean of a_V) is
+///     depth_thr(t) = clamp(adaptive_fraction * A(t), min_depth_mps2, g - dip_threshold_mps2),
+/// where A(t) = sqrt(2) * (centred moving RMS of a_V - b), the amplitude of a sinusoid of that RMS:
+/// the paper's 2.31 m/s^2 is the most ever required, and the floor `min_depth_mps2` keeps a still
+/// or gently handled phone from producing steps. With `adaptive = false` the paper's rule is applied
+/// literally (enter a dip below 7.5 m/s^2).
+///
+/// Hysteresis and timing: a dip starts when a_V drops below b - depth_thr (or 7.5), its step is
+/// stamped at the dip's minimum, and the detector re-arms only after a_V has risen above
+/// b + rearm_fraction * depth_thr (a peak must separate two dips). Two dips closer than
+/// `min_step_interval_s` are one step (the deeper minimum is kept). Gaps in the data reset the state.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace canyon::pdr {
+
+/// One detected step, times in seconds on the series' time axis.
+struct DetectedStep {
+  double t_s = 0.0;        ///< time of the vertical-acceleration dip (the step's event time)
+  double t_begin_s = 0.0;  ///< start of the step's interval (previous step, or t_s - typical period)
+  std::size_t index = 0;   ///< sample index of the dip
+  double a_max_mps2 = 0.0; ///< largest a_V in [t_begin, t] (Weinberg, eq. 10)
+  double a_min_mps2 = 0.0; ///< a_V at the dip
+  double depth_mps2 = 0.0; ///< baseline - a_min
+  double threshold_depth_mps2 = 0.0;  ///< depth that was required
+  bool saturated = false;  ///< a clipped sample lies in [t_begin, t]
+};
+
+/// Vertical-acceleration dip detector (see the file comment for the rule and the threshold).
+class StepDetector {
+ public:
+  struct Settings {
+    double dip_threshold_mps2 = 7.5;   ///< paper: dip level of a_V, gravity included
+    double gravity_mps2 = 9.80665;     ///< g used to turn the paper's level into a depth (2.31)
+    bool adaptive = true;              ///< depth relative to the local baseline and amplitude
+    double adaptive_fraction = 0.5;    ///< depth_thr = fraction * local amplitude (before clamping)
+    double min_depth_mps2 = 0.35;      ///< floor: 7x the ~0.05 m/s^2 noise of a still phone after eq. (8)
+    double baseline_window_s = 2.0;    ///< centred window of the baseline and the amplitude (~4 steps)
+    double rearm_fraction = 0.25;      ///< re-arm above b + fraction * depth_thr (hysteresis)
+    double min_step_interval_s = 0.3;  ///< fastest cadence 3.3 steps/s (running is ~3)
+    double max_step_interval_s = 1.5;  ///< slower than this (40 steps/min) is a new walking bout
+    double typical_step_period_s = 0.55;  ///< assumed duration of the first step of a bout
+  };
+
+  StepDetector() = default;
+  explicit StepDetector(const Settings& s) : s_(s) {}
+  const Settings& settings() const noexcept { return s_; }
+
+  /// Detects steps in the vertical specific force `a_v` (m/s^2), sampled every `dt_s` from `t0_s`;
+  /// `valid[i] == 0` marks gaps, `saturated[i] != 0` clipped samples (both may be empty = all valid,
+  /// none clipped).
+  std::vector<DetectedStep> detect(const std::vector<double>& a_v, double t0_s, double dt_s,
+                                   const std::vector<std::uint8_t>& valid = {},
+                                   const std::vector<std::uint8_t>& saturated = {}) const {
+    const std::size_t n = a_v.size();
+    auto ok = [&](std::size_t i) { return valid.empty() || valid[i] != 0; };
+    auto sat = [&](std::size_t i) { return !saturated.empty() && saturated[i] != 0; };
+
+    // Centred moving baseline and RMS over valid samples (prefix sums).
+    std::vector<double> s1(n + 1, 0.0), s2(n + 1, 0.0), cnt(n + 1, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool v = ok(i);
+      s1[i + 1] = s1[i] + (v ? a_v[i] : 0.0);
+      s2[i + 1] = s2[i] + (v ? a_v[i] * a_v[i] : 0.0);
+      cnt[i + 1] = cnt[i] + (v ? 1.0 : 0.0);
+    }
+    const std::size_t half = static_cast<std::size_t>(std::lround(0.5 * s_.baseline_window_s / dt_s));
+    std::vector<double> base(n, s_.gravity_mps2), thr(n, s_.gravity_mps2 - s_.dip_threshold_mps2);
+    const double paper_depth = s_.gravity_mps2 - s_.dip_threshold_mps2;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t lo = i > half ? i - half : 0, hi = std::min(n, i + half + 1);
+      const double c = cnt[hi] - cnt[lo];
+      if (c < 1.0) continue;
+      const double mean = (s1[hi] - s1[lo]) / c;
+      const double var = std::max(0.0, (s2[hi] - s2[lo]) / c - mean * mean);
+      base[i] = mean;
+      if (s_.adaptive) {
+        const double amp = std::sqrt(2.0 * var);
+        thr[i] = std::clamp(s_.adaptive_fraction * amp, s_.min_depth_mps2, std::max(s_.min_depth_mps2, paper_depth));
+      }
+    }
+
+    std::vector<DetectedStep> steps;
+    enum class State { armed, in_dip, disarmed } state = State::disarmed;
+    std::size_t i_min = 0;
+    double a_min = 0.0;
+    auto enter_level = [&](std::size_t i) { return s_.adaptive ? base[i] - thr[i] : s_.dip_threshold_mps2; };
+    auto rearm_level = [&](std::size_t i) { return base[i] + s_.rearm_fraction * thr[i]; };
+    std::size_t last_gap_end = 0;  // first valid index after the most recent gap
+
+    auto emit = [&](std::size_t im) {
+      const double t = t0_s + static_cast<double>(im) * dt_s;
+      if (!steps.empty() && steps.back().index >= last_gap_end &&
+          t - steps.back().t_s < s_.min_step_interval_s) {
+        // Too close to the previous step: one step; keep the deeper minimum.
+        if (a_v[im] < steps.back().a_min_mps2) {
+          DetectedStep& p = steps.back();
+          p.t_s = t;
+          p.index = im;
+          p.a_min_mps2 = a_v[im];
+          p.depth_mps2 = base[im] - a_v[im];
+          p.threshold_depth_mps2 = thr[im];
+        }
+        return;
+      }
+      DetectedStep st;
+      st.t_s = t;
+      st.index = im;
+      st.a_min_mps2 = a_v[im];
+      st.depth_mps2 = base[im] - a_v[im];
+      st.threshold_depth_mps2 = s_.adaptive ? thr[im] : base[im] - s_.dip_threshold_mps2;
+      steps.push_back(st);
+    };
+
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ok(i)) {
+        state = State::disarmed;
+        last_gap_end = i + 1;
+        continue;
+      }
+      const double a = a_v[i];
+      switch (state) {
+        case State::disarmed:
+          if (a > rearm_level(i)) state = State::armed;
+          break;
+        case State::armed:
+          if (a < enter_level(i)) {
+            state = State::in_dip;
+            i_min = i;
+            a_min = a;
+          }
+          break;
+        case State::in_dip:
+          if (a < a_min) {
+            a_min = a;
+            i_min = i;
+          }
+          if (a > rearm_level(i)) {
+            emit(i_min);
+            state = State::armed;
+          }
+          break;
+      }
+    }
+    // A dip still open at the end of the data is not counted (its step is not complete).
+
+    // Step intervals, a_max and saturation over [t_begin, t].
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      DetectedStep& st = steps[k];
+      std::size_t i_begin;
+      const bool chained = k > 0 && st.t_s - steps[k - 1].t_s <= s_.max_step_interval_s &&
+                           !gap_between(valid, steps[k - 1].index, st.index);
+      if (chained) {
+        i_begin = steps[k - 1].index;
+        st.t_begin_s = steps[k - 1].t_s;
+      } else {
+        st.t_begin_s = st.t_s - s_.typical_step_period_s;
+        const double back = s_.typical_step_period_s / dt_s;
+        i_begin = st.index > static_cast<std::size_t>(back) ? st.index - static_cast<std::size_t>(back) : 0;
+        if (k > 0) {
+          // Do not reach back past the previous step.
+          i_begin = std::max(i_begin, steps[k - 1].index);
+          st.t_begin_s = std::max(st.t_begin_s, steps[k - 1].t_s);
+        }
+      }
+      double amax = st.a_min_mps2;
+      bool any_sat = false;
+      for (std::size_t i = i_begin; i <= st.index; ++i) {
+        if (!ok(i)) continue;
+        amax = std::max(amax, a_v[i]);
+        any_sat = any_sat || sat(i);
+      }
+      st.a_max_mps2 = amax;
+      st.saturated = any_sat;
+    }
+    return steps;
+  }
+
+ private:
+  static bool gap_between(const std::vector<std::uint8_t>& valid, std::size_t a, std::size_t b) {
+    if (valid.empty()) return false;
+    for (std::size_t i = a; i <= b && i < valid.size(); ++i)
+      if (!valid[i]) return true;
+    return false;
+  }
+  Settings s_{};
+};
+
+}  // namespace canyon::pdr
