@@ -2,3 +2,4 @@
 canyon_add_test(gnss_time_test time_test.cpp)
 canyon_add_test(gnss_satellite_test satellite_test.cpp)
 canyon_add_test(gnss_frames_test frames_test.cpp)
+canyon_add_test(gnss_ephemeris_test ephemeris_test.cpp)

@@ -5,6 +5,8 @@
 /// rate and gravitational constant as each ICD defines them (they differ in the last digits and the
 /// broadcast orbits are only consistent with their own values), carrier frequencies and wavelengths.
 
+#include <cstdint>
+
 #include "canyon/gnss/satellite.hpp"
 
 namespace canyon::gnss {
@@ -69,6 +71,25 @@ inline constexpr double kFreqG2Step_hz = 0.4375e6;
 constexpr double glonass_g1_frequency_hz(int k) noexcept { return kFreqG1_hz + k * kFreqG1Step_hz; }
 constexpr double glonass_g2_frequency_hz(int k) noexcept { return kFreqG2_hz + k * kFreqG2Step_hz; }
 constexpr double wavelength_m(double frequency_hz) noexcept { return kSpeedOfLight_mps / frequency_hz; }
+
+/// A carrier band of a signal; together with the system it fixes the frequency and the group delay.
+enum class Band : std::uint8_t { L1, L2, L5, E1, E5a, E5b, E6, B1I, B2I, B3I, B1C, B2a, G1, G2 };
+
+/// Carrier frequency of `band`; `glonass_channel` is used for G1/G2 only.
+constexpr double band_frequency_hz(Band b, int glonass_channel = 0) noexcept {
+  switch (b) {
+    case Band::L1: case Band::E1: case Band::B1C: return kFreqL1_hz;
+    case Band::L2: return kFreqL2_hz;
+    case Band::L5: case Band::E5a: case Band::B2a: return kFreqL5_hz;
+    case Band::E5b: case Band::B2I: return kFreqE5b_hz;
+    case Band::E6: return kFreqE6_hz;
+    case Band::B1I: return kFreqB1I_hz;
+    case Band::B3I: return kFreqB3I_hz;
+    case Band::G1: return glonass_g1_frequency_hz(glonass_channel);
+    case Band::G2: return glonass_g2_frequency_hz(glonass_channel);
+  }
+  return kFreqL1_hz;
+}
 
 inline constexpr double kLambdaL1_m = kSpeedOfLight_mps / kFreqL1_hz;
 inline constexpr double kLambdaL5_m = kSpeedOfLight_mps / kFreqL5_hz;
