@@ -31,3 +31,4 @@ canyon_add_test(io_rinex_obs_test rinex_obs_test.cpp)
 target_compile_definitions(io_rinex_obs_test PRIVATE CANYON_IO_XZ_DIR="${CANYON_IO_XZ_DIR}"
                            CANYON_IO_HAVE_XZ=${_io_have_xz})
 canyon_add_test(io_android_gnss_logger_test android_gnss_logger_test.cpp)
+canyon_add_test(io_gsdc_test gsdc_test.cpp)

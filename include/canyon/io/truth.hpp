@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file truth.hpp
+/// Reference trajectories ("ground truth") for evaluation: one `TruthTrack` type and its readers for
+/// GSDC 2021 `ground_truth.csv` (millisSinceGpsEpoch, latDeg, lngDeg, heightAboveWgs84EllipsoidM,
+/// speedMps, courseDegree), GSDC 2022/2023 `ground_truth.csv` (MessageType=Fix, Provider=GT,
+/// LatitudeDegrees, LongitudeDegrees, AltitudeMeters, SpeedMps, BearingDegrees, UnixTimeMillis) and
+/// canyon's plain CSV (gps_time_s, lat_deg, lon_deg, height_m [, vel_e_mps, vel_n_mps, vel_u_mps]),
+/// plus a writer of the plain CSV. `read_truth` picks the reader from the header.
+///
+/// Heights are WGS-84 ellipsoidal (GSDC documents AltitudeMeters of its truth as ellipsoidal height).
+/// A blank height (GSDC 2022 has such rows) stays NaN and `ecef_m` is then NaN too: a horizontal-only
+/// truth point.
+
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/csv.hpp>
+#include <canyon/util/error.hpp>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace canyon::io {
+
+/// One reference point.
+struct TruthPoint {
+  gnss::GpsTime time{};
+  double lat_deg = std::numeric_limits<double>::quiet_NaN();
+  double lon_deg = std::numeric_limits<double>::quiet_NaN();
+  double height_m = std::numeric_limits<double>::quiet_NaN();  ///< WGS-84 ellipsoidal
+  Eigen::Vector3d ecef_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// Velocity east/north/up (m/s); NaN components where the source has none (GSDC: horizontal only,
+  /// from speed and course).
+  Eigen::Vector3d vel_enu_mps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::size_t line = 0;  ///< source line
+};
+
+/// A reference trajectory in file order (readers do not sort; `is_sorted()` tells).
+struct TruthTrack {
+  std::vector<TruthPoint> points;
+  std::string source;  ///< file read
+  std::string format;  ///< "gsdc2021", "gsdc2022", "canyon"
+
+  std::size_t size() const noexcept { return points.size(); }
+  bool empty() const noexcept { return points.empty(); }
+  bool is_sorted() const {
+    for (std::size_t i = 1; i < points.size(); ++i)
+      if (points[i].time < points[i - 1].time) return false;
+    return true;
+  }
+};
+
+namespace detail {
+
+inline void finish_truth_point(TruthPoint& p, double speed_mps = std::numeric_limits<double>::quiet_NaN(),
+                               double course_deg = std::numeric_limits<double>::quiet_NaN()) {
+  if (std::isfinite(p.lat_deg) && std::isfinite(p.lon_deg) && std::isfinite(p.height_m))
+    p.ecef_m = gnss::geodetic_to_ecef(gnss::Geodetic{p.lat_deg * gnss::kDegToRad, p.lon_deg * gnss::kDegToRad, p.height_m});
+  if (std::isfinite(speed_mps) && std::isfinite(course_deg)) {
+    const double c = course_deg * gnss::kDegToRad;  // clockwise from north
+    p.vel_enu_mps = Eigen::Vector3d(speed_mps * std::sin(c), speed_mps * std::cos(c),
+                                    std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+inline void check_lat_lon(const CsvReader& csv, std::size_t c_lat, std::size_t c_lon, const TruthPoint& p) {
+  if (!(std::fabs(p.lat_deg) <= 90.0)) csv.bad(c_lat, "latitude outside [-90, 90] deg");
+  if (!(std::fabs(p.lon_deg) <= 360.0)) csv.bad(c_lon, "longitude outside [-360, 360] deg");
+}
+
+}  // namespace detail
+
+/// GSDC 2021 ground_truth.csv (millisSinceGpsEpoch is GPS time in ms).
+inline TruthTrack read_gsdc2021_truth(CsvReader& csv) {
+  TruthTrack t;
+  t.source = csv.file();
+  t.format = "gsdc2021";
+  const auto c_t = csv.column("millisSinceGpsEpoch"), c_lat = csv.column("latDeg"), c_lon = csv.column("lngDeg"),
+             c_h = csv.column("heightAboveWgs84EllipsoidM");
+  const auto c_v = csv.find_column("speedMps"), c_c = csv.find_column("courseDegree");
+  while (csv.next()) {
+    TruthPoint p;
+    p.line = csv.line();
+    p.time = gnss::GpsTime::from_gps_nanos(csv.integer(c_t) * 1000000);
+    p.lat_deg = csv.required_number(c_lat);
+    p.lon_deg = csv.required_number(c_lon);
+    p.height_m = csv.number(c_h);
+    detail::check_lat_lon(csv, c_lat, c_lon, p);
+    detail::finish_truth_point(p, c_v ? csv.number(*c_v) : NAN, c_c ? csv.number(*c_c) : NAN);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+/// GSDC 2022/2023 ground_truth.csv (Fix rows; UnixTimeMillis is UTC).
+inline TruthTrack read_gsdc2022_truth(CsvReader& csv) {
+  TruthTrack t;
+  t.source = csv.file();
+  t.format = "gsdc2022";
+  const auto c_t = csv.column("UnixTimeMillis"), c_lat = csv.column("LatitudeDegrees"),
+             c_lon = csv.column("LongitudeDegrees"), c_h = csv.column("AltitudeMeters");
+  const auto c_v = csv.find_column("SpeedMps"), c_c = csv.find_column("BearingDegrees");
+  while (csv.next()) {
+    TruthPoint p;
+    p.line = csv.line();
+    p.time = gnss::GpsTime::from_unix_ms(csv.integer(c_t));
+    p.lat_deg = csv.required_number(c_lat);
+    p.lon_deg = csv.required_number(c_lon);
+    p.height_m = csv.number(c_h);
+    detail::check_lat_lon(csv, c_lat, c_lon, p);
+    detail::finish_truth_point(p, c_v ? csv.number(*c_v) : NAN, c_c ? csv.number(*c_c) : NAN);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+/// canyon's plain truth CSV: gps_time_s (continuous GPS seconds since 1980-01-06), lat_deg, lon_deg,
+/// height_m, optional vel_e_mps, vel_n_mps, vel_u_mps.
+inline TruthTrack read_canyon_truth(CsvReader& csv) {
+  TruthTrack t;
+  t.source = csv.file();
+  t.format = "canyon";
+  const auto c_t = csv.column("gps_time_s"), c_lat = csv.column("lat_deg"), c_lon = csv.column("lon_deg"),
+             c_h = csv.column("height_m");
+  const auto c_ve = csv.find_column("vel_e_mps"), c_vn = csv.find_column("vel_n_mps"), c_vu = csv.find_column("vel_u_mps");
+  while (csv.next()) {
+    TruthPoint p;
+    p.line = csv.line();
+    // Split the text at the decimal point so whole seconds stay exact (a double holds ~0.1 us here).
+    std::string_view s = trim(csv.str(c_t));
+    const std::size_t dot = s.find('.');
+    std::int64_t whole = 0;
+    double frac = 0;
+    if (!parse_int64(s.substr(0, dot), whole)) csv.bad(c_t, "not a time in seconds");
+    if (dot != std::string_view::npos && dot + 1 < s.size()) {
+      if (!parse_double("0" + std::string(s.substr(dot)), frac)) csv.bad(c_t, "not a time in seconds");
+      if (!s.empty() && s[0] == '-') frac = -frac;
+    }
+    p.time = gnss::GpsTime::from_seconds(whole, frac);
+    p.lat_deg = csv.required_number(c_lat);
+    p.lon_deg = csv.required_number(c_lon);
+    p.height_m = csv.number(c_h);
+    detail::check_lat_lon(csv, c_lat, c_lon, p);
+    detail::finish_truth_point(p);
+    if (c_ve && c_vn) p.vel_enu_mps = Eigen::Vector3d(csv.number(*c_ve), csv.number(*c_vn), c_vu ? csv.number(*c_vu) : NAN);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+/// Reads a truth file of any of the formats above, chosen by its header; ParseError if none fits.
+inline TruthTrack read_truth(const std::string& path) {
+  CsvReader csv = CsvReader::open(path);
+  if (csv.has_column("millisSinceGpsEpoch") && csv.has_column("latDeg")) return read_gsdc2021_truth(csv);
+  if (csv.has_column("UnixTimeMillis") && csv.has_column("LatitudeDegrees")) return read_gsdc2022_truth(csv);
+  if (csv.has_column("gps_time_s")) return read_canyon_truth(csv);
+  throw ParseError(path, csv.header_line(), "",
+                   "not a known truth format (expected GSDC 2021/2022 ground_truth.csv or gps_time_s,lat_deg,lon_deg,height_m)");
+}
+
+/// Writes canyon's plain truth CSV (time with 9 decimals: GPS seconds to the nanosecond; degrees with
+/// 10 decimals: ~0.01 mm; height and velocity with 4 decimals).
+inline void write_canyon_truth(const std::string& path, const TruthTrack& t) {
+  CsvWriter w(path, {{"gps_time_s", -1}, {"lat_deg", 10}, {"lon_deg", 10}, {"height_m", 4},
+                     {"vel_e_mps", 4}, {"vel_n_mps", 4}, {"vel_u_mps", 4}});
+  for (const auto& p : t.points) {
+    // Exact text of whole + frac seconds (whole part as an integer).
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%lld.%09lld", static_cast<long long>(p.time.whole_s()),
+                  static_cast<long long>(std::llround(p.time.frac_s() * 1e9) >= 1000000000 ? 999999999
+                                                                                            : std::llround(p.time.frac_s() * 1e9)));
+    w.add(std::string_view(buf)).add(p.lat_deg).add(p.lon_deg).add(p.height_m);
+    w.add(p.vel_enu_mps.x()).add(p.vel_enu_mps.y()).add(p.vel_enu_mps.z());
+    w.end_row();
+  }
+}
+
+}  // namespace canyon::io
