@@ -446,3 +446,62 @@ TEST(SatelliteState, SpeedOneHourThirtySatellites) {
   EXPECT_LT(secs, 1.0);
 #endif
 }
+
+// Earth rotation during the signal travel: rotating the satellite into the receive-time frame and
+// the first-order Sagnac range term give the same range to < 1 mm (second-order term
+// (omega tau)^2 r ~ 0.1 mm); the Sagnac term is up to ~40 m for a GPS satellite.
+TEST(SatelliteState, SagnacRotationAndRangeTermAgree) {
+  const auto& d = nav("gsdc-excerpts/rinex/nav/brdc1190.21n");
+  const Eigen::Vector3d rx = geodetic_to_ecef({37.4 * kDegToRad, -122.1 * kDegToRad, 0.0});
+  const GpsTime t_rx = GpsTime::from_calendar(2021, 4, 29, 22, 35, 43.0);
+  double max_sagnac = 0.0;
+  int n = 0;
+  for (int prn = 1; prn <= 32; ++prn) {
+    const SatId s{System::GPS, prn};
+    const EphemerisRef e = d.ephemerides.find(s, t_rx);
+    if (!e) continue;
+    // Iterate the geometric range for a consistent travel time.
+    double tau = 0.075;
+    SatelliteState st;
+    for (int i = 0; i < 5; ++i) {
+      st = satellite_state(e, s, t_rx, tau * kSpeedOfLight_mps, Band::L1);
+      tau = (to_receive_frame(st, tau).position_m - rx).norm() / kSpeedOfLight_mps;
+    }
+    const double r_rot = (to_receive_frame(st, tau).position_m - rx).norm();
+    const double r_sag = geometric_range_m(st.position_m, rx);
+    EXPECT_NEAR(r_rot, r_sag, 1e-3) << s.to_string();
+    max_sagnac = std::max(max_sagnac, std::fabs(sagnac_correction_m(st.position_m, rx)));
+    // Transmit time: t_rx - P/c - dts (dts iterated).
+    EXPECT_NEAR(t_rx - st.transmit_time, tau + st.clock_bias_s, 1e-12);
+    ++n;
+  }
+  EXPECT_GE(n, 20);
+  EXPECT_GT(max_sagnac, 5.0);
+  EXPECT_LT(max_sagnac, 45.0);
+}
+
+TEST(SatelliteState, GroupDelayPerSignal) {
+  KeplerEphemeris g;
+  g.sat = {System::GPS, 3};
+  g.tgd_s[0] = -1e-8;
+  EphemerisRef r;
+  r.kepler = &g;
+  // IS-GPS-200 §20.3.3.3.3.2: L1 -> TGD, L2 -> gamma TGD, gamma = (77/60)^2.
+  EXPECT_DOUBLE_EQ(group_delay_s(r, Band::L1), -1e-8);
+  EXPECT_NEAR(group_delay_s(r, Band::L2), -1e-8 * (77.0 / 60.0) * (77.0 / 60.0), 1e-22);
+  EXPECT_NEAR(group_delay_s(r, Band::L5), -1e-8 * (154.0 / 115.0) * (154.0 / 115.0), 1e-22);
+  KeplerEphemeris c;
+  c.sat = {System::BeiDou, 20};
+  c.tgd_s[0] = 2e-9;
+  c.tgd_s[1] = -3e-9;
+  r.kepler = &c;
+  EXPECT_DOUBLE_EQ(group_delay_s(r, Band::B1I), 2e-9);
+  EXPECT_DOUBLE_EQ(group_delay_s(r, Band::B2I), -3e-9);
+  EXPECT_DOUBLE_EQ(group_delay_s(r, Band::B3I), 0.0);
+  GlonassEphemeris glo;
+  glo.dtau_s = 4e-9;
+  EphemerisRef rg;
+  rg.glonass = &glo;
+  EXPECT_DOUBLE_EQ(group_delay_s(rg, Band::G1), 0.0);
+  EXPECT_DOUBLE_EQ(group_delay_s(rg, Band::G2), 4e-9);
+}
