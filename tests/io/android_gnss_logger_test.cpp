@@ -77,6 +77,90 @@ TEST(AndroidGnssLogger, EveryLogVersionParsesAndRecordCountsMatch) {
   }
 }
 
+// Mi 8 (full 940-epoch log is too big to bundle; the excerpt has ~48 epochs): L5/E5a measurements
+// come with STATE_MSEC_AMBIGUOUS although TOW is decoded. The integer millisecond is fixed with the
+// satellite's L1/E1 pseudorange; the result must then agree with L1 to inter-frequency level
+// (ionosphere L5-L1 ~ 1.8 x I1 plus hardware biases: well under 100 m; a wrong ms would be 300 km).
+TEST(AndroidGnssLogger, MillisecondAmbiguityResolvedWithL1) {
+  const AndroidLog a = read_android_gnss_log(kData + "/gnss-compare-mi8-static/mi8_excerpt_first2000lines.txt");
+  EXPECT_GT(a.raw_report.msec_ambiguities_resolved, 100u);
+  std::size_t checked = 0;
+  for (std::size_t e = 0; e < a.log.size(); ++e) {
+    for (const auto& s : a.log.signals_of(e)) {
+      if (!(s.flags & canyon::gnss::kObsAmbiguityResolved)) continue;
+      EXPECT_TRUE(s.has_pseudorange());
+      for (const auto& r : a.log.signals_of(e))
+        if (r.sat == s.sat && r.code.band == '1' && r.has_pseudorange()) {
+          EXPECT_LT(std::fabs(s.pseudorange_m - r.pseudorange_m), 100.0) << s.sat.to_string();
+          ++checked;
+        }
+    }
+  }
+  EXPECT_EQ(checked, a.raw_report.msec_ambiguities_resolved);
+  // Off: the same measurements are rejected as ambiguous.
+  canyon::io::AndroidLogOptions off;
+  off.resolve_msec_ambiguity = false;
+  const AndroidLog b = read_android_gnss_log(kData + "/gnss-compare-mi8-static/mi8_excerpt_first2000lines.txt", off);
+  EXPECT_EQ(b.raw_report.total[int(AndroidReject::kMsecAmbiguous)],
+            a.raw_report.total[int(AndroidReject::kMsecAmbiguous)] + a.raw_report.msec_ambiguities_resolved);
+}
+
+// android_pseudorange on synthetic fields built from a known transmit-receive interval, for every
+// time scale and across the week / day / 100-ms rollovers.
+TEST(AndroidGnssLogger, PseudorangeRolloversAllSystems) {
+  using canyon::io::android_pseudorange;
+  namespace st = canyon::io::android_state;
+  constexpr long long kNs = 1000000000LL, kWeek = 604800LL * kNs, kDay = 86400LL * kNs;
+  const long long full_bias = -1303768821813692247LL;  // any value; TimeNanos chosen to give t_rx
+  const long long tau_ns = 72123456;                     // 72.123456 ms travel time
+  const double expected = tau_ns * 1e-9 * kC;
+  canyon::io::AndroidLogOptions o;
+  // Receive times just after a GPS week start (t_tx in the previous week) and mid-week.
+  for (long long t_rx : {2155LL * kWeek + 30000000LL, 2155LL * kWeek + 3 * kDay + 123456789LL}) {
+    const long long time_nanos = t_rx + full_bias;
+    const long long t_tx = t_rx - tau_ns;
+    auto mod = [](long long a, long long m) { return ((a % m) + m) % m; };
+    struct Case {
+      System sys;
+      std::uint32_t state;
+      long long rx_sv;
+    } cases[] = {
+        {System::GPS, st::kCodeLock | st::kTowDecoded, mod(t_tx, kWeek)},
+        {System::QZSS, st::kCodeLock | st::kTowKnown, mod(t_tx, kWeek)},
+        {System::Galileo, st::kGalE1bcCodeLock | st::kTowDecoded, mod(t_tx, kWeek)},
+        {System::Galileo, st::kGalE1bcCodeLock | st::kGalE1c2ndCodeLock, mod(t_tx, 100000000LL)},
+        {System::BeiDou, st::kCodeLock | st::kTowDecoded, mod(t_tx - 14 * kNs, kWeek)},
+        {System::GLONASS, st::kCodeLock | st::kGloTodDecoded, mod(t_tx + (3 * 3600 - 18) * kNs, kDay)},
+    };
+    for (const auto& c : cases) {
+      const auto r = android_pseudorange(c.sys, c.state, time_nanos, full_bias, 0.0, 0.0, c.rx_sv, 10.0, o);
+      ASSERT_FALSE(r.rejected.has_value()) << canyon::gnss::system_name(c.sys);
+      EXPECT_NEAR(r.pseudorange_m, expected, 1e-6) << canyon::gnss::system_name(c.sys);
+    }
+    // Sub-nanosecond BiasNanos and TimeOffsetNanos enter with their signs: t_rx + toff - bias.
+    const auto r = android_pseudorange(System::GPS, st::kCodeLock | st::kTowDecoded, time_nanos, full_bias, 0.25, 0.75,
+                                       mod(t_tx, kWeek), 10.0, o);
+    EXPECT_NEAR(r.pseudorange_m, (tau_ns + 0.5) * 1e-9 * kC, 1e-6);
+    // State bits that leave the time ambiguous are rejected with the right reason.
+    EXPECT_EQ(*android_pseudorange(System::GPS, st::kCodeLock, time_nanos, full_bias, 0, 0, 0, 10, o).rejected,
+              AndroidReject::kTimeOfWeekUnknown);
+    EXPECT_EQ(*android_pseudorange(System::GPS, st::kTowDecoded, time_nanos, full_bias, 0, 0, 0, 10, o).rejected,
+              AndroidReject::kNoCodeLock);
+    EXPECT_EQ(*android_pseudorange(System::GPS, st::kCodeLock | st::kTowDecoded | st::kMsecAmbiguous, time_nanos,
+                                   full_bias, 0, 0, mod(t_tx, kWeek), 10, o).rejected,
+              AndroidReject::kMsecAmbiguous);
+    EXPECT_EQ(*android_pseudorange(System::GLONASS, st::kCodeLock | st::kGloStringSync, time_nanos, full_bias, 0, 0, 0, 10,
+                                   o).rejected,
+              AndroidReject::kTimeOfWeekUnknown);
+    EXPECT_EQ(*android_pseudorange(System::GPS, st::kCodeLock | st::kTowDecoded, time_nanos, full_bias, 0, 0,
+                                   mod(t_tx, kWeek), 1000.0, o).rejected,
+              AndroidReject::kSvTimeUncertainty);
+    EXPECT_EQ(*android_pseudorange(System::GPS, st::kCodeLock | st::kTowDecoded, time_nanos, full_bias, 0, 0,
+                                   mod(t_tx + 50000000, kWeek), 10, o).rejected,
+              AndroidReject::kImplausibleRange);  // 22 ms: 6600 km, not a GNSS range
+  }
+}
+
 TEST(AndroidGnssLogger, VersionsSensorsAndFields) {
   {
     const AndroidLog a = read_android_gnss_log(kData + "/google-demo-logs/pseudoranges_log_2016_06_30_21_26_07.txt");
@@ -340,12 +424,25 @@ TEST(AndroidGnssLogger, MalformedInputAndUnknownRecords) {
       "Raw,1,72076939000000,,,-1151285108458178048,0.0,26.5,-0.6,5.8,188,2,0.0,15,422785326362991,13,31.6,-384.1,0.03,"
       "0,0.0,0.0,,,,,0,,1\n";
   {
-    // Unknown record types counted, not fatal; a row of a type without header counted.
-    const AndroidLog a = parse_android_gnss_log(hdr + good + "Banana,1,2,3\nGameRotationVector,1,2\nFix,gps,1,2\n", "x.txt");
+    // Unknown record types counted, not fatal.
+    const AndroidLog a = parse_android_gnss_log(hdr + good + "Banana,1,2,3\nGameRotationVector,1,2\n", "x.txt");
     EXPECT_EQ(a.unknown_record_counts.at("Banana"), 1u);
     EXPECT_EQ(a.unknown_record_counts.at("GameRotationVector"), 1u);
-    EXPECT_EQ(a.records_without_header, 1u);
+    EXPECT_EQ(a.record_counts.at("Banana"), 1u);
     EXPECT_EQ(a.log.size(), 1u);
+    // A known record type without its "# Fix,..." header: ParseError, or skipped and reported.
+    try {
+      parse_android_gnss_log(hdr + good + "Fix,gps,1,2\n", "x.txt");
+      ADD_FAILURE() << "no ParseError";
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), 3u);
+      EXPECT_EQ(e.field(), "Fix");
+    }
+    canyon::io::AndroidLogOptions skip;
+    skip.skip_malformed_rows = true;
+    const AndroidLog b = parse_android_gnss_log(hdr + good + "Fix,gps,1,2\n", "x.txt", skip);
+    EXPECT_EQ(b.records_without_header, 1u);
+    ASSERT_EQ(b.malformed_rows.size(), 1u);
   }
   auto expect_error = [&](const std::string& text, std::size_t line, const std::string& field) {
     try {

@@ -115,6 +115,7 @@ enum ObsFlag : std::uint16_t {
   kObsCycleSlip = 1u << 3,             ///< loss of lock / reset / cycle slip reported before this phase
   kObsFromRinex2 = 1u << 4,            ///< signal code inferred from a RINEX 2 observation type
   kObsCodeGuessed = 1u << 5,           ///< signal attribute inferred (source did not say which code)
+  kObsAmbiguityResolved = 1u << 6,     ///< Android: millisecond ambiguity fixed with another signal of the satellite
 };
 
 /// One measurement: one satellite, one signal, at one epoch.

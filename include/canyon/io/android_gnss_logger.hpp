@@ -22,8 +22,11 @@
 ///
 /// Other records: Accel/Gyro/Mag -> `imu` (pdr::ImuLog), UncalAccel/UncalGyro/UncalMag ->
 /// `imu_uncalibrated` (with the sensor's bias estimate), Fix, OrientationDeg and Status -> structs.
-/// Nav, Agc and unknown record types are counted, never fatal. A row with a bad number or fewer
-/// fields than its header throws ParseError naming file, line and column.
+/// Nav, Agc and unknown record types are counted, never fatal. A row with a bad number, a field count
+/// different from its header, or a known type without a header line throws ParseError naming file,
+/// line and column (or, with AndroidLogOptions::skip_malformed_rows, is skipped and reported).
+/// STATE_MSEC_AMBIGUOUS pseudoranges are fixed with another signal of the same satellite when
+/// possible (AndroidLogOptions::resolve_msec_ambiguity).
 
 #include <canyon/gnss/observation.hpp>
 #include <canyon/gnss/satellite.hpp>
@@ -109,6 +112,9 @@ struct AndroidRawReport {
   std::size_t with_pseudorange = 0;   ///< of which have a pseudorange
   std::size_t epochs_without_clock = 0;  ///< epochs dropped: FullBiasNanos blank
   std::size_t clock_discontinuities = 0;  ///< changes of HardwareClockDiscontinuityCount
+  /// MSEC_AMBIGUOUS pseudoranges fixed with another signal of the same satellite (no longer counted
+  /// as rejected; flagged kObsAmbiguityResolved).
+  std::size_t msec_ambiguities_resolved = 0;
 };
 
 /// A Fix record (the phone's own position).
@@ -160,6 +166,11 @@ struct AndroidLogOptions {
   /// the row and records the error in AndroidLog::malformed_rows (real logs have corrupt rows, e.g.
   /// GSDC 2021 Pixel4 "Fix,NLP,...,-29co.199999,...").
   bool skip_malformed_rows = false;
+  /// Fix STATE_MSEC_AMBIGUOUS pseudoranges (TOW known, integer ms unknown) with an unambiguous
+  /// signal of the same satellite in the same epoch, when the fixed value lies within
+  /// max_msec_resolution_m of it (inter-frequency code differences are tens of metres).
+  bool resolve_msec_ambiguity = true;
+  double max_msec_resolution_m = 1000.0;
 };
 
 /// Everything read from one GnssLogger file.
@@ -176,7 +187,8 @@ struct AndroidLog {
   /// Records per type as read (including Nav, Agc and unknown types), header lines excluded.
   std::map<std::string, std::size_t> record_counts;
   std::map<std::string, std::size_t> unknown_record_counts;  ///< subset: types this reader does not parse
-  std::size_t records_without_header = 0;  ///< rows of a known type whose "# Type," header was missing
+  /// Rows of a known type whose "# Type,..." header was missing (an error unless skip_malformed_rows).
+  std::size_t records_without_header = 0;
   /// Rows skipped with AndroidLogOptions::skip_malformed_rows: the ParseError of each.
   std::vector<ParseError> malformed_rows;
   /// Column names per record type as declared in the file.
@@ -406,6 +418,13 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
   std::array<std::uint16_t, kNumAndroidRejects> orphan_rej{};  // for rows of dropped epochs
   bool epoch_dropped = false;
 
+  struct MsecCandidate {
+    std::size_t signal;  // index in out.log.signals
+    double pseudorange_m;  // computed as if STATE_MSEC_AMBIGUOUS were clear
+    std::size_t epoch;
+  };
+  std::vector<MsecCandidate> msec_candidates;
+
   auto reject = [&](AndroidReject r) {
     ++out.raw_report.total[static_cast<int>(r)];
     auto& a = epoch_rej ? *epoch_rej : orphan_rej;
@@ -549,6 +568,14 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
                                                        rx_sv_ns, sv_unc_ns, opt);
     std::optional<AndroidReject> why = apr.rejected;
     if (!why) o.pseudorange_m = apr.pseudorange_m;
+    if (why && *why == AndroidReject::kMsecAmbiguous && opt.resolve_msec_ambiguity) {
+      // Keep the value with the ambiguity ignored; resolved against another signal of the same
+      // satellite once the epoch is complete (see below).
+      const AndroidPseudorange cand =
+          android_pseudorange(*sys, state & ~android_state::kMsecAmbiguous, time_nanos, *full_bias, bias_ns, time_offset_ns,
+                              rx_sv_ns, sv_unc_ns, opt);
+      if (!cand.rejected) msec_candidates.push_back({out.log.signals.size(), cand.pseudorange_m, out.log.size() - 1});
+    }
     if (why) {
       o.flags |= gnss::kObsPseudorangeRejected;
       if (*why == AndroidReject::kTimeOfWeekUnknown || *why == AndroidReject::kMsecAmbiguous)
@@ -712,7 +739,11 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     }
     if (type == "Nav" || type == "Agc") continue;  // counted; not used by canyon
     if (it == schema.end()) {
+      // A known record whose columns no "# Type,..." header line defines: cannot be read by name.
+      ParseError e(name, ln.number, type, "no '# " + type + ",...' header line defines the columns of this record");
+      if (!opt.skip_malformed_rows) throw e;
       ++out.records_without_header;
+      out.malformed_rows.push_back(e);
       continue;
     }
     cur_cols = &it->second;
@@ -733,6 +764,37 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     } catch (const ParseError& e) {
       if (!opt.skip_malformed_rows) throw;
       out.malformed_rows.push_back(e);
+    }
+  }
+
+  // ---- millisecond ambiguity: fix the integer ms with an unambiguous signal of the same satellite ----
+  // A signal flagged MSEC_AMBIGUOUS (e.g. Xiaomi Mi 8 L5/E5a with TOW decoded) is right modulo 1 ms;
+  // another signal of the same satellite (L1/E1, same epoch) differs from it by inter-frequency
+  // terms of tens of metres only, so n = round((rho_ref - rho) / (c * 1 ms)) is unambiguous
+  // (1 ms = 299.8 km). Accepted when the corrected value lies within max_msec_resolution_m.
+  {
+    constexpr double kMs_m = 1e-3 * gnss::kSpeedOfLight_mps;
+    for (const auto& m : msec_candidates) {
+      const gnss::ObsEpoch& e = out.log.epochs[m.epoch];
+      gnss::SignalObservation& o = out.log.signals[m.signal];
+      const gnss::SignalObservation* ref = nullptr;
+      for (std::size_t i = e.first; i < e.first + e.count; ++i) {
+        const auto& r = out.log.signals[i];
+        if (i == m.signal || r.sat != o.sat || !r.has_pseudorange()) continue;
+        if (!ref || (r.code.band == '1' && ref->code.band != '1')) ref = &r;
+      }
+      if (!ref) continue;
+      const double n = std::round((ref->pseudorange_m - m.pseudorange_m) / kMs_m);
+      const double pr = m.pseudorange_m + n * kMs_m;
+      if (std::fabs(pr - ref->pseudorange_m) > opt.max_msec_resolution_m) continue;
+      if (!(pr >= opt.min_pseudorange_m && pr <= opt.max_pseudorange_m)) continue;
+      o.pseudorange_m = pr;
+      o.flags &= static_cast<std::uint16_t>(~(gnss::kObsPseudorangeRejected | gnss::kObsPseudorangeAmbiguous));
+      o.flags |= gnss::kObsAmbiguityResolved;
+      --out.raw_report.per_epoch[m.epoch][static_cast<int>(AndroidReject::kMsecAmbiguous)];
+      --out.raw_report.total[static_cast<int>(AndroidReject::kMsecAmbiguous)];
+      ++out.raw_report.msec_ambiguities_resolved;
+      ++out.raw_report.with_pseudorange;
     }
   }
 
