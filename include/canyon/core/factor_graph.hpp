@@ -1,0 +1,394 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file factor_graph.hpp
+/// canyon::FactorGraph: a container of factors, one contiguous std::vector per factor type.
+///
+/// Per-type storage lets the optimiser call one statically typed loop per factor type (one virtual
+/// call per type and iteration, none per factor or scalar). Factors can be removed; their places are
+/// reused by later factors of the same type, and FactorId carries a generation so a stale id is
+/// detected instead of silently removing another factor.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <typeinfo>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "canyon/core/factor.hpp"
+#include "canyon/core/values.hpp"
+#include "canyon/util/error.hpp"
+
+namespace canyon {
+
+/// Handle of one factor in a FactorGraph.
+struct FactorId {
+  std::uint32_t store = 0xffffffffu;
+  std::uint32_t index = 0;
+  std::uint32_t generation = 0;
+  friend bool operator==(FactorId a, FactorId b) {
+    return a.store == b.store && a.index == b.index && a.generation == b.generation;
+  }
+};
+
+/// Where the linear system lives while factors are accumulated into it. The Hessian H = Jᵀ W J is
+/// the upper triangle of a symmetric matrix in compressed-column form (CHOLMOD's stype = 1), the
+/// gradient g = Jᵀ W e a dense vector.
+struct AssemblyTarget {
+  const int* colptr = nullptr;  ///< CSC column pointers of H (size n + 1)
+  double* Hx = nullptr;         ///< CSC values of H
+  double* g = nullptr;          ///< gradient (size n)
+};
+
+/// How the variables map to columns of the linear system.
+struct ColumnLayout {
+  static constexpr std::int32_t kNone = -1;
+  std::vector<std::int32_t> slot_col;   ///< first column of each Values slot, kNone if erased
+  std::vector<std::uint32_t> col_slot;  ///< slot of each column
+  int n = 0;                            ///< number of columns
+};
+
+/// The block sparsity of H: for every block column (a slot), the slots of its upper block rows.
+class BlockPatternBuilder {
+ public:
+  void reset(std::size_t num_slots) {
+    pairs_.clear();
+    num_slots_ = num_slots;
+  }
+  /// Records that slots a and b are coupled (both orders are fine).
+  void couple(std::uint32_t a, std::uint32_t b) { pairs_.emplace_back(a, b); }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs() { return pairs_; }
+  std::size_t num_slots() const { return num_slots_; }
+
+ private:
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;
+  std::size_t num_slots_ = 0;
+};
+
+/// Lookup of the position of an upper off-diagonal block inside its CSC column, made once per
+/// structure change.
+class BlockOffsets {
+ public:
+  virtual ~BlockOffsets() = default;
+  /// Offset, within every column of block column `col_slot`, of the first row of block row
+  /// `row_slot` (row_slot's columns come before col_slot's).
+  virtual int offset(std::uint32_t row_slot, std::uint32_t col_slot) const = 0;
+};
+
+/// The per-type interface the optimisers use. Every call covers all factors of one type.
+class FactorStoreBase {
+ public:
+  virtual ~FactorStoreBase() = default;
+  virtual const char* type_name() const = 0;
+  virtual std::size_t capacity() const = 0;  ///< factors stored, including removed places
+  virtual std::size_t alive_count() const = 0;
+  virtual bool alive(std::size_t i) const = 0;
+  virtual int residual_dim() const = 0;
+  /// Keys of factor i.
+  virtual std::vector<RawKey> keys_of(std::size_t i) const = 0;
+  virtual std::uint32_t generation(std::size_t i) const = 0;
+  virtual void remove(std::uint32_t i) = 0;
+
+  /// Resolves every factor's keys to Values slots (throwing, naming the factor and the key, if one
+  /// is missing), records coupled slots, and fills the part of `cache` that needs no block offsets.
+  virtual void bind(const Values& values, const ColumnLayout& layout, BlockPatternBuilder& pattern,
+                    std::vector<std::uint32_t>& cache, std::vector<std::uint8_t>& touched) const = 0;
+  /// Fills the block offsets into `cache` once the pattern is known.
+  virtual void bind_offsets(const BlockOffsets& offsets, std::vector<std::uint32_t>& cache) const = 0;
+  /// Adds every factor's whitened, robustly weighted normal-equation terms at x to `target`;
+  /// returns the cost ½Σρ.
+  virtual double accumulate(const double* x, const std::vector<std::uint32_t>& cache,
+                            const AssemblyTarget& target) const = 0;
+  /// The cost ½Σρ(‖e‖²) at x.
+  virtual double cost(const double* x, const std::vector<std::uint32_t>& cache) const = 0;
+  /// Whitened residual norms ‖e‖ (one per alive factor, in storage order), appended to `out`.
+  virtual void whitened_norms(const double* x, const std::vector<std::uint32_t>& cache,
+                              std::vector<double>& out) const = 0;
+};
+
+namespace detail {
+template <class F>
+std::uint32_t& store_index_of() {
+  static std::uint32_t index = 0xffffffffu;
+  return index;
+}
+}  // namespace detail
+
+/// Storage and statically typed kernels for all factors of type F.
+template <class F>
+class FactorStore final : public FactorStoreBase {
+  static constexpr int N = F::arity;
+  static constexpr int R = F::residual_dim;
+  static constexpr int kPairs = N * (N - 1) / 2;
+  // cache layout per factor: x offsets [N], columns [N], block offsets [kPairs]
+  static constexpr int kStride = 2 * N + kPairs;
+
+ public:
+  const char* type_name() const override { return typeid(F).name(); }
+  std::size_t capacity() const override { return factors_.size(); }
+  std::size_t alive_count() const override { return alive_count_; }
+  bool alive(std::size_t i) const override { return alive_[i] != 0; }
+  int residual_dim() const override { return R; }
+  std::vector<RawKey> keys_of(std::size_t i) const override {
+    const auto& k = factors_[i].keys();
+    return {k.begin(), k.end()};
+  }
+
+  const F& operator[](std::size_t i) const { return factors_[i]; }
+  F& mutable_factor(std::size_t i) { return factors_[i]; }
+  std::uint32_t generation(std::size_t i) const override { return generation_[i]; }
+
+  std::uint32_t add(F&& f) {
+    std::uint32_t i;
+    if (!free_.empty()) {
+      i = free_.back();
+      free_.pop_back();
+      factors_[i] = std::move(f);
+      alive_[i] = 1;
+      ++generation_[i];
+    } else {
+      i = static_cast<std::uint32_t>(factors_.size());
+      factors_.push_back(std::move(f));
+      alive_.push_back(1);
+      generation_.push_back(0);
+    }
+    ++alive_count_;
+    return i;
+  }
+  void remove(std::uint32_t i) override {
+    alive_[i] = 0;
+    free_.push_back(i);
+    --alive_count_;
+  }
+
+  void bind(const Values& values, const ColumnLayout& layout, BlockPatternBuilder& pattern,
+            std::vector<std::uint32_t>& cache, std::vector<std::uint8_t>& touched) const override {
+    cache.assign(factors_.size() * kStride, 0);
+    const auto& slots = values.slots();
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      if (!alive_[f]) continue;
+      const auto& keys = factors_[f].keys();
+      std::uint32_t* c = cache.data() + f * kStride;
+      std::uint32_t slot[N];
+      for (int j = 0; j < N; ++j) {
+        const std::uint32_t s = values.slot_of(keys[j]);
+        if (s == Values::kNoSlot)
+          throw Error("canyon: a factor (" + std::string(type_name()) + ") refers to " +
+                      key_to_string(keys[j]) + ", which is not in the Values");
+        if (slots[s].dim != F::var_dims[j])
+          throw Error("canyon: " + key_to_string(keys[j]) + " has dimension " +
+                      std::to_string(slots[s].dim) + " but the factor expects " +
+                      std::to_string(F::var_dims[j]));
+        slot[j] = s;
+        c[j] = slots[s].offset;
+        c[N + j] = static_cast<std::uint32_t>(layout.slot_col[s]);
+        touched[s] = 1;
+      }
+      for (int a = 0; a < N; ++a)
+        for (int b = a + 1; b < N; ++b) pattern.couple(slot[a], slot[b]);
+      // bind_offsets needs the slots again once the pattern exists.
+      slots_tmp_.resize(factors_.size() * N);
+      for (int j = 0; j < N; ++j) slots_tmp_[f * N + j] = slot[j];
+    }
+  }
+
+  void bind_offsets(const BlockOffsets& offsets, std::vector<std::uint32_t>& cache) const override {
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      if (!alive_[f]) continue;
+      std::uint32_t* c = cache.data() + f * kStride;
+      const std::uint32_t* slot = slots_tmp_.data() + f * N;
+      int p = 0;
+      for (int a = 0; a < N; ++a)
+        for (int b = a + 1; b < N; ++b, ++p) {
+          // The upper block has the smaller column as its block row.
+          const bool a_first = c[N + a] < c[N + b];
+          c[2 * N + p] = static_cast<std::uint32_t>(
+              a_first ? offsets.offset(slot[a], slot[b]) : offsets.offset(slot[b], slot[a]));
+        }
+    }
+    slots_tmp_.clear();
+    slots_tmp_.shrink_to_fit();
+  }
+
+  double accumulate(const double* x, const std::vector<std::uint32_t>& cache,
+                    const AssemblyTarget& t) const override {
+    double total = 0.0;
+    typename F::Residual e;
+    jacobian_tuple_t<F> J;
+    const double* ptrs[N];
+    const std::size_t count = factors_.size();
+    for (std::size_t f = 0; f < count; ++f) {
+      if (!alive_[f]) continue;
+      const std::uint32_t* c = cache.data() + f * kStride;
+      for (int j = 0; j < N; ++j) ptrs[j] = x + c[j];
+      const F& factor = factors_[f];
+      const double s = factor.linearize(ptrs, e, J);
+      const RobustKernel& k = factor.kernel();
+      total += 0.5 * k.rho(s);
+      const double w = k.weight(s);
+      if (w == 0.0) continue;
+      detail::static_for<N>([&](auto I) {
+        constexpr int i = static_cast<int>(decltype(I)::value);
+        constexpr int di = F::template var_dim<i>;
+        const auto& Ji = std::get<i>(J);
+        const int ci = static_cast<int>(c[N + i]);
+        // gradient
+        const Eigen::Matrix<double, di, 1> gi = w * (Ji.transpose() * e);
+        for (int r = 0; r < di; ++r) t.g[ci + r] += gi[r];
+        // diagonal block, upper triangle: in column ci+cc the block's rows are the last cc+1 rows
+        const Eigen::Matrix<double, di, di> Hii = w * (Ji.transpose() * Ji);
+        for (int cc = 0; cc < di; ++cc) {
+          double* col_end = t.Hx + t.colptr[ci + cc + 1] - (cc + 1);
+          for (int r = 0; r <= cc; ++r) col_end[r] += Hii(r, cc);
+        }
+        // off-diagonal blocks with the later variables of this factor
+        detail::static_for<N>([&](auto K) {
+          constexpr int k2 = static_cast<int>(decltype(K)::value);
+          if constexpr (k2 > i) {
+            constexpr int dk = F::template var_dim<k2>;
+            constexpr int pair = i * (2 * N - i - 1) / 2 + (k2 - i - 1);
+            const auto& Jk = std::get<k2>(J);
+            const int ck = static_cast<int>(c[N + k2]);
+            const int rel = static_cast<int>(c[2 * N + pair]);
+            if (ci < ck) {
+              const Eigen::Matrix<double, di, dk> Hik = w * (Ji.transpose() * Jk);
+              for (int cc = 0; cc < dk; ++cc) {
+                double* dst = t.Hx + t.colptr[ck + cc] + rel;
+                for (int r = 0; r < di; ++r) dst[r] += Hik(r, cc);
+              }
+            } else {
+              const Eigen::Matrix<double, dk, di> Hki = w * (Jk.transpose() * Ji);
+              for (int cc = 0; cc < di; ++cc) {
+                double* dst = t.Hx + t.colptr[ci + cc] + rel;
+                for (int r = 0; r < dk; ++r) dst[r] += Hki(r, cc);
+              }
+            }
+          }
+        });
+      });
+    }
+    return total;
+  }
+
+  double cost(const double* x, const std::vector<std::uint32_t>& cache) const override {
+    double total = 0.0;
+    const double* ptrs[N];
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      if (!alive_[f]) continue;
+      const std::uint32_t* c = cache.data() + f * kStride;
+      for (int j = 0; j < N; ++j) ptrs[j] = x + c[j];
+      total += factors_[f].cost(ptrs);
+    }
+    return total;
+  }
+
+  void whitened_norms(const double* x, const std::vector<std::uint32_t>& cache,
+                      std::vector<double>& out) const override {
+    const double* ptrs[N];
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      if (!alive_[f]) continue;
+      const std::uint32_t* c = cache.data() + f * kStride;
+      for (int j = 0; j < N; ++j) ptrs[j] = x + c[j];
+      out.push_back(factors_[f].whitened_error(ptrs).norm());
+    }
+  }
+
+ private:
+  std::vector<F> factors_;
+  std::vector<std::uint8_t> alive_;
+  std::vector<std::uint32_t> generation_;
+  std::vector<std::uint32_t> free_;
+  std::size_t alive_count_ = 0;
+  mutable std::vector<std::uint32_t> slots_tmp_;
+};
+
+class FactorGraph {
+ public:
+  FactorGraph() = default;
+  FactorGraph(FactorGraph&&) = default;
+  FactorGraph& operator=(FactorGraph&&) = default;
+
+  /// Adds a factor; returns its id.
+  template <class F>
+  FactorId add(F factor) {
+    auto& store = store_for<F>();
+    const std::uint32_t i = store.add(std::move(factor));
+    ++structure_version_;
+    ++alive_count_;
+    return FactorId{store_index<F>(), i, store.generation(i)};
+  }
+  template <class F, class... Args>
+  FactorId emplace(Args&&... args) {
+    return add(F(std::forward<Args>(args)...));
+  }
+
+  /// Removes a factor. Throws if the id is stale (already removed) or foreign.
+  void remove(FactorId id) {
+    if (!contains(id)) throw Error("canyon::FactorGraph: factor id does not refer to a factor of this graph");
+    stores_[id.store]->remove(id.index);
+    --alive_count_;
+    ++structure_version_;
+  }
+  bool contains(FactorId id) const {
+    if (id.store >= stores_.size() || !stores_[id.store]) return false;
+    const auto& s = *stores_[id.store];
+    return id.index < s.capacity() && s.alive(id.index) && s.generation(id.index) == id.generation;
+  }
+
+  /// Number of factors.
+  std::size_t size() const noexcept { return alive_count_; }
+  bool empty() const noexcept { return alive_count_ == 0; }
+  /// Changes whenever a factor is added or removed.
+  std::uint64_t structure_version() const noexcept { return structure_version_; }
+
+  /// The per-type stores (null entries for types this graph never held).
+  const std::vector<std::unique_ptr<FactorStoreBase>>& stores() const noexcept { return stores_; }
+
+  /// Typed access to all factors of type F (nullptr if the graph holds none).
+  template <class F>
+  const FactorStore<F>* factors() const {
+    const std::uint32_t i = detail::store_index_of<F>();
+    if (i >= stores_.size() || !stores_[i]) return nullptr;
+    return static_cast<const FactorStore<F>*>(stores_[i].get());
+  }
+  template <class F>
+  FactorStore<F>* mutable_factors() {
+    const std::uint32_t i = detail::store_index_of<F>();
+    if (i >= stores_.size() || !stores_[i]) return nullptr;
+    return static_cast<FactorStore<F>*>(stores_[i].get());
+  }
+  /// Marks the graph's numbers as changed without a structural change (e.g. kernels edited).
+  void touch() noexcept { ++value_version_; }
+  std::uint64_t value_version() const noexcept { return value_version_; }
+
+ private:
+  template <class F>
+  static std::uint32_t store_index() {
+    std::uint32_t& i = detail::store_index_of<F>();
+    // One index per factor type for the whole program, so all graphs agree.
+    static const std::uint32_t assigned = next_store_index()++;
+    i = assigned;
+    return i;
+  }
+  static std::atomic<std::uint32_t>& next_store_index() {
+    static std::atomic<std::uint32_t> next{0};
+    return next;
+  }
+  template <class F>
+  FactorStore<F>& store_for() {
+    const std::uint32_t i = store_index<F>();
+    if (stores_.size() <= i) stores_.resize(i + 1);
+    if (!stores_[i]) stores_[i] = std::make_unique<FactorStore<F>>();
+    return static_cast<FactorStore<F>&>(*stores_[i]);
+  }
+
+  std::vector<std::unique_ptr<FactorStoreBase>> stores_;
+  std::size_t alive_count_ = 0;
+  std::uint64_t structure_version_ = 0;
+  std::uint64_t value_version_ = 0;
+};
+
+}  // namespace canyon

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include "factor_testing.hpp"
+#include "test_problems.hpp"
+
+using namespace canyon;
+using namespace canyon::test;
+using canyon::testing::jacobians_match;
+
+TEST(FactorJacobians, EngineFactors) {
+  const PriorFactor<Point3> prior(Key<Point3>(0), Eigen::Vector3d(1, 2, 3),
+                                  NoiseModel<3>::covariance(Eigen::Vector3d(1, 4, 9).asDiagonal()));
+  EXPECT_TRUE(jacobians_match(prior, {Eigen::Vector3d(0.3, -2, 7)}));
+  const BetweenFactor<Point2> between(Key<Point2>(0), Key<Point2>(1), Eigen::Vector2d(1, -1),
+                                      NoiseModel<2>::diagonal(Eigen::Vector2d(0.1, 0.2)));
+  EXPECT_TRUE(jacobians_match(between, {Eigen::Vector2d(1, 2), Eigen::Vector2d(-3, 4)}));
+  const RangeFactor range(Key<Point2>(0), Eigen::Vector2d(10, -4), 7.0, 0.5);
+  EXPECT_TRUE(jacobians_match(range, {Eigen::Vector2d(1, 2)}));
+  const DistanceFactor dist(Key<Point2>(0), Key<Point2>(1), 3.0, 0.1);
+  EXPECT_TRUE(jacobians_match(dist, {Eigen::Vector2d(1, 2), Eigen::Vector2d(-3, 4)}));
+}
+
+TEST(FactorJacobians, AutoDiffEqualsAnalytic) {
+  const RangeFactor analytic(Key<Point2>(0), Eigen::Vector2d(10, -4), 7.0, 0.5);
+  const AutoRangeFactor automatic(Key<Point2>(0), Eigen::Vector2d(10, -4), 7.0, 0.5);
+  EXPECT_TRUE(jacobians_match(automatic, {Eigen::Vector2d(1, 2)}));
+  const Eigen::Vector2d x(1, 2);
+  const double* p[] = {x.data()};
+  Eigen::Matrix<double, 1, 1> e1, e2;
+  jacobian_tuple_t<RangeFactor> J1;
+  jacobian_tuple_t<AutoRangeFactor> J2;
+  analytic.linearize(p, e1, J1);
+  automatic.linearize(p, e2, J2);
+  EXPECT_NEAR(e1[0], e2[0], 1e-15);
+  EXPECT_TRUE(std::get<0>(J1).isApprox(std::get<0>(J2), 1e-14));
+}
+
+// The harness itself must catch a wrong Jacobian.
+class WrongJacobianFactor final : public Factor<WrongJacobianFactor, 1, Point2> {
+ public:
+  explicit WrongJacobianFactor(Key<Point2> k) : Factor(k, NoiseModel<1>::isotropic(1.0)) {}
+  Residual evaluate_error(const Eigen::Vector2d& p, Eigen::Matrix<double, 1, 2>* H) const {
+    if (H) *H << 2 * p[0], p[1];  // should be 2 p[1] in the second entry
+    return Residual(p[0] * p[0] + p[1] * p[1]);
+  }
+};
+TEST(FactorJacobians, HarnessDetectsWrongJacobian) {
+  EXPECT_FALSE(jacobians_match(WrongJacobianFactor(Key<Point2>(0)), {Eigen::Vector2d(1, 2)}));
+}
+
+TEST(FactorGraph, AddRemoveAndStaleIds) {
+  FactorGraph g;
+  const auto a = g.add(PriorFactor<Point2>(Key<Point2>(0), Eigen::Vector2d(0, 0), NoiseModel<2>::isotropic(1)));
+  const auto b = g.emplace<RangeFactor>(Key<Point2>(0), Eigen::Vector2d(1, 1), 2.0, 0.1);
+  EXPECT_EQ(g.size(), 2u);
+  EXPECT_TRUE(g.contains(a));
+  const auto v0 = g.structure_version();
+  g.remove(a);
+  EXPECT_FALSE(g.contains(a));
+  EXPECT_NE(g.structure_version(), v0);
+  EXPECT_THROW(g.remove(a), Error);  // stale id
+  // The freed place is reused, with a new generation: the old id stays stale.
+  const auto c = g.add(PriorFactor<Point2>(Key<Point2>(1), Eigen::Vector2d(0, 0), NoiseModel<2>::isotropic(1)));
+  EXPECT_EQ(c.index, a.index);
+  EXPECT_FALSE(g.contains(a));
+  EXPECT_TRUE(g.contains(c));
+  EXPECT_TRUE(g.contains(b));
+  EXPECT_EQ(g.factors<RangeFactor>()->alive_count(), 1u);
+}
+
+TEST(FactorGraph, BadInputIsCaughtWhereItHappens) {
+  EXPECT_THROW(RangeFactor(Key<Point2>(0), Eigen::Vector2d(0, 0), NAN, 1.0), Error);
+  EXPECT_THROW(RangeFactor(Key<Point2>(0), Eigen::Vector2d(0, 0), 1.0, 0.0), Error);
+  EXPECT_THROW(RangeFactor(Key<Point2>(0), Eigen::Vector2d(0, 0), 1.0, -2.0), Error);
+  EXPECT_THROW(PriorFactor<Point2>(Key<Point2>(0), Eigen::Vector2d(INFINITY, 0), NoiseModel<2>::isotropic(1)), Error);
+  try {
+    BetweenFactor<Point2>(Key<Point2>(3), Key<Point2>(3), Eigen::Vector2d(0, 0), NoiseModel<2>::isotropic(1));
+    FAIL() << "a factor on the same variable twice must throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Point2(3) twice"), std::string::npos) << e.what();
+  }
+}

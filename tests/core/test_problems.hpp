@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Small engine-level problems shared by the core tests: 2-D points, an analytic range factor and
+// its automatic-differentiation twin.
+
+#include <random>
+
+#include "canyon/canyon.hpp"
+
+namespace canyon::test {
+
+CANYON_VARIABLE(Point2, 2, "2-D point, m");
+CANYON_VARIABLE(Point3, 3, "3-D point, m");
+CANYON_VARIABLE(Scalar, 1, "scalar");
+
+/// e = ‖p − beacon‖ − range (analytic Jacobian).
+class RangeFactor final : public Factor<RangeFactor, 1, Point2> {
+ public:
+  RangeFactor(Key<Point2> k, Eigen::Vector2d beacon, double range, double sigma, RobustKernel kernel = {})
+      : Factor(k, NoiseModel<1>::isotropic(sigma), kernel), beacon_(beacon), range_(range) {
+    require_finite(range, "range measurement");
+  }
+  Residual evaluate_error(const Eigen::Vector2d& p, Eigen::Matrix<double, 1, 2>* H) const {
+    const Eigen::Vector2d d = p - beacon_;
+    const double r = d.norm();
+    if (H) *H = d.transpose() / r;
+    return Residual(r - range_);
+  }
+
+ private:
+  Eigen::Vector2d beacon_;
+  double range_;
+};
+
+/// The same model through AutoDiffFactor.
+class AutoRangeFactor final : public AutoDiffFactor<AutoRangeFactor, 1, Point2> {
+ public:
+  AutoRangeFactor(Key<Point2> k, Eigen::Vector2d beacon, double range, double sigma)
+      : AutoDiffFactor(k, NoiseModel<1>::isotropic(sigma)), beacon_(beacon), range_(range) {}
+  template <class T>
+  Eigen::Matrix<T, 1, 1> error(const Eigen::Matrix<T, 2, 1>& p) const {
+    const T dx = p[0] - T(beacon_[0]), dy = p[1] - T(beacon_[1]);
+    return Eigen::Matrix<T, 1, 1>(sqrt(dx * dx + dy * dy) - T(range_));
+  }
+
+ private:
+  Eigen::Vector2d beacon_;
+  double range_;
+};
+
+/// A 2-variable nonlinear factor for cross-term tests: e = ‖p2 − p1‖ − d.
+class DistanceFactor final : public Factor<DistanceFactor, 1, Point2, Point2> {
+ public:
+  DistanceFactor(Key<Point2> a, Key<Point2> b, double d, double sigma)
+      : Factor(a, b, NoiseModel<1>::isotropic(sigma)), d_(d) {}
+  Residual evaluate_error(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, Eigen::Matrix<double, 1, 2>* H1,
+                          Eigen::Matrix<double, 1, 2>* H2) const {
+    const Eigen::Vector2d v = p2 - p1;
+    const double r = v.norm();
+    if (H1) *H1 = -v.transpose() / r;
+    if (H2) *H2 = v.transpose() / r;
+    return Residual(r - d_);
+  }
+
+ private:
+  double d_;
+};
+
+inline const std::vector<LinearSolverType>& all_backends() {
+  static const std::vector<LinearSolverType> b{LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
+                                               LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT};
+  return b;
+}
+
+}  // namespace canyon::test
