@@ -40,7 +40,10 @@ struct SyntheticWalk {
   unsigned seed = 1;
 
   double walk_start_s() const { return still_before_s; }
-  double walk_end_s() const { return duration_s - still_after_s; }
+  /// The walk lasts a whole number of steps, so it starts and ends on a vertical peak.
+  double walk_end_s() const {
+    return walk_start_s() + std::floor((duration_s - still_after_s - walk_start_s()) * cadence_hz) / cadence_hz;
+  }
   /// Number of complete steps (dips) in the walking span; the first dip is half a period after the start.
   int true_steps() const {
     int n = 0;

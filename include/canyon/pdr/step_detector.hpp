@@ -53,7 +53,7 @@ class StepDetector {
     double gravity_mps2 = 9.80665;     ///< g used to turn the paper's level into a depth (2.31)
     bool adaptive = true;              ///< depth relative to the local baseline and amplitude
     double adaptive_fraction = 0.5;    ///< depth_thr = fraction * local amplitude (before clamping)
-    double min_depth_mps2 = 0.35;      ///< floor: 7x the ~0.05 m/s^2 noise of a still phone after eq. (8)
+    double min_depth_mps2 = 0.2;       ///< floor: 20x the 0.005-0.01 m/s^2 a_V noise of a still device after eq. (8)
     double baseline_window_s = 2.0;    ///< centred window of the baseline and the amplitude (~4 steps)
     double rearm_fraction = 0.25;      ///< re-arm above b + fraction * depth_thr (hysteresis)
     double min_step_interval_s = 0.3;  ///< fastest cadence 3.3 steps/s (running is ~3)
@@ -180,6 +180,16 @@ class StepDetector {
           // Do not reach back past the previous step.
           i_begin = std::max(i_begin, steps[k - 1].index);
           st.t_begin_s = std::max(st.t_begin_s, steps[k - 1].t_s);
+        }
+        // Nor into a gap: the step starts at the earliest valid sample after it.
+        if (!valid.empty()) {
+          for (std::size_t i = st.index; i > i_begin; --i) {
+            if (!valid[i - 1]) {
+              i_begin = i;
+              st.t_begin_s = std::max(st.t_begin_s, t0_s + static_cast<double>(i) * dt_s);
+              break;
+            }
+          }
         }
       }
       double amax = st.a_min_mps2;
