@@ -348,7 +348,8 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
     KeplerEphemeris e;
     e.sat = *sat;
     const bool bds = sys == System::BeiDou;
-    const std::int64_t week_offset = bds ? kGpsMinusBdtS + static_cast<std::int64_t>(kBdtWeekOffset) * kSecondsPerWeek : 0;
+    // BDT weeks start 14 s after GPS weeks (the 1356-week offset does not matter modulo a week).
+    const std::int64_t week_start_offset_s = bds ? kGpsMinusBdtS : 0;
     e.toc = GpsTime::from_calendar(year, mon, day, hour, min, sec, bds ? TimeScale::BDT : TimeScale::GPST);
     e.af0_s = v[0];
     e.af1_sps = v[1];
@@ -388,9 +389,9 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
       throw ParseError(name, rec.lines[2].number, "sqrt(A)/e", "implausible orbit (sqrt(A) = " + std::to_string(e.sqrt_a) + ")");
     }
     // toe from its seconds of week, in the week nearest toc (robust to week-number conventions).
-    e.toe = detail::nearest_week_time(e.toc, e.toe_sow, bds ? week_offset - static_cast<std::int64_t>(kBdtWeekOffset) * kSecondsPerWeek : 0);
+    e.toe = detail::nearest_week_time(e.toc, e.toe_sow, week_start_offset_s);
     if (orbit_lines >= 7 && std::fabs(v[27]) < 1e8) {
-      e.ttr = detail::nearest_week_time(e.toc, v[27], bds ? kGpsMinusBdtS : 0);
+      e.ttr = detail::nearest_week_time(e.toc, v[27], week_start_offset_s);
     }
     out.ephemerides.add(e);
     ++out.records[static_cast<int>(sys)];
