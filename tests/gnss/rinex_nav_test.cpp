@@ -157,6 +157,9 @@ TEST(RinexNav, Rinex2GlonassFields) {
   EXPECT_DOUBLE_EQ(e.velocity_mps.x(), -0.802021026611e-01 * 1e3);
   EXPECT_DOUBLE_EQ(e.acceleration_mps2.y(), -0.186264514923e-08 * 1e3);
   EXPECT_EQ(e.frequency_channel, 1);
+  EXPECT_EQ(d.ephemerides.glonass_channel(e.sat), 1);
+  EXPECT_FALSE(d.ephemerides.glonass_channel(SatId{System::GPS, 1}).has_value());
+  EXPECT_EQ(d.ephemerides.satellites().size(), 2u);  // R01 and R02, two records each
   EXPECT_EQ(e.health, 0);
   ASSERT_EQ(d.header.time_corrections.size(), 1u);
   EXPECT_DOUBLE_EQ(d.header.time_corrections[0].a0_s, -0.465661287308e-09);

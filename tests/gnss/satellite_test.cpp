@@ -3,6 +3,7 @@
 
 #include <unordered_set>
 
+#include "canyon/gnss/constants.hpp"
 #include "canyon/gnss/satellite.hpp"
 
 using namespace canyon::gnss;
@@ -49,4 +50,17 @@ TEST(Satellite, OrderHashAndDenseIndex) {
   EXPECT_EQ(dense_index(SatId{System::GPS, 0}), -1);
   EXPECT_EQ(dense_index(SatId{System::GPS, 1}), 0);
   EXPECT_EQ(dense_index(SatId{System::GLONASS, 1}), 32);
+}
+
+// RINEX 3 band digits -> bands and frequencies (RINEX 3.05 Tables 4-10).
+TEST(Satellite, BandsFromRinex) {
+  EXPECT_EQ(band_from_rinex(System::GPS, '5'), Band::L5);
+  EXPECT_EQ(band_from_rinex(System::Galileo, '7'), Band::E5b);
+  EXPECT_EQ(band_from_rinex(System::BeiDou, '2'), Band::B1I);
+  EXPECT_EQ(band_from_rinex(System::BeiDou, '1'), Band::B1C);
+  EXPECT_FALSE(band_from_rinex(System::GLONASS, '5').has_value());
+  EXPECT_DOUBLE_EQ(band_frequency_hz(Band::B1I), 1561.098e6);
+  EXPECT_DOUBLE_EQ(band_frequency_hz(Band::G1, -7), 1602.0e6 - 7 * 0.5625e6);
+  EXPECT_DOUBLE_EQ(band_frequency_hz(Band::E5a), 1176.45e6);
+  EXPECT_NEAR(wavelength_m(kFreqL1_hz), 0.19029367, 1e-8);
 }

@@ -6,6 +6,7 @@
 /// broadcast orbits are only consistent with their own values), carrier frequencies and wavelengths.
 
 #include <cstdint>
+#include <optional>
 
 #include "canyon/gnss/satellite.hpp"
 
@@ -89,6 +90,44 @@ constexpr double band_frequency_hz(Band b, int glonass_channel = 0) noexcept {
     case Band::G2: return glonass_g2_frequency_hz(glonass_channel);
   }
   return kFreqL1_hz;
+}
+
+/// Band of a RINEX 3 observation code's band digit (RINEX 3.05 §5.1, Tables 4-10; BeiDou with the
+/// 3.02+ numbering: '2' = B1I, '1' = B1C, '5' = B2a, '7' = B2I/B2b, '6' = B3I). Nothing if unknown.
+constexpr std::optional<Band> band_from_rinex(System s, char band_digit) noexcept {
+  switch (s) {
+    case System::GPS:
+    case System::QZSS:
+      if (band_digit == '1') return Band::L1;
+      if (band_digit == '2') return Band::L2;
+      if (band_digit == '5') return Band::L5;
+      return std::nullopt;
+    case System::GLONASS:
+      if (band_digit == '1') return Band::G1;
+      if (band_digit == '2') return Band::G2;
+      return std::nullopt;
+    case System::Galileo:
+      if (band_digit == '1') return Band::E1;
+      if (band_digit == '5') return Band::E5a;
+      if (band_digit == '7') return Band::E5b;
+      if (band_digit == '6') return Band::E6;
+      return std::nullopt;
+    case System::BeiDou:
+      if (band_digit == '2') return Band::B1I;
+      if (band_digit == '1') return Band::B1C;
+      if (band_digit == '5') return Band::B2a;
+      if (band_digit == '7') return Band::B2I;
+      if (band_digit == '6') return Band::B3I;
+      return std::nullopt;
+    case System::SBAS:
+      if (band_digit == '1') return Band::L1;
+      if (band_digit == '5') return Band::L5;
+      return std::nullopt;
+    case System::IRNSS:
+      if (band_digit == '5') return Band::L5;
+      return std::nullopt;
+  }
+  return std::nullopt;
 }
 
 inline constexpr double kLambdaL1_m = kSpeedOfLight_mps / kFreqL1_hz;

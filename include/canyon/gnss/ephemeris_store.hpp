@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "canyon/gnss/glonass_ephemeris.hpp"
@@ -103,6 +104,25 @@ class EphemerisStore {
       }
     }
     return r;
+  }
+
+  /// GLONASS frequency channel k of a satellite (from its latest record), nothing if no record.
+  std::optional<int> glonass_channel(SatId sat) const {
+    require_built();
+    const int i = dense_index(sat);
+    if (sat.system != System::GLONASS || i < 0 || glonass_range_[i] == glonass_range_[i + 1]) return std::nullopt;
+    return glonass_[glonass_range_[i + 1] - 1].frequency_channel;
+  }
+  /// Satellites with at least one record, in dense-index order.
+  std::vector<SatId> satellites() const {
+    require_built();
+    std::vector<SatId> out;
+    for (int i = 0; i < kNumSatSlots; ++i) {
+      if (kepler_range_[i] != kepler_range_[i + 1] || glonass_range_[i] != glonass_range_[i + 1]) {
+        out.push_back(sat_from_dense_index(i));
+      }
+    }
+    return out;
   }
 
   const std::vector<KeplerEphemeris>& kepler() const noexcept { return kepler_; }
