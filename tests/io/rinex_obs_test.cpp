@@ -153,7 +153,9 @@ TEST(RinexObs, Rinex303Pixel5WholeDriveAndTiming) {
   EXPECT_EQ(find(f, f.log.size() - 1, {System::GPS, 6}, {'1', 'C'}), nullptr);
   // The requirement: a one-hour 1 Hz file well under a second. This file is 33 min; allow 0.5 s
   // (measured ~0.05 s on the build machine, see docs/parts/results-io.md) so a loaded CI passes.
+#ifdef NDEBUG  // timing is asserted only in optimised builds (Debug/sanitizer builds are ~10x slower)
   EXPECT_LT(dt, 0.5);
+#endif
 }
 
 TEST(RinexObs, Rinex304SeptentrioNagoyaMultiFrequency) {
@@ -183,6 +185,49 @@ TEST(RinexObs, Rinex304SeptentrioNagoyaMultiFrequency) {
   EXPECT_NEAR(c1->carrier_frequency_hz, 1561.098e6, 1e-3);
   EXPECT_NE(find(f, 0, {System::BeiDou, 1}, {'7', 'I'}), nullptr);
   EXPECT_NE(find(f, 0, {System::BeiDou, 1}, {'6', 'I'}), nullptr);
+}
+// The brief's speed requirement: a one-hour 1 Hz multi-constellation file in well under a second.
+// Built here from the Septentrio Nagoya file (5 min at 1 Hz, GPS/GLO/GAL/BDS/QZSS, 2-3 frequencies
+// each, 57 satellites: denser than any phone) by repeating its 301 epochs 12 times with shifted
+// times: 3612 epochs, ~41 MB of text.
+TEST(RinexObs, OneHourMultiConstellationUnderOneSecond) {
+  const std::string text = canyon::io::read_text_file(std::string(CANYON_IO_XZ_DIR) + "/rover.obs");
+  const std::size_t body = text.find("END OF HEADER");
+  ASSERT_NE(body, std::string::npos);
+  const std::size_t body_start = text.find('\n', body) + 1;
+  std::string big = text.substr(0, body_start);
+  big.reserve(text.size() * 12 + 1024);
+  for (int k = 0; k < 12; ++k) {
+    std::size_t pos = body_start;
+    while (pos < text.size()) {
+      std::size_t e = text.find('\n', pos);
+      if (e == std::string::npos) e = text.size();
+      std::string line = text.substr(pos, e - pos);
+      if (!line.empty() && line[0] == '>') {
+        // "> 2024 06 24 08 20  0.0000000": shift minutes by 5k (08:20..08:25 -> up to 09:20).
+        int hh = std::stoi(line.substr(13, 2)), mm = std::stoi(line.substr(16, 2)) + 5 * k;
+        hh += mm / 60;
+        mm %= 60;
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "%02d %02d", hh, mm);
+        line.replace(13, 5, buf);
+      }
+      big += line;
+      big += '\n';
+      pos = e + 1;
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const RinexObsFile f = parse_rinex_obs(big, "one_hour.obs");
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ timing ] parse_rinex_obs 1 h x 1 Hz multi-GNSS (%zu epochs, %zu satellite records, %zu measurements, %.1f MB): %.3f s\n",
+              f.log.size(), f.counts.satellite_records, f.log.signals.size(), big.size() / 1e6, dt);
+  EXPECT_EQ(f.log.size(), 12u * 301u);
+  // Epochs may repeat at the 5-min joins (08:25:00 appears twice); times otherwise increase.
+  EXPECT_NEAR(f.log.epochs.back().time - f.log.epochs.front().time, 3600.0, 1e-6);
+#ifdef NDEBUG  // measured 0.22 s on the 2-core build machine (docs/parts/results-io.md)
+  EXPECT_LT(dt, 1.0);
+#endif
 }
 #endif
 
@@ -375,4 +420,40 @@ TEST(RinexObs, MalformedInputNamesFileLineAndField) {
   expect_error(hdr("     3.04           N: GNSS NAV DATA    M", "RINEX VERSION / TYPE"), 1, "RINEX VERSION / TYPE");
   // Missing file.
   EXPECT_THROW(read_rinex_obs("/nonexistent/x.obs"), canyon::Error);
+}
+
+TEST(RinexObs, SyntheticScaleFactorAndInFileObsTypeChange) {
+  // RINEX 3: SYS / SCALE FACTOR 10 for G C1C: stored values are divided by 10.
+  {
+    std::string t = hdr("     3.04           OBSERVATION DATA    G", "RINEX VERSION / TYPE") +
+                    hdr("G    2 C1C L1C", "SYS / # / OBS TYPES") + hdr("G   10   1 C1C", "SYS / SCALE FACTOR") +
+                    hdr("  2020     1     1     0     0    0.0000000     GPS", "TIME OF FIRST OBS") +
+                    hdr("", "END OF HEADER");
+    t += "> 2020 01 01 00 00  0.0000000  0  1\n";
+    t += "G01" + obs(200000001.0) + obs(1234.5) + "\n";
+    const RinexObsFile f = parse_rinex_obs(t, "scaled.rnx");
+    ASSERT_EQ(f.log.signals.size(), 1u);
+    EXPECT_NEAR(f.log.signals[0].pseudorange_m, 20000000.1, 1e-7);
+    EXPECT_NEAR(f.log.signals[0].carrier_phase_cycles, 1234.5, 1e-9);  // L1C not scaled
+  }
+  // RINEX 2: a flag-4 event redefines "# / TYPES OF OBSERV" from (C1 L1) to (C1 L1 S1).
+  {
+    std::string t = hdr("     2.11           OBSERVATION DATA    G (GPS)", "RINEX VERSION / TYPE") +
+                    hdr("     2    C1    L1", "# / TYPES OF OBSERV") +
+                    hdr("  2020     1     1     0     0    0.0000000     GPS", "TIME OF FIRST OBS") +
+                    hdr("", "END OF HEADER");
+    t += " 20  1  1  0  0  0.0000000  0  1G01\n";
+    t += obs(20000000.0) + obs(100.0) + "\n";
+    t += "                            4  1\n";
+    t += hdr("     3    C1    L1    S1", "# / TYPES OF OBSERV");
+    t += " 20  1  1  0  0  1.0000000  0  1G01\n";
+    t += obs(20000001.0) + obs(101.0) + obs(42.0) + "\n";
+    const RinexObsFile f = parse_rinex_obs(t, "changed.obs");
+    ASSERT_EQ(f.log.size(), 2u);
+    EXPECT_EQ(f.counts.header_records_in_body, 1u);
+    EXPECT_EQ(f.header.rinex2_obs_types.size(), 3u);
+    EXPECT_TRUE(std::isnan(f.log.signals[0].cn0_dbhz));
+    EXPECT_NEAR(f.log.signals[1].cn0_dbhz, 42.0, kPrinted);
+    EXPECT_NEAR(f.log.signals[1].pseudorange_m, 20000001.0, kPrinted);
+  }
 }
