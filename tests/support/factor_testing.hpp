@@ -16,11 +16,12 @@
 namespace canyon::testing {
 
 struct JacobianCheck {
-  /// Central-difference step for component k: step_scale · max(1, |x_k|).
+  /// Central-difference step for component k: max(min_step, step_scale · |x_k|).
   double step_scale = 1e-6;
   /// |J_analytic − J_numeric| ≤ abs_tol + rel_tol · max|J_numeric| per block.
   double abs_tol = 1e-7;
   double rel_tol = 1e-6;
+  double min_step = 1e-6;
 };
 
 /// `x`: one value vector per connected variable (in the factor's order).
@@ -49,7 +50,7 @@ template <class F>
     const auto& Ja = std::get<i>(J);
     Eigen::Matrix<double, R, F::template var_dim<i>> Jn;
     for (int k = 0; k < F::template var_dim<i>; ++k) {
-      const double h = cfg.step_scale * std::max(1.0, std::abs(x[i][k]));
+      const double h = std::max(cfg.min_step, cfg.step_scale * std::abs(x[i][k]));
       Eigen::VectorXd xp = x[i], xm = x[i];
       xp[k] += h;
       xm[k] -= h;

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+canyon_add_test(factors_test factors_test.cpp)

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// Every paper factor through the shared Jacobian harness, plus checks of the models themselves.
+#include <gtest/gtest.h>
+
+#include "canyon/factors.hpp"
+#include "factor_testing.hpp"
+
+using namespace canyon;
+using canyon::testing::JacobianCheck;
+using canyon::testing::jacobians_match;
+
+namespace {
+// A receiver in Hong Kong and a GPS satellite 20 200 km up, moving at 3.9 km/s.
+const Eigen::Vector3d kRx(-2418000.0, 5385000.0, 2405000.0);
+const Eigen::Vector3d kSat(-14000000.0, 10000000.0, 20000000.0);
+const Eigen::Vector3d kSatVel(-1200.0, -1500.0, 3100.0);
+// Residuals of ECEF ranges are ~1e7 m, so a difference step of at least 0.1 keeps rounding
+// (1e7 · 1e-16 / 0.1 = 1e-8) below the tolerance; the range's third derivative (~1/r² = 1e-15 per
+// m²) makes the truncation error of a 1 m step negligible.
+const JacobianCheck kEcef{1e-7, 1e-7, 1e-6, 0.1};
+}  // namespace
+
+TEST(PaperFactors, PseudorangeJacobians) {
+  for (bool sagnac : {true, false}) {
+    const PseudorangeFactor f(position_key(0), clock_bias_key(0, 0), 2.2e7, kSat, 3.0, RobustKernel::huber(1.0), sagnac);
+    EXPECT_TRUE(jacobians_match(f, {kRx + Eigen::Vector3d(12, -7, 3), Eigen::Matrix<double, 1, 1>(15.0)}, kEcef));
+  }
+}
+
+TEST(PaperFactors, PseudorangeModel) {
+  // At the true position the corrected pseudorange minus bias equals the range plus Sagnac term.
+  const double bias = 123.4;
+  const double sagnac = 7.2921151467e-5 / 299792458.0 * (kSat.x() * kRx.y() - kSat.y() * kRx.x());
+  const double rho = (kSat - kRx).norm() + sagnac + bias;
+  const PseudorangeFactor f(position_key(0), clock_bias_key(0, 0), rho, kSat, 3.0);
+  const Eigen::Matrix<double, 1, 1> b(bias);
+  const double* x[] = {kRx.data(), b.data()};
+  EXPECT_NEAR(f.unwhitened_error(x)[0], 0.0, 1e-6);
+  // The Sagnac term is tens of metres for GPS: a factor without it must disagree.
+  EXPECT_GT(std::abs(sagnac), 5.0);
+}
+
+TEST(PaperFactors, DopplerJacobians) {
+  const DopplerFactor f(position_key(0), velocity_key(0), clock_drift_key(0), -512.3, kSat, kSatVel, 0.1,
+                        RobustKernel::cauchy(2.0));
+  EXPECT_TRUE(jacobians_match(f,
+                              {kRx + Eigen::Vector3d(3, 2, 1), Eigen::Vector3d(1.2, -0.4, 0.1),
+                               Eigen::Matrix<double, 1, 1>(-3.0)},
+                              kEcef));
+}
+
+TEST(PaperFactors, DopplerIsTimeDerivativeOfPseudorange) {
+  // rr of eq. (6) must be d/dt of range + Sagnac term along straight-line motion of both ends.
+  const Eigen::Vector3d v_rx(1.1, -0.6, 0.3);
+  const double drift = 2.5;
+  auto range = [&](double t) {
+    const Eigen::Vector3d ps = kSat + kSatVel * t, pr = kRx + v_rx * t;
+    return (ps - pr).norm() + 7.2921151467e-5 / 299792458.0 * (ps.x() * pr.y() - ps.y() * pr.x()) + drift * t;
+  };
+  const double h = 1e-3;
+  const double numeric = (range(h) - range(-h)) / (2 * h);
+  const DopplerFactor f(position_key(0), velocity_key(0), clock_drift_key(0), 0.0, kSat, kSatVel, 0.1);
+  const Eigen::Matrix<double, 1, 1> d(drift);
+  const double* x[] = {kRx.data(), v_rx.data(), d.data()};
+  EXPECT_NEAR(f.unwhitened_error(x)[0], numeric, 1e-6);
+}
+
+TEST(PaperFactors, MotionFactorJacobians) {
+  const Eigen::Vector3d p0 = kRx, p1 = kRx + Eigen::Vector3d(1.1, 0.3, -0.2);
+  const Eigen::Vector3d v0(1.0, 0.2, 0.0), v1(1.2, 0.25, -0.1);
+  const PdrFactor pdr(position_key(0), position_key(1), Eigen::Vector3d(1, 0.2, 0), NoiseModel<3>::isotropic(std::sqrt(0.1)));
+  EXPECT_TRUE(jacobians_match(pdr, {p0, p1}, kEcef));
+  const ConstantVelocityFactor cv(position_key(0), position_key(1), velocity_key(0), velocity_key(1), 1.0,
+                                  NoiseModel<3>::isotropic(0.5));
+  EXPECT_TRUE(jacobians_match(cv, {p0, p1, v0, v1}, kEcef));
+  const SmoothnessFactor smm(velocity_key(0), velocity_key(1), 0.8, NoiseModel<3>::diagonal(Eigen::Vector3d(0.3, 0.3, 0.1)));
+  EXPECT_TRUE(jacobians_match(smm, {v0, v1}));
+  const ClockBiasFactor clk(clock_bias_key(0, 0), clock_bias_key(1, 0), clock_drift_key(0), clock_drift_key(1), 1.0, 0.5);
+  using S = Eigen::Matrix<double, 1, 1>;
+  EXPECT_TRUE(jacobians_match(clk, {S(100.0), S(103.0), S(2.9), S(3.1)}));
+}
+
+TEST(PaperFactors, MotionModelValues) {
+  // CV: moving at exactly the mean velocity gives zero error; SMM: equal velocities give zero.
+  const Eigen::Vector3d p0(0, 0, 0), v0(1, 2, 0), v1(3, 2, 0);
+  const Eigen::Vector3d p1 = p0 + 0.5 * (v0 + v1) * 2.0;
+  const ConstantVelocityFactor cv(position_key(0), position_key(1), velocity_key(0), velocity_key(1), 2.0,
+                                  NoiseModel<3>::isotropic(1));
+  const double* x[] = {p0.data(), p1.data(), v0.data(), v1.data()};
+  EXPECT_LT(cv.unwhitened_error(x).norm(), 1e-15);
+  const SmoothnessFactor smm(velocity_key(0), velocity_key(1), 2.0, NoiseModel<3>::isotropic(1));
+  const double* y[] = {v0.data(), v1.data()};
+  EXPECT_TRUE(smm.unwhitened_error(y).isApprox(Eigen::Vector3d(1, 0, 0)));  // x component, not y (eq. (16) typo)
+  EXPECT_THROW(SmoothnessFactor(velocity_key(0), velocity_key(1), 0.0, NoiseModel<3>::isotropic(1)), Error);
+  EXPECT_THROW(PseudorangeFactor(position_key(0), clock_bias_key(0, 0), NAN, kSat, 3.0), Error);
+  EXPECT_THROW(DopplerFactor(position_key(0), velocity_key(0), clock_drift_key(0), 1.0, kSat, kSatVel, 0.0), Error);
+}
