@@ -66,6 +66,15 @@ TEST(GpsTime, LeapSeconds) {
   EXPECT_DOUBLE_EQ(after - before, 2.0);
   EXPECT_EQ(before.leap_seconds(), 17);
   EXPECT_EQ(after.leap_seconds(), 18);
+  // 23:59:60 UTC, the inserted second itself, is the GPST second between them.
+  const GpsTime leap = GpsTime::from_calendar(2016, 12, 31, 23, 59, 60.5, TimeScale::UTC);
+  EXPECT_DOUBLE_EQ(leap - before, 1.5);
+  EXPECT_DOUBLE_EQ(after - leap, 0.5);
+  const auto lc = leap.to_calendar(TimeScale::UTC);
+  EXPECT_EQ(lc.year, 2016);
+  EXPECT_EQ(lc.minute, 59);
+  EXPECT_DOUBLE_EQ(lc.second, 60.5);
+  EXPECT_EQ(after.to_calendar(TimeScale::UTC).second, 0.0);
   // GPST 2017-01-01 00:00:18 is UTC midnight; the GPST second before it is the leap second itself.
   EXPECT_EQ(after, GpsTime::from_calendar(2017, 1, 1, 0, 0, 18));
   EXPECT_EQ(GpsTime::from_calendar(2017, 1, 1, 0, 0, 16).to_calendar(TimeScale::UTC).second, 59.0);

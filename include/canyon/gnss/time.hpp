@@ -163,13 +163,16 @@ class GpsTime {
     const std::int64_t rem = ms - whole_utc * 1000;
     return from_seconds(whole_utc + detail::leap_seconds_at_utc(whole_utc), static_cast<double>(rem) * 1e-3);
   }
-  /// A calendar date and time of day in `scale`. For UTC the leap seconds at that date are added.
+  /// A calendar date and time of day in `scale`. For UTC the leap seconds at that date are added;
+  /// an inserted leap second is written 23:59:60 and maps to its own GPST second.
   static GpsTime from_calendar(int year, int month, int day, int hour, int minute, double second,
                                TimeScale scale = TimeScale::GPST) {
     const double wsec = std::floor(second);
     std::int64_t s = detail::gps_epoch_seconds_of(year, month, day) + hour * 3600 + minute * 60 +
                      static_cast<std::int64_t>(wsec);
     const double frac = second - wsec;
+    // second = 60 is an inserted leap second (23:59:60 UTC): it takes the old GPST - UTC.
+    const bool in_leap = wsec >= 60.0;
     switch (scale) {
       case TimeScale::GPST:
       case TimeScale::GST:
@@ -178,11 +181,11 @@ class GpsTime {
         s += kGpsMinusBdtS;
         break;
       case TimeScale::UTC:
-        s += detail::leap_seconds_at_utc(s);
+        s += detail::leap_seconds_at_utc(in_leap ? s - 1 : s);
         break;
       case TimeScale::GLONASST:
         s -= kGlonassMinusUtcS;
-        s += detail::leap_seconds_at_utc(s);
+        s += detail::leap_seconds_at_utc(in_leap ? s - 1 : s);
         break;
     }
     return from_seconds(s, frac);
@@ -259,8 +262,11 @@ class GpsTime {
   }
 
   /// Calendar date and time in `scale`.
+  /// During an inserted leap second UTC and GLONASST show 23:59:60 (second in [60, 61)).
   Calendar to_calendar(TimeScale scale = TimeScale::GPST) const noexcept {
     std::int64_t s = whole_;
+    const bool in_leap = (scale == TimeScale::UTC || scale == TimeScale::GLONASST) &&
+                         detail::leap_seconds_at_gpst(whole_ + 1) > detail::leap_seconds_at_gpst(whole_);
     switch (scale) {
       case TimeScale::GPST:
       case TimeScale::GST:
@@ -275,13 +281,14 @@ class GpsTime {
         s = glonass_whole();
         break;
     }
+    if (in_leap) --s;  // show the inserted second as :60 of the previous second's minute
     const std::int64_t days = detail::floor_div(s, kSecondsPerDay);
     const std::int64_t sod = s - days * kSecondsPerDay;
     Calendar c;
     detail::civil_from_days(days + detail::days_from_civil(1980, 1, 6), c.year, c.month, c.day);
     c.hour = static_cast<int>(sod / 3600);
     c.minute = static_cast<int>((sod % 3600) / 60);
-    c.second = static_cast<double>(sod % 60) + frac_;
+    c.second = static_cast<double>(sod % 60) + frac_ + (in_leap ? 1.0 : 0.0);
     return c;
   }
 
