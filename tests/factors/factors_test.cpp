@@ -57,7 +57,9 @@ TEST(PaperFactors, DopplerIsTimeDerivativeOfPseudorange) {
     const Eigen::Vector3d ps = kSat + kSatVel * t, pr = kRx + v_rx * t;
     return (ps - pr).norm() + 7.2921151467e-5 / 299792458.0 * (ps.x() * pr.y() - ps.y() * pr.x()) + drift * t;
   };
-  const double h = 1e-3;
+  // h = 0.05 s: rounding 2.4e7 m * 1e-16 / 0.1 s = 2e-8 m/s; truncation f3 h^2/6 with the third
+  // derivative f3 ~ |v|^3/r^2 = 2e-4 m/s^3 gives 1e-7 m/s.
+  const double h = 0.05;
   const double numeric = (range(h) - range(-h)) / (2 * h);
   const DopplerFactor f(position_key(0), velocity_key(0), clock_drift_key(0), 0.0, kSat, kSatVel, 0.1);
   const Eigen::Matrix<double, 1, 1> d(drift);
