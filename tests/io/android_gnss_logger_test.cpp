@@ -335,6 +335,7 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGoogleWorkedExample) {
   constexpr long long kWeekNs = 604800LL * 1000000000LL;
   std::size_t n = 0, compared = 0;
   long long max_sheet_dev_ns = 0;
+  double max_err_m = 0;
   while (csv.next()) {
     ++n;
     const long long tn = csv.integer(c_tn);
@@ -355,13 +356,14 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGoogleWorkedExample) {
     const double got = ours.at({tn, sv});
     if (std::isfinite(got)) {
       EXPECT_NEAR(got, expected_m, kMillimetre);
+      max_err_m = std::max(max_err_m, std::fabs(got - expected_m));
       ++compared;
     }
   }
   EXPECT_EQ(n, 1379u);
   EXPECT_GT(compared, 1300u);  // all state-15 (code lock + TOW) rows
-  std::printf("[ info ] worked example: %zu rows, %zu pseudoranges compared, sheet tRx rounding up to %lld ns\n", n,
-              compared, max_sheet_dev_ns);
+  std::printf("[ info ] worked example: %zu rows, %zu pseudoranges compared (max error %.3g m), sheet tRx rounding up to %lld ns\n",
+              n, compared, max_err_m, max_sheet_dev_ns);
 }
 
 // GSDC 2023 Pixel 7 Pro: device_gnss.csv was produced by Google from the same gnss_log.txt and holds
@@ -408,7 +410,7 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGsdc2023RawPseudorangeMeters) {
     }
   }
   EXPECT_GT(compared, 100u);
-  std::printf("[ info ] GSDC 2023: %zu between-satellite pseudorange differences compared, max spread %.6f m\n",
+  std::printf("[ info ] GSDC 2023: %zu between-satellite pseudorange differences compared, max spread %.3g m\n",
               compared, max_spread);
 }
 

@@ -36,8 +36,10 @@ std::size_t count_data_lines(const std::string& path) {  // lines after the head
 
 // Within each epoch, (reference - ours) must be one common value (a receiver-clock term) that is
 // an integer number of nanoseconds: see android_gnss_logger_test.cpp for why.
-std::size_t check_common_mode(const canyon::gnss::ObservationLog& log, const std::vector<double>& ref) {
+std::size_t check_common_mode(const canyon::gnss::ObservationLog& log, const std::vector<double>& ref,
+                              double* max_spread = nullptr) {
   std::size_t compared = 0;
+  if (max_spread) *max_spread = 0;
   for (const auto& ep : log.epochs) {
     double first = NAN;
     for (std::size_t i = ep.first; i < ep.first + ep.count; ++i) {
@@ -50,6 +52,7 @@ std::size_t check_common_mode(const canyon::gnss::ObservationLog& log, const std
         continue;
       }
       EXPECT_NEAR(d, first, kMillimetre) << log.signals[i].sat.to_string() << " " << log.signals[i].code.to_string();
+      if (max_spread) *max_spread = std::max(*max_spread, std::fabs(d - first));
       ++compared;
     }
   }
@@ -89,9 +92,11 @@ TEST(Gsdc, DeviceGnss2022ExactFieldsAndGoogleStates) {
   // Pseudoranges from the raw fields vs Google's RawPseudorangeMeters: common mode per epoch only.
   std::vector<double> ref;
   for (const auto& s : g.sat) ref.push_back(s.raw_pseudorange_m);
-  const std::size_t n = check_common_mode(g.log, ref);
+  double spread = 0;
+  const std::size_t n = check_common_mode(g.log, ref, &spread);
   EXPECT_EQ(n, 148u);  // 154 rows with RawPseudorangeMeters, minus one reference per epoch
-  std::printf("[ info ] GSDC 2022 device_gnss: %zu between-satellite differences agree with RawPseudorangeMeters\n", n);
+  std::printf("[ info ] GSDC 2022 device_gnss: %zu between-satellite differences vs RawPseudorangeMeters, max spread %.3g m\n",
+              n, spread);
 }
 
 TEST(Gsdc, DeviceGnss2023FloatFullBiasFallsBackToGooglePseudoranges) {
@@ -150,7 +155,7 @@ TEST(Gsdc, Derived2021AgainstGnssLogOneEpochLate) {
   EXPECT_GT(matched, 15u);
   // rawPrM is printed with 3 decimals: allow half a millimetre of rounding on each side.
   std::size_t n = 0;
-  double first = NAN;
+  double first = NAN, spread = 0;
   for (std::size_t i = 0; i < ref.size(); ++i) {
     const double dd = ref[i] - a.log.signals[i].pseudorange_m;
     if (!std::isfinite(dd)) continue;
@@ -159,11 +164,12 @@ TEST(Gsdc, Derived2021AgainstGnssLogOneEpochLate) {
       continue;
     }
     EXPECT_NEAR(dd, first, kMillimetre) << a.log.signals[i].sat.to_string();
+    spread = std::max(spread, std::fabs(dd - first));
     ++n;
   }
   EXPECT_GT(n, 10u);
-  std::printf("[ info ] GSDC 2021 derived: %zu between-satellite rawPrM differences agree; common term %.3f m\n", n,
-              first);
+  std::printf("[ info ] GSDC 2021 derived: %zu between-satellite rawPrM differences, max spread %.3g m; common term %.4f m\n",
+              n, spread, first);
 }
 
 TEST(Gsdc, DeviceImuSynthetic) {

@@ -384,6 +384,15 @@ TEST(RinexObs, SyntheticRinex2ManySatellitesAndObservationContinuation) {
   ASSERT_NE(r2, nullptr);
   EXPECT_NEAR(r2->carrier_phase_cycles, 0.8e8 + 1, kPrinted);
   EXPECT_TRUE(std::isnan(r2->carrier_frequency_hz));  // RINEX 2: no GLONASS channel known
+  {
+    RinexObsFile g = f;
+    int ch[33];
+    for (int& c : ch) c = canyon::gnss::kNoGlonassChannel;
+    ch[2] = -4;  // e.g. from a GLONASS navigation file
+    EXPECT_EQ(canyon::gnss::assign_glonass_channels(g.log, ch), 2u);  // R02 signals 1C and 2P (5X is not FDMA)
+    const auto* g2 = find(g, 0, {System::GLONASS, 2}, {'2', 'P'});
+    EXPECT_NEAR(g2->carrier_frequency_hz, 1246e6 - 4 * 0.4375e6, 1e-3);
+  }
   const auto* g1 = find(f, 0, {System::GPS, 1}, {'1', 'C'});
   ASSERT_NE(g1, nullptr);
   EXPECT_EQ(g1->lli[1], 1);

@@ -231,4 +231,21 @@ struct ObservationLog {
   }
 };
 
+/// Fills the FDMA channel and carrier frequency of GLONASS band-1/2 signals whose channel is unknown
+/// (RINEX 2 files, RINEX 3 files without GLONASS SLOT / FRQ #, old Android logs) from a slot ->
+/// channel table (index = slot 1..32, kNoGlonassChannel where unknown; e.g. from a GLONASS
+/// navigation file). Returns the number of signals updated.
+inline std::size_t assign_glonass_channels(ObservationLog& log, const int (&channel_of_slot)[33]) {
+  std::size_t n = 0;
+  for (auto& s : log.signals) {
+    if (s.sat.system != System::GLONASS || s.glonass_channel != kNoGlonassChannel) continue;
+    if (s.sat.prn < 1 || s.sat.prn > 32 || channel_of_slot[s.sat.prn] == kNoGlonassChannel) continue;
+    if (s.code.band != '1' && s.code.band != '2') continue;
+    s.glonass_channel = static_cast<std::int16_t>(channel_of_slot[s.sat.prn]);
+    s.carrier_frequency_hz = carrier_frequency_hz(System::GLONASS, s.code.band, s.glonass_channel);
+    ++n;
+  }
+  return n;
+}
+
 }  // namespace canyon::gnss

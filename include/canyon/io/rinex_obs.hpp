@@ -494,8 +494,8 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
                                         " of " + id->to_string(),
                          "not a number: '" + std::string(trim(f)) + "'");
       std::string_view lf = column_slice(src, off + 14, 1), sf = column_slice(src, off + 15, 1);
-      const std::uint8_t lli = (!lf.empty() && lf[0] >= '0' && lf[0] <= '9') ? lf[0] - '0' : 0;
-      const std::uint8_t ssi = (!sf.empty() && sf[0] >= '0' && sf[0] <= '9') ? sf[0] - '0' : 0;
+      const std::uint8_t lli = (!lf.empty() && lf[0] >= '0' && lf[0] <= '9') ? static_cast<std::uint8_t>(lf[0] - '0') : std::uint8_t{0};
+      const std::uint8_t ssi = (!sf.empty() && sf[0] >= '0' && sf[0] <= '9') ? static_cast<std::uint8_t>(sf[0] - '0') : std::uint8_t{0};
       if (blank) continue;
       if (L.type_signal[i] < 0) {
         ++N.unsupported_values;
