@@ -145,6 +145,7 @@ TEST(EphemerisStore, SelectionRules) {
   EXPECT_FALSE(store.find(base.sat, t0 + 4 * 7200.0 + 7300.0));
   EXPECT_FALSE(store.find(SatId{System::GPS, 8}, t0));
   EXPECT_FALSE(store.find(SatId{System::GLONASS, 7}, t0));
+  EXPECT_FALSE(satellite_state(store, base.sat, t0, std::nan(""), Band::L1).has_value());
 }
 
 TEST(EphemerisStore, GalileoMessagePreference) {

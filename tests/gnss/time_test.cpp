@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "canyon/gnss/time.hpp"
 
 using canyon::gnss::GpsTime;
@@ -152,4 +155,12 @@ TEST(GpsTime, GlonassTime) {
   EXPECT_EQ(c.hour, 1);
   // GPST 13:50:18 -> UTC 13:50:00 -> GLONASST 16:50:00.
   EXPECT_DOUBLE_EQ(GpsTime::from_calendar(2021, 4, 28, 13, 50, 18).glonass_tod_s(), 16 * 3600 + 50 * 60);
+}
+
+TEST(GpsTime, NonFiniteOffsetsThrow) {
+  GpsTime t = GpsTime::from_week_tow(2155, 0.0);
+  EXPECT_THROW(t += std::nan(""), canyon::Error);
+  EXPECT_THROW((void)(t + 1e300), canyon::Error);
+  EXPECT_THROW((void)GpsTime::from_seconds(0, std::numeric_limits<double>::infinity()), canyon::Error);
+  EXPECT_EQ(t, GpsTime::from_week_tow(2155, 0.0));  // unchanged after the failed +=
 }

@@ -117,9 +117,10 @@ inline double geometric_range_m(const Eigen::Vector3d& sat_m, const Eigen::Vecto
 /// with pseudorange `pseudorange_m`: t_tx = t_rx - P/c - dt_sv(t_tx), iterated (3 iterations bring
 /// dt_sv to < 1e-15 s since d(dt_sv)/dt ~ 1e-11). An error of the receiver clock of dt_r shifts
 /// the transmit time by dt_r, i.e. the position by ~3.9 km/s * dt_r along track (1 ms -> 3.9 m):
-/// pass the clock-corrected receive time if known.
+/// pass the clock-corrected receive time if known. Precondition: `eph` is set and pseudorange_m is
+/// finite (a non-finite value makes GpsTime throw canyon::Error).
 inline SatelliteState satellite_state(const EphemerisRef& eph, SatId sat, const GpsTime& receive_time,
-                                      double pseudorange_m, Band band) noexcept {
+                                      double pseudorange_m, Band band) {
   SatelliteState st;
   st.sat = sat;
   const GpsTime t_nominal = receive_time - pseudorange_m / kSpeedOfLight_mps;
@@ -147,6 +148,7 @@ inline SatelliteState satellite_state(const EphemerisRef& eph, SatId sat, const 
 inline std::optional<SatelliteState> satellite_state(const EphemerisStore& store, SatId sat,
                                                      const GpsTime& receive_time, double pseudorange_m,
                                                      Band band, const EphemerisSelection& sel = {}) {
+  if (!std::isfinite(pseudorange_m)) return std::nullopt;
   const GpsTime t_guess = receive_time - pseudorange_m / kSpeedOfLight_mps;
   const EphemerisRef eph = store.find(sat, t_guess, sel);
   if (!eph) return std::nullopt;

@@ -18,6 +18,8 @@
 #include <cstdio>
 #include <string>
 
+#include "canyon/util/error.hpp"
+
 namespace canyon::gnss {
 
 /// A time scale in which a calendar date or a week/tow can be expressed.
@@ -126,6 +128,7 @@ class GpsTime {
   GpsTime() = default;
 
   static GpsTime from_seconds(std::int64_t whole_s, double frac_s = 0.0) {
+    if (!(std::fabs(frac_s) < 1e15)) throw canyon::Error("GpsTime: non-finite or out-of-range seconds");
     GpsTime t;
     t.whole_ = whole_s;
     t.frac_ = frac_s;
@@ -134,6 +137,7 @@ class GpsTime {
   }
   /// Seconds since the GPS epoch given as one double (loses precision below ~1e-7 s at today's epochs).
   static GpsTime from_seconds_double(double s) {
+    if (!(std::fabs(s) < 1e15)) throw canyon::Error("GpsTime: non-finite or out-of-range seconds");
     const double w = std::floor(s);
     return from_seconds(static_cast<std::int64_t>(w), s - w);
   }
@@ -232,7 +236,9 @@ class GpsTime {
     return t;
   }
   GpsTime operator-(double dt_s) const { return *this + (-dt_s); }
+  /// Throws canyon::Error for a non-finite or absurd (> 1e15 s) offset instead of overflowing.
   GpsTime& operator+=(double dt_s) {
+    if (!(std::fabs(dt_s) < 1e15)) throw canyon::Error("GpsTime: adding a non-finite or out-of-range offset");
     const double w = std::floor(dt_s);
     whole_ += static_cast<std::int64_t>(w);
     frac_ += dt_s - w;
