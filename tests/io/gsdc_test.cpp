@@ -262,4 +262,16 @@ TEST(Truth, CanyonCsvRoundTripAndErrors) {
     f << "a,b\n1,2\n";
   }
   EXPECT_THROW(read_truth(bad), ParseError);
+  // Week/TOW time and ECEF position variant: geodetic computed from ECEF.
+  {
+    const Eigen::Vector3d x = canyon::gnss::geodetic_to_ecef({37.4 * M_PI / 180, -122.1 * M_PI / 180, 30.0});
+    std::ofstream f(bad);
+    f.precision(12);
+    f << "gps_week,tow_s,ecef_x_m,ecef_y_m,ecef_z_m\n2155,345600.5," << x.x() << "," << x.y() << "," << x.z() << "\n";
+  }
+  const TruthTrack e = read_truth(bad);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e.points[0].time, GpsTime::from_week_tow(2155, 345600.5));
+  EXPECT_NEAR(e.points[0].lat_deg, 37.4, 1e-9);
+  EXPECT_NEAR(e.points[0].height_m, 30.0, 1e-4);
 }

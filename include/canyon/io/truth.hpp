@@ -5,7 +5,8 @@
 /// GSDC 2021 `ground_truth.csv` (millisSinceGpsEpoch, latDeg, lngDeg, heightAboveWgs84EllipsoidM,
 /// speedMps, courseDegree), GSDC 2022/2023 `ground_truth.csv` (MessageType=Fix, Provider=GT,
 /// LatitudeDegrees, LongitudeDegrees, AltitudeMeters, SpeedMps, BearingDegrees, UnixTimeMillis) and
-/// canyon's plain CSV (gps_time_s, lat_deg, lon_deg, height_m [, vel_e_mps, vel_n_mps, vel_u_mps]),
+/// canyon's plain CSV (gps_time_s, lat_deg, lon_deg, height_m [, vel_e_mps, vel_n_mps, vel_u_mps]; also
+/// gps_week + tow_s or unix_time_ms for the time and ecef_x_m/y/z for the position),
 /// plus a writer of the plain CSV. `read_truth` picks the reader from the header.
 ///
 /// Heights are WGS-84 ellipsoidal (GSDC documents AltitudeMeters of its truth as ellipsoidal height).
@@ -118,34 +119,58 @@ inline TruthTrack read_gsdc2022_truth(CsvReader& csv) {
   return t;
 }
 
-/// canyon's plain truth CSV: gps_time_s (continuous GPS seconds since 1980-01-06), lat_deg, lon_deg,
-/// height_m, optional vel_e_mps, vel_n_mps, vel_u_mps.
+/// canyon's plain truth CSV. Time: `gps_time_s` (continuous GPS seconds since 1980-01-06, read
+/// without loss: whole and fractional parts apart), or `gps_week` + `tow_s`, or `unix_time_ms` (UTC).
+/// Position: `lat_deg`, `lon_deg`, `height_m` (WGS-84 ellipsoidal), or `ecef_x_m`, `ecef_y_m`,
+/// `ecef_z_m` (WGS-84 ECEF; geodetic computed). Optional velocity `vel_e_mps`, `vel_n_mps`, `vel_u_mps`.
 inline TruthTrack read_canyon_truth(CsvReader& csv) {
   TruthTrack t;
   t.source = csv.file();
   t.format = "canyon";
-  const auto c_t = csv.column("gps_time_s"), c_lat = csv.column("lat_deg"), c_lon = csv.column("lon_deg"),
-             c_h = csv.column("height_m");
+  const auto c_t = csv.find_column("gps_time_s"), c_w = csv.find_column("gps_week"), c_tow = csv.find_column("tow_s"),
+             c_unix = csv.find_column("unix_time_ms");
+  if (!c_t && !(c_w && c_tow) && !c_unix)
+    throw ParseError(csv.file(), csv.header_line(), "gps_time_s", "missing column (or gps_week + tow_s, or unix_time_ms)");
+  const auto c_lat = csv.find_column("lat_deg"), c_lon = csv.find_column("lon_deg"), c_h = csv.find_column("height_m");
+  const auto c_x = csv.find_column("ecef_x_m"), c_y = csv.find_column("ecef_y_m"), c_z = csv.find_column("ecef_z_m");
+  const bool geo = c_lat && c_lon;
+  if (!geo && !(c_x && c_y && c_z))
+    throw ParseError(csv.file(), csv.header_line(), "lat_deg", "missing column (or ecef_x_m, ecef_y_m, ecef_z_m)");
   const auto c_ve = csv.find_column("vel_e_mps"), c_vn = csv.find_column("vel_n_mps"), c_vu = csv.find_column("vel_u_mps");
   while (csv.next()) {
     TruthPoint p;
     p.line = csv.line();
-    // Split the text at the decimal point so whole seconds stay exact (a double holds ~0.1 us here).
-    std::string_view s = trim(csv.str(c_t));
-    const std::size_t dot = s.find('.');
-    std::int64_t whole = 0;
-    double frac = 0;
-    if (!parse_int64(s.substr(0, dot), whole)) csv.bad(c_t, "not a time in seconds");
-    if (dot != std::string_view::npos && dot + 1 < s.size()) {
-      if (!parse_double("0" + std::string(s.substr(dot)), frac)) csv.bad(c_t, "not a time in seconds");
-      if (!s.empty() && s[0] == '-') frac = -frac;
+    if (c_t) {
+      // Split the text at the decimal point so whole seconds stay exact (a double holds ~0.1 us here).
+      std::string_view s = trim(csv.str(*c_t));
+      const std::size_t dot = s.find('.');
+      std::int64_t whole = 0;
+      double frac = 0;
+      if (!parse_int64(s.substr(0, dot), whole)) csv.bad(*c_t, "not a time in seconds");
+      if (dot != std::string_view::npos && dot + 1 < s.size()) {
+        if (!parse_double("0" + std::string(s.substr(dot)), frac)) csv.bad(*c_t, "not a time in seconds");
+        if (!s.empty() && s[0] == '-') frac = -frac;
+      }
+      p.time = gnss::GpsTime::from_seconds(whole, frac);
+    } else if (c_w && c_tow) {
+      p.time = gnss::GpsTime::from_week_tow(static_cast<int>(csv.integer(*c_w)), csv.required_number(*c_tow));
+    } else {
+      p.time = gnss::GpsTime::from_unix_ms(csv.integer(*c_unix));
     }
-    p.time = gnss::GpsTime::from_seconds(whole, frac);
-    p.lat_deg = csv.required_number(c_lat);
-    p.lon_deg = csv.required_number(c_lon);
-    p.height_m = csv.number(c_h);
-    detail::check_lat_lon(csv, c_lat, c_lon, p);
-    detail::finish_truth_point(p);
+    if (geo) {
+      p.lat_deg = csv.required_number(*c_lat);
+      p.lon_deg = csv.required_number(*c_lon);
+      p.height_m = c_h ? csv.number(*c_h) : NAN;
+      detail::check_lat_lon(csv, *c_lat, *c_lon, p);
+      detail::finish_truth_point(p);
+    } else {
+      p.ecef_m = Eigen::Vector3d(csv.required_number(*c_x), csv.required_number(*c_y), csv.required_number(*c_z));
+      if (p.ecef_m.norm() < 6.0e6 || p.ecef_m.norm() > 7.0e6) csv.bad(*c_x, "ECEF position not near the Earth's surface");
+      const gnss::Geodetic g = gnss::ecef_to_geodetic(p.ecef_m);
+      p.lat_deg = g.lat_rad * gnss::kRadToDeg;
+      p.lon_deg = g.lon_rad * gnss::kRadToDeg;
+      p.height_m = g.height_m;
+    }
     if (c_ve && c_vn) p.vel_enu_mps = Eigen::Vector3d(csv.number(*c_ve), csv.number(*c_vn), c_vu ? csv.number(*c_vu) : NAN);
     t.points.push_back(p);
   }
@@ -157,7 +182,8 @@ inline TruthTrack read_truth(const std::string& path) {
   CsvReader csv = CsvReader::open(path);
   if (csv.has_column("millisSinceGpsEpoch") && csv.has_column("latDeg")) return read_gsdc2021_truth(csv);
   if (csv.has_column("UnixTimeMillis") && csv.has_column("LatitudeDegrees")) return read_gsdc2022_truth(csv);
-  if (csv.has_column("gps_time_s")) return read_canyon_truth(csv);
+  if (csv.has_column("gps_time_s") || csv.has_column("tow_s") || csv.has_column("unix_time_ms"))
+    return read_canyon_truth(csv);
   throw ParseError(path, csv.header_line(), "",
                    "not a known truth format (expected GSDC 2021/2022 ground_truth.csv or gps_time_s,lat_deg,lon_deg,height_m)");
 }
