@@ -12,7 +12,9 @@
 
 #include "canyon/gnss/ionosphere.hpp"
 #include "canyon/gnss/troposphere.hpp"
+#include "canyon/gnss/frames.hpp"
 #include "canyon/gnss/weighting.hpp"
+#include "canyon/io/rinex_nav.hpp"
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;
@@ -147,4 +149,32 @@ TEST(Weighting, GoGpsModel) {
   EXPECT_TRUE(mask.accepts(15.0 * kDegToRad, 20.0));
   EXPECT_FALSE(mask.accepts(14.9 * kDegToRad, 40.0));
   EXPECT_FALSE(mask.accepts(40.0 * kDegToRad, 19.9));
+}
+
+// Google's IonosphericDelayMeters in GSDC 2022 device_gnss.csv is GPS Klobuchar with the coefficients
+// of the day's GPS nav header (brdc1190.21n ION ALPHA/BETA), evaluated at the WLS position with
+// Google's own az/el, scaled by (f_L1/f)^2 for every constellation (GPS L1/L5, GLONASS G1, BeiDou
+// B1I, Galileo E1/E5a). Agreement < 1 mm (measured ~1e-4 m: WLS position and az/el rounding).
+// Google's TroposphericDelayMeters is NOT Saastamoinen: it is ~3 % larger at high elevation (see
+// docs/parts/results-gnss-models.md); not asserted.
+TEST(AtmosphereTest, KlobucharMatchesGoogleDerived2022) {
+  const auto nav = canyon::io::read_rinex_nav(canyon_test::data_path("gsdc-excerpts/rinex/nav/brdc1190.21n"));
+  ASSERT_TRUE(nav.header.gps_iono.valid());
+  const auto rows = canyon_test::read_named_csv(canyon_test::data_path("gsdc-excerpts/google_decimeter_2022/device_gnss.csv"));
+  int n = 0;
+  double max_d = 0.0;
+  for (const auto& r : rows) {
+    if (r.at("SvPositionXEcefMeters").empty() || r.at("IonosphericDelayMeters").empty()) continue;
+    const Eigen::Vector3d rx(std::stod(r.at("WlsPositionXEcefMeters")), std::stod(r.at("WlsPositionYEcefMeters")),
+                             std::stod(r.at("WlsPositionZEcefMeters")));
+    const GpsTime t = GpsTime::from_gps_nanos(static_cast<std::int64_t>(std::stod(r.at("ArrivalTimeNanosSinceGpsEpoch"))));
+    const AzEl ae{std::stod(r.at("SvAzimuthDegrees")) * kDegToRad, std::stod(r.at("SvElevationDegrees")) * kDegToRad};
+    const double f = std::stod(r.at("CarrierFrequencyHz"));
+    const double ion = scale_iono_delay(klobuchar_delay_m(nav.header.gps_iono, ecef_to_geodetic(rx), ae, t), kFreqL1_hz, f);
+    max_d = std::max(max_d, std::fabs(ion - std::stod(r.at("IonosphericDelayMeters"))));
+    ++n;
+  }
+  std::printf("Google iono: %d signals, max |d| %.2e m\n", n, max_d);
+  EXPECT_GE(n, 150);  // all rows with a satellite state (154)
+  EXPECT_LT(max_d, 1e-3);
 }
