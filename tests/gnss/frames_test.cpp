@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 
 #include "canyon/gnss/frames.hpp"
+#include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;
 
@@ -63,4 +64,26 @@ TEST(Frames, EnuAndAzimuthElevation) {
   EXPECT_LT(w.elevation_rad, 0.0);
   const AzEl n = azimuth_elevation(ref, g, enu_to_ecef(Eigen::Vector3d(0, 2e7, 0), ref));
   EXPECT_NEAR(n.azimuth_rad, 0.0, 1e-12);
+}
+
+// Google's SvElevationDegrees / SvAzimuthDegrees (GSDC 2022 device_gnss.csv) are computed from the
+// WLS receiver position and the (transmit-frame) satellite position of the same row: our
+// geodetic/ENU/azimuth-elevation chain reproduces them to 1e-9 deg (measured ~1e-13 deg; both are
+// double-precision WGS-84 computations). Using the receive-frame rotated position instead would
+// differ by up to ~2e-3 deg, so this also documents which position Google used.
+TEST(Frames, AzimuthElevationMatchesGoogle) {
+  const auto rows = canyon_test::read_named_csv(canyon_test::data_path("gsdc-excerpts/google_decimeter_2022/device_gnss.csv"));
+  int n = 0;
+  for (const auto& r : rows) {
+    if (r.at("SvPositionXEcefMeters").empty()) continue;
+    const Eigen::Vector3d sat(std::stod(r.at("SvPositionXEcefMeters")), std::stod(r.at("SvPositionYEcefMeters")),
+                              std::stod(r.at("SvPositionZEcefMeters")));
+    const Eigen::Vector3d rx(std::stod(r.at("WlsPositionXEcefMeters")), std::stod(r.at("WlsPositionYEcefMeters")),
+                             std::stod(r.at("WlsPositionZEcefMeters")));
+    const AzEl ae = azimuth_elevation(rx, sat);
+    EXPECT_NEAR(ae.elevation_rad * kRadToDeg, std::stod(r.at("SvElevationDegrees")), 1e-9);
+    EXPECT_NEAR(ae.azimuth_rad * kRadToDeg, std::stod(r.at("SvAzimuthDegrees")), 1e-9);
+    ++n;
+  }
+  EXPECT_GE(n, 150);
 }
