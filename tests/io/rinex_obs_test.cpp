@@ -308,6 +308,7 @@ std::string blank16() { return std::string(16, ' '); }
 
 TEST(RinexObs, SyntheticRinex3EventsFlagsClockBlankAndUnknownSystem) {
   std::string t = rinex3_header();
+  t.insert(t.find(pad("", 60) + "END OF HEADER"), hdr("     1", "RCV CLOCK OFFS APPL"));
   t += "> 2020 01 01 00 00  0.0000000  0  3       0.000000123456\n";
   t += "G01" + obs(20000000.123, ' ', '5') + obs(100.250, '1', '3') + obs(-500.5) + obs(45.0) + "\n";
   t += "R01" + obs(21000000.0) + "\n";          // phase blank (line ends early)
@@ -324,6 +325,9 @@ TEST(RinexObs, SyntheticRinex3EventsFlagsClockBlankAndUnknownSystem) {
   ASSERT_EQ(f.log.size(), 2u);
   EXPECT_NEAR(f.log.epochs[0].receiver_clock_offset_s, 0.000000123456, 1e-15);
   EXPECT_TRUE(std::isnan(f.log.epochs[1].receiver_clock_offset_s));
+  ASSERT_TRUE(f.header.receiver_clock_offset_applied.has_value());
+  EXPECT_EQ(*f.header.receiver_clock_offset_applied, 1);
+  EXPECT_EQ(f.log.find(0, {System::GPS, 1}, {'1', 'C'}), find(f, 0, {System::GPS, 1}, {'1', 'C'}));
   EXPECT_EQ(f.log.epochs[1].flag, 1);
   EXPECT_EQ(f.counts.skipped_unknown_system, 1u);
   EXPECT_EQ(f.counts.epoch_flags[5], 1u);

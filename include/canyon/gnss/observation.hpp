@@ -224,6 +224,12 @@ struct ObservationLog {
     ++epochs.back().count;
     return signals.back();
   }
+  /// The measurement of `sat` on `code` at epoch `epoch`, nullptr if absent (linear in the epoch's size).
+  const SignalObservation* find(std::size_t epoch, SatId sat, SignalCode code) const noexcept {
+    for (const auto& s : signals_of(epoch))
+      if (s.sat == sat && s.code == code) return &s;
+    return nullptr;
+  }
   /// Removes the last epoch and its measurements (precondition: it is the last one added).
   void drop_last_epoch() {
     signals.resize(epochs.back().first);

@@ -589,18 +589,32 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
   };
 
   // ---- sensor records --------------------------------------------------------------------------
-  struct ImuRow {
-    std::int64_t utc_ms;
-    std::optional<std::int64_t> elapsed_ns;
-    Eigen::Vector3d v, b;
-    bool has_bias;
+  // Sensor samples go straight into their series; their raw time keys are kept aside (16 bytes a
+  // sample) until the boot-clock-to-GPS mapping is known at the end of the file.
+  struct SeriesTimes {
+    std::vector<std::int64_t> elapsed_ns;  // -1 if the row has no elapsedRealtimeNanos
+    std::vector<std::int64_t> utc_ms;
   };
-  std::map<std::string, std::vector<ImuRow>> imu_rows;
+  std::array<SeriesTimes, 6> series_times;
+  auto series_of = [&](const std::string& type, SeriesTimes*& times) -> pdr::ImuSeries& {
+    const bool uncal = type.rfind("Uncal", 0) == 0;
+    pdr::ImuLog& L = uncal ? out.imu_uncalibrated : out.imu;
+    const int k = (type.find("Accel") != std::string::npos) ? 0 : (type.find("Mag") != std::string::npos) ? 1 : 2;
+    times = &series_times[static_cast<std::size_t>(k + (uncal ? 3 : 0))];
+    return k == 0 ? L.accel_mps2 : k == 1 ? L.mag_ut : L.gyro_radps;
+  };
   struct TimedRow {
     std::int64_t utc_ms;
     std::optional<std::int64_t> elapsed_ns;
   };
   std::vector<TimedRow> orient_times;
+  std::vector<std::int64_t> boot_offsets;  // utc_ms * 1e6 - elapsed_ns, sampled
+  std::size_t boot_offset_rows = 0;
+  auto note_offset = [&](std::int64_t utc_ms, std::int64_t elapsed_ns) {
+    // Keep all of the first 100000, then every 16th: the median needs no more.
+    if (utc_ms <= 0) return;
+    if (boot_offset_rows++ < 100000 || boot_offset_rows % 16 == 0) boot_offsets.push_back(utc_ms * 1000000 - elapsed_ns);
+  };
 
   auto handle_imu = [&](const std::string& type) {
     const auto& C = *cur_cols;
@@ -612,13 +626,16 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     const int first = std::max(i_utc, i_el) + 1;
     if (static_cast<int>(C.size()) < first + (uncal ? 6 : 3))
       throw ParseError(name, cur_line, type, "header has too few value columns");
-    ImuRow r;
-    r.utc_ms = i_utc >= 0 ? *i64(i_utc, true) : 0;
-    r.elapsed_ns = i64(i_el, false);
-    r.v = Eigen::Vector3d(num(first), num(first + 1), num(first + 2));
-    r.has_bias = uncal;
-    r.b = uncal ? Eigen::Vector3d(num(first + 3), num(first + 4), num(first + 5)) : Eigen::Vector3d::Zero();
-    imu_rows[type].push_back(r);
+    const std::int64_t utc = i_utc >= 0 ? *i64(i_utc, true) : 0;
+    const auto el = i64(i_el, false);
+    const Eigen::Vector3d v(num(first), num(first + 1), num(first + 2));
+    SeriesTimes* times = nullptr;
+    pdr::ImuSeries& S = series_of(type, times);
+    if (uncal) S.push_back(0.0, v, Eigen::Vector3d(num(first + 3), num(first + 4), num(first + 5)));
+    else S.push_back(0.0, v);
+    times->elapsed_ns.push_back(el ? *el : -1);
+    times->utc_ms.push_back(utc);
+    if (el) note_offset(utc, *el);
   };
 
   auto time_from_utc = [](std::int64_t utc_ms) { return GpsTime::from_unix_ms(utc_ms); };
@@ -799,48 +816,41 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
   }
 
   // ---- IMU series: time from elapsedRealtimeNanos mapped to GPS time -----------------------------
-  // utcTimeMillis is the logging time (ms); elapsedRealtimeNanos the sensor event time (ns, boot
-  // clock). The boot-clock-to-UTC offset is taken as the median of (utc_ms * 1e6 - elapsed_ns) over
-  // all sensor rows: robust to logging delays, ~1 ms absolute, exact relative spacing.
-  std::vector<std::int64_t> offs;
-  for (const auto& [t, rows] : imu_rows)
-    for (const auto& r : rows)
-      if (r.elapsed_ns && r.utc_ms > 0) offs.push_back(r.utc_ms * 1000000 - *r.elapsed_ns);
+  // utcTimeMillis is the logging time (ms, truncated); elapsedRealtimeNanos the sensor event time
+  // (ns, boot clock). The boot-clock-to-UTC offset is the median of (utc_ms * 1e6 - elapsed_ns) over
+  // the sensor rows: robust to logging delays, ~1 ms absolute (the median logging latency), exact
+  // relative spacing. Rows without elapsedRealtimeNanos use utcTimeMillis (1 ms resolution).
   for (const auto& r : orient_times)
-    if (r.elapsed_ns && r.utc_ms > 0) offs.push_back(r.utc_ms * 1000000 - *r.elapsed_ns);
+    if (r.elapsed_ns) note_offset(r.utc_ms, *r.elapsed_ns);
   std::optional<std::int64_t> boot_to_unix_ns;
-  if (!offs.empty()) {
-    std::nth_element(offs.begin(), offs.begin() + offs.size() / 2, offs.end());
-    boot_to_unix_ns = offs[offs.size() / 2];
+  if (!boot_offsets.empty()) {
+    std::nth_element(boot_offsets.begin(), boot_offsets.begin() + boot_offsets.size() / 2, boot_offsets.end());
+    boot_to_unix_ns = boot_offsets[boot_offsets.size() / 2];
   }
-  auto gps_of = [&](std::int64_t utc_ms, const std::optional<std::int64_t>& el) {
-    if (el && boot_to_unix_ns) {
-      const std::int64_t unix_ns = *el + *boot_to_unix_ns;
+  auto gps_of = [&](std::int64_t utc_ms, std::int64_t el) {
+    if (el >= 0 && boot_to_unix_ns) {
+      const std::int64_t unix_ns = el + *boot_to_unix_ns;
       const std::int64_t ms = gnss::detail::floor_div(unix_ns, 1000000);
       return GpsTime::from_unix_ms(ms) + static_cast<double>(unix_ns - ms * 1000000) * 1e-9;
     }
     return GpsTime::from_unix_ms(utc_ms);
   };
   for (std::size_t i = 0; i < out.orientations.size(); ++i)
-    out.orientations[i].time = gps_of(orient_times[i].utc_ms, orient_times[i].elapsed_ns);
+    out.orientations[i].time = gps_of(orient_times[i].utc_ms, orient_times[i].elapsed_ns.value_or(-1));
+  // One origin for every series (whole second at or before the earliest sample).
   std::optional<GpsTime> origin;
-  for (const auto& [t, rows] : imu_rows)
-    for (const auto& r : rows) {
-      GpsTime g = gps_of(r.utc_ms, r.elapsed_ns);
+  for (const auto& st : series_times)
+    for (std::size_t i = 0; i < st.utc_ms.size(); ++i) {
+      const GpsTime g = gps_of(st.utc_ms[i], st.elapsed_ns[i]);
       if (!origin || g < *origin) origin = g;
     }
-  if (origin) *origin = GpsTime::from_seconds(origin->whole_s(), 0.0);
-  for (const auto& [type, rows] : imu_rows) {
-    pdr::ImuLog& L = type.rfind("Uncal", 0) == 0 ? out.imu_uncalibrated : out.imu;
-    pdr::ImuSeries& S = (type.find("Accel") != std::string::npos) ? L.accel_mps2
-                        : (type.find("Mag") != std::string::npos) ? L.mag_ut
-                                                                   : L.gyro_radps;
-    S.origin = *origin;
-    S.reserve(rows.size());
-    for (const auto& r : rows) {
-      const double t = gps_of(r.utc_ms, r.elapsed_ns) - *origin;
-      if (r.has_bias) S.push_back(t, r.v, r.b);
-      else S.push_back(t, r.v);
+  if (origin) {
+    *origin = GpsTime::from_seconds(origin->whole_s(), 0.0);
+    for (const char* type : {"Accel", "Mag", "Gyro", "UncalAccel", "UncalMag", "UncalGyro"}) {
+      SeriesTimes* times = nullptr;
+      pdr::ImuSeries& S = series_of(type, times);
+      S.origin = *origin;
+      for (std::size_t i = 0; i < S.t_s.size(); ++i) S.t_s[i] = gps_of(times->utc_ms[i], times->elapsed_ns[i]) - *origin;
     }
   }
   return out;

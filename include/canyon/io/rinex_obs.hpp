@@ -67,6 +67,9 @@ struct RinexObsHeader {
   std::optional<gnss::GpsTime> time_of_first_obs, time_of_last_obs;
   std::optional<int> leap_seconds;
   std::string signal_strength_unit;
+  /// RCV CLOCK OFFS APPL: 1 if epoch times, code and phase were corrected by the receiver clock
+  /// offset written in the epoch lines, 0 if not, nullopt if the header does not say.
+  std::optional<int> receiver_clock_offset_applied;
   /// Observation types per system (index = gnss::System). RINEX 2: the same list for every system.
   std::array<std::vector<RinexObsType>, gnss::kNumSystems> obs_types;
   /// RINEX 2 `# / TYPES OF OBSERV` as written (empty for RINEX 3).
@@ -379,6 +382,8 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       (first ? H.time_of_first_obs : H.time_of_last_obs) = t;
     } else if (label == "LEAP SECONDS") {
       H.leap_seconds = inum(column_slice(l, 0, 6), lineno, "LEAP SECONDS");
+    } else if (label == "RCV CLOCK OFFS APPL") {
+      H.receiver_clock_offset_applied = inum(column_slice(l, 0, 6), lineno, "RCV CLOCK OFFS APPL");
     } else if (label == "SIGNAL STRENGTH UNIT") {
       H.signal_strength_unit = std::string(trim(column_slice(l, 0, 20)));
     } else if (label == "GLONASS SLOT / FRQ #") {
