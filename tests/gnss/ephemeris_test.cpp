@@ -37,9 +37,10 @@ double rms(const std::vector<double>& v) {
 
 }  // namespace
 
-// Analytic Kepler velocity vs a central difference of the position (h = 0.5 s: truncation error
-// ~ a h^2 / 6 ~ 1e-5 m/s), for GPS, Galileo, BeiDou MEO/IGSO and the rotated BeiDou GEO orbits; the
-// clock drift vs a difference of the clock bias.
+// Analytic Kepler velocity vs a central difference of the position (step +-0.5 s: truncation error
+// jerk * h^2 / 6 ~ 8e-5 m/s^3 * 0.25 / 6 ~ 4e-6 m/s), for GPS, Galileo, BeiDou MEO/IGSO and the
+// rotated BeiDou GEO orbits: bound 2e-5 m/s (measured < 1e-6 m/s with a 0.05 s step); the clock
+// drift vs a difference of the clock bias.
 TEST(KeplerEphemeris, VelocityAndDriftAreDerivatives) {
   const auto& d = nav("nagoya-septentrio-static/base.nav");
   int checked = 0, geo = 0;
@@ -47,7 +48,7 @@ TEST(KeplerEphemeris, VelocityAndDriftAreDerivatives) {
     const GpsTime t = e.toe + 1234.5;
     const auto a = evaluate(e, t), m = evaluate(e, t - 0.5), p = evaluate(e, t + 0.5);
     const Eigen::Vector3d v_num = (p.position_m - m.position_m) / 1.0;
-    EXPECT_LT((a.velocity_mps - v_num).norm(), 1e-3) << e.sat.to_string();
+    EXPECT_LT((a.velocity_mps - v_num).norm(), 2e-5) << e.sat.to_string();
     EXPECT_NEAR(a.clock_drift_sps, (p.clock_bias_s - m.clock_bias_s) / 1.0, 1e-15) << e.sat.to_string();
     ++checked;
     geo += e.is_beidou_geo() ? 1 : 0;
@@ -95,7 +96,8 @@ TEST(KeplerEphemeris, BeidouGeo) {
 }
 
 // GLONASS: integrating to t and back to tb returns the broadcast state (RK4 with 60 s steps is
-// reversible to < 1 mm over 15 min); velocity from integration is consistent with positions.
+// reversible to < 1 mm over 15 min); the integrated velocity is the derivative of the integrated
+// position (bound 2e-5 m/s, as for Kepler above).
 TEST(GlonassEphemeris, IntegrationConsistency) {
   const auto& d = nav("nagoya-septentrio-static/base.nav");
   ASSERT_FALSE(d.ephemerides.glonass().empty());
@@ -103,7 +105,7 @@ TEST(GlonassEphemeris, IntegrationConsistency) {
     const auto s0 = evaluate(e, e.toe);
     EXPECT_LT((s0.position_m - e.position_m).norm(), 1e-9);
     const auto a = evaluate(e, e.toe + 900.0), m = evaluate(e, e.toe + 899.5), p = evaluate(e, e.toe + 900.5);
-    EXPECT_LT((a.velocity_mps - (p.position_m - m.position_m)).norm(), 2e-3) << e.sat.to_string();
+    EXPECT_LT((a.velocity_mps - (p.position_m - m.position_m)).norm(), 2e-5) << e.sat.to_string();
     EXPECT_NEAR(a.position_m.norm(), 25.5e6, 0.3e6);  // GLONASS orbit radius 25 510 km
     GlonassEphemeris back = e;
     back.toe = e.toe + 900.0;
@@ -179,8 +181,9 @@ TEST(EphemerisStore, GalileoMessagePreference) {
 // transmission time in the ECEF frame OF THE TRANSMISSION TIME (no Earth-rotation correction): our
 // state agrees to < 1 mm, whereas rotated into the receive-time frame it differs by 80-150 m.
 // SvClockBiasMeters = c (dt_sv incl. relativistic term - group delay of the signal) [L1: TGD,
-// L5: (f1/f5)^2 TGD]: agreement < 1 mm. Velocities agree to ~1 mm/s (Google apparently neglects a
-// small term; the analytic derivative is checked above), drift to 1e-5 m/s.
+// L5: (f1/f5)^2 TGD]: agreement < 1 mm. Velocities agree to ~1 mm/s: ours is the exact derivative of
+// the orbit (VelocityAndDriftAreDerivatives, < 1e-6 m/s), so Google's velocity carries a ~1 mm/s
+// approximation; drift to 1e-5 m/s.
 TEST(SatelliteState, MatchesGoogleDerived2022) {
   const auto& d = nav("gsdc-excerpts/rinex/nav/brdc1190.21n");
   const auto rows = canyon_test::read_named_csv(data_path("gsdc-excerpts/google_decimeter_2022/device_gnss.csv"));
