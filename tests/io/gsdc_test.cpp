@@ -190,6 +190,18 @@ TEST(Gsdc, DeviceImuSynthetic) {
   EXPECT_DOUBLE_EQ(g.imu.mag_ut.bias[0].z(), 3.0);
   EXPECT_EQ(g.unknown_rows, 1u);
   EXPECT_EQ(g.imu.accel_mps2.time(0), GpsTime::from_unix_ms(1694113198000));
+  // With elapsedRealtimeNanos: ns spacing kept, absolute time from the median offset.
+  {
+    std::ofstream f(path);
+    f << "MessageType,utcTimeMillis,elapsedRealtimeNanos,MeasurementX,MeasurementY,MeasurementZ,BiasX,BiasY,BiasZ\n"
+         "UncalAccel,1694113198000,5000000000123,0.1,0.2,9.8,0,0,0\n"
+         "UncalAccel,1694113198003,5000002500456,0.1,0.2,9.8,0,0,0\n"
+         "UncalAccel,1694113198005,5000005000789,0.1,0.2,9.8,0,0,0\n";
+  }
+  const GsdcImu h = read_gsdc_device_imu(path);
+  ASSERT_EQ(h.imu.accel_mps2.size(), 3u);
+  EXPECT_NEAR(h.imu.accel_mps2.time(1) - h.imu.accel_mps2.time(0), 2500333e-9, 1e-9);
+  EXPECT_NEAR(h.imu.accel_mps2.time(0) - GpsTime::from_unix_ms(1694113198000), 0.0, 1e-3);
 }
 
 TEST(Truth, Gsdc2021Pixel5GroundTruth) {
