@@ -185,6 +185,9 @@ TEST(AndroidGnssLogger, VersionsSensorsAndFields) {
     EXPECT_NEAR(s.doppler_hz, 384.09503173828125 / (kC / 1575.42e6), 1e-9);
     EXPECT_NEAR(s.pseudorange_sigma_m, 13e-9 * kC, 1e-9);
     EXPECT_EQ(a.log.epochs[0].clock_discontinuity_count, 188);
+    EXPECT_EQ(canyon::io::summary(a.raw_report),
+              "raw 1379, stored 1379, with pseudorange 1376, clock discontinuities 214; sv time uncertainty 3");
+    // (duty-cycled log: the hardware clock restarts between most epochs)
   }
   {
     // Mi 8, v2.0.0.1: dual frequency; GLONASS FCN-only svids (93-106) cannot be identified.

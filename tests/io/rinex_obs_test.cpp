@@ -425,6 +425,13 @@ TEST(RinexObs, MalformedInputNamesFileLineAndField) {
                hl + 3, "satellite records");
   // Bad epoch second.
   expect_error(h + "> 2020 01 01 00 00  x.0000000  0  1\n", hl + 1, "epoch second");
+  // Truncated epoch line.
+  expect_error(h + "> 2020 01 01 00\n", hl + 1, "epoch minute");
+  // Truncated RINEX 2 satellite list (announces 3, lists 2).
+  expect_error(hdr("     2.11           OBSERVATION DATA    G (GPS)", "RINEX VERSION / TYPE") +
+                   hdr("     1    C1", "# / TYPES OF OBSERV") + hdr("", "END OF HEADER") +
+                   " 20  1  1  0  0  0.0000000  0  3G01G02\n",
+               4, "satellite list");
   // Missing END OF HEADER.
   expect_error(hdr("     3.04           OBSERVATION DATA    M", "RINEX VERSION / TYPE") +
                    hdr("G    1 C1C", "SYS / # / OBS TYPES"),

@@ -117,6 +117,19 @@ struct AndroidRawReport {
   std::size_t msec_ambiguities_resolved = 0;
 };
 
+/// One line per non-zero reason, e.g. "raw 1379, stored 1379, with pseudorange 1376; sv time uncertainty 3".
+inline std::string summary(const AndroidRawReport& r) {
+  std::string s = "raw " + std::to_string(r.raw_rows) + ", stored " + std::to_string(r.measurements) +
+                  ", with pseudorange " + std::to_string(r.with_pseudorange);
+  if (r.msec_ambiguities_resolved) s += ", ms ambiguities resolved " + std::to_string(r.msec_ambiguities_resolved);
+  if (r.epochs_without_clock) s += ", epochs without clock " + std::to_string(r.epochs_without_clock);
+  if (r.clock_discontinuities) s += ", clock discontinuities " + std::to_string(r.clock_discontinuities);
+  for (int i = 0; i < kNumAndroidRejects; ++i)
+    if (r.total[static_cast<std::size_t>(i)])
+      s += std::string("; ") + to_string(static_cast<AndroidReject>(i)) + " " + std::to_string(r.total[static_cast<std::size_t>(i)]);
+  return s;
+}
+
 /// A Fix record (the phone's own position).
 struct AndroidFix {
   std::string provider;
@@ -628,10 +641,14 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
       throw ParseError(name, cur_line, type, "header has too few value columns");
     const std::int64_t utc = i_utc >= 0 ? *i64(i_utc, true) : 0;
     const auto el = i64(i_el, false);
-    const Eigen::Vector3d v(num(first), num(first + 1), num(first + 2));
+    auto vec3 = [&](int i0) {  // components parsed in order: an error names the first bad column
+      const double x = num(i0), y = num(i0 + 1), z = num(i0 + 2);
+      return Eigen::Vector3d(x, y, z);
+    };
+    const Eigen::Vector3d v = vec3(first);
     SeriesTimes* times = nullptr;
     pdr::ImuSeries& S = series_of(type, times);
-    if (uncal) S.push_back(0.0, v, Eigen::Vector3d(num(first + 3), num(first + 4), num(first + 5)));
+    if (uncal) S.push_back(0.0, v, vec3(first + 3));
     else S.push_back(0.0, v);
     times->elapsed_ns.push_back(el ? *el : -1);
     times->utc_ms.push_back(utc);

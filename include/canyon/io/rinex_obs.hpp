@@ -315,14 +315,16 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       H.antenna_number = std::string(trim(column_slice(l, 0, 20)));
       H.antenna_type = std::string(trim(column_slice(l, 20, 20)));
     } else if (label == "APPROX POSITION XYZ") {
-      Eigen::Vector3d p(num(column_slice(l, 0, 14), lineno, "APPROX POSITION X"),
-                        num(column_slice(l, 14, 14), lineno, "APPROX POSITION Y"),
-                        num(column_slice(l, 28, 14), lineno, "APPROX POSITION Z"));
+      const double x = num(column_slice(l, 0, 14), lineno, "APPROX POSITION X");
+      const double y = num(column_slice(l, 14, 14), lineno, "APPROX POSITION Y");
+      const double z = num(column_slice(l, 28, 14), lineno, "APPROX POSITION Z");
+      const Eigen::Vector3d p(x, y, z);
       if (p.norm() > 0) H.approx_position_ecef_m = p; else H.approx_position_ecef_m.reset();
     } else if (label == "ANTENNA: DELTA H/E/N") {
-      H.antenna_delta_hen_m = Eigen::Vector3d(num(column_slice(l, 0, 14), lineno, "ANTENNA DELTA H"),
-                                              num(column_slice(l, 14, 14), lineno, "ANTENNA DELTA E"),
-                                              num(column_slice(l, 28, 14), lineno, "ANTENNA DELTA N"));
+      const double dh = num(column_slice(l, 0, 14), lineno, "ANTENNA DELTA H");
+      const double de = num(column_slice(l, 14, 14), lineno, "ANTENNA DELTA E");
+      const double dn = num(column_slice(l, 28, 14), lineno, "ANTENNA DELTA N");
+      H.antenna_delta_hen_m = Eigen::Vector3d(dh, de, dn);
     } else if (label == "# / TYPES OF OBSERV") {
       H.rinex2_obs_types.clear();
       pending_r2_left = inum(column_slice(l, 0, 6), lineno, "# / TYPES OF OBSERV");
@@ -375,10 +377,11 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         else if (H.satellite_system == 'C') H.time_system = "BDT";
       }
       const char* f = first ? "TIME OF FIRST OBS" : "TIME OF LAST OBS";
-      GpsTime t = to_time(inum(column_slice(l, 0, 6), lineno, f), inum(column_slice(l, 6, 6), lineno, f),
-                          inum(column_slice(l, 12, 6), lineno, f), inum(column_slice(l, 18, 6), lineno, f),
-                          inum(column_slice(l, 24, 6), lineno, f), num(column_slice(l, 30, 13), lineno, f),
-                          ts.empty() ? H.time_system : ts);
+      const int y = inum(column_slice(l, 0, 6), lineno, f), mo = inum(column_slice(l, 6, 6), lineno, f),
+                d = inum(column_slice(l, 12, 6), lineno, f), hh = inum(column_slice(l, 18, 6), lineno, f),
+                mi = inum(column_slice(l, 24, 6), lineno, f);
+      const double sec = num(column_slice(l, 30, 13), lineno, f);
+      GpsTime t = to_time(y, mo, d, hh, mi, sec, ts.empty() ? H.time_system : ts);
       (first ? H.time_of_first_obs : H.time_of_last_obs) = t;
     } else if (label == "LEAP SECONDS") {
       H.leap_seconds = inum(column_slice(l, 0, 6), lineno, "LEAP SECONDS");
@@ -560,10 +563,14 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       std::string_view ns = trim(column_slice(l, 32, 3));
       nsat = ns.empty() ? 0 : inum(ns, eline, "number of satellites");
       if (!is_blank(column_slice(l, 2, 27))) {
-        t = to_time(inum(column_slice(l, 2, 4), eline, "epoch year"), inum(column_slice(l, 7, 2), eline, "epoch month"),
-                    inum(column_slice(l, 10, 2), eline, "epoch day"), inum(column_slice(l, 13, 2), eline, "epoch hour"),
-                    inum(column_slice(l, 16, 2), eline, "epoch minute"), num(column_slice(l, 18, 11), eline, "epoch second"),
-                    H.time_system);
+        // Fields parsed in order so that an error names the first bad one.
+        const int y = inum(column_slice(l, 2, 4), eline, "epoch year");
+        const int mo = inum(column_slice(l, 7, 2), eline, "epoch month");
+        const int d = inum(column_slice(l, 10, 2), eline, "epoch day");
+        const int hh = inum(column_slice(l, 13, 2), eline, "epoch hour");
+        const int mi = inum(column_slice(l, 16, 2), eline, "epoch minute");
+        const double sec = num(column_slice(l, 18, 11), eline, "epoch second");
+        t = to_time(y, mo, d, hh, mi, sec, H.time_system);
       }
       std::string_view c = column_slice(l, 41, 15);
       if (!is_blank(c)) clk = num(c, eline, "receiver clock offset");
@@ -573,11 +580,14 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       std::string_view ns = trim(column_slice(l, 29, 3));
       nsat = ns.empty() ? 0 : inum(ns, eline, "number of satellites");
       if (!is_blank(column_slice(l, 0, 26))) {
-        int yy = inum(column_slice(l, 1, 2), eline, "epoch year");
-        int year = yy < 80 ? 2000 + yy : (yy < 100 ? 1900 + yy : yy);
-        t = to_time(year, inum(column_slice(l, 3, 3), eline, "epoch month"), inum(column_slice(l, 6, 3), eline, "epoch day"),
-                    inum(column_slice(l, 9, 3), eline, "epoch hour"), inum(column_slice(l, 12, 3), eline, "epoch minute"),
-                    num(column_slice(l, 15, 11), eline, "epoch second"), H.time_system);
+        const int yy = inum(column_slice(l, 1, 2), eline, "epoch year");
+        const int year = yy < 80 ? 2000 + yy : (yy < 100 ? 1900 + yy : yy);
+        const int mo = inum(column_slice(l, 3, 3), eline, "epoch month");
+        const int d = inum(column_slice(l, 6, 3), eline, "epoch day");
+        const int hh = inum(column_slice(l, 9, 3), eline, "epoch hour");
+        const int mi = inum(column_slice(l, 12, 3), eline, "epoch minute");
+        const double sec = num(column_slice(l, 15, 11), eline, "epoch second");
+        t = to_time(year, mo, d, hh, mi, sec, H.time_system);
       }
       std::string_view c = column_slice(l, 68, 12);
       if (!is_blank(c)) clk = num(c, eline, "receiver clock offset");
