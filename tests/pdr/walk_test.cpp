@@ -1,6 +1,304 @@
 // SPDX-License-Identifier: MIT
+// The PDR on a real walk: data/walk-imu-rtk (hand-held device, accelerometer ~166 Hz in g, no
+// magnetometer; RTKLIB RTK track at 4 Hz as truth). Prints the figures recorded in
+// docs/parts/results-pdr.md ("[walk]" lines): run `build-pdr/pdr/pdr_walk_test` to reproduce.
+//
+// How the references are obtained (nothing here is tuned to them):
+// * Time alignment: the IMU clock is the device's own (ms, arbitrary origin). The lag between IMU
+//   and RTK time is the one maximising the correlation of the PDR speed (step lengths per 1 s) with
+//   the RTK speed (position differences per 1 s), searched over +-30 s in 0.1 s steps.
+// * Walking span: from the first to the last second in which the RTK track moves > 0.3 m.
+// * Reference step count: walking span / step period, the step period being the median over 8 s
+//   windows (hop 4 s) inside the span of the lag of the autocorrelation peak of a_V between 0.35 and
+//   0.8 s (windows with a peak correlation below 0.2 ignored). This uses no threshold of the step
+//   detector. Its uncertainty: +-0.5 s at each end of the span (+-2 steps) and the period's
+//   resolution (+-0.005 s of ~0.5 s, +-1%): about +-4 steps.
+// * Reference distance: horizontal RTK path length over the walking span, one point per second
+//   (one stride: the hand's side-to-side sway within a stride is not walked distance); the 0.5 s and
+//   2 s decimations are printed to show the spread.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <vector>
+
+#include "canyon/io/imu_csv.hpp"
+#include "canyon/io/rtklib_pos.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
 
-TEST(Compile, Placeholder) { SUCCEED(); }
+using namespace canyon;
+
+namespace {
+
+struct Walk {
+  io::ImuReadResult imu;
+  io::PosFile pos;
+  pdr::PdrResult pdr;
+  gnss::GpsTime imu_t0, rtk_t0;
+  double lag_s = 0.0;  ///< rtk_rel = imu_rel + lag_s
+  double walk_begin_s = 0, walk_end_s = 0;  ///< RTK-relative
+  std::vector<double> rtk_rel;               ///< per record
+  std::vector<Eigen::Vector3d> rtk_enu;      ///< per record, about the first record
+};
+
+double rtk_rel_of_step(const Walk& w, const gnss::GpsTime& t) { return (t - w.imu_t0) + w.lag_s; }
+
+/// Horizontal RTK path length between RTK-relative times a and b, one point every `every_s`.
+double rtk_length(const Walk& w, double a, double b, double every_s) {
+  double len = 0, last = -1e9;
+  Eigen::Vector3d prev;
+  bool have = false;
+  for (std::size_t i = 0; i < w.rtk_rel.size(); ++i) {
+    const double t = w.rtk_rel[i];
+    if (t < a - 1e-9 || t > b + 1e-9) continue;
+    if (have && t - last < every_s - 1e-9) continue;
+    if (have) len += (w.rtk_enu[i] - prev).head<2>().norm();
+    prev = w.rtk_enu[i];
+    last = t;
+    have = true;
+  }
+  return len;
+}
+
+const Walk& walk() {
+  static const Walk w = [] {
+    Walk w;
+    const std::string dir = std::string(CANYON_DATA_DIR) + "/walk-imu-rtk/";
+    w.imu = io::read_walk_imu_csv(dir + "imu_1730.csv");
+    w.pos = io::read_rtklib_pos(dir + "gnss_1730_sf.pos");
+    w.pdr = pdr::PdrPipeline().run(w.imu.log);
+    w.imu_t0 = w.imu.log.accel_mps2.origin + w.imu.log.accel_mps2.t_s.front();
+    w.rtk_t0 = w.pos.records.front().t;
+    const Eigen::Vector3d ref = w.pos.records.front().ecef_m;
+    for (const auto& r : w.pos.records) {
+      w.rtk_rel.push_back(r.t - w.rtk_t0);
+      w.rtk_enu.push_back(gnss::ecef_to_enu(r.ecef_m, ref));
+    }
+    // RTK speed per 1 s bin (4 records), PDR speed per 1 s bin.
+    const int nb = static_cast<int>(w.rtk_rel.back()) + 1;
+    std::vector<double> v_rtk(nb, 0.0);
+    for (std::size_t i = 4; i < w.rtk_rel.size(); i += 4)
+      v_rtk[static_cast<int>(w.rtk_rel[i - 4])] = (w.rtk_enu[i] - w.rtk_enu[i - 4]).head<2>().norm();
+    auto corr_at = [&](double lag) {
+      std::vector<double> v_pdr(nb, 0.0);
+      for (const auto& st : w.pdr.track.steps()) {
+        const int b = static_cast<int>(std::floor((st.t - w.imu_t0) + lag));
+        if (b >= 0 && b < nb) v_pdr[b] += st.length_m;
+      }
+      const double ma = std::accumulate(v_rtk.begin(), v_rtk.end(), 0.0) / nb;
+      const double mb = std::accumulate(v_pdr.begin(), v_pdr.end(), 0.0) / nb;
+      double sab = 0, saa = 0, sbb = 0;
+      for (int i = 0; i < nb; ++i) {
+        sab += (v_rtk[i] - ma) * (v_pdr[i] - mb);
+        saa += (v_rtk[i] - ma) * (v_rtk[i] - ma);
+        sbb += (v_pdr[i] - mb) * (v_pdr[i] - mb);
+      }
+      return sab / std::sqrt(saa * sbb);
+    };
+    double best = -2;
+    for (double lag = -30; lag <= 30; lag += 0.1) {
+      const double c = corr_at(lag);
+      if (c > best) {
+        best = c;
+        w.lag_s = lag;
+      }
+    }
+    std::printf("[walk] time lag IMU->RTK %.1f s (speed correlation %.2f)\n", w.lag_s, best);
+    int first = -1, last = -1;
+    for (int i = 0; i < nb; ++i)
+      if (v_rtk[i] > 0.3) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    w.walk_begin_s = first;
+    w.walk_end_s = last + 1;
+    return w;
+  }();
+  return w;
+}
+
+/// Median autocorrelation step period of a_V inside the walking span (see the file comment).
+double reference_step_period_s(const Walk& w) {
+  const auto& sig = w.pdr.signals;
+  const auto& v = sig.vertical_mps2;
+  const double dt = sig.dt_s;
+  const std::size_t win = static_cast<std::size_t>(8.0 / dt), hop = win / 2;
+  std::vector<double> periods;
+  for (std::size_t s = 0; s + win <= v.size(); s += hop) {
+    const double t_mid_rtk = (sig.origin + sig.t_s(s + win / 2) - w.imu_t0) + w.lag_s;
+    if (t_mid_rtk - 4.0 < w.walk_begin_s || t_mid_rtk + 4.0 > w.walk_end_s) continue;
+    double m = 0;
+    for (std::size_t i = s; i < s + win; ++i) m += v[i];
+    m /= static_cast<double>(win);
+    double best_r = -1, best_lag = 0;
+    std::vector<double> rs;
+    for (std::size_t lag = static_cast<std::size_t>(0.35 / dt); lag <= static_cast<std::size_t>(0.8 / dt); ++lag) {
+      double a = 0, b = 0, c = 0;
+      for (std::size_t i = s; i + lag < s + win; ++i) {
+        a += (v[i] - m) * (v[i + lag] - m);
+        b += (v[i] - m) * (v[i] - m);
+        c += (v[i + lag] - m) * (v[i + lag] - m);
+      }
+      const double r = a / std::sqrt(b * c);
+      if (r > best_r) {
+        best_r = r;
+        best_lag = static_cast<double>(lag) * dt;
+      }
+    }
+    if (best_r >= 0.2) periods.push_back(best_lag);
+  }
+  EXPECT_GE(periods.size(), 10u);
+  std::sort(periods.begin(), periods.end());
+  return periods[periods.size() / 2];
+}
+
+}  // namespace
+
+TEST(Walk, InputIsReadAndCounted) {
+  const Walk& w = walk();
+  EXPECT_EQ(w.imu.counts.truncated_rows, 2u);
+  EXPECT_EQ(w.pdr.report.accel.gaps, 0u);
+  EXPECT_NEAR(w.pdr.report.accel.median_rate_hz, 166.7, 1.0);
+  EXPECT_EQ(w.pdr.track.heading_reference(), pdr::HeadingReference::device);  // no magnetometer
+  std::printf("[walk] imu rows %zu, truncated %zu, kept %zu, duplicates %zu, out of order %zu, saturated %zu, gaps %zu, "
+              "median rate %.1f Hz\n",
+              w.imu.counts.rows, w.imu.counts.truncated_rows, w.pdr.report.accel.kept, w.pdr.report.accel.duplicates,
+              w.pdr.report.accel.out_of_order, w.pdr.report.accel.saturated, w.pdr.report.accel.gaps,
+              w.pdr.report.accel.median_rate_hz);
+  // The lag must put the walk inside the IMU record (IMU and RTK were started together: |lag| < 10 s).
+  EXPECT_LT(std::abs(w.lag_s), 10.0);
+}
+
+TEST(Walk, StepCountMatchesTheCadenceReference) {
+  const Walk& w = walk();
+  const double period = reference_step_period_s(w);
+  const double span = w.walk_end_s - w.walk_begin_s;
+  const double n_ref = span / period;
+  std::size_t in_span = 0, outside = 0, after_end = 0;
+  for (const auto& st : w.pdr.track.steps()) {
+    const double t = rtk_rel_of_step(w, st.t);
+    if (t >= w.walk_begin_s && t <= w.walk_end_s) ++in_span;
+    else ++outside;
+    if (t > w.walk_end_s + 2.0) ++after_end;
+  }
+  const double err = (static_cast<double>(in_span) - n_ref) / n_ref;
+  std::printf("[walk] walking span %.0f-%.0f s (%.0f s), reference step period %.3f s -> %.1f steps (+-4)\n",
+              w.walk_begin_s, w.walk_end_s, span, period, n_ref);
+  std::printf("[walk] detected %zu steps in the span (%+.1f%%), %zu outside it (%zu after the walk ended)\n", in_span,
+              100.0 * err, outside, after_end);
+  // A hand-held device's a_V is weak and irregular (dips 0.4-1.3 m/s^2, no clean pattern): a miss
+  // rate below 10% is what the dip detector is expected to achieve on it.
+  EXPECT_LT(std::abs(err), 0.10);
+  // The device is held still after the walk (RTK: no motion for 18 s): no steps there.
+  EXPECT_EQ(after_end, 0u);
+}
+
+TEST(Walk, ThresholdSensitivity) {
+  // Steps in the walking span for other choices of the detector's adaptive fraction, the paper's
+  // fixed 7.5 m/s^2 rule and a detection smoothing (printed for docs/parts/results-pdr.md).
+  const Walk& w = walk();
+  auto count = [&](const pdr::PdrPipeline::Settings& s) {
+    const auto r = pdr::PdrPipeline(s).run(w.imu.log);
+    std::size_t n = 0;
+    for (const auto& st : r.track.steps()) {
+      const double t = rtk_rel_of_step(w, st.t);
+      n += (t >= w.walk_begin_s && t <= w.walk_end_s) ? 1 : 0;
+    }
+    return n;
+  };
+  for (double f : {0.2, 0.35, 0.5, 0.7}) {
+    pdr::PdrPipeline::Settings s;
+    s.steps.adaptive_fraction = f;
+    std::printf("[walk] adaptive fraction %.2f: %zu steps in the span\n", f, count(s));
+  }
+  pdr::PdrPipeline::Settings paper;
+  paper.steps.adaptive = false;
+  const std::size_t n_paper = count(paper);
+  std::printf("[walk] paper's fixed rule (a_V < 7.5 m/s^2): %zu steps in the span\n", n_paper);
+  EXPECT_LT(n_paper, 20u);  // the hand-held a_V hardly ever dips below 7.5 m/s^2
+  pdr::PdrPipeline::Settings sm;
+  sm.steps.smoothing_s = 0.2;
+  std::printf("[walk] with 0.2 s detection smoothing: %zu steps in the span\n", count(sm));
+}
+
+TEST(Walk, DistanceAgainstTheRtkTrack) {
+  const Walk& w = walk();
+  const double a = w.walk_begin_s, b = w.walk_end_s, mid = 0.5 * (a + b);
+  const double d1 = rtk_length(w, a, b, 1.0), d05 = rtk_length(w, a, b, 0.5), d2 = rtk_length(w, a, b, 2.0);
+  std::printf("[walk] RTK path length %.1f m (1 s points; 0.5 s: %.1f m, 2 s: %.1f m)\n", d1, d05, d2);
+  // PDR feature sums per half (steps assigned by their event time).
+  double f_a = 0, f_b = 0, l_all = 0;
+  for (const auto& st : w.pdr.track.steps()) {
+    const double t = rtk_rel_of_step(w, st.t);
+    if (t < a || t > b) continue;
+    const double f = st.length_m / 0.713;  // = feature (no step hit the clamps here)
+    (t < mid ? f_a : f_b) += f;
+    l_all += st.length_m;
+  }
+  const double err_uncal = (l_all - d1) / d1;
+  std::printf("[walk] PDR distance with the paper's K = 0.713: %.1f m (%+.1f%%)\n", l_all, 100 * err_uncal);
+  const double rtk_a = rtk_length(w, a, mid, 1.0), rtk_b = rtk_length(w, mid, b, 1.0);
+  const double k_a = pdr::WeinbergStrideLength::calibrate({f_a}, rtk_a);
+  const double k_b = pdr::WeinbergStrideLength::calibrate({f_b}, rtk_b);
+  const double err_b = (k_a * f_b - rtk_b) / rtk_b, err_a = (k_b * f_a - rtk_a) / rtk_a;
+  std::printf("[walk] 2-fold K calibration: K(first half) = %.3f -> second half %.1f m vs %.1f m (%+.1f%%); "
+              "K(second half) = %.3f -> first half %.1f m vs %.1f m (%+.1f%%)\n",
+              k_a, k_a * f_b, rtk_b, 100 * err_b, k_b, k_b * f_a, rtk_a, 100 * err_a);
+  // Weinberg's K is per person and carrying mode, and it is not even constant within one walk:
+  // the two halves of this one give K 7% apart. With K from the other half the distance must be
+  // within 10% (the RTK length itself is uncertain by ~3%, see the decimations).
+  EXPECT_LT(std::abs(err_a), 0.10);
+  EXPECT_LT(std::abs(err_b), 0.10);
+  // The paper's K (a phone in a trouser pocket) is not this device's: only a sanity bound.
+  EXPECT_LT(std::abs(err_uncal), 0.35);
+
+  // 10 s windows: PdrTrack::distance_m (partial steps interpolated) with K from the whole walk.
+  const double k_all = pdr::WeinbergStrideLength::calibrate({f_a + f_b}, d1);
+  double se = 0;
+  int n = 0;
+  for (double t = a; t + 10.0 <= b; t += 10.0) {
+    const auto t0 = w.imu_t0 + (t - w.lag_s), t1 = w.imu_t0 + (t + 10.0 - w.lag_s);
+    const double pdr_d = w.pdr.track.distance_m(t0, t1) * k_all / 0.713;
+    const double rtk_d = rtk_length(w, t, t + 10.0, 1.0);
+    se += (pdr_d - rtk_d) * (pdr_d - rtk_d);
+    ++n;
+  }
+  const double rms = std::sqrt(se / n);
+  std::printf("[walk] 10 s windows (K = %.3f from the whole walk): RMS distance error %.2f m over %d windows (%.1f%% of %.1f m)\n",
+              k_all, rms, n, 100 * rms / (d1 / (b - a) * 10.0), d1 / (b - a) * 10.0);
+  // Stride varies within the walk (see the 2-fold K) and 10 s holds only ~20 steps: 15%.
+  EXPECT_LT(rms, 0.15 * d1 / (b - a) * 10.0);
+}
+
+TEST(Walk, HeadingWithoutMagnetometerIsDeviceRelativeAndStable) {
+  // The device is carried pointing the way the walker goes, so its device-relative walking
+  // direction should stay near one value; a forward/backward error would show as +-180 deg.
+  const Walk& w = walk();
+  std::vector<double> h;
+  std::size_t pca = 0;
+  for (const auto& st : w.pdr.track.steps())
+    if (st.heading_source == pdr::HeadingSource::pca || st.heading_source == pdr::HeadingSource::pca_flipped) {
+      h.push_back(st.heading_rad);
+      ++pca;
+    }
+  ASSERT_FALSE(h.empty());
+  double sx = 0, sy = 0;
+  for (double x : h) {
+    sx += std::sin(x);
+    sy += std::cos(x);
+  }
+  const double mean = std::atan2(sx, sy);
+  std::size_t within45 = 0, reversed = 0;
+  for (double x : h) {
+    const double d = std::abs(pdr::wrap_pi(x - mean));
+    within45 += d < M_PI / 4 ? 1 : 0;
+    reversed += d > 3 * M_PI / 4 ? 1 : 0;
+  }
+  std::printf("[walk] heading (device frame): %zu of %zu steps from PCA (%zu flipped by consensus); circular mean %.0f deg; "
+              "%.0f%% within 45 deg of it, %.0f%% reversed (> 135 deg)\n",
+              pca, w.pdr.track.steps().size(), w.pdr.report.flipped_headings, mean * 180 / M_PI,
+              100.0 * within45 / h.size(), 100.0 * reversed / h.size());
+  EXPECT_GT(pca, w.pdr.track.steps().size() / 3);
+}

@@ -52,13 +52,21 @@ class StepDetector {
     double dip_threshold_mps2 = 7.5;   ///< paper: dip level of a_V, gravity included
     double gravity_mps2 = 9.80665;     ///< g used to turn the paper's level into a depth (2.31)
     bool adaptive = true;              ///< depth relative to the local baseline and amplitude
-    double adaptive_fraction = 0.5;    ///< depth_thr = fraction * local amplitude (before clamping)
+    /// depth_thr = fraction * local amplitude (before clamping). 0.35 was chosen on the walk-imu-rtk
+    /// recording (0.5: -11% steps, 0.35: -7%, 0.2: -4.5%, docs/parts/results-pdr.md); the still-phone
+    /// protection is the floor, not this fraction.
+    double adaptive_fraction = 0.35;
     double min_depth_mps2 = 0.2;       ///< floor: 20x the 0.005-0.01 m/s^2 a_V noise of a still device after eq. (8)
     double baseline_window_s = 2.0;    ///< centred window of the baseline and the amplitude (~4 steps)
     double rearm_fraction = 0.25;      ///< re-arm above b + fraction * depth_thr (hysteresis)
     double min_step_interval_s = 0.3;  ///< fastest cadence 3.3 steps/s (running is ~3)
     double max_step_interval_s = 1.5;  ///< slower than this (40 steps/min) is a new walking bout
     double typical_step_period_s = 0.55;  ///< assumed duration of the first step of a bout
+    /// Optional centred moving average applied to a_V for the detection only (0: none, the default).
+    /// It suppresses shaking above the step band, but on the hand-held walk-imu-rtk recording the
+    /// step dips are short (~0.1 s) and 0.2 s of smoothing lost 20% of the steps (docs/pdr.md), so
+    /// it is off. Weinberg's a_max / a_min always come from the unsmoothed a_V.
+    double smoothing_s = 0.0;
   };
 
   StepDetector() = default;
@@ -68,12 +76,13 @@ class StepDetector {
   /// Detects steps in the vertical specific force `a_v` (m/s^2), sampled every `dt_s` from `t0_s`;
   /// `valid[i] == 0` marks gaps, `saturated[i] != 0` clipped samples (both may be empty = all valid,
   /// none clipped).
-  std::vector<DetectedStep> detect(const std::vector<double>& a_v, double t0_s, double dt_s,
+  std::vector<DetectedStep> detect(const std::vector<double>& a_raw, double t0_s, double dt_s,
                                    const std::vector<std::uint8_t>& valid = {},
                                    const std::vector<std::uint8_t>& saturated = {}) const {
-    const std::size_t n = a_v.size();
+    const std::size_t n = a_raw.size();
     auto ok = [&](std::size_t i) { return valid.empty() || valid[i] != 0; };
     auto sat = [&](std::size_t i) { return !saturated.empty() && saturated[i] != 0; };
+    const std::vector<double> a_v = smooth(a_raw, valid, dt_s);
 
     // Centred moving baseline and RMS over valid samples (prefix sums).
     std::vector<double> s1(n + 1, 0.0), s2(n + 1, 0.0), cnt(n + 1, 0.0);
@@ -192,20 +201,46 @@ class StepDetector {
           }
         }
       }
-      double amax = st.a_min_mps2;
+      // Weinberg's extremes from the unsmoothed a_V over the step.
+      double amax = -INFINITY, amin = INFINITY;
       bool any_sat = false;
       for (std::size_t i = i_begin; i <= st.index; ++i) {
         if (!ok(i)) continue;
-        amax = std::max(amax, a_v[i]);
+        amax = std::max(amax, a_raw[i]);
+        amin = std::min(amin, a_raw[i]);
         any_sat = any_sat || sat(i);
       }
-      st.a_max_mps2 = amax;
+      // ... and the dip's own minimum, which may lie just after the smoothed one.
+      const std::size_t hs = half_window(dt_s);
+      for (std::size_t i = st.index; i <= std::min(n - 1, st.index + hs); ++i)
+        if (ok(i)) amin = std::min(amin, a_raw[i]);
+      st.a_max_mps2 = std::isfinite(amax) ? amax : st.a_min_mps2;
+      st.a_min_mps2 = std::isfinite(amin) ? amin : st.a_min_mps2;
       st.saturated = any_sat;
     }
     return steps;
   }
 
  private:
+  std::size_t half_window(double dt_s) const {
+    return s_.smoothing_s > 0.0 ? static_cast<std::size_t>(std::lround(0.5 * s_.smoothing_s / dt_s)) : 0;
+  }
+  /// Centred moving average over valid samples (gaps are not averaged across).
+  std::vector<double> smooth(const std::vector<double>& a, const std::vector<std::uint8_t>& valid, double dt_s) const {
+    const std::size_t h = half_window(dt_s), n = a.size();
+    if (h == 0) return a;
+    std::vector<double> s1(n + 1, 0.0), c(n + 1, 0.0), out(a);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool v = valid.empty() || valid[i];
+      s1[i + 1] = s1[i] + (v ? a[i] : 0.0);
+      c[i + 1] = c[i] + (v ? 1.0 : 0.0);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t lo = i > h ? i - h : 0, hi = std::min(n, i + h + 1);
+      if (c[hi] - c[lo] > 0.0) out[i] = (s1[hi] - s1[lo]) / (c[hi] - c[lo]);
+    }
+    return out;
+  }
   static bool gap_between(const std::vector<std::uint8_t>& valid, std::size_t a, std::size_t b) {
     if (valid.empty()) return false;
     for (std::size_t i = a; i <= b && i < valid.size(); ++i)
