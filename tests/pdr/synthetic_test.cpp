@@ -156,6 +156,21 @@ TEST(Heading, WithoutMagnetometerIsDeviceRelativeButStepsAndLengthsAreUnchanged)
   EXPECT_LT(median(h), 3.0 * kDeg);
 }
 
+TEST(Heading, DeviceAxisModeUsesTheMagnetometerHeadingOfThePhone) {
+  SyntheticWalk w;
+  w.heading_rad = 200 * kDeg;
+  w.device_yaw_offset_rad = 0.0;  // phone pointing the way the walker goes
+  PdrPipeline::Settings s;
+  s.heading.use_pca = false;
+  const auto r = PdrPipeline(s).run(w.make());
+  ASSERT_EQ(static_cast<int>(r.track.steps().size()), w.true_steps());
+  for (const auto& st : r.track.steps()) {
+    EXPECT_EQ(st.heading_source, HeadingSource::device_axis);
+    // Magnetometer noise 0.3 uT on a 20 uT horizontal field after eq. (9): well under 3 degrees.
+    EXPECT_NEAR(canyon::pdr::wrap_pi(st.heading_rad - w.heading_rad), 0.0, 3.0 * kDeg);
+  }
+}
+
 TEST(Heading, StandingStepsFallBackToTheMagnetometer) {
   // Shuffling on the spot: vertical bounce but no forward/lateral acceleration, so PCA has nothing
   // to work with; the heading must come from the device azimuth (phone y axis = 40 deg).

@@ -302,3 +302,93 @@ TEST(Walk, HeadingWithoutMagnetometerIsDeviceRelativeAndStable) {
               100.0 * within45 / h.size(), 100.0 * reversed / h.size());
   EXPECT_GT(pca, w.pdr.track.steps().size() / 3);
 }
+
+TEST(Walk, HeadingCheckedAgainstTheRtkCourseThroughTheGyro) {
+  // Without a magnetometer the headings are in the device frame. The gyroscope (not used by the
+  // PDR) tells how that frame turned: azimuth change = -integral of (omega . up) dt, up from the
+  // accelerometer averaged over 1 s, bias from the still second before the walk. Device-frame PCA
+  // heading + gyro azimuth should then equal the RTK course (atan2 of the RTK displacement over
+  // +-1 s) up to one constant. The spread of the difference measures the PCA heading with its
+  // forward/backward test on real data. The gyro's unit is undocumented (SOURCE.txt); the reader's
+  // deg/s assumption is tested by also trying rad/s (the "gyro scale" printed is the one that fits).
+  const Walk& w = walk();
+  const auto& acc = w.imu.log.accel_mps2;
+  const auto& gyr = w.imu.log.gyro_radps;
+  const std::size_t n = gyr.size();
+  std::vector<double> yaw_rate(n);
+  const std::size_t half = 83;  // ~0.5 s at 166 Hz
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (std::size_t j = i > half ? i - half : 0; j < std::min(n, i + half); ++j) g += acc.value[j];
+    yaw_rate[i] = gyr.value[i].dot(g.normalized());
+  }
+  // Bias from the still part at the end of the record (RTK: no motion after the walk).
+  double bias = 0;
+  int nb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = (acc.origin + acc.t_s[i] - w.imu_t0) + w.lag_s;
+    if (t > w.walk_end_s + 3.0) {
+      bias += yaw_rate[i];
+      ++nb;
+    }
+  }
+  bias /= std::max(nb, 1);
+  std::vector<double> az(n, 0.0);  // device azimuth change, radians, for the reader's deg/s scale
+  for (std::size_t i = 1; i < n; ++i) az[i] = az[i - 1] - (yaw_rate[i] - bias) * (gyr.t_s[i] - gyr.t_s[i - 1]);
+  auto course_at = [&](double t_rtk) {
+    std::size_t a = 0, b = 0;
+    for (std::size_t i = 0; i < w.rtk_rel.size(); ++i) {
+      if (w.rtk_rel[i] <= t_rtk - 1.0) a = i;
+      if (w.rtk_rel[i] <= t_rtk + 1.0) b = i;
+    }
+    const Eigen::Vector3d d = w.rtk_enu[b] - w.rtk_enu[a];
+    return std::atan2(d.x(), d.y());
+  };
+  for (bool pca_mode : {false, true}) {
+  double best_r = -1, best_scale = 0, best_within = 0, best_rev = 0;
+  std::size_t used = 0;
+  for (double scale : {1.0, 180.0 / M_PI}) {  // deg/s as read; rad/s if the file was in rad/s
+    std::vector<double> off;
+    for (const auto& st : w.pdr.track.steps()) {
+      if (st.heading_source != pdr::HeadingSource::pca && st.heading_source != pdr::HeadingSource::pca_flipped) continue;
+      const double t = rtk_rel_of_step(w, st.t);
+      if (t < w.walk_begin_s + 1 || t > w.walk_end_s - 1) continue;
+      const double ti = st.t - acc.origin;
+      const std::size_t i = static_cast<std::size_t>(
+          std::lower_bound(gyr.t_s.begin(), gyr.t_s.end(), ti) - gyr.t_s.begin());
+      off.push_back(pdr::wrap_pi((pca_mode ? st.heading_rad : 0.0) + scale * az[std::min(i, n - 1)] - course_at(t)));
+    }
+    double sx = 0, sy = 0;
+    for (double o : off) {
+      sx += std::sin(o);
+      sy += std::cos(o);
+    }
+    const double r = std::hypot(sx, sy) / off.size(), mean = std::atan2(sx, sy);
+    double ax = 0, ay = 0;  // axial statistics (angles doubled): is the axis right, whatever the sign?
+    for (double o : off) {
+      ax += std::sin(2 * o);
+      ay += std::cos(2 * o);
+    }
+    const double r_axial = std::hypot(ax, ay) / off.size();
+    if (scale == 1.0) std::printf("[walk]   (%s, deg/s) axial resultant length %.2f\n", pca_mode ? "PCA" : "gyro", r_axial);
+    std::size_t within = 0, rev = 0;
+    for (double o : off) {
+      const double d = std::abs(pdr::wrap_pi(o - mean));
+      within += d < M_PI / 6 ? 1 : 0;
+      rev += d > 5 * M_PI / 6 ? 1 : 0;
+    }
+    if (r > best_r) {
+      best_r = r;
+      best_scale = scale;
+      best_within = 100.0 * within / off.size();
+      best_rev = 100.0 * rev / off.size();
+      used = off.size();
+    }
+  }
+  std::printf("[walk] %s vs RTK course (gyro scale %s): %zu steps, resultant length %.2f, "
+              "%.0f%% within 30 deg of the mean offset, %.0f%% reversed (> 150 deg)\n",
+              pca_mode ? "PCA heading (default) + gyro azimuth" : "device axis (use_pca = false) + gyro azimuth",
+              best_scale == 1.0 ? "deg/s" : "rad/s", used, best_r, best_within, best_rev);
+  EXPECT_GT(used, 50u);
+  }
+}

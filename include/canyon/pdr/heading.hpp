@@ -51,6 +51,7 @@ enum class HeadingSource : std::uint8_t {
   pca_flipped,     ///< PCA axis, sign overruled by the neighbours' consensus
   device_offset,   ///< fallback: device azimuth + offset learned from neighbouring PCA steps
   device_only,     ///< fallback: device azimuth, no PCA step to learn the offset from
+  device_axis,     ///< Settings::use_pca == false: device azimuth + a configured offset, by choice
 };
 
 /// Heading of one step.
@@ -84,6 +85,11 @@ class PcaHeadingEstimator {
     double sigma_pca_rad = 0.10;     ///< heading 1-sigma of a well-conditioned PCA step (~6 deg)
     double sigma_fallback_rad = 0.25;  ///< device azimuth + learned offset (~14 deg)
     double sigma_unknown_rad = M_PI / 2.0;  ///< device azimuth without any learned offset
+    /// false: skip PCA, every step's heading is the device azimuth + `device_axis_offset_rad` (a
+    /// phone held in front, pointing the way the walker goes). On the hand-held walk-imu-rtk
+    /// recording this followed the RTK course far better than PCA did (docs/parts/results-pdr.md).
+    bool use_pca = true;
+    double device_axis_offset_rad = 0.0;
   };
 
   PcaHeadingEstimator() = default;
@@ -107,6 +113,14 @@ class PcaHeadingEstimator {
     };
 
     std::vector<StepHeading> out(steps.size());
+    if (!s_.use_pca) {
+      for (std::size_t k = 0; k < steps.size(); ++k) {
+        out[k].heading_rad = wrap_pi(device_az(std::min(steps[k].index, n ? n - 1 : 0)) + s_.device_axis_offset_rad);
+        out[k].sigma_rad = s_.sigma_fallback_rad;
+        out[k].source = HeadingSource::device_axis;
+      }
+      return out;
+    }
     std::vector<char> good(steps.size(), 0);
     const std::size_t hw = static_cast<std::size_t>(std::lround(0.5 * s_.window_s / sig.dt_s));
     for (std::size_t k = 0; k < steps.size(); ++k) {

@@ -29,7 +29,7 @@
 ///
 /// Step quality q in [0, 1]: min(1, depth / (2 depth_thr)) (a dip barely over the threshold is
 /// 0.5) x 0.5 if a sample of the step was saturated x (1 for a PCA heading, 0.7 for device + learned
-/// offset, 0.4 for a bare device azimuth).
+/// or configured offset, 0.4 for a bare device azimuth).
 
 #include <cmath>
 #include <cstddef>
@@ -248,6 +248,7 @@ class PdrPipeline {
         case HeadingSource::pca_flipped: ++rep.pca_headings; ++rep.flipped_headings; break;
         case HeadingSource::device_offset: q *= 0.7; ++rep.fallback_headings; break;
         case HeadingSource::device_only: q *= 0.4; ++rep.fallback_headings; break;
+        case HeadingSource::device_axis: q *= 0.7; break;
       }
       st.quality = q;
       steps.push_back(st);
