@@ -32,3 +32,4 @@ target_compile_definitions(io_rinex_obs_test PRIVATE CANYON_IO_XZ_DIR="${CANYON_
                            CANYON_IO_HAVE_XZ=${_io_have_xz})
 canyon_add_test(io_android_gnss_logger_test android_gnss_logger_test.cpp)
 canyon_add_test(io_gsdc_test gsdc_test.cpp)
+canyon_add_test(io_robustness_test robustness_test.cpp)

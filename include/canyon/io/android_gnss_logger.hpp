@@ -329,6 +329,11 @@ inline AndroidPseudorange android_pseudorange(gnss::System sys, std::uint32_t st
   if (!why && (state & st::kMsecAmbiguous)) why = AndroidReject::kMsecAmbiguous;
   if (!why && std::isfinite(sv_unc_ns) && sv_unc_ns > opt.max_sv_time_uncertainty_ns)
     why = AndroidReject::kSvTimeUncertainty;
+  // Inputs that cannot be a measurement (also keeps the integer arithmetic below in range).
+  std::int64_t gps_ns = 0;
+  if (!why && (__builtin_sub_overflow(time_nanos, full_bias, &gps_ns) || !plausible_timestamp_ns(gps_ns) ||
+               !(std::fabs(time_offset_nanos - bias_nanos) < 1.0e9) || rx_sv_ns < 0 || rx_sv_ns > kWeekNs))
+    why = AndroidReject::kImplausibleRange;
   if (!why) {
     // t_Rx = TimeNanos + TimeOffsetNanos - (FullBiasNanos + BiasNanos): integer ns + fraction.
     const double frac_ns = time_offset_nanos - bias_nanos;
@@ -479,17 +484,21 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     }
     const std::int64_t time_nanos = *i64(rc.time_nanos, true);
     const auto full_bias = i64(rc.full_bias, false);
-    // New epoch?
+    // New epoch? Everything is parsed and checked before the epoch is committed, so that a row
+    // rejected here (skip_malformed_rows) leaves no half-made epoch behind.
     if (!cur_epoch_time_nanos || *cur_epoch_time_nanos != time_nanos) {
-      cur_epoch_time_nanos = time_nanos;
-      epoch_dropped = !full_bias.has_value();
-      if (epoch_dropped) {
+      if (!full_bias) {
+        cur_epoch_time_nanos = time_nanos;
+        epoch_dropped = true;
         ++out.raw_report.epochs_without_clock;
         epoch_rej = nullptr;
       } else {
         const double bias_ns = rc.bias >= 0 && !f[rc.bias].empty() ? num(rc.bias) : 0.0;
+        if (!(std::fabs(bias_ns) < 1.0e9)) throw ParseError(name, cur_line, "BiasNanos", "outside (-1e9, 1e9) ns");
         // Receiver GPS time: integer ns part exact, sub-ns part from BiasNanos.
-        const std::int64_t whole_ns = time_nanos - *full_bias;
+        std::int64_t whole_ns = 0;
+        if (__builtin_sub_overflow(time_nanos, *full_bias, &whole_ns) || !plausible_timestamp_ns(whole_ns))
+          throw ParseError(name, cur_line, "FullBiasNanos", "TimeNanos - FullBiasNanos is not a GPS time");
         const double bfloor = std::floor(bias_ns);
         const std::int64_t t_ns = whole_ns - static_cast<std::int64_t>(bfloor);
         const double sub_ns = -(bias_ns - bfloor);  // in (-1, 0]
@@ -498,11 +507,14 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
         e.source_line = cur_line;
         e.receiver_clock_drift = num(rc.drift) * 1e-9;
         e.receiver_clock_drift_sigma = num(rc.drift_unc) * 1e-9;
-        if (auto d = i64(rc.hw_disc, false)) {
+        const auto d = i64(rc.hw_disc, false);
+        if (d) {
           e.clock_discontinuity_count = static_cast<std::int32_t>(*d);
           if (last_disc >= 0 && *d != last_disc) ++out.raw_report.clock_discontinuities;
           last_disc = static_cast<std::int32_t>(*d);
         }
+        cur_epoch_time_nanos = time_nanos;
+        epoch_dropped = false;
         out.log.begin_epoch(e);
         out.raw_report.per_epoch.emplace_back();
         out.raw_report.per_epoch.back().fill(0);
@@ -577,6 +589,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     o.pseudorange_sigma_m = sv_unc_ns * 1e-9 * c;
     const double time_offset_ns = rc.time_offset >= 0 && !f[rc.time_offset].empty() ? num(rc.time_offset) : 0.0;
     const double bias_ns = rc.bias >= 0 && !f[rc.bias].empty() ? num(rc.bias) : 0.0;
+    if (!(std::fabs(time_offset_ns) < 1.0e9)) throw ParseError(name, cur_line, "TimeOffsetNanos", "outside (-1e9, 1e9) ns");
     const AndroidPseudorange apr = android_pseudorange(*sys, state, time_nanos, *full_bias, bias_ns, time_offset_ns,
                                                        rx_sv_ns, sv_unc_ns, opt);
     std::optional<AndroidReject> why = apr.rejected;
@@ -629,6 +642,15 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     if (boot_offset_rows++ < 100000 || boot_offset_rows % 16 == 0) boot_offsets.push_back(utc_ms * 1000000 - elapsed_ns);
   };
 
+  // utcTimeMillis 0 .. 5e12 ms and elapsedRealtimeNanos 0 .. 1e18 ns, so that their nanosecond
+  // arithmetic stays inside int64 whatever the file holds.
+  auto check_times = [&](int i_utc, std::int64_t utc, int i_el, const std::optional<std::int64_t>& el) {
+    if (i_utc >= 0 && !plausible_timestamp_ms(utc))
+      throw ParseError(name, cur_line, field_name(i_utc), "implausible millisecond timestamp");
+    if (el && (*el < 0 || *el > 1000000000000000000))
+      throw ParseError(name, cur_line, field_name(i_el), "implausible boot-clock time (ns)");
+  };
+
   auto handle_imu = [&](const std::string& type) {
     const auto& C = *cur_cols;
     const bool uncal = type.rfind("Uncal", 0) == 0;
@@ -641,6 +663,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
       throw ParseError(name, cur_line, type, "header has too few value columns");
     const std::int64_t utc = i_utc >= 0 ? *i64(i_utc, true) : 0;
     const auto el = i64(i_el, false);
+    check_times(i_utc, utc, i_el, el);
     auto vec3 = [&](int i0) {  // components parsed in order: an error names the first bad column
       const double x = num(i0), y = num(i0 + 1), z = num(i0 + 2);
       return Eigen::Vector3d(x, y, z);
@@ -677,6 +700,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     const int it = pick({"UnixTimeMillis", "(UTC)TimeInMs", "utcTimeMillis"});
     if (it < 0) throw ParseError(name, cur_line, "UnixTimeMillis", "Fix header has no time column");
     x.unix_time_ms = *i64(it, true);
+    check_times(it, x.unix_time_ms, -1, std::nullopt);
     x.time = time_from_utc(x.unix_time_ms);
     out.fixes.push_back(std::move(x));
   };
@@ -690,9 +714,12 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     o.roll_deg = num(col_index(C, "rollDeg"));
     o.pitch_deg = num(col_index(C, "pitchDeg"));
     const std::int64_t utc = i_utc >= 0 ? *i64(i_utc, true) : 0;
+    const int i_el = col_index(C, "elapsedRealtimeNanos");
+    const auto el = i64(i_el, false);
+    check_times(i_utc, utc, i_el, el);
     o.time = time_from_utc(utc);
     out.orientations.push_back(o);
-    orient_times.push_back({utc, i64(col_index(C, "elapsedRealtimeNanos"), false)});
+    orient_times.push_back({utc, el});
   };
 
   auto handle_status = [&]() {
@@ -700,7 +727,11 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     AndroidStatus s;
     s.line = cur_line;
     const int it = col_index(C, "UnixTimeMillis");
-    if (it >= 0) s.time = time_from_utc(*i64(it, true));
+    if (it >= 0) {
+      const std::int64_t utc = *i64(it, true);
+      check_times(it, utc, -1, std::nullopt);
+      s.time = time_from_utc(utc);
+    }
     s.constellation_type = static_cast<int>(i64(col_index(C, "ConstellationType"), false).value_or(0));
     s.svid = static_cast<int>(i64(col_index(C, "Svid"), false).value_or(0));
     s.carrier_frequency_hz = num(col_index(C, "CarrierFrequencyHz"));

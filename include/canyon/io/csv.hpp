@@ -149,6 +149,13 @@ class CsvReader {
     return integer(col);
   }
 
+  /// Millisecond timestamp in column `col` (0 .. kMaxTimestampMs); blank or out of range -> ParseError.
+  std::int64_t timestamp_ms(std::size_t col) const {
+    const std::int64_t v = integer(col);
+    if (!plausible_timestamp_ms(v)) bad(col, "implausible millisecond timestamp");
+    return v;
+  }
+
   /// Throws ParseError naming the current row's line and column `col`.
   [[noreturn]] void bad(std::size_t col, const std::string& msg) const {
     throw ParseError(name_, record_line_, col < header_.size() ? header_[col] : std::to_string(col),

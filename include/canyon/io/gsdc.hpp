@@ -153,6 +153,10 @@ inline GsdcDeviceGnss read_gsdc_device_gnss(const std::string& path, const Andro
       }
       fb_int = fb;
       bias_ns = c_bias && !csv.blank(*c_bias) ? csv.number(*c_bias) : 0.0;
+      if (!(std::fabs(bias_ns) < 1.0e9)) csv.bad(*c_bias, "BiasNanos outside (-1e9, 1e9)");
+      std::int64_t gps_ns = 0;
+      if (__builtin_sub_overflow(tn, fb, &gps_ns) || !plausible_timestamp_ns(gps_ns))
+        csv.bad(c_fb, "TimeNanos - FullBiasNanos is not a GPS time");
       gnss::ObsEpoch e;
       const double bf = std::floor(bias_ns);
       e.time = GpsTime::from_gps_nanos(tn - fb - static_cast<std::int64_t>(bf)) + (-(bias_ns - bf)) * 1e-9;
@@ -239,6 +243,7 @@ inline GsdcDeviceGnss read_gsdc_device_gnss(const std::string& path, const Andro
     s.tropo_delay_m = val(c_tropo);
     // Pseudorange: State checks as for GnssLogger logs; value from the raw fields when exact.
     const double toff = c_toff && !csv.blank(*c_toff) ? csv.number(*c_toff) : 0.0;
+    if (!(std::fabs(toff) < 1.0e9)) csv.bad(*c_toff, "TimeOffsetNanos outside (-1e9, 1e9)");
     const AndroidPseudorange pr = android_pseudorange(*sys, o.tracking_state, tn, fb_int, bias_ns, toff,
                                                       csv.integer(c_rst), sv_unc, opt);
     if (pr.rejected) {
@@ -294,7 +299,7 @@ inline GsdcDerived read_gsdc2021_derived(const std::string& path) {
     }
     GsdcDerivedRow r;
     r.line = csv.line();
-    r.time = gnss::GpsTime::from_gps_nanos(csv.integer(c_t) * 1000000);
+    r.time = gnss::GpsTime::from_gps_nanos(csv.timestamp_ms(c_t) * 1000000);
     r.sat = *sat;
     r.code = sig->code;
     r.state.received_sv_time_gps_ns = csv.number(c_rst);
@@ -344,8 +349,10 @@ inline GsdcImu read_gsdc_device_imu(const std::string& path) {
       continue;
     }
     pdr::ImuSeries& s = k == 0 ? out.imu.accel_mps2 : k == 1 ? out.imu.gyro_radps : out.imu.mag_ut;
-    const std::int64_t u = csv.integer(c_t);
+    const std::int64_t u = csv.timestamp_ms(c_t);
     const std::int64_t e = c_el && !csv.blank(*c_el) ? csv.integer(*c_el) : -1;
+    if (e != -1 && !plausible_timestamp_ns(e) ) csv.bad(*c_el, "implausible nanosecond time");
+    if (e > 1000000000000000000) csv.bad(*c_el, "boot-clock time above 1e18 ns");
     utc[static_cast<std::size_t>(k)].push_back(u);
     el[static_cast<std::size_t>(k)].push_back(e);
     if (e >= 0 && offsets.size() < 200000) offsets.push_back(u * 1000000 - e);

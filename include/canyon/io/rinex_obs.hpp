@@ -233,7 +233,12 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
   bool seen_version = false;
   std::vector<std::pair<std::string, double>> scale_factors_pending;  // applied after header
 
-  auto to_time = [&](int y, int mo, int d, int h, int mi, double sec, const std::string& ts) {
+  auto to_time = [&](int y, int mo, int d, int h, int mi, double sec, const std::string& ts, std::size_t lineno,
+                     const char* field) {
+    // Calendar fields in range (a garbled date must not reach the time arithmetic).
+    if (y < 1980 || y > 2200 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 24 || mi < 0 || mi > 59 ||
+        !(sec >= 0.0 && sec < 61.0))
+      fail(lineno, field, "date/time out of range");
     gnss::TimeScale scale = gnss::TimeScale::GPST;
     if (ts == "GLO") scale = gnss::TimeScale::UTC;  // RINEX: GLO epochs are UTC(SU)
     else if (ts == "GAL") scale = gnss::TimeScale::GST;
@@ -381,7 +386,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
                 d = inum(column_slice(l, 12, 6), lineno, f), hh = inum(column_slice(l, 18, 6), lineno, f),
                 mi = inum(column_slice(l, 24, 6), lineno, f);
       const double sec = num(column_slice(l, 30, 13), lineno, f);
-      GpsTime t = to_time(y, mo, d, hh, mi, sec, ts.empty() ? H.time_system : ts);
+      GpsTime t = to_time(y, mo, d, hh, mi, sec, ts.empty() ? H.time_system : ts, lineno, f);
       (first ? H.time_of_first_obs : H.time_of_last_obs) = t;
     } else if (label == "LEAP SECONDS") {
       H.leap_seconds = inum(column_slice(l, 0, 6), lineno, "LEAP SECONDS");
@@ -408,7 +413,9 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         auto id = gnss::parse_sat_id(tok[i]);
         if (!id || id->system != System::GLONASS)
           fail(lineno, "GLONASS SLOT / FRQ #", "not a GLONASS satellite: '" + std::string(tok[i]) + "'");
-        H.glonass_channel[id->prn] = inum(tok[i + 1], lineno, "GLONASS SLOT / FRQ #");
+        const int k = inum(tok[i + 1], lineno, "GLONASS SLOT / FRQ #");
+        if (k < -7 || k > 13) fail(lineno, "GLONASS SLOT / FRQ #", "channel outside -7..+13");
+        H.glonass_channel[id->prn] = k;
       }
     } else if (label == "END OF HEADER") {
       return true;
@@ -570,7 +577,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         const int hh = inum(column_slice(l, 13, 2), eline, "epoch hour");
         const int mi = inum(column_slice(l, 16, 2), eline, "epoch minute");
         const double sec = num(column_slice(l, 18, 11), eline, "epoch second");
-        t = to_time(y, mo, d, hh, mi, sec, H.time_system);
+        t = to_time(y, mo, d, hh, mi, sec, H.time_system, eline, "epoch");
       }
       std::string_view c = column_slice(l, 41, 15);
       if (!is_blank(c)) clk = num(c, eline, "receiver clock offset");
@@ -587,7 +594,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         const int hh = inum(column_slice(l, 9, 3), eline, "epoch hour");
         const int mi = inum(column_slice(l, 12, 3), eline, "epoch minute");
         const double sec = num(column_slice(l, 15, 11), eline, "epoch second");
-        t = to_time(year, mo, d, hh, mi, sec, H.time_system);
+        t = to_time(year, mo, d, hh, mi, sec, H.time_system, eline, "epoch");
       }
       std::string_view c = column_slice(l, 68, 12);
       if (!is_blank(c)) clk = num(c, eline, "receiver clock offset");

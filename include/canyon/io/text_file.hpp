@@ -116,6 +116,14 @@ inline bool parse_int(std::string_view s, int& out) {
   return true;
 }
 
+/// Millisecond timestamps (Unix or GPS epoch) the readers accept: 0 .. 5e12 ms (up to year ~2128).
+/// Bounding them keeps the nanosecond arithmetic done on them inside int64 for any input.
+inline constexpr std::int64_t kMaxTimestampMs = 5000000000000;
+inline bool plausible_timestamp_ms(std::int64_t ms) { return ms >= 0 && ms <= kMaxTimestampMs; }
+/// Nanosecond counts (GPS time since 1980, boot-clock time) accepted: 0 .. 4e18 ns (~126 years).
+inline constexpr std::int64_t kMaxTimestampNs = 4000000000000000000;
+inline bool plausible_timestamp_ns(std::int64_t ns) { return ns >= 0 && ns <= kMaxTimestampNs; }
+
 /// A field that must be a number: throws ParseError(file, line, field, ...) otherwise; blank -> NaN.
 inline double require_double_or_nan(std::string_view s, const std::string& file, std::size_t line,
                                     const std::string& field) {

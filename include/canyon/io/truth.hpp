@@ -86,7 +86,7 @@ inline TruthTrack read_gsdc2021_truth(CsvReader& csv) {
   while (csv.next()) {
     TruthPoint p;
     p.line = csv.line();
-    p.time = gnss::GpsTime::from_gps_nanos(csv.integer(c_t) * 1000000);
+    p.time = gnss::GpsTime::from_gps_nanos(csv.timestamp_ms(c_t) * 1000000);
     p.lat_deg = csv.required_number(c_lat);
     p.lon_deg = csv.required_number(c_lon);
     p.height_m = csv.number(c_h);
@@ -108,7 +108,7 @@ inline TruthTrack read_gsdc2022_truth(CsvReader& csv) {
   while (csv.next()) {
     TruthPoint p;
     p.line = csv.line();
-    p.time = gnss::GpsTime::from_unix_ms(csv.integer(c_t));
+    p.time = gnss::GpsTime::from_unix_ms(csv.timestamp_ms(c_t));
     p.lat_deg = csv.required_number(c_lat);
     p.lon_deg = csv.required_number(c_lon);
     p.height_m = csv.number(c_h);
@@ -146,16 +146,21 @@ inline TruthTrack read_canyon_truth(CsvReader& csv) {
       const std::size_t dot = s.find('.');
       std::int64_t whole = 0;
       double frac = 0;
-      if (!parse_int64(s.substr(0, dot), whole)) csv.bad(*c_t, "not a time in seconds");
+      if (!parse_int64(s.substr(0, dot), whole) || whole < 0 || whole > kMaxTimestampMs)
+        csv.bad(*c_t, "not a GPS time in seconds (0 .. 5e12)");
       if (dot != std::string_view::npos && dot + 1 < s.size()) {
         if (!parse_double("0" + std::string(s.substr(dot)), frac)) csv.bad(*c_t, "not a time in seconds");
         if (!s.empty() && s[0] == '-') frac = -frac;
       }
       p.time = gnss::GpsTime::from_seconds(whole, frac);
     } else if (c_w && c_tow) {
-      p.time = gnss::GpsTime::from_week_tow(static_cast<int>(csv.integer(*c_w)), csv.required_number(*c_tow));
+      const std::int64_t week = csv.integer(*c_w);
+      const double tow = csv.required_number(*c_tow);
+      if (week < 0 || week > 10000) csv.bad(*c_w, "GPS week outside 0..10000");
+      if (!(tow >= 0.0 && tow < 604800.0)) csv.bad(*c_tow, "time of week outside [0, 604800) s");
+      p.time = gnss::GpsTime::from_week_tow(static_cast<int>(week), tow);
     } else {
-      p.time = gnss::GpsTime::from_unix_ms(csv.integer(*c_unix));
+      p.time = gnss::GpsTime::from_unix_ms(csv.timestamp_ms(*c_unix));
     }
     if (geo) {
       p.lat_deg = csv.required_number(*c_lat);
