@@ -1,0 +1,423 @@
+// SPDX-License-Identifier: MIT
+// Tests of the urban-canyon simulator (include/canyon/sim): city geometry on hand-made cases, the
+// GnssLogger round trip through canyon's reader, PDR on the simulated IMU, single-point positioning
+// on open sky against the error the noise implies, determinism and the bundled scenarios.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "canyon/gnss/satellite_state.hpp"
+#include "canyon/io/android_gnss_logger.hpp"
+#include "canyon/io/truth.hpp"
+#include "canyon/pdr/pdr_pipeline.hpp"
+#include "canyon/sim/simulator.hpp"
+
+namespace fs = std::filesystem;
+using namespace canyon;
+
+namespace {
+
+const std::string kNav = std::string(CANYON_DATA_DIR) + "/nagoya-septentrio-static/base.nav";
+
+Eigen::Vector3d dir(double az_deg, double el_deg) {
+  const double a = az_deg * gnss::kDegToRad, e = el_deg * gnss::kDegToRad;
+  return {std::cos(e) * std::sin(a), std::cos(e) * std::cos(a), std::sin(e)};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("canyon_sim_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// Seeds and settings of the bundled scenarios (data/sim/*/README.md says the same).
+sim::ScenarioSettings bundled(const std::string& name) { return sim::scenario_preset(name, kNav, name == "campus" ? 11 : 22); }
+
+}  // namespace
+
+// ---- geometry -------------------------------------------------------------------------------------
+
+TEST(SimCity, SatelliteBehindABoxIsBlockedAboveItIsNot) {
+  // Box 20 m (E) x 10 m (N), 30 m tall, its south face 15 m north of the receiver at 1.5 m.
+  sim::Building b;
+  b.center_en_m = {0.0, 20.0};
+  b.half_x_m = 10.0;
+  b.half_y_m = 5.0;
+  b.height_m = 30.0;
+  const sim::City city({b});
+  const Eigen::Vector3d rx(0, 0, 1.5);
+  // North at 30 deg: the ray is at 1.5 + 15 tan 30 = 10.2 m at the face -> blocked.
+  EXPECT_FALSE(city.line_of_sight(rx, dir(0, 30)));
+  // North at 70 deg: 1.5 + 15 tan 70 = 42.7 m > 30 m -> clear.
+  EXPECT_TRUE(city.line_of_sight(rx, dir(0, 70)));
+  // Just above / below the roof edge: tan(el) = 28.5 / 15 at the near top edge... the far edge
+  // (25 m) decides for rays entering the side: 1.5 + 15 tan(el) = 30 -> el = 62.24 deg.
+  EXPECT_FALSE(city.line_of_sight(rx, dir(0, 62.0)));
+  EXPECT_TRUE(city.line_of_sight(rx, dir(0, 62.5)));
+  // South, east: nothing there.
+  EXPECT_TRUE(city.line_of_sight(rx, dir(180, 10)));
+  EXPECT_TRUE(city.line_of_sight(rx, dir(90, 10)));
+  // Azimuth past the box's corner (atan(10/15) = 33.7 deg): clear at low elevation.
+  EXPECT_FALSE(city.line_of_sight(rx, dir(30, 20)));
+  EXPECT_TRUE(city.line_of_sight(rx, dir(36, 20)));
+  // A rotated box (yaw 45 deg) that covers the north-east.
+  sim::Building r = b;
+  r.center_en_m = {20.0, 20.0};
+  r.yaw_rad = gnss::kPi / 4;
+  const sim::City rc({r});
+  EXPECT_FALSE(rc.line_of_sight(rx, dir(45, 20)));
+  EXPECT_TRUE(rc.line_of_sight(rx, dir(0, 20)));
+}
+
+TEST(SimCity, ReflectedPathDelayEqualsTheMirrorImageGeometry) {
+  // A wall 10 m east of the receiver (west facade at x = 10, normal -x), 50 m tall, 100 m long.
+  sim::Building wall;
+  wall.center_en_m = {15.0, 0.0};
+  wall.half_x_m = 5.0;
+  wall.half_y_m = 50.0;
+  wall.height_m = 50.0;
+  const Eigen::Vector3d rx(0, 0, 1.5);
+  const Eigen::Vector3d u = dir(270, 30);  // satellite in the west
+  {
+    const sim::City city({wall});
+    ASSERT_TRUE(city.line_of_sight(rx, u));
+    const auto refl = city.reflection(rx, u);
+    ASSERT_TRUE(refl.has_value());  // LOS plus a facade echo: multipath
+    // Plane wave: delta = 2 d (u.n) = 2 * 10 * cos 30 deg.
+    EXPECT_NEAR(refl->extra_path_m, 2 * 10 * std::cos(30 * gnss::kDegToRad), 1e-9);
+    // The reflection point is on the facade at 1.5 + 10 tan 30 m.
+    EXPECT_NEAR(refl->point.x(), 10.0, 1e-9);
+    EXPECT_NEAR(refl->point.z(), 1.5 + 10 * std::tan(30 * gnss::kDegToRad), 1e-9);
+    // Explicit geometry: |Q - R| - (Q - R).u (satellite at infinity), and a satellite 20 000 km away.
+    const Eigen::Vector3d q = refl->point;
+    EXPECT_NEAR((q - rx).norm() - (q - rx).dot(u), refl->extra_path_m, 1e-9);
+    const Eigen::Vector3d s = rx + 2.0e7 * u;
+    // Finite distance: the angle between the legs differs by ~1e-6 rad; delta changes by < 1e-5 m.
+    EXPECT_NEAR((s - q).norm() + (q - rx).norm() - (s - rx).norm(), refl->extra_path_m, 1e-5);
+    // Mirror image R' = R - 2 d n: |S - R'| - |S - R| gives the same.
+    const Eigen::Vector3d image = rx + Eigen::Vector3d(20.0, 0, 0);
+    EXPECT_NEAR((s - image).norm() - (s - rx).norm(), refl->extra_path_m, 1e-5);
+    // Rate: walking 1 m/s towards the wall shortens the path by 2 (v.n)(u.n) = 2 cos 30 m/s...
+    const auto moving = city.reflection(rx, u, Eigen::Vector3d(1, 0, 0));
+    EXPECT_NEAR(moving->extra_path_rate_mps, -2 * std::cos(30 * gnss::kDegToRad), 1e-12);
+    const auto later = city.reflection(rx + Eigen::Vector3d(0.01, 0, 0), u);
+    EXPECT_NEAR((later->extra_path_m - refl->extra_path_m) / 0.01, moving->extra_path_rate_mps, 1e-9);
+    // ...and walking along it changes nothing (why NLOS Doppler is little hurt in a street).
+    EXPECT_NEAR(city.reflection(rx, u, Eigen::Vector3d(0, 1.3, 0))->extra_path_rate_mps, 0.0, 1e-12);
+    // A satellite behind the wall's plane (east) cannot be reflected by this facade.
+    EXPECT_FALSE(city.reflection(rx, dir(90, 30)).has_value());
+  }
+  {
+    // A 12 m building in the west blocks the direct ray (7.27 m at x = -10) but not the reflected
+    // one (it passes x = -10 at 1.5 + 30 tan 30 = 18.8 m): NLOS with the same delay.
+    sim::Building low;
+    low.center_en_m = {-12.0, 0.0};
+    low.half_x_m = 2.0;
+    low.half_y_m = 50.0;
+    low.height_m = 12.0;
+    const sim::City city({wall, low});
+    EXPECT_FALSE(city.line_of_sight(rx, u));
+    const auto refl = city.reflection(rx, u);
+    ASSERT_TRUE(refl.has_value());
+    EXPECT_NEAR(refl->extra_path_m, 2 * 10 * std::cos(30 * gnss::kDegToRad), 1e-9);
+    // 60 m instead: the reflected ray is blocked too, the signal is lost.
+    sim::Building tall = low;
+    tall.height_m = 60.0;
+    EXPECT_FALSE(sim::City({wall, tall}).reflection(rx, u).has_value());
+  }
+}
+
+TEST(SimCity, BuildingFileIsReadAndBadLinesNamed) {
+  const fs::path d = temp_dir("buildings");
+  {
+    std::ofstream f(d / "b.txt");
+    f << "# east north sx sy yaw h\n0 20 20 10 0 30\n\n15,0,10,100,0,50  # wall\n";
+  }
+  const sim::City c = sim::read_buildings((d / "b.txt").string());
+  ASSERT_EQ(c.buildings().size(), 2u);
+  EXPECT_EQ(c.facades().size(), 8u);
+  EXPECT_DOUBLE_EQ(c.buildings()[1].half_y_m, 50.0);
+  {
+    std::ofstream f(d / "bad.txt");
+    f << "0 20 20 10 0 30\n0 20 x 10 0 30\n";
+  }
+  try {
+    sim::read_buildings((d / "bad.txt").string());
+    FAIL() << "no ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 2u);
+    EXPECT_EQ(e.field(), "size_x_m");
+  }
+}
+
+// ---- GnssLogger round trip --------------------------------------------------------------------------
+
+TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
+  // Every system of the nav file, both frequencies: GPS/QZSS week, Galileo week, BeiDou (BDT week),
+  // GLONASS (day, FDMA channels), L5/E5a.
+  sim::ScenarioSettings s = sim::scenario_preset("dense-urban", kNav, 5);
+  s.gnss.systems = {gnss::System::GPS, gnss::System::GLONASS, gnss::System::Galileo, gnss::System::BeiDou,
+                    gnss::System::QZSS};
+  s.gnss.dual_frequency = true;
+  s.duration_s = 60.0;
+  const sim::SimulationResult r = sim::simulate(s);
+  const fs::path d = temp_dir("roundtrip");
+  sim::write_android_log(r, (d / "gnss_log.txt").string());
+  const io::AndroidLog log = io::read_android_gnss_log((d / "gnss_log.txt").string());
+  EXPECT_EQ(log.version, "v3.0.6.4");
+  ASSERT_EQ(log.log.size(), r.epochs.size());
+  EXPECT_EQ(log.raw_report.measurements, r.signal_count());
+  EXPECT_EQ(log.raw_report.with_pseudorange, r.signal_count());  // no rejections
+  std::map<gnss::System, int> per_system;
+  double worst_pr = 0, worst_prr = 0, worst_t = 0;
+  for (std::size_t k = 0; k < r.epochs.size(); ++k) {
+    const sim::SimEpoch& e = r.epochs[k];
+    // Epoch time = the phone's GPS time, true time + receiver clock offset (sub-ns exact).
+    worst_t = std::max(worst_t, std::fabs(log.log.epochs[k].time - (e.time + e.clock_bias_s)));
+    const auto span = log.log.signals_of(k);
+    ASSERT_EQ(static_cast<std::size_t>(span.end() - span.begin()), e.signals.size());
+    for (std::size_t i = 0; i < e.signals.size(); ++i) {
+      const sim::SimSignal& sg = e.signals[i];
+      const gnss::SignalObservation& o = span.begin()[i];
+      ASSERT_EQ(o.sat, sg.sat);
+      EXPECT_NEAR(o.carrier_frequency_hz, sg.carrier_frequency_hz, 0.5);
+      worst_pr = std::max(worst_pr, std::fabs(o.pseudorange_m - sg.pseudorange_m));
+      worst_prr = std::max(worst_prr, std::fabs(o.pseudorange_rate_mps - sg.pseudorange_rate_mps));
+      EXPECT_NEAR(o.cn0_dbhz, sg.cn0_dbhz, 5e-4);  // 3 decimals written
+      if (sg.sat.system == gnss::System::GLONASS) {
+        EXPECT_EQ(o.glonass_channel, sg.glonass_channel);
+      }
+      ++per_system[sg.sat.system];
+    }
+  }
+  std::printf("round trip: %zu signals, worst pseudorange %.3g m, rate %.3g m/s, epoch time %.3g s\n",
+              r.signal_count(), worst_pr, worst_prr, worst_t);
+  EXPECT_LT(worst_pr, 1e-3);   // the brief's 1 mm; in fact ~1e-6 m (TimeOffsetNanos to 1e-9 ns)
+  EXPECT_LT(worst_prr, 5.1e-5);  // 4 decimals written
+  EXPECT_LT(worst_t, 1e-12);
+  for (auto sys : {gnss::System::GPS, gnss::System::GLONASS, gnss::System::Galileo, gnss::System::BeiDou})
+    EXPECT_GT(per_system[sys], 0) << gnss::system_name(sys);
+  // IMU: UncalAccel / UncalMag with their bias columns, times exact to the microsecond.
+  const auto& A = log.imu_uncalibrated.accel_mps2;
+  const auto& M = log.imu_uncalibrated.mag_ut;
+  ASSERT_EQ(A.size(), r.imu.accel_mps2.size());
+  ASSERT_EQ(M.size(), r.imu.mag_ut.size());
+  for (std::size_t i = 0; i < A.size(); i += 97) {
+    EXPECT_NEAR(A.time(i) - r.imu.accel_mps2.time(i), 0.0, 1e-6);
+    EXPECT_NEAR((A.value[i] - r.imu.accel_mps2.value[i]).norm(), 0.0, 1e-4);
+  }
+  for (std::size_t i = 0; i < M.size(); i += 31) {
+    EXPECT_NEAR(M.time(i) - r.imu.mag_ut.time(i), 0.0, 1e-6);
+    EXPECT_NEAR((M.calibrated(i) - r.imu.mag_ut.calibrated(i)).norm(), 0.0, 2e-3);
+  }
+}
+
+// ---- PDR ---------------------------------------------------------------------------------------------
+
+TEST(SimWalk, PdrPipelineRecoversTheSimulatedSteps) {
+  for (const char* name : {"campus", "dense-urban"}) {
+    const sim::SimulationResult r = sim::simulate(bundled(name));
+    const fs::path d = temp_dir(std::string("pdr_") + name);
+    sim::write_android_log(r, (d / "gnss_log.txt").string());
+    const io::AndroidLog log = io::read_android_gnss_log((d / "gnss_log.txt").string());
+    const pdr::PdrResult p = pdr::PdrPipeline().run(log.imu_uncalibrated);  // as a user would, from the file
+    const double n_true = static_cast<double>(r.walk.steps.size());
+    double l_true = 0, l_pdr = 0;
+    for (const auto& st : r.walk.steps) l_true += st.length_m;
+    for (const auto& st : p.track.steps()) l_pdr += st.length_m;
+    const double n_pdr = static_cast<double>(p.track.steps().size());
+    std::printf("%s: steps true %.0f pdr %.0f (%.1f %%), distance true %.1f m (path %.1f m) pdr %.1f m (%.1f %%)\n", name,
+                n_true, n_pdr, 100 * (n_pdr / n_true - 1), l_true, r.walk.walked_distance_m, l_pdr,
+                100 * (l_pdr / l_true - 1));
+    // Count within 3 % (the detector's own figure on real walks is -4.5 to -7 %, docs/parts/results-pdr.md;
+    // the simulated walk is cleaner); distance within 10 % (Weinberg's per-step ~10 %, averaged).
+    EXPECT_NEAR(n_pdr / n_true, 1.0, 0.03) << name;
+    EXPECT_NEAR(l_pdr / l_true, 1.0, 0.10) << name;
+    // Headings: the hand-held phone's step azimuths follow the walking direction (magnetic disturbance
+    // and declination included): median absolute error below 15 deg.
+    std::vector<double> err;
+    for (const auto& st : p.track.steps()) {
+      const double t_rel = st.t - r.settings.start;
+      const double h_true = r.walk.heading_rad[r.walk.index(t_rel)];
+      err.push_back(std::fabs(std::remainder(st.heading_rad - h_true, 2 * gnss::kPi)) * gnss::kRadToDeg);
+    }
+    ASSERT_FALSE(err.empty());
+    std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+    std::printf("%s: median heading error %.1f deg\n", name, err[err.size() / 2]);
+    EXPECT_LT(err[err.size() / 2], 15.0) << name;
+  }
+}
+
+// ---- single-point positioning on open sky ----------------------------------------------------------------
+
+TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
+  // Minimal weighted least squares (position + one clock; the simulator has no inter-system bias),
+  // satellite states from canyon's own ephemeris code with the measured pseudorange, Klobuchar and
+  // Saastamoinen removed with canyon's models (as the simulator applied them), mask 10 deg.
+  const sim::ScenarioSettings s = sim::scenario_preset("open-sky", kNav, 3);
+  const sim::SimulationResult r = sim::simulate(s);
+  const io::RinexNavData nav = io::read_rinex_nav(kNav);
+  double sum_h2 = 0, sum_pred_h2 = 0;
+  int n_ep = 0;
+  for (const sim::SimEpoch& e : r.epochs) {
+    Eigen::Vector4d x;
+    x << r.origin_ecef_m, 0.0;
+    const gnss::GpsTime t_rx = e.time + e.clock_bias_s;
+    Eigen::MatrixXd H;
+    Eigen::VectorXd w;
+    for (int it = 0; it < 8; ++it) {
+      std::vector<Eigen::Vector4d> rows;
+      std::vector<double> res, wt;
+      const gnss::Geodetic g = gnss::ecef_to_geodetic(x.head<3>());
+      for (const sim::SimSignal& sg : e.signals) {
+        if (sg.elevation_deg < 10.0) continue;
+        const auto st = gnss::satellite_state(nav.ephemerides, sg.sat, t_rx, sg.pseudorange_m, sg.band);
+        ASSERT_TRUE(st.has_value());
+        const double omega = gnss::earth_rotation_rate(sg.sat.system);
+        const gnss::AzEl ae = gnss::azimuth_elevation(x.head<3>(), g, st->position_m);
+        const double iono = gnss::scale_iono_delay(gnss::klobuchar_delay_m(nav.header.gps_iono, g, ae, e.time),
+                                                   gnss::kFreqL1_hz, sg.carrier_frequency_hz);
+        const double pred = gnss::geometric_range_m(st->position_m, x.head<3>(), omega) + x[3] -
+                            gnss::kSpeedOfLight_mps * st->code_clock_bias_s() + iono +
+                            gnss::saastamoinen_delay_m(g, ae.elevation_rad);
+        const Eigen::Vector3d los = (x.head<3>() - st->position_m).normalized();
+        rows.push_back(Eigen::Vector4d(los.x(), los.y(), los.z(), 1.0));
+        res.push_back(sg.pseudorange_m - pred);
+        // Total code sigma: white + the multipath process (settings formula, gnss_measurements.hpp).
+        const double scale = std::pow(10.0, (45.0 - sg.cn0_dbhz) / 20.0);
+        const double mp = s.gnss.multipath_sigma_at_45_m * scale / std::max(std::sin(sg.elevation_deg * gnss::kDegToRad), 0.1);
+        wt.push_back(1.0 / (sg.pseudorange_sigma_m * sg.pseudorange_sigma_m + mp * mp));
+      }
+      ASSERT_GE(rows.size(), 6u);
+      H.resize(static_cast<Eigen::Index>(rows.size()), 4);
+      Eigen::VectorXd y(H.rows());
+      w.resize(H.rows());
+      for (Eigen::Index i = 0; i < H.rows(); ++i) {
+        H.row(i) = rows[static_cast<std::size_t>(i)].transpose();
+        y[i] = res[static_cast<std::size_t>(i)];
+        w[i] = wt[static_cast<std::size_t>(i)];
+      }
+      const Eigen::Matrix4d N = H.transpose() * w.asDiagonal() * H;
+      const Eigen::Vector4d dx = N.ldlt().solve(H.transpose() * w.asDiagonal() * y);
+      x += dx;
+      if (dx.head<3>().norm() < 1e-4) break;
+    }
+    const Eigen::Matrix4d cov = (H.transpose() * w.asDiagonal() * H).inverse();
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(x.head<3>());
+    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    const Eigen::Vector3d err = R * (x.head<3>() - e.position_ecef_m);
+    const Eigen::Matrix3d cov_enu = R * cov.topLeftCorner<3, 3>() * R.transpose();
+    sum_h2 += err.head<2>().squaredNorm();
+    sum_pred_h2 += cov_enu(0, 0) + cov_enu(1, 1);
+    // The clock estimate is the simulated receiver clock (within a few metres).
+    EXPECT_NEAR(x[3], e.clock_bias_s * gnss::kSpeedOfLight_mps, 15.0);
+    ++n_ep;
+  }
+  const double rms = std::sqrt(sum_h2 / n_ep), pred = std::sqrt(sum_pred_h2 / n_ep);
+  std::printf("open sky SPP: %d epochs, horizontal RMS %.2f m, predicted from the noise %.2f m\n", n_ep, rms, pred);
+  // The multipath is correlated over 5 s (~60 independent samples per satellite in 300 s) and the
+  // epochs are not independent: the empirical RMS may differ from the formal one by a few tens of %.
+  EXPECT_GT(rms / pred, 0.6);
+  EXPECT_LT(rms / pred, 1.6);
+  EXPECT_LT(rms, 3.0);  // phone-grade open-sky SPP: 1-3 m horizontal
+}
+
+// ---- realism statistics ----------------------------------------------------------------------------------
+
+TEST(SimGnss, NlosGrowsWithTheCityAndLooksLikeAPhone) {
+  std::map<std::string, double> frac;
+  for (const char* name : {"open-sky", "campus", "dense-urban"}) {
+    const sim::SimulationResult r = sim::simulate(sim::scenario_preset(name, kNav, 4));
+    double n = 0, nlos = 0, cn0_los = 0, cn0_nlos = 0, d_nlos = 0, rate_nlos = 0, los_n = 0;
+    for (const auto& e : r.epochs)
+      for (const auto& sg : e.signals) {
+        ++n;
+        if (sg.propagation == sim::Propagation::nlos) {
+          ++nlos;
+          cn0_nlos += sg.cn0_dbhz;
+          d_nlos += sg.nlos_delay_m;
+          rate_nlos += std::fabs(sg.nlos_delay_rate_mps);
+        } else {
+          ++los_n;
+          cn0_los += sg.cn0_dbhz;
+        }
+      }
+    frac[name] = nlos / n;
+    std::printf("%s: %.1f signals/epoch, NLOS %.1f %%, mean C/N0 LOS %.1f NLOS %.1f dB-Hz, mean NLOS delay %.1f m, "
+                "mean |delay rate| %.3f m/s\n",
+                name, n / r.epochs.size(), 100 * nlos / n, cn0_los / los_n, nlos ? cn0_nlos / nlos : 0.0,
+                nlos ? d_nlos / nlos : 0.0, nlos ? rate_nlos / nlos : 0.0);
+    EXPECT_GT(cn0_los / los_n, 35.0);  // open-sky phone C/N0 35-45 dB-Hz
+    EXPECT_LT(cn0_los / los_n, 45.0);
+    if (nlos > 0) {
+      EXPECT_GT(cn0_nlos / nlos, 15.0);  // NLOS 15-30 dB-Hz
+      EXPECT_LT(cn0_nlos / nlos, 30.0);
+      // Walking along streets, the reflected path's rate is a small fraction of its delay per second.
+      EXPECT_LT(rate_nlos / nlos, 0.1 * d_nlos / nlos);
+    }
+  }
+  EXPECT_EQ(frac["open-sky"], 0.0);
+  EXPECT_GT(frac["campus"], 0.05);
+  EXPECT_GT(frac["dense-urban"], frac["campus"]);
+}
+
+// ---- determinism and the bundled scenarios ------------------------------------------------------------
+
+TEST(SimScenario, SameSeedSameBytesOtherSeedOtherNoise) {
+  sim::ScenarioSettings s = sim::scenario_preset("campus", kNav, 9);
+  s.duration_s = 30;
+  const fs::path d = temp_dir("determinism");
+  sim::write_outputs(sim::simulate(s), (d / "a").string());
+  sim::write_outputs(sim::simulate(s), (d / "b").string());
+  s.seed = 10;
+  sim::write_outputs(sim::simulate(s), (d / "c").string());
+  for (const char* f : {"gnss_log.txt", "ground_truth.csv", "truth.csv", "signals.csv", "steps.csv", "buildings.txt"}) {
+    EXPECT_EQ(slurp(d / "a" / f), slurp(d / "b" / f)) << f;
+  }
+  EXPECT_NE(slurp(d / "a" / "gnss_log.txt"), slurp(d / "c" / "gnss_log.txt"));
+}
+
+TEST(SimScenario, BundledScenariosRegenerateByteForByte) {
+  for (const char* name : {"campus", "dense-urban"}) {
+    const fs::path bundled_dir = fs::path(CANYON_DATA_DIR) / "sim" / name;
+    ASSERT_TRUE(fs::exists(bundled_dir / "gnss_log.txt")) << bundled_dir;
+    const fs::path d = temp_dir(std::string("regen_") + name);
+    const sim::SimulationResult r = sim::simulate(bundled(name));
+    sim::write_outputs(r, d.string());
+    for (const char* f : {"gnss_log.txt", "ground_truth.csv", "truth.csv", "steps.csv", "buildings.txt", "scenario.txt"}) {
+      const std::string a = slurp(bundled_dir / f), b = slurp(d / f);
+      EXPECT_FALSE(a.empty()) << name << "/" << f;
+      EXPECT_TRUE(a == b) << name << "/" << f << " differs from the regenerated file (" << a.size() << " vs " << b.size()
+                          << " bytes)";
+    }
+    // The bundled truth reads with canyon's truth reader in both formats, one point per GNSS epoch.
+    const io::TruthTrack gt = io::read_truth((bundled_dir / "ground_truth.csv").string());
+    const io::TruthTrack ct = io::read_truth((bundled_dir / "truth.csv").string());
+    EXPECT_EQ(gt.format, "gsdc2022");
+    EXPECT_EQ(ct.format, "canyon");
+    ASSERT_EQ(gt.size(), r.epochs.size());
+    ASSERT_EQ(ct.size(), r.epochs.size());
+    for (std::size_t k = 0; k < r.epochs.size(); k += 17) {
+      EXPECT_EQ(ct.points[k].time, r.epochs[k].time);
+      EXPECT_LT((ct.points[k].ecef_m - r.epochs[k].position_ecef_m).norm(), 1e-3);  // 1e-10 deg, 1e-4 m written
+      EXPECT_LT((gt.points[k].ecef_m - r.epochs[k].position_ecef_m).norm(), 2e-3);  // 1e-9 deg, 1 mm written
+    }
+  }
+}
