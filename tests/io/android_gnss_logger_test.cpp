@@ -184,6 +184,9 @@ TEST(AndroidGnssLogger, VersionsSensorsAndFields) {
     EXPECT_DOUBLE_EQ(s.pseudorange_rate_mps, -384.09503173828125);
     EXPECT_NEAR(s.doppler_hz, 384.09503173828125 / (kC / 1575.42e6), 1e-9);
     EXPECT_NEAR(s.pseudorange_sigma_m, 13e-9 * kC, 1e-9);
+    EXPECT_EQ(a.extras[0].received_sv_time_ns, 422785326362991);
+    EXPECT_EQ(a.extras[0].time_nanos, 72076939000000);
+    EXPECT_TRUE(std::isnan(a.extras[0].agc_db));  // 1.4 logs have no AgcDb
     EXPECT_EQ(a.log.epochs[0].clock_discontinuity_count, 188);
     EXPECT_EQ(canyon::io::summary(a.raw_report),
               "raw 1379, stored 1379, with pseudorange 1376, clock discontinuities 214; sv time uncertainty 3");
@@ -228,6 +231,14 @@ TEST(AndroidGnssLogger, VersionsSensorsAndFields) {
     EXPECT_EQ(a.orientations.size(), 10u);
     EXPECT_EQ(a.record_counts.at("Agc"), 80u);
     EXPECT_EQ(a.log.size(), 31u);
+    ASSERT_EQ(a.extras.size(), a.log.signals.size());
+    // First Raw row: "...,1,,25.324739456176758,-0.20372681261465636,1.0,..." (AgcDb blank, then
+    // BasebandCn0DbHz, FullInterSignalBiasNanos, its uncertainty).
+    EXPECT_TRUE(std::isnan(a.extras[0].agc_db));
+    EXPECT_DOUBLE_EQ(a.extras[0].baseband_cn0_dbhz, 25.324739456176758);
+    EXPECT_DOUBLE_EQ(a.extras[0].full_isb_ns, -0.20372681261465636);
+    EXPECT_DOUBLE_EQ(a.extras[0].full_isb_sigma_ns, 1.0);
+    EXPECT_TRUE(std::isfinite(a.log.epochs[0].receiver_clock_bias_sigma_s));
   }
   {
     // all_sensors.txt: one line of each sensor type.

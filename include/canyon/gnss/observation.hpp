@@ -171,6 +171,8 @@ struct ObsEpoch {
   /// Android: receiver clock drift (DriftNanosPerSecond * 1e-9, s/s) and its 1-sigma; NaN otherwise.
   double receiver_clock_drift = std::numeric_limits<double>::quiet_NaN();
   double receiver_clock_drift_sigma = std::numeric_limits<double>::quiet_NaN();
+  /// Android: 1-sigma of the receiver's clock estimate applied to `time` (BiasUncertaintyNanos * 1e-9, s).
+  double receiver_clock_bias_sigma_s = std::numeric_limits<double>::quiet_NaN();
   /// Android HardwareClockDiscontinuityCount (-1 if not given): a change means the receiver clock
   /// restarted, so clock-bias continuity (and carrier phase) must not be assumed across it.
   std::int32_t clock_discontinuity_count = -1;

@@ -186,11 +186,26 @@ struct AndroidLogOptions {
   double max_msec_resolution_m = 1000.0;
 };
 
+/// Raw fields kept per measurement that the observation model has no place for (NaN when the
+/// log's version has no such column). Parallel to AndroidLog::log.signals.
+struct AndroidSignalExtra {
+  double agc_db = std::numeric_limits<double>::quiet_NaN();             ///< AgcDb
+  double baseband_cn0_dbhz = std::numeric_limits<double>::quiet_NaN();  ///< BasebandCn0DbHz
+  double full_isb_ns = std::numeric_limits<double>::quiet_NaN();        ///< FullInterSignalBiasNanos
+  double full_isb_sigma_ns = std::numeric_limits<double>::quiet_NaN();  ///< FullInterSignalBiasUncertaintyNanos
+  double satellite_isb_ns = std::numeric_limits<double>::quiet_NaN();   ///< SatelliteInterSignalBiasNanos
+  double satellite_isb_sigma_ns = std::numeric_limits<double>::quiet_NaN();
+  double snr_db = std::numeric_limits<double>::quiet_NaN();             ///< SnrInDb
+  std::int64_t received_sv_time_ns = 0;                                  ///< ReceivedSvTimeNanos as logged
+  std::int64_t time_nanos = 0;                                           ///< TimeNanos of the epoch
+};
+
 /// Everything read from one GnssLogger file.
 struct AndroidLog {
   std::string version;   ///< "1.4.0.0", "v3.0.6.4", ... from the "# Version:" line
   std::string platform, manufacturer, model;
   gnss::ObservationLog log;
+  std::vector<AndroidSignalExtra> extras;  ///< parallel to log.signals
   AndroidRawReport raw_report;
   pdr::ImuLog imu;               ///< Accel, Mag, Gyro
   pdr::ImuLog imu_uncalibrated;  ///< UncalAccel, UncalMag, UncalGyro (value raw, bias = sensor's estimate)
@@ -426,7 +441,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     int time_nanos = -1, time_offset = -1, full_bias = -1, bias = -1, bias_unc = -1, drift = -1, drift_unc = -1,
         hw_disc = -1, svid = -1, state = -1, rx_sv_time = -1, rx_sv_time_unc = -1, cn0 = -1, prr = -1, prr_unc = -1,
         adr_state = -1, adr = -1, adr_unc = -1, carrier_freq = -1, multipath = -1, constellation = -1,
-        code_type = -1;
+        code_type = -1, agc = -1, bb_cn0 = -1, fisb = -1, fisb_unc = -1, sisb = -1, sisb_unc = -1, snr = -1;
   };
   const std::vector<std::string>* raw_schema_for = nullptr;
   RawCols rc;
@@ -476,6 +491,13 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
       rc.multipath = col_index(C, "MultipathIndicator");
       rc.constellation = col_index(C, "ConstellationType");
       rc.code_type = col_index(C, "CodeType");
+      rc.agc = col_index(C, "AgcDb");
+      rc.bb_cn0 = col_index(C, "BasebandCn0DbHz");
+      rc.fisb = col_index(C, "FullInterSignalBiasNanos");
+      rc.fisb_unc = col_index(C, "FullInterSignalBiasUncertaintyNanos");
+      rc.sisb = col_index(C, "SatelliteInterSignalBiasNanos");
+      rc.sisb_unc = col_index(C, "SatelliteInterSignalBiasUncertaintyNanos");
+      rc.snr = col_index(C, "SnrInDb");
       for (auto [idx, nm] : {std::pair<int, const char*>{rc.time_nanos, "TimeNanos"}, {rc.full_bias, "FullBiasNanos"},
                              {rc.svid, "Svid"}, {rc.state, "State"}, {rc.rx_sv_time, "ReceivedSvTimeNanos"}}) {
         if (idx < 0) throw ParseError(name, cur_line, nm, "Raw header lacks this column");
@@ -507,6 +529,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
         e.source_line = cur_line;
         e.receiver_clock_drift = num(rc.drift) * 1e-9;
         e.receiver_clock_drift_sigma = num(rc.drift_unc) * 1e-9;
+        e.receiver_clock_bias_sigma_s = num(rc.bias_unc) * 1e-9;
         const auto d = i64(rc.hw_disc, false);
         if (d) {
           e.clock_discontinuity_count = static_cast<std::int32_t>(*d);
@@ -610,7 +633,18 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     } else {
       ++out.raw_report.with_pseudorange;
     }
+    AndroidSignalExtra x;
+    x.agc_db = num(rc.agc);
+    x.baseband_cn0_dbhz = num(rc.bb_cn0);
+    x.full_isb_ns = num(rc.fisb);
+    x.full_isb_sigma_ns = num(rc.fisb_unc);
+    x.satellite_isb_ns = num(rc.sisb);
+    x.satellite_isb_sigma_ns = num(rc.sisb_unc);
+    x.snr_db = num(rc.snr);
+    x.received_sv_time_ns = rx_sv_ns;
+    x.time_nanos = time_nanos;
     out.log.add(o);
+    out.extras.push_back(x);
     ++out.raw_report.measurements;
   };
 

@@ -163,6 +163,7 @@ inline GsdcDeviceGnss read_gsdc_device_gnss(const std::string& path, const Andro
       e.source_line = csv.line();
       e.receiver_clock_drift = val(c_drift) * 1e-9;
       e.receiver_clock_drift_sigma = val(c_driftu) * 1e-9;
+      e.receiver_clock_bias_sigma_s = val(opt_col("BiasUncertaintyNanos")) * 1e-9;
       if (c_disc && !csv.blank(*c_disc)) e.clock_discontinuity_count = static_cast<std::int32_t>(csv.integer(*c_disc));
       out.log.begin_epoch(e);
       out.report.per_epoch.emplace_back();
