@@ -221,3 +221,36 @@ TEST(Track, EcefRotationAtTheReferencePosition) {
   const auto e2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ecef.cov_m2).eigenvalues();
   EXPECT_LT((e1 - e2).norm(), 1e-12);
 }
+
+#include "canyon/pdr/magnetic_model.hpp"
+
+// WMM2025 against an independent implementation: npm package `geomagnetism` 0.2.0 (its own copy of
+// WMM.COF 2025, data/wmm-2025.json), `model(new Date(d)).point([lat, lon, alt_km])`. The published
+// model is printed to 0.01 deg / 0.1 nT; both implement the same series, so agreement to 0.01 deg and
+// 1 nT is expected (date conventions differ by < 1 day: < 0.001 deg of secular variation).
+TEST(WorldMagneticModel, AgreesWithAnIndependentImplementation) {
+  struct Case {
+    const char* date;
+    int y, mo, d, h;
+    double lat, lon, alt_km, decl, incl, x, yv, z;
+  };
+  const Case cases[] = {
+      {"2025-08-28T17:30Z", 2025, 8, 28, 17, 40.0967, -105.1472, 1.601, 7.6965, 66.1553, 20539.2, 2775.7, 46892.9},
+      {"2025-09-16T02:00Z", 2025, 9, 16, 2, 22.3058, 114.1804, 0, -3.2886, 33.8501, 37726.6, -2167.8, 25345.4},
+      {"2025-01-01T00:00Z", 2025, 1, 1, 0, 0, 0, 0, -4.0162, -30.1890, 27453.9, -1927.6, -16010.8},
+      {"2027-07-02T12:00Z", 2027, 7, 2, 12, -45, 170, 0, 25.5703, -70.1595, 17884.2, 8557.3, -54947.1},
+      {"2029-06-01T00:00Z", 2029, 6, 1, 0, 70, -40, 10, -21.6023, 79.8871, 8887.1, -3519.1, 53590.9},
+      {"2026-03-15T00:00Z", 2026, 3, 15, 0, -75, 120, 2, -139.8409, -80.1503, -8127.0, -6857.9, -61246.9},
+      {"2028-12-31T00:00Z", 2028, 12, 31, 0, 51.5, -0.1, 0.05, 1.5974, 66.5659, 19563.3, 545.6, 45152.0},
+  };
+  for (const Case& c : cases) {
+    const auto t = gnss::GpsTime::from_calendar(c.y, c.mo, c.d, c.h, 0, 0.0, gnss::TimeScale::UTC);
+    const auto f = WorldMagneticModel::field({c.lat * kDeg, c.lon * kDeg, c.alt_km * 1000.0}, t);
+    EXPECT_NEAR(f.declination_rad / kDeg, c.decl, 0.01) << c.date;
+    EXPECT_NEAR(f.inclination_rad / kDeg, c.incl, 0.01) << c.date;
+    EXPECT_NEAR(f.ned_nt.x(), c.x, 1.0) << c.date;
+    EXPECT_NEAR(f.ned_nt.y(), c.yv, 1.0) << c.date;
+    EXPECT_NEAR(f.ned_nt.z(), c.z, 1.0) << c.date;
+  }
+  EXPECT_NEAR(decimal_year(gnss::GpsTime::from_calendar(2025, 7, 2, 12, 0, 0.0, gnss::TimeScale::UTC)), 2025.5, 1e-9);
+}

@@ -140,6 +140,27 @@ INSTANTIATE_TEST_SUITE_P(Headings, StraightWalkHeading,
                          ::testing::Values(HeadingCase{0, 0, 0}, HeadingCase{60, 0, 0}, HeadingCase{135, 30, 0},
                                            HeadingCase{250, -40, 0}, HeadingCase{300, 0, 12}, HeadingCase{20, 90, -8}));
 
+TEST(Heading, DeclinationFromTheWorldMagneticModel) {
+  // Walk at Boulder (WMM2025: D = +7.70 deg on 2025-08-28) with the synthetic field turned by that
+  // declination; the pipeline is given only the position.
+  const canyon::gnss::Geodetic where{40.0967 * kDeg, -105.1472 * kDeg, 1601.0};
+  const auto t0 = canyon::gnss::GpsTime::from_calendar(2025, 8, 28, 17, 30, 0.0, canyon::gnss::TimeScale::UTC);
+  SyntheticWalk w;
+  w.heading_rad = 100 * kDeg;
+  w.declination_rad = canyon::pdr::WorldMagneticModel::field(where, t0).declination_rad;
+  auto log = w.make();
+  log.accel_mps2.origin = log.mag_ut.origin = t0;
+  PdrPipeline::Settings s;
+  s.position_ecef_m = canyon::gnss::geodetic_to_ecef(where);
+  const auto r = PdrPipeline(s).run(log);
+  ASSERT_TRUE(r.report.declination_rad);
+  EXPECT_NEAR(*r.report.declination_rad / kDeg, 7.70, 0.01);
+  EXPECT_EQ(r.track.heading_reference(), HeadingReference::true_north);
+  std::vector<double> err;
+  for (const auto& st : r.track.steps()) err.push_back(std::abs(canyon::pdr::wrap_pi(st.heading_rad - w.heading_rad)));
+  EXPECT_LT(median(err), 3.0 * kDeg);
+}
+
 TEST(Heading, WithoutMagnetometerIsDeviceRelativeButStepsAndLengthsAreUnchanged) {
   SyntheticWalk w;
   w.heading_rad = 70 * kDeg;

@@ -13,6 +13,9 @@
 ///   auto d = r.track.displacement_ecef(t_prev_epoch, t_epoch, p_ref_ecef);  // PDR factor, eq. (11)
 /// \endcode
 ///
+/// Declination: `Settings::declination_rad` if given, else WMM2025 at `Settings::position_ecef_m` if
+/// given, else none (headings to magnetic north).
+///
 /// Orientation. getRotationMatrix needs gravity and the magnetic field. Gravity is the accelerometer
 /// smoothed by a zero-phase (forward-backward) first-order filter of time constant
 /// `gravity_time_constant_s` (1 s): the eq. (8) output (time constant 0.04 s) still carries every
@@ -43,6 +46,7 @@
 #include "canyon/pdr/imu_preprocess.hpp"
 #include "canyon/pdr/imu_sample.hpp"
 #include "canyon/pdr/low_pass.hpp"
+#include "canyon/pdr/magnetic_model.hpp"
 #include "canyon/pdr/orientation.hpp"
 #include "canyon/pdr/pdr_track.hpp"
 #include "canyon/pdr/step_detector.hpp"
@@ -61,6 +65,7 @@ struct PdrReport {
   std::size_t gravity_frame_samples = 0;     ///< grid points oriented from gravity alone
   std::size_t rotation_failures = 0;         ///< getRotationMatrix rejections with a magnetometer sample present
   HeadingReference heading_reference = HeadingReference::device;
+  std::optional<double> declination_rad;     ///< the declination applied (user's or WMM2025's)
   std::size_t pca_headings = 0, flipped_headings = 0, fallback_headings = 0;
   std::size_t saturated_steps = 0;
 };
@@ -95,6 +100,10 @@ class PdrPipeline {
     bool use_magnetometer = true;
     /// Magnetic declination (positive east), if known: headings then refer to true north.
     std::optional<double> declination_rad;
+    /// Where the walk is (ECEF, m; a rough position is enough: the declination changes by well under
+    /// a degree over 10 km at mid latitudes). When set and `declination_rad` is not, the declination
+    /// is WMM2025's (magnetic_model.hpp) at this position and the first accelerometer sample's time.
+    std::optional<Eigen::Vector3d> position_ecef_m;
     StepDetector::Settings steps{};
     WeinbergStrideLength::Settings stride{};
     PcaHeadingEstimator::Settings heading{};
@@ -180,6 +189,10 @@ class PdrPipeline {
     sig.accel_enu_mps2.assign(n, Eigen::Vector3d::Zero());
     sig.vertical_mps2.assign(n, 0.0);
     sig.device_azimuth_rad.assign(n, 0.0);
+    std::optional<double> declination = s_.declination_rad;
+    if (!declination && s_.position_ecef_m)
+      declination = WorldMagneticModel::declination_rad(*s_.position_ecef_m, a_raw.origin + a_raw.t0_s);
+    rep.declination_rad = declination;
     std::optional<Eigen::Matrix3d> last_yaw;  // R_mag * R_grav^T at the last good magnetic sample
     for (std::size_t i = 0; i < n; ++i) {
       if (!a_raw.valid[i]) continue;
@@ -190,7 +203,7 @@ class PdrPipeline {
         if (!r) ++rep.rotation_failures;
       }
       if (r) {
-        if (s_.declination_rad) *r = apply_declination(*r, *s_.declination_rad);
+        if (declination) *r = apply_declination(*r, *declination);
         if (rg) last_yaw = *r * rg->transpose();
         ++rep.magnetic_frame_samples;
       } else if (rg) {
@@ -207,7 +220,7 @@ class PdrPipeline {
     }
     const bool magnetic = rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
     rep.heading_reference = !magnetic ? HeadingReference::device
-                            : s_.declination_rad ? HeadingReference::true_north
+                            : declination ? HeadingReference::true_north
                                                  : HeadingReference::magnetic_north;
 
     // Steps, lengths, headings.
