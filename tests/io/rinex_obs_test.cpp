@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -107,10 +108,12 @@ TEST(RinexObs, Rinex210Geonet) {
 TEST(RinexObs, Rinex303Pixel5WholeDriveAndTiming) {
   const std::string path = std::string(CANYON_IO_XZ_DIR) + "/Pixel5_GnssLog.21o";
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const RinexObsFile f = read_rinex_obs(path);
-  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("[ timing ] read_rinex_obs Pixel5_GnssLog.21o (%zu epochs, %zu satellite records, %zu measurements): %.3f s\n",
-              f.log.size(), f.counts.satellite_records, f.log.signals.size(), dt);
+  const double dt = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // CPU time (shared machine)
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ timing ] read_rinex_obs Pixel5_GnssLog.21o (%zu epochs, %zu satellite records, %zu measurements): %.3f s CPU, %.3f s wall\n",
+              f.log.size(), f.counts.satellite_records, f.log.signals.size(), dt, wall);
   EXPECT_EQ(f.log.size(), count_lines_starting_with(path, ">"));  // 1985
   EXPECT_EQ(f.log.size(), 1985u);
   // 33356 satellite records = sum of the per-epoch counts = lines starting with G/R/E + 2 digits.
@@ -217,11 +220,15 @@ TEST(RinexObs, OneHourMultiConstellationUnderOneSecond) {
       pos = e + 1;
     }
   }
+  // CPU time is asserted (wall time is printed too): the build machine is shared, and waiting for
+  // a core is not the reader's cost.
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const RinexObsFile f = parse_rinex_obs(big, "one_hour.obs");
-  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("[ timing ] parse_rinex_obs 1 h x 1 Hz multi-GNSS (%zu epochs, %zu satellite records, %zu measurements, %.1f MB): %.3f s\n",
-              f.log.size(), f.counts.satellite_records, f.log.signals.size(), big.size() / 1e6, dt);
+  const double dt = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ timing ] parse_rinex_obs 1 h x 1 Hz multi-GNSS (%zu epochs, %zu satellite records, %zu measurements, %.1f MB): %.3f s CPU, %.3f s wall\n",
+              f.log.size(), f.counts.satellite_records, f.log.signals.size(), big.size() / 1e6, dt, wall);
   EXPECT_EQ(f.log.size(), 12u * 301u);
   // Epochs may repeat at the 5-min joins (08:25:00 appears twice); times otherwise increase.
   EXPECT_NEAR(f.log.epochs.back().time - f.log.epochs.front().time, 3600.0, 1e-6);
@@ -390,8 +397,8 @@ TEST(RinexObs, SyntheticRinex2ManySatellitesAndObservationContinuation) {
   EXPECT_TRUE(std::isnan(r2->carrier_frequency_hz));  // RINEX 2: no GLONASS channel known
   {
     RinexObsFile g = f;
-    int ch[33];
-    for (int& c : ch) c = canyon::gnss::kNoGlonassChannel;
+    std::array<int, 33> ch;
+    ch.fill(canyon::gnss::kNoGlonassChannel);
     ch[2] = -4;  // e.g. from a GLONASS navigation file
     EXPECT_EQ(canyon::gnss::assign_glonass_channels(g.log, ch), 2u);  // R02 signals 1C and 2P (5X is not FDMA)
     const auto* g2 = find(g, 0, {System::GLONASS, 2}, {'2', 'P'});

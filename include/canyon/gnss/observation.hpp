@@ -21,6 +21,7 @@
 #include <canyon/gnss/satellite.hpp>
 #include <canyon/gnss/time.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -242,14 +243,14 @@ struct ObservationLog {
 /// Fills the FDMA channel and carrier frequency of GLONASS band-1/2 signals whose channel is unknown
 /// (RINEX 2 files, RINEX 3 files without GLONASS SLOT / FRQ #, old Android logs) from a slot ->
 /// channel table (index = slot 1..32, kNoGlonassChannel where unknown; e.g. from a GLONASS
-/// navigation file). Returns the number of signals updated.
-inline std::size_t assign_glonass_channels(ObservationLog& log, const int (&channel_of_slot)[33]) {
+/// navigation file, or RinexObsHeader::glonass_channel of another file of the same day). Returns the number of signals updated.
+inline std::size_t assign_glonass_channels(ObservationLog& log, const std::array<int, 33>& channel_of_slot) {
   std::size_t n = 0;
   for (auto& s : log.signals) {
     if (s.sat.system != System::GLONASS || s.glonass_channel != kNoGlonassChannel) continue;
-    if (s.sat.prn < 1 || s.sat.prn > 32 || channel_of_slot[s.sat.prn] == kNoGlonassChannel) continue;
+    if (s.sat.prn < 1 || s.sat.prn > 32 || channel_of_slot[static_cast<std::size_t>(s.sat.prn)] == kNoGlonassChannel) continue;
     if (s.code.band != '1' && s.code.band != '2') continue;
-    s.glonass_channel = static_cast<std::int16_t>(channel_of_slot[s.sat.prn]);
+    s.glonass_channel = static_cast<std::int16_t>(channel_of_slot[static_cast<std::size_t>(s.sat.prn)]);
     s.carrier_frequency_hz = carrier_frequency_hz(System::GLONASS, s.code.band, s.glonass_channel);
     ++n;
   }
