@@ -218,6 +218,15 @@ TEST(Truth, Gsdc2021Pixel5GroundTruth) {
   // ECEF from WGS-84: |r| within the Earth's radius range and consistent with the latitude.
   EXPECT_NEAR(t.points[0].ecef_m.norm(), 6370e3, 10e3);
   EXPECT_NEAR(std::atan2(t.points[0].ecef_m.y(), t.points[0].ecef_m.x()) * 180 / M_PI, -122.1029571933, 1e-9);
+  // Interpolation: exact at a point, half-way between two, none outside or across a gap.
+  const auto& a = t.points[100];
+  const auto& b = t.points[101];
+  EXPECT_EQ(t.interpolate(a.time)->ecef_m, a.ecef_m);
+  const auto mid = t.interpolate(a.time + 0.5 * (b.time - a.time));
+  ASSERT_TRUE(mid.has_value());
+  EXPECT_NEAR((mid->ecef_m - 0.5 * (a.ecef_m + b.ecef_m)).norm(), 0.0, 1e-6);
+  EXPECT_FALSE(t.interpolate(t.points.front().time - 1.0).has_value());
+  EXPECT_FALSE(t.interpolate(a.time + 0.5, /*max_gap_s=*/0.5).has_value());
 }
 
 TEST(Truth, Gsdc2022And2023GroundTruthAndBlankAltitude) {

@@ -20,8 +20,10 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +54,32 @@ struct TruthTrack {
     for (std::size_t i = 1; i < points.size(); ++i)
       if (points[i].time < points[i - 1].time) return false;
     return true;
+  }
+
+  /// Truth at time `t` by linear interpolation between the two neighbouring points (ECEF and
+  /// geodetic interpolated separately; velocity from the neighbours), nullopt if `t` lies outside
+  /// the track or the neighbours are more than `max_gap_s` apart. Precondition: is_sorted().
+  /// Exact points are returned unchanged. Linear interpolation of a 1 Hz pedestrian/vehicle track
+  /// errs by a*dt^2/8: < 1 cm for accelerations < 0.08 m/s^2 over 1 s.
+  std::optional<TruthPoint> interpolate(const gnss::GpsTime& t, double max_gap_s = 1.5) const {
+    if (points.empty() || t < points.front().time || t > points.back().time) return std::nullopt;
+    const auto it = std::lower_bound(points.begin(), points.end(), t,
+                                     [](const TruthPoint& p, const gnss::GpsTime& x) { return p.time < x; });
+    if (it->time == t) return *it;
+    const TruthPoint& b = *it;
+    const TruthPoint& a = *(it - 1);
+    const double span = b.time - a.time;
+    if (!(span > 0.0) || span > max_gap_s) return std::nullopt;
+    const double w = (t - a.time) / span;
+    TruthPoint p;
+    p.time = t;
+    p.lat_deg = a.lat_deg + w * (b.lat_deg - a.lat_deg);
+    p.lon_deg = a.lon_deg + w * (b.lon_deg - a.lon_deg);  // tracks do not cross the antimeridian within a second
+    p.height_m = a.height_m + w * (b.height_m - a.height_m);
+    p.ecef_m = a.ecef_m + w * (b.ecef_m - a.ecef_m);
+    p.vel_enu_mps = a.vel_enu_mps + w * (b.vel_enu_mps - a.vel_enu_mps);
+    p.line = w < 0.5 ? a.line : b.line;
+    return p;
   }
 };
 
