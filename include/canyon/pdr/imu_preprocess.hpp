@@ -58,7 +58,7 @@ struct CleanSeries {
   gnss::GpsTime origin{};
   std::vector<double> t_s;
   std::vector<Eigen::Vector3d> value;  ///< bias-corrected (ImuSeries::calibrated)
-  std::vector<std::uint8_t> saturated;  ///< 1 if any component was clipped
+  std::vector<std::uint8_t> saturated;  ///< 1 if any raw (uncorrected) component was clipped
   std::size_t size() const noexcept { return t_s.size(); }
 };
 
@@ -85,6 +85,8 @@ inline CleanSeries sanitize(const ImuSeries& in, SanitizeReport& report, const S
   std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return in.t_s[a] < in.t_s[b]; });
   out.t_s.reserve(idx.size());
   out.value.reserve(idx.size());
+  std::vector<Eigen::Vector3d> raw;  // as measured: clipping happens before any bias correction
+  raw.reserve(idx.size());
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const double t = in.t_s[idx[k]];
     if (!out.t_s.empty() && t == out.t_s.back()) {
@@ -93,6 +95,7 @@ inline CleanSeries sanitize(const ImuSeries& in, SanitizeReport& report, const S
     }
     out.t_s.push_back(t);
     out.value.push_back(in.calibrated(idx[k]));
+    raw.push_back(in.value[idx[k]]);
   }
   const std::size_t m = out.t_s.size();
   report.kept = m;
@@ -102,20 +105,20 @@ inline CleanSeries sanitize(const ImuSeries& in, SanitizeReport& report, const S
   for (int c = 0; c < 3; ++c) {
     if (in.full_scale > 0.0) {
       for (std::size_t i = 0; i < m; ++i)
-        if (std::abs(out.value[i][c]) >= 0.999 * in.full_scale) out.saturated[i] = 1;
+        if (std::abs(raw[i][c]) >= 0.999 * in.full_scale) out.saturated[i] = 1;
       continue;
     }
     double hi = -INFINITY, lo = INFINITY;
     for (std::size_t i = 0; i < m; ++i) {
-      hi = std::max(hi, out.value[i][c]);
-      lo = std::min(lo, out.value[i][c]);
+      hi = std::max(hi, raw[i][c]);
+      lo = std::min(lo, raw[i][c]);
     }
     for (double extreme : {hi, lo}) {
       if (!(std::abs(extreme) >= s.min_saturation_level)) continue;
       std::size_t run_start = 0;
       int run = 0;
       for (std::size_t i = 0; i <= m; ++i) {
-        const bool at = i < m && std::abs(out.value[i][c] - extreme) <= s.saturation_tolerance * std::abs(extreme);
+        const bool at = i < m && std::abs(raw[i][c] - extreme) <= s.saturation_tolerance * std::abs(extreme);
         if (at) {
           if (run == 0) run_start = i;
           ++run;

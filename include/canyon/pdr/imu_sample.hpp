@@ -52,6 +52,7 @@ struct ImuSeries {
   void push_back(double t_since_origin_s, const Eigen::Vector3d& v) {
     t_s.push_back(t_since_origin_s);
     value.push_back(v);
+    if (!bias.empty()) bias.push_back(Eigen::Vector3d::Zero());  // keep bias parallel to value
   }
   /// Append an uncalibrated sample with the sensor's bias estimate; sets `uncalibrated`.
   void push_back(double t_since_origin_s, const Eigen::Vector3d& v, const Eigen::Vector3d& b) {
