@@ -164,6 +164,20 @@ TEST(CsvWriter, RoundTripFullPrecisionAndDecimals) {
   EXPECT_EQ(csv.integer(3), -1151285108458180000LL);
 }
 
+TEST(CsvWriter, SignificantDigitsAndHugeFixed) {
+  std::ostringstream os;
+  CsvWriter w(os, {{"g10", -1, 10}, {"fix3", 3}});
+  w.row(299792458.123456789, 1e30);  // 1e30 with 3 decimals still fits the buffer
+  w.row(1.0 / 3.0, -0.0005);
+  const std::string s = os.str();
+  EXPECT_NE(s.find("299792458.1,"), std::string::npos);
+  EXPECT_NE(s.find("0.3333333333,"), std::string::npos);
+  EXPECT_NE(s.find("-0.001\n"), std::string::npos);  // -0.0005 is stored as -0.000500000000000000010: rounds to -0.001
+  CsvReader r("mem", s);
+  ASSERT_TRUE(r.next());
+  EXPECT_DOUBLE_EQ(r.number(1), 1e30);
+}
+
 TEST(CsvReader, RealFileWithQuotedMultiLineHeader) {
   auto csv = CsvReader::open(std::string(CANYON_DATA_DIR) + "/google-demo-logs/prsWithPrInMeters.csv");
   // Header field "Week #\n" is quoted and spans two lines; " Svid" has a leading space.

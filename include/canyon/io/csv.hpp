@@ -21,6 +21,7 @@
 #include <canyon/io/text_file.hpp>
 #include <canyon/util/error.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -273,9 +274,12 @@ class CsvReader {
 /// A column of CsvWriter: its header name and how numbers are printed.
 struct CsvColumn {
   std::string name;
-  /// Decimals after the point (fixed notation); negative: the shortest text that reads back to the
-  /// same double (std::to_chars round-trip, i.e. full precision, no noise digits).
+  /// Decimals after the point (fixed notation); negative: see `significant`.
   int decimals = -1;
+  /// With decimals < 0: significant digits in %g style (e.g. 10 for "%.10g"); negative (default):
+  /// the shortest text that reads back to the same double (std::to_chars round trip, i.e. full
+  /// precision without noise digits).
+  int significant = -1;
 };
 
 /// Writer of a delimited file with a fixed list of columns. Each row must give exactly one value per
@@ -305,11 +309,15 @@ class CsvWriter {
     if (std::isnan(v)) return *this;
     char buf[64];
     std::to_chars_result r{};
-    const int dec = cols_[col_ - 1].decimals;
-    if (dec >= 0)
-      r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, dec);
-    else
+    const CsvColumn& c = cols_[col_ - 1];
+    if (c.decimals >= 0 && std::fabs(v) < 1e300) {
+      r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, std::min(c.decimals, 17));
+      if (r.ec != std::errc()) r = std::to_chars(buf, buf + sizeof buf, v);  // too long for fixed: round trip
+    } else if (c.significant > 0) {
+      r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::min(c.significant, 17));
+    } else {
       r = std::to_chars(buf, buf + sizeof buf, v);
+    }
     os_->write(buf, r.ptr - buf);
     return *this;
   }
