@@ -192,6 +192,8 @@ TEST(Track, CovarianceFollowsTheModel) {
   EXPECT_NEAR(d.cov_m2(1, 1), 10 * 0.07 * 0.07, 1e-12);
   EXPECT_NEAR(d.cov_m2(0, 0), 10 * std::pow(0.7 * 0.1, 2), 1e-12);
   EXPECT_NEAR(d.cov_m2(0, 1), 0.0, 1e-12);
+  EXPECT_NEAR(d.distance_m, 7.0, 1e-12);
+  EXPECT_NEAR(d.distance_sigma_m, std::sqrt(10 * 0.07 * 0.07), 1e-12);
   // Correlated scale error: adds (s_K D)^2 along track.
   tr.settings().stride_scale_sigma_rel = 0.05;
   EXPECT_NEAR(tr.displacement(t0, t1).cov_m2(1, 1), 10 * 0.07 * 0.07 + std::pow(0.05 * 7.0, 2), 1e-12);

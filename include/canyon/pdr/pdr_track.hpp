@@ -61,6 +61,9 @@ struct Displacement {
   Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Zero();    ///< 3x3 covariance of delta_m
   double steps = 0.0;      ///< sum of the step fractions in the interval
   double distance_m = 0.0; ///< sum of f_i l_i (path length, not |delta|)
+  /// 1-sigma of distance_m: sqrt(sum f_i^2 s_l,i^2 + (s_K distance)^2 + s_0^2). For a distance-only
+  /// factor, e.g. when the headings are device-relative (HeadingReference::device).
+  double distance_sigma_m = 0.0;
 };
 
 class PdrTrack {
@@ -109,6 +112,7 @@ class PdrTrack {
     }
     Displacement d;
     Eigen::Vector3d along_sum = Eigen::Vector3d::Zero(), across_sum = Eigen::Vector3d::Zero();
+    double dist_var = 0.0;
     for (const Step& st : steps_) {
       const double span = st.t - st.t_begin;
       double f;
@@ -129,7 +133,10 @@ class PdrTrack {
       d.cov_m2(2, 2) += f * f * s_.up_sigma_per_step_m * s_.up_sigma_per_step_m;
       along_sum += f * st.length_m * u;
       across_sum += f * st.length_m * v;
+      dist_var += f * f * sl * sl;
     }
+    d.distance_sigma_m = std::sqrt(dist_var + std::pow(s_.stride_scale_sigma_rel * d.distance_m, 2) +
+                                   s_.floor_sigma_m * s_.floor_sigma_m);
     d.cov_m2 += s_.stride_scale_sigma_rel * s_.stride_scale_sigma_rel * along_sum * along_sum.transpose();
     d.cov_m2 += s_.heading_bias_sigma_rad * s_.heading_bias_sigma_rad * across_sum * across_sum.transpose();
     d.cov_m2 += s_.floor_sigma_m * s_.floor_sigma_m * Eigen::Matrix3d::Identity();
