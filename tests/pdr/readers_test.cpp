@@ -189,3 +189,22 @@ TEST(ImuCsv, PlainCsvWithMixedRatesAndUnits) {
   const std::string bad = write_temp("plain_bad.csv", "t_s,mx_ut,my_ut,mz_ut\n0,1,2,3\n");
   EXPECT_THROW(io::read_plain_imu_csv(bad), ParseError);
 }
+
+#include "canyon/io/android_gnss_logger.hpp"
+#include "canyon/pdr/pdr_pipeline.hpp"
+
+TEST(ImuFromGnssLogger, FeedsThePipeline) {
+  // The GnssLogger reader (io/android_gnss_logger.hpp) fills pdr::ImuLog; the pipeline runs on it.
+  // GSDC 2021 Pixel 4 excerpt: 22 Accel and 7 Mag records over ~50 ms in a car: no steps, and the
+  // orientation comes from getRotationMatrix (magnetometer present).
+  io::AndroidLogOptions opt;
+  opt.skip_malformed_rows = true;  // the excerpt has one corrupt Fix row
+  const auto log = io::read_android_gnss_log(kData + "/gsdc-excerpts/google_decimeter_2021/Pixel4_GnssLog.txt", opt);
+  ASSERT_EQ(log.imu.accel_mps2.size(), 22u);
+  ASSERT_EQ(log.imu.mag_ut.size(), 7u);
+  const auto r = pdr::PdrPipeline().run(log.imu);
+  EXPECT_EQ(r.track.steps().size(), 0u);
+  EXPECT_GT(r.report.magnetic_frame_samples, 0u);
+  EXPECT_EQ(r.report.heading_reference, pdr::HeadingReference::magnetic_north);
+  EXPECT_EQ(r.report.accel.duplicates + r.report.accel.kept, 22u);
+}
