@@ -188,6 +188,15 @@ TEST(Walk, StepCountMatchesTheCadenceReference) {
               w.walk_begin_s, w.walk_end_s, span, period, n_ref);
   std::printf("[walk] detected %zu steps in the span (%+.1f%%), %zu outside it (%zu after the walk ended)\n", in_span,
               100.0 * err, outside, after_end);
+  // Step timing: intervals of consecutive steps against the reference period.
+  std::vector<double> iv;
+  for (std::size_t k = 1; k < w.pdr.track.steps().size(); ++k) {
+    const auto& st = w.pdr.track.steps()[k];
+    if (st.t_begin == w.pdr.track.steps()[k - 1].t) iv.push_back(st.t - st.t_begin);
+  }
+  std::sort(iv.begin(), iv.end());
+  std::printf("[walk] step intervals: 10%% %.2f s, median %.2f s, 90%% %.2f s (reference period %.3f s)\n",
+              iv[iv.size() / 10], iv[iv.size() / 2], iv[iv.size() * 9 / 10], period);
   // A hand-held device's a_V is weak and irregular (dips 0.4-1.3 m/s^2, no clean pattern): a miss
   // rate below 10% is what the dip detector is expected to achieve on it.
   EXPECT_LT(std::abs(err), 0.10);
