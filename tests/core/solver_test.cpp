@@ -101,7 +101,8 @@ TEST_P(BackendTest, LinearGaussianMatchesClosedForm) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllBackends, BackendTest,
-    ::testing::Values(std::make_tuple(LinearSolverType::CholmodSupernodal, Ordering::Amd),
+    ::testing::Values(std::make_tuple(LinearSolverType::CholmodAuto, Ordering::Amd),
+                      std::make_tuple(LinearSolverType::CholmodSupernodal, Ordering::Amd),
                       std::make_tuple(LinearSolverType::CholmodSupernodal, Ordering::BlockAmd),
                       std::make_tuple(LinearSolverType::CholmodSupernodal, Ordering::Colamd),
                       std::make_tuple(LinearSolverType::CholmodSupernodal, Ordering::Metis),
@@ -320,6 +321,6 @@ TEST(Solvers, SummaryReportsIterations) {
   EXPECT_EQ(sum.num_factors, 300);
   EXPECT_GT(sum.factor_nnz, 0);
   const std::string r = sum.report();
-  EXPECT_NE(r.find("levenberg_marquardt/cholmod_supernodal/amd"), std::string::npos) << r;
+  EXPECT_NE(r.find("levenberg_marquardt/cholmod/block_amd"), std::string::npos) << r;
   EXPECT_NE(r.find("final cost"), std::string::npos);
 }

@@ -67,7 +67,7 @@ class DistanceFactor final : public Factor<DistanceFactor, 1, Point2, Point2> {
 };
 
 inline const std::vector<LinearSolverType>& all_backends() {
-  static const std::vector<LinearSolverType> b{LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
+  static const std::vector<LinearSolverType> b{LinearSolverType::CholmodAuto, LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
                                                LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT};
   return b;
 }

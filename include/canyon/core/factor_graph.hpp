@@ -93,11 +93,12 @@ class FactorStoreBase {
   virtual void remove(std::uint32_t i) = 0;
 
   /// Resolves every factor's keys to Values slots (throwing, naming the factor and the key, if one
-  /// is missing), records coupled slots, and fills the part of `cache` that needs no block offsets.
-  virtual void bind(const Values& values, const ColumnLayout& layout, BlockPatternBuilder& pattern,
-                    std::vector<std::uint32_t>& cache, std::vector<std::uint8_t>& touched) const = 0;
-  /// Fills the block offsets into `cache` once the pattern is known.
-  virtual void bind_offsets(const BlockOffsets& offsets, std::vector<std::uint32_t>& cache) const = 0;
+  /// is missing), records coupled slots, and fills the part of `cache` that needs no columns.
+  virtual void bind(const Values& values, BlockPatternBuilder& pattern, std::vector<std::uint32_t>& cache,
+                    std::vector<std::uint8_t>& touched) const = 0;
+  /// Fills columns and block offsets into `cache` once the column order and the pattern are known.
+  virtual void bind_columns(const ColumnLayout& layout, const BlockOffsets& offsets,
+                            std::vector<std::uint32_t>& cache) const = 0;
   /// Adds every factor's whitened, robustly weighted normal-equation terms at x to `target`;
   /// returns the cost ½Σρ.
   virtual double accumulate(const double* x, const std::vector<std::uint32_t>& cache,
@@ -164,8 +165,8 @@ class FactorStore final : public FactorStoreBase {
     --alive_count_;
   }
 
-  void bind(const Values& values, const ColumnLayout& layout, BlockPatternBuilder& pattern,
-            std::vector<std::uint32_t>& cache, std::vector<std::uint8_t>& touched) const override {
+  void bind(const Values& values, BlockPatternBuilder& pattern, std::vector<std::uint32_t>& cache,
+            std::vector<std::uint8_t>& touched) const override {
     cache.assign(factors_.size() * kStride, 0);
     const auto& slots = values.slots();
     for (std::size_t f = 0; f < factors_.size(); ++f) {
@@ -184,7 +185,6 @@ class FactorStore final : public FactorStoreBase {
                       std::to_string(F::var_dims[j]));
         slot[j] = s;
         c[j] = slots[s].offset;
-        c[N + j] = static_cast<std::uint32_t>(layout.slot_col[s]);
         touched[s] = 1;
       }
       for (int a = 0; a < N; ++a)
@@ -195,11 +195,13 @@ class FactorStore final : public FactorStoreBase {
     }
   }
 
-  void bind_offsets(const BlockOffsets& offsets, std::vector<std::uint32_t>& cache) const override {
+  void bind_columns(const ColumnLayout& layout, const BlockOffsets& offsets,
+                    std::vector<std::uint32_t>& cache) const override {
     for (std::size_t f = 0; f < factors_.size(); ++f) {
       if (!alive_[f]) continue;
       std::uint32_t* c = cache.data() + f * kStride;
       const std::uint32_t* slot = slots_tmp_.data() + f * N;
+      for (int j = 0; j < N; ++j) c[N + j] = static_cast<std::uint32_t>(layout.slot_col[slot[j]]);
       int p = 0;
       for (int a = 0; a < N; ++a)
         for (int b = a + 1; b < N; ++b, ++p) {

@@ -12,19 +12,19 @@
 
 #include <cholmod.h>
 
-#include "canyon/linear/block_ordering.hpp"
 #include "canyon/linear/linear_solver.hpp"
 
 namespace canyon {
 
 class CholmodSolver final : public LinearSolver {
  public:
-  CholmodSolver(bool supernodal, Ordering ordering) : supernodal_(supernodal), ordering_(ordering) {
+  enum class Mode { Auto, Supernodal, Simplicial };
+  CholmodSolver(Mode mode, Ordering ordering) : mode_(mode), ordering_(ordering) {
     cholmod_start(&c_);
     c_.print = 0;              // canyon reports problems itself
     c_.error_handler = nullptr;
-    c_.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-    c_.final_ll = supernodal ? 1 : 0;  // simplicial: keep LDLᵀ
+    c_.supernodal = mode == Mode::Auto ? CHOLMOD_AUTO : mode == Mode::Supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    c_.final_ll = 0;  // a simplicial factor stays LDLᵀ (a supernodal one is always LLᵀ)
     c_.nmethods = 1;
     c_.postorder = 1;
     c_.quick_return_if_not_posdef = 0;
@@ -33,8 +33,10 @@ class CholmodSolver final : public LinearSolver {
       case Ordering::Colamd: c_.method[0].ordering = CHOLMOD_COLAMD; break;
       case Ordering::Metis: c_.method[0].ordering = CHOLMOD_METIS; break;
       case Ordering::Nesdis: c_.method[0].ordering = CHOLMOD_NESDIS; break;
-      case Ordering::Natural: c_.method[0].ordering = CHOLMOD_NATURAL; c_.postorder = 0; break;
-      case Ordering::BlockAmd: c_.method[0].ordering = CHOLMOD_GIVEN; break;
+      // BlockAmd: the matrix arrives already in fill-reducing order (NormalEquations lays it out),
+      // so CHOLMOD factorises it as it is, without permuted copies.
+      case Ordering::Natural:
+      case Ordering::BlockAmd: c_.method[0].ordering = CHOLMOD_NATURAL; c_.postorder = 0; break;
     }
   }
   ~CholmodSolver() override {
@@ -44,21 +46,15 @@ class CholmodSolver final : public LinearSolver {
   CholmodSolver(const CholmodSolver&) = delete;
   CholmodSolver& operator=(const CholmodSolver&) = delete;
 
-  const char* name() const override { return supernodal_ ? "cholmod_supernodal" : "cholmod_simplicial"; }
-
-  /// For Ordering::BlockAmd: the block sizes of the columns (set by the optimiser before analyze).
-  void set_blocks(std::vector<int> block_starts) override { block_starts_ = std::move(block_starts); }
+  const char* name() const override {
+    return mode_ == Mode::Auto ? "cholmod" : mode_ == Mode::Supernodal ? "cholmod_supernodal" : "cholmod_simplicial";
+  }
 
   void analyze(const SymmetricCsc& A) override {
     free_all();
     n_ = A.n;
     wrap(A);
-    if (ordering_ == Ordering::BlockAmd) {
-      const std::vector<int> perm = block_amd_ordering(A, block_starts_);
-      L_ = cholmod_analyze_p(&A_, const_cast<int*>(perm.data()), nullptr, 0, &c_);
-    } else {
-      L_ = cholmod_analyze(&A_, &c_);
-    }
+    L_ = cholmod_analyze(&A_, &c_);
     if (!L_ || c_.status < CHOLMOD_OK)
       throw Error("canyon: CHOLMOD symbolic analysis failed (status " + std::to_string(c_.status) + ")");
     B_.nrow = n_; B_.ncol = 1; B_.nzmax = n_; B_.d = n_;
@@ -83,6 +79,10 @@ class CholmodSolver final : public LinearSolver {
   }
 
   void solve(const double* b, double* x) override {
+    if (!L_->is_super && !L_->is_ll) {
+      solve_simplicial_ldlt(b, x);
+      return;
+    }
     B_.x = const_cast<double*>(b);
     if (!cholmod_solve2(CHOLMOD_A, L_, &B_, nullptr, &X_, nullptr, &Y_, &E_, &c_))
       throw Error("canyon: CHOLMOD solve failed (status " + std::to_string(c_.status) + ")");
@@ -98,6 +98,31 @@ class CholmodSolver final : public LinearSolver {
       throw Error("canyon: CHOLMOD solve failed (status " + std::to_string(c_.status) + ")");
     std::memcpy(X, Xm->x, sizeof(double) * n_ * ncols);
     cholmod_free_dense(&Xm, &c_);
+  }
+
+  // x = P' L'⁻¹ D⁻¹ L⁻¹ P b on CHOLMOD's simplicial factor, in a workspace kept between calls
+  // (cholmod_solve2 reallocates two small workspaces per call in SuiteSparse 5).
+  void solve_simplicial_ldlt(const double* b, double* x) {
+    const int n = n_;
+    work_.resize(n);
+    const int* perm = static_cast<const int*>(L_->Perm);
+    const int* Lp = static_cast<const int*>(L_->p);
+    const int* Li = static_cast<const int*>(L_->i);
+    const int* Lnz = static_cast<const int*>(L_->nz);
+    const double* Lx = static_cast<const double*>(L_->x);
+    double* y = work_.data();
+    for (int k = 0; k < n; ++k) y[k] = b[perm ? perm[k] : k];
+    for (int j = 0; j < n; ++j) {  // L y = Pb (unit diagonal; the first entry of a column is D_j)
+      const double yj = y[j];
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) y[Li[q]] -= Lx[q] * yj;
+    }
+    for (int j = 0; j < n; ++j) y[j] /= Lx[Lp[j]];
+    for (int j = n - 1; j >= 0; --j) {  // L' z = y
+      double yj = y[j];
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) yj -= Lx[q] * y[Li[q]];
+      y[j] = yj;
+    }
+    for (int k = 0; k < n; ++k) x[perm ? perm[k] : k] = y[k];
   }
 
   long factor_nnz() const override {
@@ -159,7 +184,7 @@ class CholmodSolver final : public LinearSolver {
     if (E_) cholmod_free_dense(&E_, &c_);
   }
 
-  bool supernodal_;
+  Mode mode_;
   Ordering ordering_;
   cholmod_common c_{};
   cholmod_sparse A_{};
@@ -168,7 +193,7 @@ class CholmodSolver final : public LinearSolver {
   cholmod_dense* X_ = nullptr;
   cholmod_dense* Y_ = nullptr;
   cholmod_dense* E_ = nullptr;
-  std::vector<int> block_starts_;
+  std::vector<double> work_;
 };
 
 }  // namespace canyon

@@ -17,7 +17,7 @@ namespace canyon {
 
 class EigenLdltSolver final : public LinearSolver {
  public:
-  explicit EigenLdltSolver(Ordering ordering) : natural_(ordering == Ordering::Natural) {}
+  explicit EigenLdltSolver(Ordering ordering) : natural_(ordering != Ordering::Amd) {}
   const char* name() const override { return "eigen_ldlt"; }
 
   void analyze(const SymmetricCsc& A) override {

@@ -14,15 +14,17 @@
 namespace canyon {
 
 enum class LinearSolverType {
+  CholmodAuto,        ///< CHOLMOD chooses supernodal or simplicial from flops / nnz(L) (its default rule)
   CholmodSupernodal,  ///< CHOLMOD supernodal LLᵀ (BLAS-3 on dense supernodes)
   CholmodSimplicial,  ///< CHOLMOD simplicial LDLᵀ (column by column)
-  EigenSimplicialLDLT,///< Eigen::SimplicialLDLT with the same ordering as chosen below (AMD or natural)
+  EigenSimplicialLDLT,///< Eigen::SimplicialLDLT (Eigen's AMD for Ordering::Amd, else natural order)
   DenseLDLT           ///< Eigen dense LDLT with pivoting, for tiny problems and as a reference
 };
 
 enum class Ordering {
   Amd,      ///< CHOLMOD's approximate minimum degree on the scalar pattern
-  BlockAmd, ///< AMD on the variable (block) graph, expanded to scalars: same fill, faster analysis
+  BlockAmd, ///< AMD on the variable graph, applied by laying out H's columns in that order (default):
+            ///< the backend factorises in natural order, so no permuted copy of H is made
   Colamd,   ///< CHOLMOD_COLAMD: for a symmetric matrix CHOLMOD applies AMD (documented behaviour)
   Metis,    ///< METIS nested dissection (through CHOLMOD)
   Nesdis,   ///< CHOLMOD's own nested dissection (CAMD/CCOLAMD based)
@@ -31,6 +33,7 @@ enum class Ordering {
 
 inline const char* to_string(LinearSolverType t) {
   switch (t) {
+    case LinearSolverType::CholmodAuto: return "cholmod";
     case LinearSolverType::CholmodSupernodal: return "cholmod_supernodal";
     case LinearSolverType::CholmodSimplicial: return "cholmod_simplicial";
     case LinearSolverType::EigenSimplicialLDLT: return "eigen_ldlt";
@@ -50,11 +53,11 @@ inline const char* to_string(Ordering o) {
   return "?";
 }
 inline LinearSolverType parse_linear_solver(const std::string& s) {
-  for (auto t : {LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
+  for (auto t : {LinearSolverType::CholmodAuto, LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
                  LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT})
     if (s == to_string(t)) return t;
   throw Error("canyon: unknown linear solver '" + s +
-              "' (cholmod_supernodal, cholmod_simplicial, eigen_ldlt, dense_ldlt)");
+              "' (cholmod, cholmod_supernodal, cholmod_simplicial, eigen_ldlt, dense_ldlt)");
 }
 inline Ordering parse_ordering(const std::string& s) {
   for (auto o : {Ordering::Amd, Ordering::BlockAmd, Ordering::Colamd, Ordering::Metis, Ordering::Nesdis,
@@ -87,8 +90,6 @@ class LinearSolver {
     const int n = n_;
     for (int k = 0; k < ncols; ++k) solve(B + static_cast<std::size_t>(k) * n, X + static_cast<std::size_t>(k) * n);
   }
-  /// The first column of every variable followed by n, for orderings that work on blocks.
-  virtual void set_blocks(std::vector<int> /*block_starts*/) {}
   /// Non-zeros of the factor (after analysis).
   virtual long factor_nnz() const = 0;
 

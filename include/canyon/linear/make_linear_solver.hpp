@@ -12,8 +12,11 @@ namespace canyon {
 
 inline std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverType type, Ordering ordering) {
   switch (type) {
-    case LinearSolverType::CholmodSupernodal: return std::make_unique<CholmodSolver>(true, ordering);
-    case LinearSolverType::CholmodSimplicial: return std::make_unique<CholmodSolver>(false, ordering);
+    case LinearSolverType::CholmodAuto: return std::make_unique<CholmodSolver>(CholmodSolver::Mode::Auto, ordering);
+    case LinearSolverType::CholmodSupernodal:
+      return std::make_unique<CholmodSolver>(CholmodSolver::Mode::Supernodal, ordering);
+    case LinearSolverType::CholmodSimplicial:
+      return std::make_unique<CholmodSolver>(CholmodSolver::Mode::Simplicial, ordering);
     case LinearSolverType::EigenSimplicialLDLT: return std::make_unique<EigenLdltSolver>(ordering);
     case LinearSolverType::DenseLDLT: return std::make_unique<DenseLdltSolver>();
   }

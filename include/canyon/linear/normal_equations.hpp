@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <amd.h>
+
 #include "canyon/core/factor_graph.hpp"
 #include "canyon/core/values.hpp"
 #include "canyon/util/error.hpp"
@@ -33,35 +35,29 @@ struct SymmetricCsc {
 class NormalEquations {
  public:
   /// True if the graph or the values changed structure since the last bind().
-  bool needs_bind(const FactorGraph& graph, const Values& values) const {
-    return !bound_ || graph_version_ != graph.structure_version() ||
+  bool needs_bind(const FactorGraph& graph, const Values& values, bool fill_reducing_layout = false) const {
+    return !bound_ || fill_reducing_ != fill_reducing_layout || graph_version_ != graph.structure_version() ||
            values_version_ != values.structure_version() || graph_ptr_ != &graph ||
            values_ptr_ != &values;
   }
 
   /// Builds layout, pattern and factor caches. Throws, naming the key, when a factor refers to a
   /// missing variable or a variable is touched by no factor.
-  void bind(const FactorGraph& graph, const Values& values) {
+  ///
+  /// With `fill_reducing_layout`, the columns are laid out in a fill-reducing order (AMD on the
+  /// variable graph, block_ordering.hpp), so H is assembled already permuted and a backend can
+  /// factorise it in natural order: CHOLMOD then needs no permuted copy of H per factorisation.
+  /// Otherwise the columns follow the variables' slots and the backend orders them itself.
+  void bind(const FactorGraph& graph, const Values& values, bool fill_reducing_layout = false) {
     bound_ = false;
     const auto& slots = values.slots();
-    // 1. Columns in slot order.
-    layout_.slot_col.assign(slots.size(), ColumnLayout::kNone);
-    layout_.col_slot.clear();
-    int n = 0;
-    for (std::uint32_t s = 0; s < slots.size(); ++s) {
-      if (!slots[s].alive) continue;
-      layout_.slot_col[s] = n;
-      for (int k = 0; k < slots[s].dim; ++k) layout_.col_slot.push_back(s);
-      n += slots[s].dim;
-    }
-    layout_.n = n;
-    // 2. Factor caches and coupled slots.
+    // 1. Factor caches (value offsets) and coupled slots.
     const auto& stores = graph.stores();
     caches_.resize(stores.size());
     std::vector<std::uint8_t> touched(slots.size(), 0);
     pattern_.reset(slots.size());
     for (std::size_t i = 0; i < stores.size(); ++i)
-      if (stores[i]) stores[i]->bind(values, layout_, pattern_, caches_[i], touched);
+      if (stores[i]) stores[i]->bind(values, pattern_, caches_[i], touched);
     std::string untouched;
     int n_untouched = 0;
     for (std::uint32_t s = 0; s < slots.size(); ++s)
@@ -72,31 +68,52 @@ class NormalEquations {
       throw Error("canyon: " + std::to_string(n_untouched) + " variable(s) are touched by no factor: " +
                   untouched + (n_untouched > 10 ? ", ..." : "") +
                   " (add a prior or a measurement, or erase them)");
+    // 2. Column layout: slot order, or a fill-reducing order of the variable graph.
+    std::vector<std::uint32_t> order;
+    order.reserve(values.size());
+    if (fill_reducing_layout) {
+      order = amd_order_of_slots(slots, pattern_.pairs());
+    } else {
+      for (std::uint32_t s = 0; s < slots.size(); ++s)
+        if (slots[s].alive) order.push_back(s);
+    }
+    layout_.slot_col.assign(slots.size(), ColumnLayout::kNone);
+    layout_.col_slot.clear();
+    int n = 0;
+    for (std::uint32_t s : order) {
+      layout_.slot_col[s] = n;
+      for (int k = 0; k < slots[s].dim; ++k) layout_.col_slot.push_back(s);
+      n += slots[s].dim;
+    }
+    layout_.n = n;
     // 3. Block pattern: for every block column, its upper block rows sorted by column.
     build_pattern(slots);
-    // 4. Block offsets into the factor caches.
+    // 4. Columns and block offsets into the factor caches.
     for (std::size_t i = 0; i < stores.size(); ++i)
-      if (stores[i]) stores[i]->bind_offsets(offsets_, caches_[i]);
-    Hx_.assign(rowidx_.size(), 0.0);
-    g_.assign(n, 0.0);
+      if (stores[i]) stores[i]->bind_columns(layout_, offsets_, caches_[i]);
+    for (int b = 0; b < 2; ++b) {
+      Hx_[b].assign(rowidx_.size(), 0.0);
+      g_[b].assign(n, 0.0);
+    }
+    current_ = 0;
     graph_version_ = graph.structure_version();
     values_version_ = values.structure_version();
     graph_ptr_ = &graph;
     values_ptr_ = &values;
+    fill_reducing_ = fill_reducing_layout;
     bound_ = true;
   }
+  bool fill_reducing_layout() const noexcept { return fill_reducing_; }
 
   /// Fills H and g at the current values; returns the cost ½Σρ.
   double assemble(const FactorGraph& graph, const Values& values) {
-    std::fill(Hx_.begin(), Hx_.end(), 0.0);
-    std::fill(g_.begin(), g_.end(), 0.0);
-    const AssemblyTarget t{colptr_.data(), Hx_.data(), g_.data()};
-    double c = 0.0;
-    const auto& stores = graph.stores();
-    for (std::size_t i = 0; i < stores.size(); ++i)
-      if (stores[i] && stores[i]->alive_count()) c += stores[i]->accumulate(values.data(), caches_[i], t);
-    return c;
+    return assemble_into(graph, values.data(), current_);
   }
+  /// Fills the second buffer of H and g at a trial point `x` (a buffer with the layout of the
+  /// bound Values); returns its cost. accept_trial() makes it the current system. Optimisers use
+  /// it so that an accepted step costs one assembly and no separate cost evaluation.
+  double assemble_trial(const FactorGraph& graph, const double* x) { return assemble_into(graph, x, 1 - current_); }
+  void accept_trial() noexcept { current_ = 1 - current_; }
 
   /// The cost ½Σρ at `x`, a buffer with the layout of the bound Values.
   double cost(const FactorGraph& graph, const double* x) const {
@@ -109,13 +126,13 @@ class NormalEquations {
 
   int n() const noexcept { return layout_.n; }
   const ColumnLayout& layout() const noexcept { return layout_; }
-  SymmetricCsc hessian() const { return {layout_.n, colptr_.data(), rowidx_.data(), Hx_.data()}; }
-  double* hessian_values() noexcept { return Hx_.data(); }
+  SymmetricCsc hessian() const { return {layout_.n, colptr_.data(), rowidx_.data(), Hx_[current_].data()}; }
+  double* hessian_values() noexcept { return Hx_[current_].data(); }
   const std::vector<int>& colptr() const noexcept { return colptr_; }
   const std::vector<int>& rowidx() const noexcept { return rowidx_; }
   /// Position of H(j, j) in the CSC values.
   int diagonal_index(int j) const noexcept { return colptr_[j + 1] - 1; }
-  const std::vector<double>& gradient() const noexcept { return g_; }
+  const std::vector<double>& gradient() const noexcept { return g_[current_]; }
   const std::vector<std::vector<std::uint32_t>>& caches() const noexcept { return caches_; }
 
   /// "Position(3) component 1" for column j.
@@ -143,6 +160,54 @@ class NormalEquations {
       return rel[it - rows.begin()];
     }
   };
+
+  double assemble_into(const FactorGraph& graph, const double* x, int buffer) {
+    std::vector<double>& H = Hx_[buffer];
+    std::vector<double>& g = g_[buffer];
+    std::fill(H.begin(), H.end(), 0.0);
+    std::fill(g.begin(), g.end(), 0.0);
+    const AssemblyTarget t{colptr_.data(), H.data(), g.data()};
+    double c = 0.0;
+    const auto& stores = graph.stores();
+    for (std::size_t i = 0; i < stores.size(); ++i)
+      if (stores[i] && stores[i]->alive_count()) c += stores[i]->accumulate(x, caches_[i], t);
+    return c;
+  }
+
+  // AMD (SuiteSparse amd_order) on the graph of alive slots coupled by factors.
+  static std::vector<std::uint32_t> amd_order_of_slots(const std::vector<Slot>& slots,
+                                                       const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) {
+    std::vector<int> dense(slots.size(), -1);
+    std::vector<std::uint32_t> alive;
+    for (std::uint32_t s = 0; s < slots.size(); ++s)
+      if (slots[s].alive) {
+        dense[s] = static_cast<int>(alive.size());
+        alive.push_back(s);
+      }
+    const int nb = static_cast<int>(alive.size());
+    std::vector<int> count(nb + 1, 0);
+    for (const auto& p : pairs) {
+      ++count[dense[p.first] + 1];
+      ++count[dense[p.second] + 1];
+    }
+    for (int b = 0; b < nb; ++b) count[b + 1] += count[b];
+    std::vector<int> rows(count[nb]);
+    std::vector<int> fill(count.begin(), count.end() - 1);
+    for (const auto& p : pairs) {
+      rows[fill[dense[p.first]]++] = dense[p.second];
+      rows[fill[dense[p.second]]++] = dense[p.first];
+    }
+    std::vector<int> perm(nb);
+    if (rows.empty()) rows.push_back(0);  // amd_order rejects a null index array even when nnz = 0
+    double control[AMD_CONTROL], info[AMD_INFO];
+    amd_defaults(control);
+    const int status = amd_order(nb, count.data(), rows.data(), perm.data(), control, info);
+    if (status != AMD_OK && status != AMD_OK_BUT_JUMBLED)
+      throw Error("canyon: AMD ordering of the variable graph failed (status " + std::to_string(status) + ")");
+    std::vector<std::uint32_t> order(nb);
+    for (int k = 0; k < nb; ++k) order[k] = alive[perm[k]];
+    return order;
+  }
 
   void build_pattern(const std::vector<Slot>& slots) {
     auto& pairs = pattern_.pairs();
@@ -179,12 +244,13 @@ class NormalEquations {
         above += slots[offsets_.rows[q]].dim;
       }
       const int c0 = layout_.slot_col[s];
-      for (int k = 0; k < slots[s].dim; ++k) {
-        nnz += static_cast<std::size_t>(above + k + 1);
-        if (nnz > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-          throw Error("canyon: the normal equations have more than 2^31 non-zeros");
-        colptr_[c0 + k + 1] = static_cast<int>(nnz);
-      }
+      for (int k = 0; k < slots[s].dim; ++k) colptr_[c0 + k + 1] = above + k + 1;  // count, summed below
+    }
+    for (int j = 0; j < n; ++j) {
+      nnz += static_cast<std::size_t>(colptr_[j + 1]);
+      if (nnz > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+        throw Error("canyon: the normal equations have more than 2^31 non-zeros");
+      colptr_[j + 1] = static_cast<int>(nnz);
     }
     rowidx_.resize(nnz);
     for (std::uint32_t s = 0; s < ns; ++s) {
@@ -209,8 +275,10 @@ class NormalEquations {
   Offsets offsets_;
   std::vector<std::vector<std::uint32_t>> caches_;
   std::vector<int> colptr_, rowidx_;
-  std::vector<double> Hx_, g_;
+  std::vector<double> Hx_[2], g_[2];  // current system and trial system
+  int current_ = 0;
   bool bound_ = false;
+  bool fill_reducing_ = false;
   std::uint64_t graph_version_ = 0, values_version_ = 0;
   const FactorGraph* graph_ptr_ = nullptr;
   const Values* values_ptr_ = nullptr;

@@ -31,12 +31,11 @@ class Marginals {
  public:
   /// Linearises the graph at `values` and computes the sparse inverse. Throws
   /// IndeterminateSystemError naming the variables when H is singular.
-  Marginals(const FactorGraph& graph, const Values& values, Ordering ordering = Ordering::Amd)
+  Marginals(const FactorGraph& graph, const Values& values, Ordering ordering = Ordering::BlockAmd)
       : values_(&values) {
-    ne_.bind(graph, values);
+    ne_.bind(graph, values, ordering == Ordering::BlockAmd);
     ne_.assemble(graph, values);
-    CholmodSolver solver(false, ordering);  // simplicial LDLᵀ
-    solver.set_blocks(block_starts_of(ne_.layout()));
+    CholmodSolver solver(CholmodSolver::Mode::Simplicial, ordering);  // LDLᵀ
     solver.analyze(ne_.hessian());
     const auto st = solver.factorize(ne_.hessian());
     if (!st.ok) {

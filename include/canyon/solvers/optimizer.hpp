@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,8 +33,8 @@ struct OptimizerSettings {
   double relative_cost_tolerance = 1e-10;  ///< stop when (F_old − F_new) ≤ tol · F_old
   double step_tolerance = 1e-10;           ///< stop when ‖δ‖ ≤ tol (‖x‖ + tol)
   double gradient_tolerance = 1e-12;       ///< stop when max |g_j| ≤ tol
-  LinearSolverType linear_solver = LinearSolverType::CholmodSupernodal;
-  Ordering ordering = Ordering::Amd;
+  LinearSolverType linear_solver = LinearSolverType::CholmodAuto;
+  Ordering ordering = Ordering::BlockAmd;
   /// Check, before iterating, that the undamped system determines every variable (one extra
   /// numeric factorisation); throws IndeterminateSystemError naming them. GN always checks.
   bool check_rank = true;
@@ -44,6 +45,8 @@ struct OptimizerSettings {
   double max_lambda = 1e16;
   bool diagonal_scaling = true;  ///< false: D = I
   bool verbose = false;          ///< print the summary table to stderr as it goes
+  /// Called after every iteration (progress displays, instrumentation); may be empty.
+  std::function<void(const IterationSummary&)> callback;
 };
 
 enum class OptimizerType { GaussNewton, LevenbergMarquardt };
@@ -78,7 +81,7 @@ class Optimizer {
     sum.final_cost = cost;
     const bool lm = type_ == OptimizerType::LevenbergMarquardt;
     double lambda = settings_.initial_lambda, nu = 2.0;
-    bool need_assembly = false;  // assembly of the current point already done
+    sum.iterations.reserve(static_cast<std::size_t>(std::max(0, settings_.max_iterations)));
 
     if (settings_.check_rank && lm) {  // GN finds out in its first factorisation
       const auto st = solver_->factorize(ne_.hessian());
@@ -89,11 +92,6 @@ class Optimizer {
       IterationSummary is;
       is.iteration = it + 1;
       const auto t_it = clock::now();
-      if (need_assembly) {
-        cost = ne_.assemble(graph, values);
-        need_assembly = false;
-      }
-      is.assembly_s = seconds(t_it, clock::now());
       const auto& g = ne_.gradient();
       double gmax = 0.0;
       for (int j = 0; j < n; ++j) gmax = std::max(gmax, std::fabs(g[j]));
@@ -129,7 +127,8 @@ class Optimizer {
         solver_->solve(rhs_.data(), delta_.data());
         is.solve_s = seconds(t1, clock::now());
       }
-      // Trial point.
+      // Trial point x + δ; its system is assembled into the second buffer, so an accepted step
+      // needs no further assembly.
       double step2 = 0.0, x2 = 0.0;
       bool finite_step = solved;
       if (solved) {
@@ -148,19 +147,19 @@ class Optimizer {
       }
       const double step_norm = std::sqrt(step2);
       is.step_norm = step_norm;
+      // predicted decrease of the (damped) quadratic model, ½ δᵀ(λ D δ − g), before g is replaced
+      double pred = 0.0;
+      if (lm && finite_step)
+        for (int j = 0; j < n; ++j) pred += delta_[j] * (lambda * damp_[j] * delta_[j] - g[j]);
+      pred *= 0.5;
       const auto tc = clock::now();
-      const double trial_cost = finite_step ? ne_.cost(graph, trial_.data()) : INFINITY;
-      is.cost_s = seconds(tc, clock::now());
+      const double trial_cost = finite_step ? ne_.assemble_trial(graph, trial_.data()) : INFINITY;
+      is.assembly_s = seconds(tc, clock::now());  // linearisation at the trial point, cost included
       is.trial_cost = trial_cost;
       is.lambda = lm ? lambda : 0.0;
 
       bool accept;
       if (lm) {
-        // predicted decrease of the quadratic model: ½ δᵀ(λ D δ − g)
-        double pred = 0.0;
-        if (finite_step)
-          for (int j = 0; j < n; ++j) pred += delta_[j] * (lambda * damp_[j] * delta_[j] - g[j]);
-        pred *= 0.5;
         const double actual = cost - trial_cost;
         const double rho = (finite_step && std::isfinite(trial_cost) && pred > 0) ? actual / pred : -1.0;
         is.gain_ratio = rho;
@@ -191,9 +190,9 @@ class Optimizer {
       is.accepted = accept;
       if (accept) {
         std::copy(trial_.begin(), trial_.end(), values.data());
+        ne_.accept_trial();
         const double old_cost = cost;
         cost = trial_cost;
-        need_assembly = true;
         finish_iteration(sum, is, t_it, cost);
         if (old_cost - cost <= settings_.relative_cost_tolerance * old_cost) {
           sum.termination = Termination::CostConverged;
@@ -232,6 +231,7 @@ class Optimizer {
     is.cost = cost;
     is.total_s = seconds(t_it, std::chrono::steady_clock::now());
     sum.iterations.push_back(is);
+    if (settings_.callback) settings_.callback(is);
   }
 
   void ensure_bound(const FactorGraph& graph, const Values& values, OptimizerSummary& sum) {
@@ -241,15 +241,15 @@ class Optimizer {
       solver_type_ = settings_.linear_solver;
       solver_ordering_ = settings_.ordering;
     }
-    if (new_solver || ne_.needs_bind(graph, values)) {
-      ne_.bind(graph, values);
+    const bool layout = settings_.ordering == Ordering::BlockAmd;
+    if (new_solver || ne_.needs_bind(graph, values, layout)) {
+      ne_.bind(graph, values, layout);
       const int n = ne_.n();
       rhs_.assign(n, 0.0);
       delta_.assign(n, 0.0);
       diag_.assign(n, 0.0);
       damp_.assign(n, 0.0);
       const auto t0 = std::chrono::steady_clock::now();
-      solver_->set_blocks(block_starts_of(ne_.layout()));
       solver_->analyze(ne_.hessian());
       last_symbolic_s_ = seconds(t0, std::chrono::steady_clock::now());
       sum.symbolic_s += last_symbolic_s_;

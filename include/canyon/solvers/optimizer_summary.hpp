@@ -47,7 +47,8 @@ struct IterationSummary {
   double gradient_max_norm = 0;
   double gain_ratio = 0;      ///< actual / predicted decrease (LM)
   bool accepted = true;
-  double assembly_s = 0, symbolic_s = 0, numeric_s = 0, solve_s = 0, cost_s = 0, total_s = 0;
+  double assembly_s = 0;  ///< linearisation (and cost) at the trial point
+  double numeric_s = 0, solve_s = 0, total_s = 0;
 };
 
 struct OptimizerSummary {

@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: MIT
+find_package(benchmark REQUIRED)
+find_package(Ceres QUIET)
+
+add_executable(canyon_bench solver_bench.cpp ceres_bench.cpp alloc_counter.cpp)
+target_link_libraries(canyon_bench PRIVATE canyon::canyon canyon_dev_flags benchmark::benchmark)
+if(Ceres_FOUND)
+  message(STATUS "canyon_bench: Ceres ${Ceres_VERSION} found, ceres_solve/* benchmarks enabled")
+  target_link_libraries(canyon_bench PRIVATE Ceres::ceres)
+  target_compile_definitions(canyon_bench PRIVATE CANYON_HAVE_CERES)
+else()
+  message(STATUS "canyon_bench: Ceres not found, ceres_solve/* benchmarks disabled")
+endif()
