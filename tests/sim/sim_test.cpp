@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -200,7 +202,7 @@ TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
       EXPECT_NEAR(o.carrier_frequency_hz, sg.carrier_frequency_hz, 0.5);
       worst_pr = std::max(worst_pr, std::fabs(o.pseudorange_m - sg.pseudorange_m));
       worst_prr = std::max(worst_prr, std::fabs(o.pseudorange_rate_mps - sg.pseudorange_rate_mps));
-      EXPECT_NEAR(o.cn0_dbhz, sg.cn0_dbhz, 5e-4);  // 3 decimals written
+      EXPECT_NEAR(o.cn0_dbhz, sg.cn0_dbhz, 1e-9);  // simulated on the log's 0.01 dB grid
       if (sg.sat.system == gnss::System::GLONASS) {
         EXPECT_EQ(o.glonass_channel, sg.glonass_channel);
       }
@@ -221,11 +223,11 @@ TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
   ASSERT_EQ(M.size(), r.imu.mag_ut.size());
   for (std::size_t i = 0; i < A.size(); i += 97) {
     EXPECT_NEAR(A.time(i) - r.imu.accel_mps2.time(i), 0.0, 1e-6);
-    EXPECT_NEAR((A.value[i] - r.imu.accel_mps2.value[i]).norm(), 0.0, 1e-4);
+    EXPECT_NEAR((A.value[i] - r.imu.accel_mps2.value[i]).norm(), 0.0, 8.7e-4);  // 3 decimals: sqrt(3) * 0.5e-3
   }
   for (std::size_t i = 0; i < M.size(); i += 31) {
     EXPECT_NEAR(M.time(i) - r.imu.mag_ut.time(i), 0.0, 1e-6);
-    EXPECT_NEAR((M.calibrated(i) - r.imu.mag_ut.calibrated(i)).norm(), 0.0, 2e-3);
+    EXPECT_NEAR((M.calibrated(i) - r.imu.mag_ut.calibrated(i)).norm(), 0.0, 1.8e-3);  // 3 decimals, value and bias
   }
 }
 
@@ -267,29 +269,40 @@ TEST(SimWalk, PdrPipelineRecoversTheSimulatedSteps) {
 
 // ---- single-point positioning on open sky ----------------------------------------------------------------
 
-TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
-  // Minimal weighted least squares (position + one clock; the simulator has no inter-system bias),
-  // satellite states from canyon's own ephemeris code with the measured pseudorange, Klobuchar and
-  // Saastamoinen removed with canyon's models (as the simulator applied them), mask 10 deg.
-  const sim::ScenarioSettings s = sim::scenario_preset("open-sky", kNav, 3);
-  const sim::SimulationResult r = sim::simulate(s);
-  const io::RinexNavData nav = io::read_rinex_nav(kNav);
+namespace {
+
+struct SppStats {
+  double rms_h_m = 0, predicted_h_m = 0, p95_h_m = 0, max_h_m = 0;
+  double worst_clock_m = 0;  ///< largest |clock estimate - simulated clock|
+  int epochs = 0, skipped = 0;
+};
+
+/// Minimal weighted least squares per epoch (position + one clock; the simulator has no
+/// inter-system bias), satellite states from canyon's own ephemeris code with the measured
+/// pseudorange, Klobuchar and Saastamoinen removed with canyon's models (as the simulator applied
+/// them). Weights from the simulator's own code sigma (white + multipath process), so the formal
+/// covariance is what the noise implies.
+SppStats single_point_errors(const sim::SimulationResult& r, const io::RinexNavData& nav, double mask_deg,
+                             double min_cn0_dbhz) {
+  const auto& s = r.settings;
+  SppStats out;
+  std::vector<double> errs;
   double sum_h2 = 0, sum_pred_h2 = 0;
-  int n_ep = 0;
   for (const sim::SimEpoch& e : r.epochs) {
     Eigen::Vector4d x;
     x << r.origin_ecef_m, 0.0;
     const gnss::GpsTime t_rx = e.time + e.clock_bias_s;
     Eigen::MatrixXd H;
     Eigen::VectorXd w;
-    for (int it = 0; it < 8; ++it) {
+    bool ok = true;
+    for (int it = 0; it < 10 && ok; ++it) {
       std::vector<Eigen::Vector4d> rows;
       std::vector<double> res, wt;
       const gnss::Geodetic g = gnss::ecef_to_geodetic(x.head<3>());
       for (const sim::SimSignal& sg : e.signals) {
-        if (sg.elevation_deg < 10.0) continue;
+        if (sg.elevation_deg < mask_deg || sg.cn0_dbhz < min_cn0_dbhz) continue;
         const auto st = gnss::satellite_state(nav.ephemerides, sg.sat, t_rx, sg.pseudorange_m, sg.band);
-        ASSERT_TRUE(st.has_value());
+        if (!st) continue;
         const double omega = gnss::earth_rotation_rate(sg.sat.system);
         const gnss::AzEl ae = gnss::azimuth_elevation(x.head<3>(), g, st->position_m);
         const double iono = gnss::scale_iono_delay(gnss::klobuchar_delay_m(nav.header.gps_iono, g, ae, e.time),
@@ -300,12 +313,15 @@ TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
         const Eigen::Vector3d los = (x.head<3>() - st->position_m).normalized();
         rows.push_back(Eigen::Vector4d(los.x(), los.y(), los.z(), 1.0));
         res.push_back(sg.pseudorange_m - pred);
-        // Total code sigma: white + the multipath process (settings formula, gnss_measurements.hpp).
         const double scale = std::pow(10.0, (45.0 - sg.cn0_dbhz) / 20.0);
-        const double mp = s.gnss.multipath_sigma_at_45_m * scale / std::max(std::sin(sg.elevation_deg * gnss::kDegToRad), 0.1);
+        const double mp =
+            s.gnss.multipath_sigma_at_45_m * scale / std::max(std::sin(sg.elevation_deg * gnss::kDegToRad), 0.1);
         wt.push_back(1.0 / (sg.pseudorange_sigma_m * sg.pseudorange_sigma_m + mp * mp));
       }
-      ASSERT_GE(rows.size(), 6u);
+      if (rows.size() < 5) {
+        ok = false;
+        break;
+      }
       H.resize(static_cast<Eigen::Index>(rows.size()), 4);
       Eigen::VectorXd y(H.rows());
       w.resize(H.rows());
@@ -319,6 +335,10 @@ TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
       x += dx;
       if (dx.head<3>().norm() < 1e-4) break;
     }
+    if (!ok) {
+      ++out.skipped;
+      continue;
+    }
     const Eigen::Matrix4d cov = (H.transpose() * w.asDiagonal() * H).inverse();
     const gnss::Geodetic g = gnss::ecef_to_geodetic(x.head<3>());
     const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
@@ -326,17 +346,48 @@ TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
     const Eigen::Matrix3d cov_enu = R * cov.topLeftCorner<3, 3>() * R.transpose();
     sum_h2 += err.head<2>().squaredNorm();
     sum_pred_h2 += cov_enu(0, 0) + cov_enu(1, 1);
-    // The clock estimate is the simulated receiver clock (within a few metres).
-    EXPECT_NEAR(x[3], e.clock_bias_s * gnss::kSpeedOfLight_mps, 15.0);
-    ++n_ep;
+    errs.push_back(err.head<2>().norm());
+    out.worst_clock_m = std::max(out.worst_clock_m, std::fabs(x[3] - e.clock_bias_s * gnss::kSpeedOfLight_mps));
+    ++out.epochs;
   }
-  const double rms = std::sqrt(sum_h2 / n_ep), pred = std::sqrt(sum_pred_h2 / n_ep);
-  std::printf("open sky SPP: %d epochs, horizontal RMS %.2f m, predicted from the noise %.2f m\n", n_ep, rms, pred);
+  if (out.epochs == 0) return out;
+  out.rms_h_m = std::sqrt(sum_h2 / out.epochs);
+  out.predicted_h_m = std::sqrt(sum_pred_h2 / out.epochs);
+  std::sort(errs.begin(), errs.end());
+  out.p95_h_m = errs[static_cast<std::size_t>(0.95 * (errs.size() - 1))];
+  out.max_h_m = errs.back();
+  return out;
+}
+
+}  // namespace
+
+TEST(SimGnss, OpenSkySinglePointPositioningReachesTheNoiseLevel) {
+  const io::RinexNavData nav = io::read_rinex_nav(kNav);
+  const SppStats st = single_point_errors(sim::simulate(sim::scenario_preset("open-sky", kNav, 3)), nav, 10.0, 0.0);
+  std::printf("open sky SPP: %d epochs, horizontal RMS %.2f m, predicted from the noise %.2f m, max %.2f m\n", st.epochs,
+              st.rms_h_m, st.predicted_h_m, st.max_h_m);
+  EXPECT_EQ(st.skipped, 0);
   // The multipath is correlated over 5 s (~60 independent samples per satellite in 300 s) and the
   // epochs are not independent: the empirical RMS may differ from the formal one by a few tens of %.
-  EXPECT_GT(rms / pred, 0.6);
-  EXPECT_LT(rms / pred, 1.6);
-  EXPECT_LT(rms, 3.0);  // phone-grade open-sky SPP: 1-3 m horizontal
+  EXPECT_GT(st.rms_h_m / st.predicted_h_m, 0.6);
+  EXPECT_LT(st.rms_h_m / st.predicted_h_m, 1.6);
+  EXPECT_LT(st.rms_h_m, 3.0);        // phone-grade open-sky SPP: 1-3 m horizontal
+  EXPECT_LT(st.worst_clock_m, 15.0);  // the clock estimate is the simulated receiver clock
+}
+
+TEST(SimGnss, CityScenariosDegradeSinglePointPositioningLikeThePaper) {
+  // The paper's masks (elevation 15 deg, C/N0 20 dB-Hz), no outlier rejection: the NLOS delays of
+  // tens of metres go straight into the fix. Expected: campus several metres to ~10 m, dense urban
+  // worse (the paper's FGO, which uses the same measurements more cleverly, has 15-17 m mean error).
+  const io::RinexNavData nav = io::read_rinex_nav(kNav);
+  const SppStats open = single_point_errors(sim::simulate(sim::scenario_preset("open-sky", kNav, 11)), nav, 15.0, 20.0);
+  const SppStats campus = single_point_errors(sim::simulate(bundled("campus")), nav, 15.0, 20.0);
+  const SppStats dense = single_point_errors(sim::simulate(bundled("dense-urban")), nav, 15.0, 20.0);
+  for (auto [name, st] : {std::pair<const char*, SppStats>{"open-sky", open}, {"campus", campus}, {"dense-urban", dense}})
+    std::printf("%s SPP (mask 15 deg, 20 dB-Hz): %d epochs (%d without a fix), horizontal RMS %.1f m, 95 %% %.1f m, max %.1f m\n",
+                name, st.epochs, st.skipped, st.rms_h_m, st.p95_h_m, st.max_h_m);
+  EXPECT_GT(campus.rms_h_m, 2.0 * open.rms_h_m);
+  EXPECT_GT(dense.rms_h_m, campus.rms_h_m);
 }
 
 // ---- realism statistics ----------------------------------------------------------------------------------
@@ -394,7 +445,17 @@ TEST(SimScenario, SameSeedSameBytesOtherSeedOtherNoise) {
   EXPECT_NE(slurp(d / "a" / "gnss_log.txt"), slurp(d / "c" / "gnss_log.txt"));
 }
 
+// CANYON_SIM_REGENERATE=1 ./sim_test --gtest_filter=*Bundled* rewrites data/sim/{campus,dense-urban}
+// (then skips): the one regeneration call, documented in data/sim/*/README.md and docs/simulator.md.
 TEST(SimScenario, BundledScenariosRegenerateByteForByte) {
+  if (const char* env = std::getenv("CANYON_SIM_REGENERATE"); env && std::string(env) == "1") {
+    for (const char* name : {"campus", "dense-urban"}) {
+      const fs::path dir = fs::path(CANYON_DATA_DIR) / "sim" / name;
+      sim::write_outputs(sim::simulate(bundled(name)), dir.string());
+      fs::remove(dir / "signals.csv");  // regenerable, 0.7-1.4 MB: not bundled
+    }
+    GTEST_SKIP() << "regenerated data/sim";
+  }
   for (const char* name : {"campus", "dense-urban"}) {
     const fs::path bundled_dir = fs::path(CANYON_DATA_DIR) / "sim" / name;
     ASSERT_TRUE(fs::exists(bundled_dir / "gnss_log.txt")) << bundled_dir;

@@ -165,7 +165,7 @@ class AndroidGnssLogWriter {
       char buf[640];
       const int n = std::snprintf(
           buf, sizeof buf,
-          "Raw,%lld,%lld,,,%lld,%.9f,%.3f,%.3f,%.3f,%d,%d,%.9f,%u,%lld,%.0f,%.3f,%.4f,%.4f,0,0.0,0.0,%.0f,,,,%d,,%d,,,,,,,%c,\n",
+          "Raw,%lld,%lld,,,%lld,%.9f,%.1f,%.3f,%.1f,%d,%d,%.9f,%u,%lld,%.0f,%.2f,%.4f,%.3f,0,0.0,0.0,%.0f,,,,%d,,%d,,,,,,,%c,\n",
           static_cast<long long>(utc_ms), static_cast<long long>(e.time_nanos), static_cast<long long>(full_bias), bias,
           e.bias_uncertainty_ns, e.drift_nsps, e.drift_uncertainty_nsps, e.hardware_clock_discontinuity_count,
           android_svid(m.sat), time_offset, state, static_cast<long long>(sv), std::ceil(m.sv_time_uncertainty_ns),

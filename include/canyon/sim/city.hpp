@@ -252,9 +252,9 @@ inline City dense_urban_city(std::uint64_t seed, double street_width_m = 22.0, d
   return City(std::move(b), "dense-urban");
 }
 
-/// Campus preset: moderate buildings (12-45 m) around open spaces, like the paper's first
-/// experiment (PolyU campus): a ring of blocks around a 150 m x 100 m walking loop with wide
-/// (25-40 m) gaps, a low central block, and trees ignored.
+/// Campus preset: moderate buildings (12-40 m) around open spaces, like the paper's first
+/// experiment (PolyU campus): a ring of blocks ~10 m off a 150 m x 100 m walking loop, 20-30 m
+/// gaps between them, a lower central block inside the loop; trees are not modelled.
 inline City campus_city(std::uint64_t seed) {
   Rng rng(seed, 102);
   std::vector<Building> b;
@@ -267,15 +267,16 @@ inline City campus_city(std::uint64_t seed) {
     B.height_m = rng.uniform(hmin, hmax);
     b.push_back(B);
   };
-  // Loop path runs on the rectangle |e| = 75, |n| = 50; buildings stand 8-15 m off it.
-  add(0.0, 0.0, 110.0, 60.0, 15.0, 25.0);     // central block inside the loop
-  add(-50.0, 85.0, 60.0, 30.0, 25.0, 45.0);   // north side
-  add(40.0, 80.0, 50.0, 25.0, 20.0, 40.0);
-  add(-45.0, -82.0, 55.0, 28.0, 20.0, 35.0);  // south side
-  add(45.0, -85.0, 45.0, 30.0, 30.0, 45.0);
-  add(108.0, 25.0, 30.0, 60.0, 25.0, 45.0);   // east side
-  add(105.0, -45.0, 25.0, 35.0, 12.0, 25.0);
-  add(-108.0, 10.0, 30.0, 70.0, 20.0, 40.0);  // west side
+  // The loop path runs on the rectangle |e| = 75, |n| = 50; buildings stand ~10 m off it, with
+  // 20-30 m gaps between them (open passages and lawns).
+  add(0.0, 0.0, 130.0, 78.0, 12.0, 20.0);     // central block inside the loop
+  add(-45.0, 75.0, 60.0, 30.0, 25.0, 40.0);   // north side
+  add(40.0, 72.0, 50.0, 24.0, 18.0, 30.0);
+  add(-45.0, -75.0, 55.0, 30.0, 18.0, 35.0);  // south side
+  add(45.0, -76.0, 45.0, 32.0, 25.0, 40.0);
+  add(100.0, 25.0, 30.0, 60.0, 20.0, 35.0);   // east side
+  add(98.0, -45.0, 26.0, 35.0, 12.0, 25.0);
+  add(-100.0, 10.0, 30.0, 70.0, 20.0, 35.0);  // west side
   return City(std::move(b), "campus");
 }
 

@@ -208,7 +208,8 @@ class GnssMeasurementSimulator {
           sg.nlos_delay_rate_mps = refl->extra_path_rate_mps;
         }
         if (cn0 < g.tracking_threshold_dbhz) continue;
-        sg.cn0_dbhz = cn0;
+        sg.cn0_dbhz = std::round(cn0 * 100.0) / 100.0;  // as the log holds it (2 decimals)
+        cn0 = sg.cn0_dbhz;
         const double scale = std::pow(10.0, (45.0 - cn0) / 20.0);
         sg.pseudorange_sigma_m = std::min(g.code_sigma_at_45_m * scale, g.code_sigma_max_m);
         sg.pseudorange_rate_sigma_mps = std::min(g.doppler_sigma_at_45_mps * scale, g.doppler_sigma_max_mps);

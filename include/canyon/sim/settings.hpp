@@ -64,7 +64,7 @@ struct ScenarioSettings {
   } walk;
 
   struct Imu {
-    double accel_rate_hz = 50.0, mag_rate_hz = 20.0;
+    double accel_rate_hz = 50.0, mag_rate_hz = 10.0;  ///< 10 Hz mag keeps a 5-min log under ~3 MB; heading needs no more
     double accel_noise_mps2 = 0.04, accel_bias_mps2 = 0.05;  ///< white 1-sigma; per-axis constant bias 1-sigma
     double mag_noise_ut = 0.4, mag_hard_iron_ut = 25.0;      ///< white; hard-iron bias 1-sigma per axis
     double mag_bias_estimate_error_ut = 0.5;  ///< UncalMag bias column = hard iron + this error

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <string>
 #include <vector>
 
@@ -154,7 +155,7 @@ inline void write_android_log(const SimulationResult& r, const std::string& path
       if (!a_ok && !m_ok) break;
       if (a_ok && (!m_ok || A.t_s[ia] <= M.t_s[im])) {
         const std::int64_t d = ns_of(A.t_s[ia]);
-        w.write_uncal("UncalAccel", start_unix_ns + d, r.start_elapsed_nanos + d, A.value[ia], A.bias[ia], 4);
+        w.write_uncal("UncalAccel", start_unix_ns + d, r.start_elapsed_nanos + d, A.value[ia], A.bias[ia], 3);
         ++ia;
       } else {
         const std::int64_t d = ns_of(M.t_s[im]);
@@ -251,6 +252,7 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
   {
     const auto& s = r.settings;
     std::ofstream o(d / "scenario.txt", std::ios::binary);
+    o.precision(10);
     o << "name " << s.name << "\nseed " << s.seed << "\nnav_file " << r.nav_file_name << "\nstart "
       << s.start.to_string(gnss::TimeScale::GPST, 3) << "\nduration_s " << s.duration_s << "\nsite " << s.site.lat_deg
       << " " << s.site.lon_deg << " " << s.site.ground_height_m << "\ncity " << s.city.preset << "\nplacement "
