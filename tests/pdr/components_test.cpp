@@ -11,6 +11,7 @@
 #include "canyon/gnss/frames.hpp"
 #include "canyon/pdr/imu_preprocess.hpp"
 #include "canyon/pdr/low_pass.hpp"
+#include "canyon/pdr/magnetic_model.hpp"
 #include "canyon/pdr/orientation.hpp"
 #include "canyon/pdr/pdr_track.hpp"
 #include "canyon/pdr/stride_length.hpp"
@@ -223,8 +224,6 @@ TEST(Track, EcefRotationAtTheReferencePosition) {
   const auto e2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ecef.cov_m2).eigenvalues();
   EXPECT_LT((e1 - e2).norm(), 1e-12);
 }
-
-#include "canyon/pdr/magnetic_model.hpp"
 
 // WMM2025 against an independent implementation: npm package `geomagnetism` 0.2.0 (its own copy of
 // WMM.COF 2025, data/wmm-2025.json), `model(new Date(d)).point([lat, lon, alt_km])`. The published

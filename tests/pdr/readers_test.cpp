@@ -7,8 +7,10 @@
 #include <string>
 
 #include "canyon/gnss/frames.hpp"
+#include "canyon/io/android_gnss_logger.hpp"
 #include "canyon/io/imu_csv.hpp"
 #include "canyon/io/rtklib_pos.hpp"
+#include "canyon/pdr/pdr_pipeline.hpp"
 
 using namespace canyon;
 
@@ -189,9 +191,6 @@ TEST(ImuCsv, PlainCsvWithMixedRatesAndUnits) {
   const std::string bad = write_temp("plain_bad.csv", "t_s,mx_ut,my_ut,mz_ut\n0,1,2,3\n");
   EXPECT_THROW(io::read_plain_imu_csv(bad), ParseError);
 }
-
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
 
 TEST(ImuFromGnssLogger, FeedsThePipeline) {
   // The GnssLogger reader (io/android_gnss_logger.hpp) fills pdr::ImuLog; the pipeline runs on it.
