@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file epoch_solution.hpp
+/// What every method returns: one row per input epoch, with a status where it had no solution,
+/// and the inputs all methods share (the prepared GNSS epochs and the PDR displacements).
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "canyon/gnss/spp.hpp"
+#include "canyon/gnss/time.hpp"
+
+namespace canyon::methods {
+
+enum class SolutionStatus {
+  Ok,            ///< estimated with GNSS measurements at this epoch
+  MotionOnly,    ///< no usable GNSS at this epoch: carried by the motion/PDR factors or the filter
+  NoSolution,    ///< nothing determines the state (reported, never dropped)
+};
+inline const char* to_string(SolutionStatus s) {
+  switch (s) {
+    case SolutionStatus::Ok: return "ok";
+    case SolutionStatus::MotionOnly: return "motion_only";
+    case SolutionStatus::NoSolution: return "no_solution";
+  }
+  return "?";
+}
+
+struct EpochSolution {
+  gnss::GpsTime time;
+  SolutionStatus status = SolutionStatus::NoSolution;
+  Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d velocity_ecef_mps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double sigma_h_m = std::numeric_limits<double>::quiet_NaN();  ///< horizontal 1-σ (√(σ_E² + σ_N²))
+  int num_sats = 0;                                             ///< GNSS measurements used at this epoch
+  std::string detail;                                           ///< why a status is not Ok
+};
+
+/// The PDR displacement between GNSS epoch k−1 and k (eq. (11)), in ECEF, with its covariance.
+struct PdrDisplacement {
+  bool valid = false;
+  Eigen::Vector3d delta_ecef_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Identity();
+  int steps = 0;
+};
+
+/// Everything the methods need, prepared once: per GNSS epoch the SPP result (with every prepared
+/// measurement: corrected pseudoranges, satellite states, σ) and, when IMU data were given, the PDR
+/// displacement from the previous epoch.
+struct MethodInput {
+  std::vector<gnss::SppEpochResult> epochs;
+  std::vector<PdrDisplacement> pdr;  ///< empty, or one per epoch (entry 0 unused)
+  bool has_imu() const { return !pdr.empty(); }
+};
+
+/// Per-epoch residuals after a solve (the paper's Fig. 14 histograms).
+struct Residuals {
+  std::vector<double> pseudorange_m;
+  std::vector<double> doppler_mps;
+};
+
+struct MethodResult {
+  std::vector<EpochSolution> solutions;  ///< one per input epoch, same order
+  Residuals residuals;
+  std::string summary;  ///< solver summary or filter statistics
+  double solve_s = 0;
+};
+
+}  // namespace canyon::methods

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file method.hpp
+/// The methods of the paper (Section IV.B) and the two baselines, with exactly the paper's names.
+
+#include <array>
+#include <string>
+
+#include "canyon/util/error.hpp"
+
+namespace canyon::methods {
+
+enum class Method {
+  WLS,            ///< single-point weighted least squares per epoch (baseline)
+  PDR,            ///< dead reckoning alone from the first WLS fix (baseline)
+  FGO,            ///< pseudorange + Doppler FGO [16]
+  EKF_PDR,        ///< extended Kalman filter with pseudorange, Doppler and PDR updates
+  FGO_CV,         ///< + constant-velocity factor
+  FGO_CV_SMM,     ///< + CV and smoothness-driven motion model
+  FGO_PDR,        ///< + PDR factor
+  FGO_PDR_SMM,    ///< + PDR and SMM
+  FGO_PDR_CV,     ///< + PDR and CV
+  FGO_PDR_CV_SMM  ///< + PDR, CV and SMM (the paper's full method)
+};
+
+inline constexpr std::array<Method, 10> kAllMethods{Method::WLS,        Method::PDR,        Method::FGO,
+                                                    Method::EKF_PDR,    Method::FGO_CV,     Method::FGO_CV_SMM,
+                                                    Method::FGO_PDR,    Method::FGO_PDR_SMM, Method::FGO_PDR_CV,
+                                                    Method::FGO_PDR_CV_SMM};
+
+inline const char* method_name(Method m) {
+  switch (m) {
+    case Method::WLS: return "WLS";
+    case Method::PDR: return "PDR";
+    case Method::FGO: return "FGO";
+    case Method::EKF_PDR: return "EKF-PDR";
+    case Method::FGO_CV: return "FGO-CV";
+    case Method::FGO_CV_SMM: return "FGO-CV-SMM";
+    case Method::FGO_PDR: return "FGO-PDR";
+    case Method::FGO_PDR_SMM: return "FGO-PDR-SMM";
+    case Method::FGO_PDR_CV: return "FGO-PDR-CV";
+    case Method::FGO_PDR_CV_SMM: return "FGO-PDR-CV-SMM";
+  }
+  return "?";
+}
+
+inline Method parse_method(const std::string& name) {
+  for (Method m : kAllMethods)
+    if (name == method_name(m)) return m;
+  std::string list;
+  for (Method m : kAllMethods) list += std::string(list.empty() ? "" : ", ") + method_name(m);
+  throw Error("canyon: unknown method '" + name + "' (one of " + list + ")");
+}
+
+/// Which factors a method's graph holds.
+struct MethodFactors {
+  bool fgo = false;  ///< a factor graph at all (else WLS, PDR or EKF)
+  bool pdr = false;
+  bool cv = false;
+  bool smm = false;
+};
+inline MethodFactors factors_of(Method m) {
+  switch (m) {
+    case Method::FGO: return {true, false, false, false};
+    case Method::FGO_CV: return {true, false, true, false};
+    case Method::FGO_CV_SMM: return {true, false, true, true};
+    case Method::FGO_PDR: return {true, true, false, false};
+    case Method::FGO_PDR_SMM: return {true, true, false, true};
+    case Method::FGO_PDR_CV: return {true, true, true, false};
+    case Method::FGO_PDR_CV_SMM: return {true, true, true, true};
+    default: return {};
+  }
+}
+inline bool needs_imu(Method m) { return m == Method::PDR || m == Method::EKF_PDR || factors_of(m).pdr; }
+
+}  // namespace canyon::methods
