@@ -482,3 +482,81 @@ TEST(SimScenario, BundledScenariosRegenerateByteForByte) {
     }
   }
 }
+
+// ---- Doppler is the derivative of the pseudorange model -------------------------------------------------
+
+TEST(SimGnss, PseudorangeRateIsTheDerivativeOfThePseudorangeModel) {
+  // Central difference over +-1 s of the noise-free pseudorange (range + clocks + iono + tropo + NLOS
+  // delay) against the simulated rate minus its noise. The difference is O(jerk dt^2 / 6): satellite
+  // line-of-sight accelerations are ~0.1-0.2 m/s^2 and change slowly, the walker's turns are smoothed
+  // over 1 s; 2 cm/s covers both. NLOS: same facade in the three epochs, and the neglected change of
+  // the satellite direction in the extra-path rate (2 d du/dt.n, d up to 20 m) adds up to ~1 cm/s, and a
+  // 2 s difference of a reflection point sliding along a finite facade a few cm/s more.
+  const sim::SimulationResult r = sim::simulate(bundled("dense-urban"));
+  auto model = [](const sim::SimEpoch& e, const sim::SimSignal& s) {
+    // The receiver clock is left out: its drift is a random walk (1.5 cm/s a step), so the offset's
+    // central difference is not the drift at the middle epoch; it is checked on its own below.
+    (void)e;
+    return s.range_m - s.satellite_clock_m + s.iono_m + s.tropo_m + s.nlos_delay_m;
+  };
+  auto find = [](const sim::SimEpoch& e, const sim::SimSignal& s) -> const sim::SimSignal* {
+    for (const auto& x : e.signals)
+      if (x.sat == s.sat && x.band == s.band) return &x;
+    return nullptr;
+  };
+  double worst_los = 0, worst_nlos = 0;
+  int n_los = 0, n_nlos = 0;
+  for (std::size_t k = 1; k + 1 < r.epochs.size(); ++k) {
+    // Only where the walker's velocity is steady over the 2 s (not starting, stopping or turning):
+    // elsewhere the finite difference, not the model, is wrong by up to the 0.3 m/s of a 1 s ramp.
+    const Eigen::Vector3d& v0 = r.epochs[k - 1].velocity_ecef_mps;
+    if ((r.epochs[k].velocity_ecef_mps - v0).norm() > 0.01 || (r.epochs[k + 1].velocity_ecef_mps - v0).norm() > 0.01)
+      continue;
+    for (const auto& s : r.epochs[k].signals) {
+      const auto* a = find(r.epochs[k - 1], s);
+      const auto* b = find(r.epochs[k + 1], s);
+      if (!a || !b || a->propagation != s.propagation || b->propagation != s.propagation) continue;
+      const double fd = (model(r.epochs[k + 1], *b) - model(r.epochs[k - 1], *a)) / 2.0;
+      const double d = std::fabs(
+          fd - (s.pseudorange_rate_mps - s.doppler_noise_mps - gnss::kSpeedOfLight_mps * r.epochs[k].clock_drift_sps));
+      if (s.propagation == sim::Propagation::nlos) {
+        // Skip a change of reflecting facade (a jump of the extra path).
+        if (std::fabs(b->nlos_delay_m - a->nlos_delay_m - 2.0 * s.nlos_delay_rate_mps) > 0.5) continue;
+        worst_nlos = std::max(worst_nlos, d);
+        ++n_nlos;
+      } else {
+        worst_los = std::max(worst_los, d);
+        ++n_los;
+      }
+    }
+  }
+  // Receiver clock: offset increments are the trapezoid of the drift (exact by construction).
+  for (std::size_t k = 1; k < r.epochs.size(); ++k)
+    EXPECT_NEAR(r.epochs[k].clock_bias_s - r.epochs[k - 1].clock_bias_s,
+                0.5 * (r.epochs[k].clock_drift_sps + r.epochs[k - 1].clock_drift_sps), 1e-15);
+  std::printf("rate vs model derivative: LOS %d worst %.4f m/s, NLOS %d worst %.4f m/s\n", n_los, worst_los, n_nlos,
+              worst_nlos);
+  EXPECT_GT(n_los, 500);
+  EXPECT_GT(n_nlos, 300);
+  EXPECT_LT(worst_los, 0.02);
+  EXPECT_LT(worst_nlos, 0.05);
+}
+
+// ---- a phone in the pocket ------------------------------------------------------------------------------
+
+TEST(SimWalk, PocketPhoneStillGivesTheSteps) {
+  // Upright phone swinging 8 deg with the leg: the gravity estimate (1 s time constant) lags the swing,
+  // which leaks ~g (1 - cos 8 deg) = 0.1 m/s^2 into a_V at the stride frequency; the count should
+  // still be within 5 % and the distance within 10 %.
+  sim::ScenarioSettings s = bundled("campus");
+  s.walk.placement = sim::PhonePlacement::pocket;
+  const sim::SimulationResult r = sim::simulate(s);
+  const pdr::PdrResult p = pdr::PdrPipeline().run(r.imu_log());
+  double l_true = 0, l_pdr = 0;
+  for (const auto& st : r.walk.steps) l_true += st.length_m;
+  for (const auto& st : p.track.steps()) l_pdr += st.length_m;
+  const double n_true = static_cast<double>(r.walk.steps.size()), n_pdr = static_cast<double>(p.track.steps().size());
+  std::printf("pocket: steps true %.0f pdr %.0f, distance true %.1f pdr %.1f m\n", n_true, n_pdr, l_true, l_pdr);
+  EXPECT_NEAR(n_pdr / n_true, 1.0, 0.05);
+  EXPECT_NEAR(l_pdr / l_true, 1.0, 0.10);
+}
