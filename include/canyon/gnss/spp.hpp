@@ -94,6 +94,10 @@ struct SppSettings {
   /// §20.3.3.5.2.5) and `tropo_error_m` / sin(E) for the troposphere model.
   bool add_model_variance = true;
   double ura_default_m = 3.0;
+  /// GLONASS navigation messages carry no URA in RINEX; its broadcast orbits and clocks are about
+  /// twice as poor as GPS's (signal-in-space range error ~1.5-2 m vs ~0.7 m: Montenbruck et al.
+  /// 2015, GPS Solutions 19; RTKLIB inflates GLONASS errors by EFACT_GLO = 1.5). Used for GLONASS.
+  double glonass_ura_m = 5.0;
   double iono_error_fraction = 0.5;
   double tropo_error_m = 0.3;
 
@@ -480,7 +484,7 @@ inline PrepareCounts select_signals(const ObservationLog& log, std::size_t epoch
     m.satellite = satellite_state(ref, o.sat, t, o.pseudorange_m, *band);
     m.satellite_clock_m = kSpeedOfLight_mps * m.satellite.code_clock_bias_s();
     const double ura = ref.kepler ? ref.kepler->ura_m : 0.0;
-    m.ura_m = (ura > 0.0 && ura < 100.0) ? ura : s.ura_default_m;
+    m.ura_m = (ura > 0.0 && ura < 100.0) ? ura : (o.sat.system == System::GLONASS ? s.glonass_ura_m : s.ura_default_m);
     m.range_rate_mps = o.range_rate_mps();
     if (std::isfinite(m.range_rate_mps))
       m.corrected_range_rate_mps = m.range_rate_mps + kSpeedOfLight_mps * m.satellite.clock_drift_sps;
