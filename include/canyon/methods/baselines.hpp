@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file baselines.hpp
+/// The two baselines: WLS (the single-point solution of every epoch, gnss/spp.hpp) and PDR (dead
+/// reckoning from the first single-point fix, with the PDR displacements alone).
+
+#include <string>
+
+#include "canyon/gnss/frames.hpp"
+#include "canyon/methods/epoch_solution.hpp"
+
+namespace canyon::methods {
+
+inline MethodResult run_wls(const MethodInput& in) {
+  MethodResult r;
+  r.solutions.resize(in.epochs.size());
+  for (std::size_t t = 0; t < in.epochs.size(); ++t) {
+    const auto& e = in.epochs[t];
+    EpochSolution& s = r.solutions[t];
+    s.time = e.time;
+    s.num_sats = e.num_used;
+    if (!e.has_position()) {
+      s.status = SolutionStatus::NoSolution;
+      s.detail = std::string("single point: ") + gnss::to_string(e.status);
+      continue;
+    }
+    s.status = SolutionStatus::Ok;
+    s.position_ecef_m = e.position_ecef_m;
+    if (e.has_velocity) s.velocity_ecef_mps = e.velocity_ecef_mps;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(e.position_ecef_m);
+    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    const Eigen::Matrix3d C = R * e.position_cov_m2 * R.transpose();
+    if (C.allFinite()) s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
+    for (const auto& p : e.measurements) r.residuals.pseudorange_m.push_back(p.used ? p.residual_m : NAN);
+    r.residuals.pseudorange_m.erase(std::remove_if(r.residuals.pseudorange_m.begin(), r.residuals.pseudorange_m.end(),
+                                                   [](double v) { return !std::isfinite(v); }),
+                                    r.residuals.pseudorange_m.end());
+  }
+  return r;
+}
+
+inline MethodResult run_pdr_only(const MethodInput& in) {
+  if (!in.has_imu()) throw Error("canyon: PDR needs IMU data (--imu or a log with accelerometer records)");
+  MethodResult r;
+  r.solutions.resize(in.epochs.size());
+  bool started = false;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t t = 0; t < in.epochs.size(); ++t) {
+    const auto& e = in.epochs[t];
+    EpochSolution& s = r.solutions[t];
+    s.time = e.time;
+    if (!started) {
+      if (!e.has_position()) {
+        s.status = SolutionStatus::NoSolution;
+        s.detail = "before the first single-point fix (the start of dead reckoning)";
+        continue;
+      }
+      started = true;
+      p = e.position_ecef_m;
+      cov = e.position_cov_m2.allFinite() ? e.position_cov_m2 : Eigen::Matrix3d::Identity() * 25.0;
+    } else if (in.pdr[t].valid) {
+      p += in.pdr[t].delta_ecef_m;
+      cov += in.pdr[t].covariance_m2;
+    }
+    s.status = SolutionStatus::MotionOnly;
+    s.position_ecef_m = p;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(p);
+    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    const Eigen::Matrix3d C = R * cov * R.transpose();
+    s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
+  }
+  return r;
+}
+
+}  // namespace canyon::methods

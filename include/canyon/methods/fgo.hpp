@@ -1,0 +1,320 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file fgo.hpp
+/// The paper's factor-graph methods (FGO, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV,
+/// FGO-PDR-CV-SMM), solved in batch with Levenberg-Marquardt and a robust kernel (eq. (19)).
+///
+/// Graph per epoch t: Position, Velocity, ClockDrift, one ClockBias per constellation seen;
+/// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
+/// measurements that pass the masks; between epochs the receiver clock model (bias integrates the
+/// drift, drift a random walk) in every method, and per method the PDR (eq. (13)), CV (eq. (15))
+/// and SMM (eq. (18)) factors. Plain FGO links consecutive epochs only through the clock, so an
+/// epoch without enough satellites of its own has no solution there; the motion factors carry the
+/// track through outages (status motion_only). A variable the graph cannot determine is reported
+/// (IndeterminateSystemError names it) and its epoch is dropped from the graph and reported as
+/// no_solution, never silently lost.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "canyon/factors.hpp"
+#include "canyon/gnss/frames.hpp"
+#include "canyon/methods/epoch_solution.hpp"
+#include "canyon/methods/method.hpp"
+#include "canyon/methods/method_config.hpp"
+#include "canyon/solvers/marginals.hpp"
+#include "canyon/solvers/optimizer.hpp"
+
+namespace canyon::methods {
+
+namespace detail {
+
+/// Receiver clock index of a constellation: QZSS shares the GPS clock (same time system).
+inline int clock_index(gnss::System s) {
+  return s == gnss::System::QZSS ? static_cast<int>(gnss::System::GPS) : static_cast<int>(s);
+}
+
+/// A measurement passes the configured masks (paper: elevation 15°, C/N0 20 dB-Hz).
+inline bool passes_masks(const gnss::PreparedMeasurement& m, const MethodConfig& c) {
+  if (!m.usable() || !std::isfinite(m.corrected_pseudorange_m) || !std::isfinite(m.sigma_m)) return false;
+  if (std::isfinite(m.elevation_rad) && m.elevation_rad < c.elevation_mask_deg * M_PI / 180.0) return false;
+  if (std::isfinite(m.cn0_dbhz) && m.cn0_dbhz < c.cn0_mask_dbhz) return false;
+  return true;
+}
+
+inline Eigen::Matrix3d enu_rotation_at(const Eigen::Vector3d& ecef) {
+  const gnss::Geodetic g = gnss::ecef_to_geodetic(ecef);
+  return gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+}
+
+}  // namespace detail
+
+inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& cfg) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const MethodFactors mf = factors_of(method);
+  if (!mf.fgo) throw Error(std::string("canyon: ") + method_name(method) + " is not a factor-graph method");
+  if (mf.pdr && !in.has_imu())
+    throw Error(std::string("canyon: ") + method_name(method) + " needs IMU data (--imu or a log with accelerometer records)");
+  const std::size_t n = in.epochs.size();
+  MethodResult res;
+  res.solutions.resize(n);
+  for (std::size_t t = 0; t < n; ++t) res.solutions[t].time = in.epochs[t].time;
+  if (n == 0) return res;
+  const RobustKernel kernel = cfg.robust_kernel();
+  const bool link_pos = mf.pdr || mf.cv;
+  const bool link_vel = mf.cv || mf.smm;
+
+  // Usable measurements per epoch and system.
+  std::vector<std::vector<std::size_t>> meas(n);
+  std::vector<std::array<int, gnss::kNumSystems>> per_sys(n);
+  std::vector<int> n_rate(n, 0);
+  for (std::size_t t = 0; t < n; ++t) {
+    per_sys[t].fill(0);
+    const auto& ms = in.epochs[t].measurements;
+    for (std::size_t k = 0; k < ms.size(); ++k)
+      if (detail::passes_masks(ms[k], cfg)) {
+        meas[t].push_back(k);
+        ++per_sys[t][detail::clock_index(ms[k].sat.system)];
+        if (cfg.use_doppler && std::isfinite(ms[k].corrected_range_rate_mps)) ++n_rate[t];
+      }
+  }
+  std::vector<std::uint8_t> excluded(n, 0);
+  std::vector<std::uint8_t> no_velocity(n, 0);
+
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    // Segments: maximal runs of consecutive epochs closer than max_gap_s (motion factors never span
+    // a larger gap). Which epochs get which variables:
+    std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
+    std::vector<std::array<std::uint8_t, gnss::kNumSystems>> has_clk(n);
+    std::vector<int> seg_of(n, -1);
+    int seg = -1;
+    for (std::size_t t = 0; t < n; ++t) {
+      has_clk[t].fill(0);
+      if (excluded[t]) continue;
+      std::size_t prev = t;
+      while (prev > 0 && excluded[prev - 1]) --prev;
+      const bool new_seg = seg < 0 || prev == 0 || excluded[t - 1] ||
+                           in.epochs[t].time - in.epochs[t - 1].time > cfg.max_gap_s ||
+                           !(in.epochs[t].time - in.epochs[t - 1].time > 0.0);
+      if (new_seg) ++seg;
+      seg_of[t] = seg;
+    }
+    // Per segment: does it hold any GNSS at all; which systems.
+    const int nseg = seg + 1;
+    std::vector<int> seg_pr(nseg, 0);
+    std::vector<std::array<int, gnss::kNumSystems>> seg_sys(nseg);
+    for (auto& a : seg_sys) a.fill(0);
+    for (std::size_t t = 0; t < n; ++t)
+      if (seg_of[t] >= 0) {
+        seg_pr[seg_of[t]] += static_cast<int>(meas[t].size());
+        for (int s = 0; s < gnss::kNumSystems; ++s) seg_sys[seg_of[t]][s] += per_sys[t][s];
+      }
+    for (std::size_t t = 0; t < n; ++t) {
+      if (seg_of[t] < 0) continue;
+      int nsys = 0;
+      for (int s = 0; s < gnss::kNumSystems; ++s) nsys += per_sys[t][s] > 0;
+      const bool own = static_cast<int>(meas[t].size()) >= 3 + std::max(1, nsys);
+      has_pos[t] = link_pos ? (seg_pr[seg_of[t]] >= 4) : own;
+      if (!has_pos[t]) continue;
+      has_vel[t] = !no_velocity[t] && (link_vel || mf.cv || n_rate[t] >= 4);
+      for (int s = 0; s < gnss::kNumSystems; ++s)
+        has_clk[t][s] = link_pos ? seg_sys[seg_of[t]][s] > 0 : per_sys[t][s] > 0;
+    }
+    // A clock chain only links epochs that both have a position (plain FGO: isolated epochs).
+    auto linked = [&](std::size_t t) {
+      return t > 0 && has_pos[t] && has_pos[t - 1] && seg_of[t] == seg_of[t - 1];
+    };
+
+    // ---- initial values: SPP where available, else interpolation / propagation ----
+    std::vector<Eigen::Vector3d> p0(n, Eigen::Vector3d::Constant(NAN)), v0(n, Eigen::Vector3d::Zero());
+    std::vector<std::array<double, gnss::kNumSystems>> b0(n);
+    std::vector<double> d0(n, 0.0);
+    int last = -1;
+    for (std::size_t t = 0; t < n; ++t) {
+      const auto& e = in.epochs[t];
+      b0[t].fill(NAN);
+      if (e.has_position()) {
+        p0[t] = e.position_ecef_m;
+        b0[t] = e.clock_bias_m;
+        if (e.has_velocity) v0[t] = e.velocity_ecef_mps;
+        if (std::isfinite(e.clock_drift_mps)) d0[t] = e.clock_drift_mps;
+        last = static_cast<int>(t);
+      } else if (last >= 0) {
+        const double dt = e.time - in.epochs[last].time;
+        p0[t] = p0[last] + v0[last] * dt;
+        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0])) p0[t] = p0[t - 1] + in.pdr[t].delta_ecef_m;
+        v0[t] = v0[last];
+        d0[t] = d0[last];
+        for (int s = 0; s < gnss::kNumSystems; ++s) b0[t][s] = b0[last][s] + d0[last] * dt;
+      }
+    }
+    // epochs before the first fix: back-fill from the first fix
+    int first = -1;
+    for (std::size_t t = 0; t < n && first < 0; ++t)
+      if (std::isfinite(p0[t][0])) first = static_cast<int>(t);
+    if (first < 0) {
+      for (auto& s : res.solutions) s.detail = "no epoch with a single-point fix to start from";
+      res.summary = "no initial fix";
+      return res;
+    }
+    for (int t = first - 1; t >= 0; --t) {
+      p0[t] = p0[t + 1];
+      v0[t] = v0[t + 1];
+      b0[t] = b0[t + 1];
+      d0[t] = d0[t + 1];
+    }
+    // clocks never seen by SPP at an epoch: the nearest estimate of the same system
+    for (int s = 0; s < gnss::kNumSystems; ++s) {
+      double lastb = NAN;
+      for (std::size_t t = 0; t < n; ++t) {
+        if (std::isfinite(b0[t][s])) lastb = b0[t][s];
+        else b0[t][s] = lastb;
+      }
+      for (int t = static_cast<int>(n) - 1; t >= 0; --t)
+        if (!std::isfinite(b0[t][s])) b0[t][s] = (t + 1 < static_cast<int>(n)) ? b0[t + 1][s] : 0.0;
+      for (std::size_t t = 0; t < n; ++t)
+        if (!std::isfinite(b0[t][s])) b0[t][s] = 0.0;
+    }
+
+    // ---- graph ----
+    FactorGraph graph;
+    Values values;
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!has_pos[t]) continue;
+      values.insert(position_key(t), p0[t]);
+      if (has_vel[t]) values.insert(velocity_key(t), v0[t]);
+      values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]));
+      for (int s = 0; s < gnss::kNumSystems; ++s)
+        if (has_clk[t][s]) values.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[t][s]));
+    }
+    std::vector<int> gnss_count(n, 0);
+    std::vector<std::uint8_t> drift_touched(n, 0);
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!has_pos[t]) continue;
+      const auto& ms = in.epochs[t].measurements;
+      for (std::size_t k : meas[t]) {
+        const auto& m = ms[k];
+        const int s = detail::clock_index(m.sat.system);
+        if (!has_clk[t][s]) continue;
+        const double sigma = m.sigma_m * cfg.pseudorange_sigma_scale;
+        graph.add(PseudorangeFactor(position_key(t), clock_bias_key(t, s), m.corrected_pseudorange_m,
+                                    m.satellite.position_m, sigma, kernel));
+        ++gnss_count[t];
+        if (has_vel[t] && cfg.use_doppler && std::isfinite(m.corrected_range_rate_mps)) {
+          // Σ^D from the same elevation/C/N0 model, information × doppler_weight_factor (Section III.B)
+          const double sd = (std::isfinite(m.range_rate_sigma_mps) ? m.range_rate_sigma_mps : cfg.doppler_sigma_mps) /
+                            std::sqrt(cfg.doppler_weight_factor);
+          graph.add(DopplerFactor(position_key(t), velocity_key(t), clock_drift_key(t), m.corrected_range_rate_mps,
+                                  m.satellite.position_m, m.satellite.velocity_mps, sd, kernel));
+          drift_touched[t] = 1;
+        }
+      }
+    }
+    for (std::size_t t = 1; t < n; ++t) {
+      if (!linked(t)) continue;
+      const double dt = in.epochs[t].time - in.epochs[t - 1].time;
+      for (int s = 0; s < gnss::kNumSystems; ++s)
+        if (has_clk[t][s] && has_clk[t - 1][s])
+          graph.add(ClockBiasFactor(clock_bias_key(t - 1, s), clock_bias_key(t, s), clock_drift_key(t - 1),
+                                    clock_drift_key(t), dt, cfg.clock_bias_sigma_m * std::sqrt(dt)));
+      graph.add(BetweenFactor<ClockDrift>(clock_drift_key(t - 1), clock_drift_key(t), Eigen::Matrix<double, 1, 1>(0.0),
+                                          NoiseModel<1>::isotropic(cfg.clock_drift_sigma_mps * std::sqrt(dt))));
+      drift_touched[t] = drift_touched[t - 1] = 1;
+      if (mf.pdr && in.pdr[t].valid) {
+        const auto noise = cfg.pdr_use_pipeline_covariance
+                               ? NoiseModel<3>::covariance(in.pdr[t].covariance_m2 + 1e-6 * Eigen::Matrix3d::Identity())
+                               : NoiseModel<3>::isotropic(std::sqrt(cfg.pdr_sigma2_m2));
+        graph.add(PdrFactor(position_key(t - 1), position_key(t), in.pdr[t].delta_ecef_m, noise));
+      }
+      if (mf.cv && has_vel[t] && has_vel[t - 1])
+        graph.add(ConstantVelocityFactor(position_key(t - 1), position_key(t), velocity_key(t - 1), velocity_key(t), dt,
+                                         NoiseModel<3>::isotropic(cfg.cv_sigma_mps)));
+      if (mf.smm && has_vel[t] && has_vel[t - 1]) {
+        const Eigen::Matrix3d R = detail::enu_rotation_at(p0[t]);
+        const Eigen::Vector3d s2(cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2, cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2,
+                                 cfg.smm_vertical_sigma_mps2 * cfg.smm_vertical_sigma_mps2);
+        const Eigen::Matrix3d cov = R.transpose() * s2.asDiagonal() * R;
+        graph.add(SmoothnessFactor(velocity_key(t - 1), velocity_key(t), dt,
+                                   NoiseModel<3>::covariance(0.5 * (cov + cov.transpose()))));
+      }
+    }
+    // An isolated epoch (plain FGO) whose drift has no Doppler: tie it weakly to its SPP value.
+    for (std::size_t t = 0; t < n; ++t)
+      if (has_pos[t] && !drift_touched[t])
+        graph.add(PriorFactor<ClockDrift>(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]),
+                                          NoiseModel<1>::isotropic(100.0)));
+    if (values.empty()) {
+      for (auto& s : res.solutions) s.detail = "no epoch has enough measurements for this method";
+      res.summary = "empty graph";
+      return res;
+    }
+
+    OptimizerSettings os;
+    os.max_iterations = cfg.max_iterations;
+    os.relative_cost_tolerance = 1e-8;
+    os.check_rank = true;
+    OptimizerSummary sum;
+    try {
+      sum = Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(graph, values);
+    } catch (const IndeterminateSystemError& e) {
+      // Drop what the graph cannot determine and solve again; the epochs are reported.
+      bool changed = false;
+      for (RawKey k : e.keys()) {
+        const std::uint64_t id = raw_key_id(k);
+        const auto kind = raw_key_kind(k);
+        if (kind == Key<Velocity>(0).raw() >> 56) {
+          if (id < n && !no_velocity[id]) no_velocity[id] = 1, changed = true;
+        } else {
+          const std::size_t t = kind == Key<ClockBias>(0).raw() >> 56 ? id / 8 : id;
+          if (t < n && !excluded[t]) excluded[t] = 1, changed = true;
+        }
+      }
+      if (!changed) throw;
+      continue;
+    }
+
+    // ---- results ----
+    std::unique_ptr<Marginals> marg;
+    try {
+      marg = std::make_unique<Marginals>(graph, values);
+    } catch (const Error&) {
+      marg.reset();  // covariances unavailable (e.g. a robust kernel zeroed all weights): sigma_h stays NaN
+    }
+    for (std::size_t t = 0; t < n; ++t) {
+      EpochSolution& s = res.solutions[t];
+      if (!has_pos[t]) {
+        s.status = SolutionStatus::NoSolution;
+        s.detail = excluded[t] ? "not determined by the graph (dropped after an indeterminate-system report)"
+                               : (link_pos ? "segment without GNSS measurements" : "too few measurements for this method");
+        continue;
+      }
+      s.position_ecef_m = values.get(position_key(t));
+      if (has_vel[t]) s.velocity_ecef_mps = values.get(velocity_key(t));
+      s.num_sats = gnss_count[t];
+      s.status = gnss_count[t] > 0 ? SolutionStatus::Ok : SolutionStatus::MotionOnly;
+      if (marg) {
+        const Eigen::Matrix3d R = detail::enu_rotation_at(s.position_ecef_m);
+        const Eigen::Matrix3d C = R * marg->covariance(position_key(t)) * R.transpose();
+        s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
+      }
+    }
+    // Residuals of the GNSS factors at the solution (Fig. 14).
+    if (const auto* pr = graph.factors<PseudorangeFactor>())
+      for (std::size_t i = 0; i < pr->capacity(); ++i)
+        if (pr->alive(i)) res.residuals.pseudorange_m.push_back((*pr)[i].error(values)[0]);
+    if (const auto* dp = graph.factors<DopplerFactor>())
+      for (std::size_t i = 0; i < dp->capacity(); ++i)
+        if (dp->alive(i)) res.residuals.doppler_mps.push_back((*dp)[i].error(values)[0]);
+    res.summary = sum.report();
+    res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();
+    return res;
+  }
+  throw Error("canyon: the factor graph stayed indeterminate after dropping undetermined epochs");
+}
+
+}  // namespace canyon::methods

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file gnss_models.hpp
+/// The GNSS measurement models and measurement selection shared by the methods, written once so that
+/// the EKF-PDR baseline and the factor-graph methods predict a measurement in exactly the same way.
+///
+///  - pseudorange (paper eq. (3)):  h = ‖p^s − p_r‖ + s(p_r) + δ_r,  s = ω_E/c (x^s y_r − y^s x_r);
+///  - range rate  (paper eq. (6)):  rr = e_LOSᵀ (v^s − v_r) + ṡ + δ̇_r,  ṡ = ω_E/c (v^s_x y_r + x^s v_{r,y}
+///    − v^s_y x_r − y^s v_{r,x}) (the time derivative of the range model, the sign convention of
+///    factors/doppler_factor.hpp, not eq. (6) as printed).
+/// p^s, v^s: satellite at transmission in the ECEF frame of transmission (gnss/satellite_state.hpp).
+/// The constants are those of PseudorangeFactor / DopplerFactor (GPS ω_E for every system: the
+/// differences between the ICDs' ω_E move the Sagnac term by < 1 µm); tests/methods/ekf_test.cpp
+/// checks value and Jacobians against the two factors.
+///
+/// Selection (paper §II): a prepared measurement is used by a method when the front end found it usable
+/// (ephemeris, frequency, masks; SPP's own outlier decision is NOT applied: a method sees the NLOS
+/// measurements and must cope with them) and it passes the method's elevation and C/N0 masks.
+/// Depends on gnss/ and method_config.hpp only (no factor-graph engine).
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "canyon/gnss/constants.hpp"
+#include "canyon/gnss/spp.hpp"
+#include "canyon/methods/method_config.hpp"
+
+namespace canyon::methods {
+
+/// ω_E / c of the range model (s⁻¹ · s/m = 1/m).
+inline constexpr double kSagnacRate_per_m = gnss::kGpsOmegaE_radps / gnss::kSpeedOfLight_mps;
+
+/// ‖p^s − p‖ + s(p): the pseudorange model without the receiver clock (eq. (3)); `H_p` its gradient.
+inline double modelled_range_m(const Eigen::Vector3d& sat_p, const Eigen::Vector3d& p,
+                               Eigen::Matrix<double, 1, 3>* H_p = nullptr) noexcept {
+  const Eigen::Vector3d d = sat_p - p;
+  const double r = d.norm();
+  if (H_p) {
+    *H_p = -d.transpose() / r;  // −e_LOSᵀ
+    (*H_p)(0) += -kSagnacRate_per_m * sat_p.y();
+    (*H_p)(1) += kSagnacRate_per_m * sat_p.x();
+  }
+  return r + kSagnacRate_per_m * (sat_p.x() * p.y() - sat_p.y() * p.x());
+}
+
+/// e_LOSᵀ (v^s − v) + ṡ: the range-rate model without the clock drift (eq. (6)), with its gradients.
+inline double modelled_range_rate_mps(const Eigen::Vector3d& sat_p, const Eigen::Vector3d& sat_v,
+                                      const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                                      Eigen::Matrix<double, 1, 3>* H_p = nullptr,
+                                      Eigen::Matrix<double, 1, 3>* H_v = nullptr) noexcept {
+  constexpr double w = kSagnacRate_per_m;
+  const Eigen::Vector3d d = sat_p - p;
+  const double r = d.norm();
+  const Eigen::Vector3d e = d / r;
+  const Eigen::Vector3d u = sat_v - v;
+  const double los_rate = e.dot(u);
+  if (H_p) {
+    *H_p = -(u - e * los_rate).transpose() / r;  // ∂(eᵀu)/∂p = −uᵀ(I − e eᵀ)/r
+    (*H_p)(0) += -w * sat_v.y();
+    (*H_p)(1) += w * sat_v.x();
+  }
+  if (H_v) {
+    *H_v = -e.transpose();
+    (*H_v)(0) += -w * sat_p.y();
+    (*H_v)(1) += w * sat_p.x();
+  }
+  return los_rate + w * (sat_v.x() * p.y() + sat_p.x() * v.y() - sat_v.y() * p.x() - sat_p.y() * v.x());
+}
+
+/// The prepared measurement's pseudorange passes the front end and the method's masks at elevation
+/// `elevation_rad` (the method's own receiver position; NaN: the front end's elevation is used).
+inline bool pseudorange_selected(const gnss::PreparedMeasurement& m, const MethodConfig& c,
+                                 double elevation_rad) noexcept {
+  if (!m.usable()) return false;
+  if (!std::isfinite(m.corrected_pseudorange_m) || !(m.sigma_m > 0.0) || !std::isfinite(m.sigma_m)) return false;
+  if (!m.satellite.position_m.allFinite()) return false;
+  const double el = std::isfinite(elevation_rad) ? elevation_rad : m.elevation_rad;
+  if (std::isfinite(el) && el < c.elevation_mask_deg * gnss::kDegToRad) return false;
+  if (std::isfinite(m.cn0_dbhz) && m.cn0_dbhz < c.cn0_mask_dbhz) return false;
+  return true;
+}
+
+/// Same for the range rate (the pseudorange's selection, a finite rate and satellite velocity, use_doppler).
+inline bool range_rate_selected(const gnss::PreparedMeasurement& m, const MethodConfig& c,
+                                double elevation_rad) noexcept {
+  return c.use_doppler && pseudorange_selected(m, c, elevation_rad) && std::isfinite(m.corrected_range_rate_mps) &&
+         m.satellite.velocity_mps.allFinite();
+}
+
+/// σ of the corrected pseudorange: the front end's goGPS σ × pseudorange_sigma_scale (eq. (4)).
+inline double pseudorange_sigma_m(const gnss::PreparedMeasurement& m, const MethodConfig& c) noexcept {
+  return m.sigma_m * c.pseudorange_sigma_scale;
+}
+
+/// σ of the corrected range rate: the front end's σ (the source's own, or elevation/C/N0-scaled like the
+/// pseudorange), `doppler_sigma_mps` when it has none, divided by √doppler_weight_factor (paper §III-B:
+/// "Σ^D is multiplied by a fixed coefficient valued at 10, which means larger weightings": information ×10).
+inline double range_rate_sigma_mps(const gnss::PreparedMeasurement& m, const MethodConfig& c) noexcept {
+  const double s = (std::isfinite(m.range_rate_sigma_mps) && m.range_rate_sigma_mps > 0.0) ? m.range_rate_sigma_mps
+                                                                                           : c.doppler_sigma_mps;
+  const double f = c.doppler_weight_factor > 0.0 ? c.doppler_weight_factor : 1.0;
+  return s / std::sqrt(f);
+}
+
+}  // namespace canyon::methods
