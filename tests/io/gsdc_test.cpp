@@ -172,37 +172,7 @@ TEST(Gsdc, Derived2021AgainstGnssLogOneEpochLate) {
               n, spread, first);
 }
 
-TEST(Gsdc, DeviceImuSynthetic) {
-  const std::string path = ::testing::TempDir() + "/device_imu.csv";
-  {
-    std::ofstream f(path);
-    f << "MessageType,utcTimeMillis,MeasurementX,MeasurementY,MeasurementZ,BiasX,BiasY,BiasZ\n"
-         "UncalAccel,1694113198000,0.1,0.2,9.8,0.01,0.02,0.03\n"
-         "UncalGyro,1694113198002,0.001,0.002,0.003,0,0,0\n"
-         "UncalMag,1694113198005,10,20,30,1,2,3\n"
-         "UncalAccel,1694113198010,0.1,0.2,9.7,0.01,0.02,0.03\n"
-         "Pressure,1694113198011,1000,,,,,\n";
-  }
-  const GsdcImu g = read_gsdc_device_imu(path);
-  EXPECT_EQ(g.imu.accel_mps2.size(), 2u);
-  EXPECT_TRUE(g.imu.accel_mps2.uncalibrated);
-  EXPECT_NEAR(g.imu.accel_mps2.t_s[1] - g.imu.accel_mps2.t_s[0], 0.010, 1e-9);
-  EXPECT_DOUBLE_EQ(g.imu.mag_ut.bias[0].z(), 3.0);
-  EXPECT_EQ(g.unknown_rows, 1u);
-  EXPECT_EQ(g.imu.accel_mps2.time(0), GpsTime::from_unix_ms(1694113198000));
-  // With elapsedRealtimeNanos: ns spacing kept, absolute time from the median offset.
-  {
-    std::ofstream f(path);
-    f << "MessageType,utcTimeMillis,elapsedRealtimeNanos,MeasurementX,MeasurementY,MeasurementZ,BiasX,BiasY,BiasZ\n"
-         "UncalAccel,1694113198000,5000000000123,0.1,0.2,9.8,0,0,0\n"
-         "UncalAccel,1694113198003,5000002500456,0.1,0.2,9.8,0,0,0\n"
-         "UncalAccel,1694113198005,5000005000789,0.1,0.2,9.8,0,0,0\n";
-  }
-  const GsdcImu h = read_gsdc_device_imu(path);
-  ASSERT_EQ(h.imu.accel_mps2.size(), 3u);
-  EXPECT_NEAR(h.imu.accel_mps2.time(1) - h.imu.accel_mps2.time(0), 2500333e-9, 1e-9);
-  EXPECT_NEAR(h.imu.accel_mps2.time(0) - GpsTime::from_unix_ms(1694113198000), 0.0, 1e-3);
-}
+// device_imu.csv: tests/pdr/readers_test.cpp (io/imu_csv.hpp).
 
 TEST(Truth, Gsdc2021Pixel5GroundTruth) {
   const std::string path = kData + "/gsdc2021-pixel5/ground_truth.csv";

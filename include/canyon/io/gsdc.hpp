@@ -6,7 +6,7 @@
 ///     states (SvPosition/Velocity ECEF, SvClockBias/Drift), IsrbMeters, Ionospheric/Tropospheric
 ///     delays, RawPseudorangeMeters and the WLS position -> `GsdcDeviceGnss`;
 ///   - `*_derived.csv` (2021): Google's per-measurement satellite states and corrections -> rows;
-///   - `device_imu.csv` (2022/2023): UncalAccel/UncalGyro/UncalMag rows -> pdr::ImuLog.
+///   - `device_imu.csv` (2022/2023) is read by io/imu_csv.hpp.
 /// Ground truth files are read by truth.hpp.
 ///
 /// device_gnss pseudoranges: computed by canyon from the raw fields exactly as for GnssLogger logs
@@ -318,79 +318,6 @@ inline GsdcDerived read_gsdc2021_derived(const std::string& path) {
   return out;
 }
 
-/// GSDC 2022/2023 device_imu.csv: MessageType (UncalAccel, UncalGyro, UncalMag; also Accel, Gyro,
-/// Mag), utcTimeMillis, optional elapsedRealtimeNanos, MeasurementX/Y/Z, optional BiasX/Y/Z ->
-/// series (with a bias: uncalibrated, value raw, bias = the sensor's estimate). Times: from
-/// elapsedRealtimeNanos mapped to UTC by the median of (utcTimeMillis - elapsed) when that column is
-/// there (as for GnssLogger logs), else utcTimeMillis (1 ms). Unknown MessageTypes are counted.
-struct GsdcImu {
-  pdr::ImuLog imu;
-  std::map<std::string, std::size_t> rows_per_type;
-  std::size_t unknown_rows = 0;
-};
-
-inline GsdcImu read_gsdc_device_imu(const std::string& path) {
-  GsdcImu out;
-  CsvReader csv = CsvReader::open(path);
-  const auto c_type = csv.column("MessageType"), c_t = csv.column("utcTimeMillis"), c_x = csv.column("MeasurementX"),
-             c_y = csv.column("MeasurementY"), c_z = csv.column("MeasurementZ");
-  const auto c_el = csv.find_column("elapsedRealtimeNanos");
-  const auto c_bx = csv.find_column("BiasX"), c_by = csv.find_column("BiasY"), c_bz = csv.find_column("BiasZ");
-  std::array<std::vector<std::int64_t>, 3> utc, el;  // per series, until the time mapping is known
-  std::vector<std::int64_t> offsets;
-  while (csv.next()) {
-    const std::string type(csv.str(c_type));
-    ++out.rows_per_type[type];
-    int k = -1;
-    if (type == "UncalAccel" || type == "Accel") k = 0;
-    else if (type == "UncalGyro" || type == "Gyro") k = 1;
-    else if (type == "UncalMag" || type == "Mag") k = 2;
-    if (k < 0) {
-      ++out.unknown_rows;
-      continue;
-    }
-    pdr::ImuSeries& s = k == 0 ? out.imu.accel_mps2 : k == 1 ? out.imu.gyro_radps : out.imu.mag_ut;
-    const std::int64_t u = csv.timestamp_ms(c_t);
-    const std::int64_t e = c_el && !csv.blank(*c_el) ? csv.integer(*c_el) : -1;
-    if (e != -1 && !plausible_timestamp_ns(e) ) csv.bad(*c_el, "implausible nanosecond time");
-    if (e > 1000000000000000000) csv.bad(*c_el, "boot-clock time above 1e18 ns");
-    utc[static_cast<std::size_t>(k)].push_back(u);
-    el[static_cast<std::size_t>(k)].push_back(e);
-    if (e >= 0 && offsets.size() < 200000) offsets.push_back(u * 1000000 - e);
-    const Eigen::Vector3d v(csv.required_number(c_x), csv.required_number(c_y), csv.required_number(c_z));
-    if (c_bx && c_by && c_bz && !csv.blank(*c_bx))
-      s.push_back(0.0, v, Eigen::Vector3d(csv.number(*c_bx), csv.number(*c_by), csv.number(*c_bz)));
-    else
-      s.push_back(0.0, v);
-  }
-  std::optional<std::int64_t> boot_to_unix_ns;
-  if (!offsets.empty()) {
-    std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
-    boot_to_unix_ns = offsets[offsets.size() / 2];
-  }
-  auto gps_of = [&](std::int64_t u, std::int64_t e) {
-    if (e >= 0 && boot_to_unix_ns) {
-      const std::int64_t unix_ns = e + *boot_to_unix_ns;
-      const std::int64_t ms = gnss::detail::floor_div(unix_ns, 1000000);
-      return gnss::GpsTime::from_unix_ms(ms) + static_cast<double>(unix_ns - ms * 1000000) * 1e-9;
-    }
-    return gnss::GpsTime::from_unix_ms(u);
-  };
-  std::optional<gnss::GpsTime> origin;
-  for (std::size_t k = 0; k < 3; ++k)
-    for (std::size_t i = 0; i < utc[k].size(); ++i) {
-      const gnss::GpsTime g = gps_of(utc[k][i], el[k][i]);
-      if (!origin || g < *origin) origin = g;
-    }
-  if (origin) {
-    *origin = gnss::GpsTime::from_seconds(origin->whole_s(), 0.0);
-    for (std::size_t k = 0; k < 3; ++k) {
-      pdr::ImuSeries& s = k == 0 ? out.imu.accel_mps2 : k == 1 ? out.imu.gyro_radps : out.imu.mag_ut;
-      s.origin = *origin;
-      for (std::size_t i = 0; i < s.t_s.size(); ++i) s.t_s[i] = gps_of(utc[k][i], el[k][i]) - *origin;
-    }
-  }
-  return out;
-}
+// device_imu.csv is read by io/imu_csv.hpp (read_gsdc_device_imu), the one IMU reader of canyon.
 
 }  // namespace canyon::io
