@@ -11,7 +11,7 @@
 
 #include "spp_datasets.hpp"
 
-#include <canyon/io/csv.hpp>
+#include <canyon/io/spp_csv.hpp>
 
 #include <cstdio>
 #include <fstream>
@@ -100,20 +100,6 @@ void write_rinex3(const gnss::ObservationLog& log, const Eigen::Vector3d& approx
   }
 }
 
-void write_csv(const std::vector<gnss::SppEpochResult>& res, const std::string& path) {
-  io::CsvWriter w(path, {{"gps_time_s", 3}, {"status", -1}, {"x_m", 4}, {"y_m", 4}, {"z_m", 4},
-                         {"lat_deg", 9}, {"lon_deg", 9}, {"h_m", 4}, {"used", -1}, {"rejected", -1},
-                         {"usable", -1}, {"gdop", 2}, {"hdop", 2}, {"vel_x_mps", 4}, {"vel_y_mps", 4},
-                         {"vel_z_mps", 4}});
-  for (const auto& r : res) {
-    const gnss::Geodetic g = r.has_position() ? gnss::ecef_to_geodetic(r.position_ecef_m) : gnss::Geodetic{NAN, NAN, NAN};
-    w.row(r.time.to_seconds_double(), gnss::to_string(r.status), r.position_ecef_m.x(), r.position_ecef_m.y(),
-          r.position_ecef_m.z(), g.lat_rad * gnss::kRadToDeg, g.lon_rad * gnss::kRadToDeg, g.height_m, r.num_used,
-          r.num_rejected, r.num_usable, r.dop.gdop, r.dop.hdop, r.velocity_ecef_mps.x(), r.velocity_ecef_mps.y(),
-          r.velocity_ecef_mps.z());
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,7 +130,7 @@ int main(int argc, char** argv) {
     std::printf("          statuses:");
     for (const auto& [k, v] : status) std::printf("  %s %d", k.c_str(), v);
     std::printf("\n");
-    if (!csv.empty()) write_csv(res, csv);
+    if (!csv.empty()) io::write_spp_csv(csv, res);
     if (!pos.empty()) {
       const io::PosFile pf = io::read_rtklib_pos(pos);
       print_stats("rnx2rtkp", d, spp_test::evaluate_pos(d, pf));

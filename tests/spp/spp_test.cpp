@@ -6,6 +6,9 @@
 
 #include "spp_datasets.hpp"
 
+#include <canyon/io/csv.hpp>
+#include <canyon/io/spp_csv.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -201,6 +204,41 @@ TEST(SppSimulated, OneResultPerEpochWithStatus) {
   for (std::size_t i = 0; i < res.size(); ++i) EXPECT_EQ(res[i].epoch_index, i);
   EXPECT_FALSE(res[2].has_position());
   EXPECT_TRUE(std::isnan(res[4].position_ecef_m.x()));
+}
+
+TEST(SppSimulated, CsvWritersRoundTrip) {
+  const gnss::SppSettings s0 = sim_settings();
+  Sim sim = make_sim(s0, 2);
+  gnss::SppSettings s = s0;
+  s.klobuchar = sim.nav.header.gps_iono;
+  gnss::ObservationLog log = sim.log;
+  gnss::ObsEpoch e;
+  e.time = log.epochs.back().time + 1.0;
+  log.begin_epoch(e);  // an empty epoch: a row with blank position
+  const auto res = gnss::solve_spp(log, sim.nav.ephemerides, s);
+  const std::string dir = ::testing::TempDir();
+  io::write_spp_csv(dir + "spp_epochs.csv", res);
+  io::write_spp_measurements_csv(dir + "spp_meas.csv", res);
+  auto csv = io::CsvReader::open(dir + "spp_epochs.csv");
+  const auto cx = csv.column("x_m"), cs = csv.column("status"), cg = csv.column("clock_G_m");
+  std::size_t row = 0;
+  while (csv.next()) {
+    ASSERT_LT(row, res.size());
+    if (res[row].has_position()) {
+      EXPECT_NEAR(csv.number(cx), res[row].position_ecef_m.x(), 1e-4);  // written with 4 decimals
+      EXPECT_NEAR(csv.number(cg), res[row].clock_bias_m[0], 1e-4);
+    } else {
+      EXPECT_TRUE(std::isnan(csv.number(cx)));
+    }
+    EXPECT_EQ(csv.str(cs), gnss::to_string(res[row].status));
+    ++row;
+  }
+  EXPECT_EQ(row, res.size());
+  auto m = io::CsvReader::open(dir + "spp_meas.csv");
+  std::size_t n = 0, expected = 0;
+  for (const auto& r : res) expected += r.measurements.size();
+  while (m.next()) ++n;
+  EXPECT_EQ(n, expected);
 }
 
 TEST(SppSimulated, ChiSquareQuantile) {
