@@ -13,7 +13,7 @@ function(canyon_add_test name)
 endfunction()
 
 # One folder per layer; each folder's CMakeLists.txt adds its tests.
-foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods tool)
+foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods tool report)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()

@@ -1,0 +1,511 @@
+// SPDX-License-Identifier: MIT
+/// Tests of canyon::report::write_html_report: the reader of the `canyon compare --out DIR` layout on a
+/// synthetic result directory (10 methods, 300 epochs, truth, residuals, no_solution rows), and the
+/// page itself loaded in a real headless browser (Debian `chromium`): no console output or script
+/// error, one SVG path per method on the map, the charts and the statistics table present.
+
+#include <canyon/report/html_report.hpp>
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+namespace rep = canyon::report;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180;
+constexpr double kA = 6378137.0;
+constexpr double kE2 = 6.69437999014e-3;
+constexpr int kEpochs = 300;
+constexpr double kTow0 = 200000.0;
+constexpr int kWeek = 2300;
+
+// Independent geodetic <-> ECEF (WGS-84) to build offsets without the report's own formula.
+void to_ecef(double lat, double lon, double h, double x[3]) {
+  const double s = std::sin(lat * kDeg), c = std::cos(lat * kDeg);
+  const double n = kA / std::sqrt(1 - kE2 * s * s);
+  x[0] = (n + h) * c * std::cos(lon * kDeg);
+  x[1] = (n + h) * c * std::sin(lon * kDeg);
+  x[2] = (n * (1 - kE2) + h) * s;
+}
+void to_geodetic(const double x[3], double& lat, double& lon, double& h) {
+  lon = std::atan2(x[1], x[0]) / kDeg;
+  const double p = std::hypot(x[0], x[1]);
+  double phi = std::atan2(x[2], p * (1 - kE2));
+  for (int i = 0; i < 10; ++i) {
+    const double s = std::sin(phi);
+    const double n = kA / std::sqrt(1 - kE2 * s * s);
+    h = p / std::cos(phi) - n;
+    phi = std::atan2(x[2], p * (1 - kE2 * n / (n + h)));
+  }
+  lat = phi / kDeg;
+}
+// Point `north_m`, `east_m` away from (lat, lon) along the local tangent plane.
+void offset(double lat, double lon, double north_m, double east_m, double& lat2, double& lon2) {
+  double x[3];
+  to_ecef(lat, lon, 0, x);
+  const double sl = std::sin(lat * kDeg), cl = std::cos(lat * kDeg);
+  const double so = std::sin(lon * kDeg), co = std::cos(lon * kDeg);
+  const double e[3] = {-so, co, 0};
+  const double n[3] = {-sl * co, -sl * so, cl};
+  for (int i = 0; i < 3; ++i) x[i] += north_m * n[i] + east_m * e[i];
+  double h = 0;
+  to_geodetic(x, lat2, lon2, h);
+}
+
+// Truth: an L-shaped walk at 1.3 m/s on a university campus in Hong Kong, 1 Hz.
+void truth_at(int k, double& lat, double& lon) {
+  const double lat0 = 22.30420, lon0 = 114.17950;
+  const double along = 1.3 * k;
+  if (k < 150) offset(lat0, lon0, 0, along, lat, lon);
+  else offset(lat0, lon0, 1.3 * (k - 150), 1.3 * 150, lat, lon);
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  ASSERT_TRUE(f.good()) << p;
+}
+
+std::string num(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+/// Writes a synthetic `canyon compare --out` directory. Methods get noise of their own size; FGO-CV
+/// is a fixed 3 m north / 4 m east off truth (no error_h_m column: the report computes 5 m); WLS has
+/// no_solution rows at epochs 80..99, every method at epoch 200; FGO-PDR has motion_only rows.
+void make_result_dir(const fs::path& dir, bool optional_parts, const std::vector<std::string>& methods) {
+  fs::remove_all(dir);
+  fs::create_directories(dir / "tracks");
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0, 1);
+  std::string summary = "method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct\n";
+  const double fgo_rmse = 14.0;
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const std::string& name = methods[m];
+    const double sigma = name == "WLS" ? 20 : name == "PDR" ? 12 : 14.0 - 1.0 * static_cast<double>(m);
+    const bool with_error = name != "FGO-CV" && (m % 2 == 0);
+    std::string t =
+        "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status";
+    t += with_error ? ",error_h_m\n" : "\n";
+    double bn = 0, be = 0;
+    for (int k = 0; k < kEpochs; ++k) {
+      double tl = 0, to = 0;
+      truth_at(k, tl, to);
+      // Random-walk errors (smooth like a smoother's), fixed for FGO-CV.
+      bn = 0.95 * bn + 0.3 * sigma * g(rng);
+      be = 0.95 * be + 0.3 * sigma * g(rng);
+      double dn = bn, de = be;
+      if (name == "FGO-CV") dn = 3, de = 4;
+      const bool none = (name == "WLS" && k >= 80 && k < 100) || k == 200;
+      const bool motion = name == "FGO-PDR" && k >= 120 && k < 130;
+      const int sats = 8 + static_cast<int>(6 * std::sin(k / 40.0)) + (name == "WLS" ? -1 : 0);
+      t += std::to_string(kWeek) + "," + num(kTow0 + k, 3) + "," + std::to_string(1700000000000LL + 1000LL * k);
+      if (none) {
+        t += ",,,,,,,,,,," + std::to_string(sats) + ",no_solution" + (with_error ? ",\n" : "\n");
+        continue;
+      }
+      double lat = 0, lon = 0;
+      offset(tl, to, dn, de, lat, lon);
+      t += "," + num(lat, 9) + "," + num(lon, 9) + ",10.0,0,0,0,0,0,0,3.5," + std::to_string(sats) + "," +
+           (motion ? "motion_only" : "ok");
+      if (with_error) t += "," + num(std::hypot(dn, de), 4);
+      t += "\n";
+    }
+    write(dir / "tracks" / (name + ".csv"), t);
+    const double rmse = sigma * 0.9;
+    summary += name + "," + num(rmse, 3) + "," + num(rmse * 0.85, 3) + "," + num(rmse * 0.5, 3) + "," +
+               num(rmse * 3, 3) + ",0.99,";
+    if (name != "FGO" && name != "WLS" && name != "PDR") summary += num(100 * (fgo_rmse - rmse) / fgo_rmse, 2);
+    summary += "\n";
+  }
+  write(dir / "summary.csv", summary);
+  if (!optional_parts) return;
+
+  std::string truth = "gps_tow,lat_deg,lon_deg,height_m\n";
+  for (int k = 0; k < kEpochs; ++k) {
+    double lat = 0, lon = 0;
+    truth_at(k, lat, lon);
+    truth += num(kTow0 + k, 3) + "," + num(lat, 9) + "," + num(lon, 9) + ",10.0\n";
+  }
+  write(dir / "truth.csv", truth);
+
+  fs::create_directories(dir / "residuals");
+  for (const auto& name : methods) {
+    if (name.rfind("FGO", 0) != 0) continue;
+    std::string r = "kind,value\n";
+    const double spr = name.find("PDR") != std::string::npos ? 6 : 4;
+    for (int i = 0; i < 12 * kEpochs; ++i) {
+      r += "pseudorange_m," + num(spr * g(rng) + (i % 50 == 0 ? 60 : 0), 3) + "\n";
+      r += "doppler_mps," + num(0.3 * g(rng), 4) + "\n";
+    }
+    write(dir / "residuals" / (name + ".csv"), r);
+  }
+  // run.json with text that must not break out of the page.
+  write(dir / "run.json",
+        "{\"dataset\": \"synthetic-campus\", \"command\": \"canyon compare --out x\", "
+        "\"note\": \"</script><script>throw new Error('escaped?')</script> & <b>bold</b>\"}\n");
+}
+
+fs::path test_root() {
+  fs::path p = fs::temp_directory_path() / ("canyon_report_test_" + std::to_string(::getpid()));
+  fs::create_directories(p);
+  return p;
+}
+
+// The synthetic directories are removed when the test program ends (the screenshot is kept).
+class RemoveTestRoot : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(test_root(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const remove_test_root =
+    ::testing::AddGlobalTestEnvironment(new RemoveTestRoot);
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// The browser: $CANYON_CHROMIUM, else chromium / chromium-browser / google-chrome on PATH.
+std::string find_chromium() {
+  if (const char* env = std::getenv("CANYON_CHROMIUM"); env && *env) return env;
+  const char* path = std::getenv("PATH");
+  if (!path) return {};
+  std::stringstream ss(path);
+  std::string d;
+  while (std::getline(ss, d, ':')) {
+    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+      fs::path p = fs::path(d) / name;
+      std::error_code ec;
+      if (fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0) return p.string();
+    }
+  }
+  return {};
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct BrowserRun {
+  int exit_code = -1;
+  std::string dom;
+  std::string stderr_text;
+};
+
+/// Runs headless chromium on `html` with every host name unresolvable (so map tiles fail, as they do
+/// offline) and a 90 s timeout. `extra` selects --dump-dom or --screenshot=...
+BrowserRun run_browser(const std::string& chromium, const fs::path& html, const fs::path& work,
+                       const std::string& extra) {
+  const fs::path profile = work / "profile";
+  fs::remove_all(profile);
+  fs::create_directories(profile);
+  const fs::path out = work / "stdout.txt", err = work / "stderr.txt";
+  const std::string cmd = "timeout -k 5 90 " + quote(chromium) +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --disable-background-networking --disable-component-update --disable-sync"
+                          " --disable-default-apps --mute-audio --hide-scrollbars"
+                          " --host-resolver-rules=" + quote("MAP * ~NOTFOUND") +
+                          " --user-data-dir=" + quote(profile.string()) +
+                          " --enable-logging=stderr --v=0 " + extra + " " +
+                          quote("file://" + fs::absolute(html).string()) + " > " + quote(out.string()) +
+                          " 2> " + quote(err.string());
+  BrowserRun r;
+  const int rc = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.dom = slurp(out);
+  r.stderr_text = slurp(err);
+  return r;
+}
+
+/// Lines of chromium's log that carry console output of the page ("...:INFO:CONSOLE(12)] ..." or
+/// "...:CONSOLE:12] ..."): the page writes nothing to the console, so every such line is a fault
+/// (uncaught exceptions appear here as "Uncaught ...").
+std::vector<std::string> console_lines(const std::string& log) {
+  std::vector<std::string> lines;
+  std::stringstream ss(log);
+  std::string line;
+  while (std::getline(ss, line))
+    if (line.find(":CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
+      lines.push_back(line);
+  return lines;
+}
+
+/// The text between the first occurrence of `from` and the next `to` (or the end).
+std::string between(const std::string& s, const std::string& from, const std::string& to) {
+  const auto a = s.find(from);
+  if (a == std::string::npos) return {};
+  const auto b = s.find(to, a + from.size());
+  return s.substr(a, b == std::string::npos ? std::string::npos : b - a);
+}
+
+/// Value of attribute `name` in one tag's text, or nullopt.
+std::optional<std::string> attribute(const std::string& tag, const std::string& name) {
+  const std::string key = " " + name + "=\"";
+  const auto a = tag.find(key);
+  if (a == std::string::npos) return std::nullopt;
+  const auto b = tag.find('"', a + key.size());
+  return tag.substr(a + key.size(), b - a - key.size());
+}
+
+/// data-method -> d of every <path> in `html` that has both.
+std::vector<std::pair<std::string, std::string>> paths(const std::string& html) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t p = html.find("<path"); p != std::string::npos; p = html.find("<path", p + 1)) {
+    const auto e = html.find('>', p);
+    const std::string tag = html.substr(p, e - p);
+    auto m = attribute(tag, "data-method");
+    auto d = attribute(tag, "d");
+    if (m && d) out.emplace_back(*m, *d);
+  }
+  return out;
+}
+
+bool has_nonempty_path(const std::vector<std::pair<std::string, std::string>>& ps, const std::string& m) {
+  for (const auto& [name, d] : ps)
+    if (name == m && d.size() > 10 && d[0] == 'M') return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(Report, ReadsTheLayoutAndComputesErrorsAgainstTruth) {
+  const fs::path dir = test_root() / "full";
+  make_result_dir(dir, true, rep::method_names());
+  const rep::ReportData d = rep::read_report_data(dir.string());
+  ASSERT_EQ(d.tracks.size(), 10u);
+  ASSERT_EQ(d.summary.size(), 10u);
+  EXPECT_EQ(d.truth.size(), static_cast<std::size_t>(kEpochs));
+  EXPECT_EQ(d.residuals.size(), 7u);  // the seven FGO methods
+  ASSERT_TRUE(d.run_json.has_value());
+  for (std::size_t i = 0; i < d.tracks.size(); ++i) EXPECT_EQ(d.tracks[i].method, rep::method_names()[i]);
+
+  // FGO-CV sits 3 m north and 4 m east of truth (offset built through ECEF, independent of the
+  // report's radii formula). The local-plane distance errs by ~ d^2/R ~ 4 micrometres at 5 m, and the
+  // 1e-9 deg rounding of the CSV is 0.1 mm: 1 mm tolerance.
+  const auto& cv = d.tracks[4];
+  ASSERT_EQ(cv.method, "FGO-CV");
+  EXPECT_EQ(cv.error_source, "truth");
+  int with_error = 0;
+  for (const auto& e : cv.epochs) {
+    if (e.status == rep::EpochStatus::no_solution) {
+      EXPECT_TRUE(std::isnan(e.lat_deg));
+      EXPECT_TRUE(std::isnan(e.error_h_m));
+      continue;
+    }
+    ++with_error;
+    EXPECT_NEAR(e.error_h_m, 5.0, 1e-3);
+  }
+  EXPECT_EQ(with_error, kEpochs - 1);
+
+  // WLS: error_h_m from the file; its no_solution rows (80..99 and 200) have no position.
+  const auto& wls = d.tracks[0];
+  EXPECT_EQ(wls.error_source, "file");
+  int none = 0;
+  for (const auto& e : wls.epochs) none += e.status == rep::EpochStatus::no_solution;
+  EXPECT_EQ(none, 21);
+  int motion = 0;
+  for (const auto& e : d.tracks[6].epochs) motion += e.status == rep::EpochStatus::motion_only;
+  EXPECT_EQ(motion, 10);
+}
+
+TEST(Report, MissingSummaryOrTracksNameTheFile) {
+  const fs::path root = test_root();
+  const fs::path dir = root / "broken";
+  make_result_dir(dir, false, {"FGO"});
+  fs::remove(dir / "summary.csv");
+  try {
+    rep::write_html_report(dir.string());
+    FAIL() << "no error without summary.csv";
+  } catch (const canyon::Error& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "summary.csv").string()), std::string::npos) << e.what();
+  }
+  make_result_dir(dir, false, {"FGO"});
+  fs::remove(dir / "tracks" / "FGO.csv");
+  try {
+    rep::write_html_report(dir.string());
+    FAIL() << "no error without any track";
+  } catch (const canyon::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("tracks"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FGO-PDR-CV-SMM.csv"), std::string::npos) << e.what();
+  }
+  // A malformed track names file, line and field.
+  make_result_dir(dir, false, {"FGO"});
+  write(dir / "tracks" / "FGO.csv",
+        "gps_week,gps_tow,lat_deg,lon_deg,num_sats,status\n2300,1.0,22.3,114.1,8,ok\n2300,2.0,22.3,114.1,8,fixed\n");
+  try {
+    rep::write_html_report(dir.string());
+    FAIL() << "no error for status 'fixed'";
+  } catch (const canyon::ParseError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "status");
+  }
+  EXPECT_FALSE(fs::exists(dir / "report.html"));
+}
+
+TEST(Report, OptionalPartsOmittedWithNotes) {
+  const fs::path dir = test_root() / "minimal";
+  make_result_dir(dir, false, {"FGO", "FGO-PDR-CV-SMM"});
+  rep::write_html_report(dir.string());
+  const std::string html = slurp(dir / "report.html");
+  EXPECT_NE(html.find("no truth.csv"), std::string::npos);
+  EXPECT_NE(html.find("no residuals/"), std::string::npos);
+  EXPECT_NE(html.find("(no run.json)"), std::string::npos);
+  // FGO-PDR-CV-SMM (index 1) has no error_h_m and there is no truth: noted.
+  EXPECT_NE(html.find("FGO-PDR-CV-SMM: no horizontal error"), std::string::npos);
+}
+
+TEST(Report, PageIsSelfContainedAndEscapesRunJson) {
+  const fs::path dir = test_root() / "full";
+  make_result_dir(dir, true, rep::method_names());
+  rep::write_html_report(dir.string());
+  const std::string html = slurp(dir / "report.html");
+  // No external script, style sheet or font: nothing with src= or href= but the page's own anchors.
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("@import"), std::string::npos);
+  // Only two <script> elements of code plus the JSON one; run.json's "</script>" is escaped.
+  std::size_t scripts = 0;
+  for (auto p = html.find("<script"); p != std::string::npos; p = html.find("<script", p + 1)) ++scripts;
+  EXPECT_EQ(scripts, 3u);
+  EXPECT_NE(html.find("&lt;/script&gt;&lt;script&gt;throw"), std::string::npos);
+  for (const auto& m : rep::method_names())
+    EXPECT_NE(html.find("<tr data-method=\"" + m + "\">"), std::string::npos) << m;
+}
+
+TEST(Report, LoadsInHeadlessChromiumWithoutErrors) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty())
+    GTEST_SKIP() << "chromium not installed (apt-get install chromium, or set CANYON_CHROMIUM): the "
+                    "browser check of report.html is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser";
+  make_result_dir(dir, true, rep::method_names());
+  rep::write_html_report(dir.string());
+  const fs::path html = dir / "report.html";
+
+  const BrowserRun r = run_browser(chromium, html, root, "--dump-dom");
+  ASSERT_EQ(r.exit_code, 0) << "chromium failed or timed out (124); stderr:\n" << r.stderr_text;
+  ASSERT_FALSE(r.dom.empty()) << r.stderr_text;
+  const auto console = console_lines(r.stderr_text);
+  for (const auto& l : console) ADD_FAILURE() << "console output of the page: " << l;
+  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos) << "the page's script counted errors";
+  EXPECT_NE(r.dom.find("data-report-ready=\"1\""), std::string::npos) << "the page's script did not finish";
+  EXPECT_EQ(r.dom.find("escaped?')</script>"), std::string::npos) << "run.json broke out of its <pre>";
+
+  // Map: one SVG path per method (and truth) with a non-empty d.
+  const std::string map = between(r.dom, "id=\"map\"", "id=\"chart-error\"");
+  ASSERT_FALSE(map.empty());
+  const auto map_paths = paths(map);
+  for (const auto& m : rep::method_names())
+    EXPECT_TRUE(has_nonempty_path(map_paths, m)) << "no track on the map for " << m;
+  EXPECT_TRUE(has_nonempty_path(map_paths, "truth"));
+  // WLS has a gap (epochs 80..99 and 200) and so three pen-down moves.
+  for (const auto& [m, d] : map_paths) {
+    if (m == "WLS") {
+      EXPECT_EQ(std::count(d.begin(), d.end(), 'M'), 3) << d.substr(0, 80);
+    }
+  }
+  // Legend toggles: one per method and truth.
+  const std::string legend = between(r.dom, "id=\"legend\"", "</nav>");
+  for (const auto& m : rep::method_names())
+    EXPECT_NE(legend.find("data-method=\"" + m + "\""), std::string::npos) << m;
+
+  // Charts: every method's error and satellite curve; histograms of the seven FGO methods.
+  const auto err_paths = paths(between(r.dom, "id=\"chart-error\"", "id=\"chart-sats\""));
+  const auto sat_paths = paths(between(r.dom, "id=\"chart-sats\"", "</svg>"));
+  for (const auto& m : rep::method_names()) {
+    EXPECT_TRUE(has_nonempty_path(err_paths, m)) << "no error curve for " << m;
+    EXPECT_TRUE(has_nonempty_path(sat_paths, m)) << "no satellite curve for " << m;
+  }
+  for (const char* kind : {"hist-pseudorange_m", "hist-doppler_mps"}) {
+    const auto hp = paths(between(r.dom, std::string("id=\"") + kind + "\"", "</svg>"));
+    EXPECT_EQ(hp.size(), 7u) << kind;
+    for (const auto& [m, d] : hp) EXPECT_EQ(m.rfind("FGO", 0), 0u) << m;
+  }
+  // Statistics table: a row per method, with its numbers.
+  const std::string table = between(r.dom, "id=\"stats\"", "</table>");
+  for (const auto& m : rep::method_names())
+    EXPECT_NE(table.find("<tr data-method=\"" + m + "\""), std::string::npos) << m;
+  // Tiles were refused (no host resolves), the page says so and stays error-free.
+  EXPECT_NE(r.dom.find("dataset: synthetic-campus"), std::string::npos);
+
+  // Screenshot to look at, and the page itself, kept next to the test binary.
+  fs::copy_file(html, fs::current_path() / "report_example.html", fs::copy_options::overwrite_existing);
+  const fs::path shot = fs::current_path() / "report_screenshot.png";
+  fs::remove(shot);
+  const BrowserRun s =
+      run_browser(chromium, html, root, "--window-size=1400,2200 --screenshot=" + quote(shot.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.stderr_text;
+  for (const auto& l : console_lines(s.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
+  ASSERT_TRUE(fs::exists(shot));
+  const std::string png = slurp(shot);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_GT(png.size(), 20000u) << "screenshot suspiciously small (blank page?)";
+  std::printf("screenshot: %s\n", shot.string().c_str());
+}
+
+TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser-minimal";
+  make_result_dir(dir, false, {"PDR", "FGO-PDR-CV-SMM"});
+  rep::write_html_report(dir.string());
+  const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--dump-dom");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  for (const auto& l : console_lines(r.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
+  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos);
+  EXPECT_NE(r.dom.find("data-report-ready=\"1\""), std::string::npos);
+  const auto map_paths = paths(between(r.dom, "id=\"map\"", "id=\"chart-error\""));
+  EXPECT_TRUE(has_nonempty_path(map_paths, "PDR"));
+  EXPECT_TRUE(has_nonempty_path(map_paths, "FGO-PDR-CV-SMM"));
+  EXPECT_NE(r.dom.find("id=\"no-residuals\""), std::string::npos);
+}
+
+TEST(Report, BrowserCheckDetectsScriptErrors) {
+  // The check above must be able to fail: a page with an uncaught exception is caught by both the
+  // console log and the page's own error counter.
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser-faulty";
+  make_result_dir(dir, false, {"FGO"});
+  rep::write_html_report(dir.string());
+  std::string html = slurp(dir / "report.html");
+  const std::string marker = "document.body.setAttribute('data-report-ready','1');";
+  const auto p = html.find(marker);
+  ASSERT_NE(p, std::string::npos);
+  html.insert(p, "null.boom;");
+  write(dir / "report.html", html);
+  const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--dump-dom");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_FALSE(console_lines(r.stderr_text).empty()) << r.stderr_text;
+  EXPECT_NE(r.dom.find("data-js-errors=\"1\""), std::string::npos);
+  EXPECT_EQ(r.dom.find("data-report-ready=\"1\""), std::string::npos);
+}
