@@ -19,6 +19,7 @@
 
 #include "canyon/gnss/satellite_state.hpp"
 #include "canyon/io/android_gnss_logger.hpp"
+#include "canyon/io/rinex_obs.hpp"
 #include "canyon/io/truth.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
 #include "canyon/sim/simulator.hpp"
@@ -559,4 +560,41 @@ TEST(SimWalk, PocketPhoneStillGivesTheSteps) {
   std::printf("pocket: steps true %.0f pdr %.0f, distance true %.1f pdr %.1f m\n", n_true, n_pdr, l_true, l_pdr);
   EXPECT_NEAR(n_pdr / n_true, 1.0, 0.05);
   EXPECT_NEAR(l_pdr / l_true, 1.0, 0.10);
+}
+
+// ---- RINEX 3 observation output ---------------------------------------------------------------------------
+
+TEST(SimRinexObs, RoundTripsThroughCanyonsRinexReader) {
+  sim::ScenarioSettings s = sim::scenario_preset("campus", kNav, 6);
+  s.gnss.systems = {gnss::System::GPS, gnss::System::GLONASS, gnss::System::Galileo, gnss::System::BeiDou,
+                    gnss::System::QZSS};
+  s.gnss.dual_frequency = true;
+  s.duration_s = 30.0;
+  s.output.rinex_obs = true;
+  const sim::SimulationResult r = sim::simulate(s);
+  const fs::path d = temp_dir("rinex");
+  sim::write_outputs(r, d.string());
+  const io::RinexObsFile f = io::read_rinex_obs((d / "observations.rnx").string());
+  const gnss::ObservationLog ref = r.observation_log();
+  ASSERT_EQ(f.log.size(), ref.size());
+  EXPECT_EQ(f.counts.measurements, ref.signals.size());
+  double worst_pr = 0, worst_d = 0, worst_t = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    worst_t = std::max(worst_t, std::fabs(f.log.epochs[k].time - ref.epochs[k].time));
+    for (const auto& o : ref.signals_of(k)) {
+      const gnss::SignalObservation* x = f.log.find(k, o.sat, o.code);
+      ASSERT_NE(x, nullptr) << o.sat.to_string() << " " << o.code.to_string();
+      worst_pr = std::max(worst_pr, std::fabs(x->pseudorange_m - o.pseudorange_m));
+      worst_d = std::max(worst_d, std::fabs(x->doppler_hz - o.doppler_hz));
+      EXPECT_NEAR(x->cn0_dbhz, o.cn0_dbhz, 5e-4);
+      if (o.sat.system == gnss::System::GLONASS) {
+        EXPECT_EQ(x->glonass_channel, o.glonass_channel);
+      }
+    }
+  }
+  std::printf("RINEX obs: %zu signals, worst code %.2g m, Doppler %.2g Hz, epoch %.2g s\n", ref.signals.size(), worst_pr,
+              worst_d, worst_t);
+  EXPECT_LE(worst_pr, 5e-4 + 1e-9);  // F14.3
+  EXPECT_LE(worst_d, 5e-4 + 1e-9);
+  EXPECT_LE(worst_t, 5e-8 + 1e-12);  // F11.7 epoch seconds
 }

@@ -107,7 +107,7 @@ struct ScenarioSettings {
   struct Output {
     bool signals_csv = true;  ///< per-signal truth (LOS/NLOS, extra delay, errors) for analysis
     bool steps_csv = true;
-    bool rinex_obs = false;   ///< not implemented yet (write_outputs throws if set)
+    bool rinex_obs = false;   ///< also observations.rnx (RINEX 3.04: code, Doppler, C/N0)
   } output;
 };
 

@@ -14,6 +14,7 @@
 ///   signals.csv       every simulated signal with its error budget (LOS / multipath / NLOS, delays)
 ///   steps.csv         the true steps;   buildings.txt  the city (read_buildings format)
 ///   scenario.txt      the parameters that matter for regeneration (seed, nav file, presets)
+///   observations.rnx  RINEX 3.04 (C, D, S) when settings.output.rinex_obs
 
 #include <algorithm>
 #include <cstdio>
@@ -27,6 +28,7 @@
 #include "canyon/io/android_gnss_logger_writer.hpp"
 #include "canyon/io/csv.hpp"
 #include "canyon/io/rinex_nav.hpp"
+#include "canyon/io/rinex_obs_writer.hpp"
 #include "canyon/io/truth.hpp"
 #include "canyon/pdr/imu_sample.hpp"
 #include "canyon/sim/city.hpp"
@@ -71,6 +73,34 @@ struct SimulationResult {
     l.accel_mps2 = imu.accel_mps2;
     l.mag_ut = imu.mag_ut;
     return l;
+  }
+  /// The measurements as an observation log (epoch times: the phone's GPS time, true + clock
+  /// offset, as the GnssLogger reader gives them; RINEX codes C1C, C2I (BeiDou B1I), C5Q).
+  gnss::ObservationLog observation_log() const {
+    gnss::ObservationLog log;
+    for (const SimEpoch& e : epochs) {
+      gnss::ObsEpoch oe;
+      oe.time = e.time + e.clock_bias_s;
+      oe.receiver_clock_drift = e.reported_drift_nsps * 1e-9;
+      log.begin_epoch(oe);
+      for (const SimSignal& sg : e.signals) {
+        gnss::SignalObservation o;
+        o.sat = sg.sat;
+        const bool l5 = sg.band == gnss::Band::L5 || sg.band == gnss::Band::E5a;
+        o.code = l5 ? gnss::SignalCode{'5', 'Q'}
+                    : sg.sat.system == gnss::System::BeiDou ? gnss::SignalCode{'2', 'I'} : gnss::SignalCode{'1', 'C'};
+        o.carrier_frequency_hz = sg.carrier_frequency_hz;
+        if (sg.sat.system == gnss::System::GLONASS) o.glonass_channel = static_cast<std::int16_t>(sg.glonass_channel);
+        o.pseudorange_m = sg.pseudorange_m;
+        o.pseudorange_rate_mps = sg.pseudorange_rate_mps;
+        o.doppler_hz = -sg.pseudorange_rate_mps * sg.carrier_frequency_hz / gnss::kSpeedOfLight_mps;
+        o.cn0_dbhz = sg.cn0_dbhz;
+        o.pseudorange_sigma_m = sg.pseudorange_sigma_m;
+        o.pseudorange_rate_sigma_mps = sg.pseudorange_rate_sigma_mps;
+        log.add(o);
+      }
+    }
+    return log;
   }
   /// Signals over all epochs, and those received NLOS.
   std::size_t signal_count() const {
@@ -248,7 +278,15 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
       b << buf;
     }
   }
-  if (r.settings.output.rinex_obs) throw Error("write_outputs: RINEX observation output is not implemented yet");
+  if (r.settings.output.rinex_obs) {
+    io::RinexObsWriterHeader h;
+    h.marker_name = "CANYON-SIM-" + r.settings.name;
+    h.comments = {"canyon simulator, seed " + std::to_string(r.settings.seed) + ", nav " + r.nav_file_name};
+    h.approx_position_ecef_m = r.origin_ecef_m;
+    h.interval_s = 1.0 / r.settings.gnss.rate_hz;
+    h.date = "20240624 000000 UTC";  // fixed: the file must not depend on when it was made
+    io::write_rinex_obs((d / "observations.rnx").string(), r.observation_log(), h);
+  }
   {
     const auto& s = r.settings;
     std::ofstream o(d / "scenario.txt", std::ios::binary);
