@@ -316,6 +316,27 @@ TEST(SppData, GsdcPixel5Drive) {
   EXPECT_GE(r.all.with_solution, r.all.eligible - 0);
   EXPECT_LT(r.all.h_rmse_m, 25.0);
   EXPECT_LT(r.ok.h_rmse_m, 20.0);
+  // Doppler velocity against the SPAN speed/course (horizontal): median 0.14 m/s, 95 % 0.94 m/s
+  // (the tail: accelerations between 1 Hz truth samples, course noise when stopped). Phone L1 Doppler
+  // is good to ~0.1 m/s per satellite; 0.3 m/s median leaves margin.
+  const io::TruthTrack truth = io::read_truth(spp_test::data_dir() + "/gsdc2021-pixel5/ground_truth.csv");
+  std::vector<double> err;
+  std::size_t j = 0;
+  for (const auto& e : r.res) {
+    if (!e.has_velocity) continue;
+    while (j < truth.points.size() && truth.points[j].time < e.time - 0.01) ++j;
+    if (j == truth.points.size() || std::fabs(truth.points[j].time - e.time) > 0.01) continue;
+    const auto& tp = truth.points[j];
+    if (!std::isfinite(tp.vel_enu_mps.x())) continue;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(e.position_ecef_m);
+    const Eigen::Vector3d v = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad) * e.velocity_ecef_mps;
+    err.push_back(std::hypot(v.x() - tp.vel_enu_mps.x(), v.y() - tp.vel_enu_mps.y()));
+  }
+  ASSERT_GT(err.size(), r.res.size() * 9 / 10);
+  std::sort(err.begin(), err.end());
+  std::printf("  horizontal velocity error: median %.3f m/s, 95%% %.3f m/s (%zu epochs)\n", err[err.size() / 2],
+              err[err.size() * 95 / 100], err.size());
+  EXPECT_LT(err[err.size() / 2], 0.3);
 }
 #endif
 
