@@ -378,13 +378,25 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
     std::string note;
     UpdateCounts u;
 
-    // (Re)initialise from a checked SPP fix, then update with this epoch's measurements.
+    // (Re)initialise from a checked SPP fix, then update with this epoch's measurements (after a
+    // divergence, or with the gate on, only those SPP's fault exclusion kept). If even that update is
+    // absurd, the SPP fix itself is taken (clocks from SPP).
+    bool spp_taken = false;
     auto start_from_spp = [&](const char* why) {
       initialise(f, ep);
-      u = update(f, ep, config, gate > 0.0, scratch, diag);
+      u = update(f, ep, config, gate > 0.0 || why != nullptr, scratch, diag);
       if (why) {
         ++resets;
         note = std::string("reset from SPP: ") + why;
+      }
+      if (absurd(f, ep)) {
+        initialise(f, ep);
+        for (int s = 0; s < gnss::kNumSystems; ++s)
+          if (std::isfinite(ep.clock_bias_m[static_cast<std::size_t>(s)]))
+            seed_clock(f, s, ep.clock_bias_m[static_cast<std::size_t>(s)]);
+        u = UpdateCounts{};
+        spp_taken = true;
+        note += (note.empty() ? "" : "; ") + std::string("measurements inconsistent with the SPP fix: SPP fix taken");
       }
     };
 
@@ -423,14 +435,12 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
         u = update(f, ep, config, false, scratch, diag);
       }
     }
-    if (f.initialised) {
+    if (f.initialised && !spp_taken) {
       if (const char* why = absurd(f, ep)) {
-        if (ep.passed_checks() && ep.position_ecef_m.allFinite() && note.rfind("reset", 0) != 0) {
+        if (ep.passed_checks() && ep.position_ecef_m.allFinite() && note.rfind("reset", 0) != 0)
           start_from_spp(why);
-          if (absurd(f, ep)) f.initialised = false;
-        } else {
+        else
           f.initialised = false;
-        }
       }
     }
     if (!f.initialised) {
@@ -452,8 +462,11 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
     const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(geo.lat_rad, geo.lon_rad);
     const Eigen::Matrix3d Penu = R * f.P.block<3, 3>(kPos, kPos) * R.transpose();
     sol.sigma_h_m = std::sqrt(std::max(0.0, Penu(0, 0)) + std::max(0.0, Penu(1, 1)));
-    sol.num_sats = u.pseudoranges_accepted;
-    if (u.pseudoranges_accepted + u.rates_accepted > 0) {
+    sol.num_sats = spp_taken ? ep.num_used : u.pseudoranges_accepted;
+    if (spp_taken) {
+      sol.status = SolutionStatus::Ok;
+      ++n_ok;
+    } else if (u.pseudoranges_accepted + u.rates_accepted > 0) {
       sol.status = SolutionStatus::Ok;
       ++n_ok;
       if (u.pseudoranges_accepted < u.pseudoranges || u.rates_accepted < u.rates) {
