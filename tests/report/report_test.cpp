@@ -159,6 +159,7 @@ void make_result_dir(const fs::path& dir, bool optional_parts, const std::vector
     }
     write(dir / "residuals" / (name + ".csv"), r);
   }
+  write(dir / "residuals" / "WLS.csv", "kind,value\n");  // canyon compare writes empty ones too
   // run.json with text that must not break out of the page.
   write(dir / "run.json",
         "{\"dataset\": \"synthetic-campus\", \"command\": \"canyon compare --out x\", "
@@ -470,6 +471,38 @@ TEST(Report, LoadsInHeadlessChromiumWithoutErrors) {
   std::printf("screenshot: %s\n", shot.string().c_str());
 }
 
+TEST(Report, MapTilesArePlacedWhenTheyLoad) {
+  // Tiles from a local file (a 1x1 PNG) stand in for a tile server: the page must place one <img>
+  // per visible 256-px tile, count the loads, and still log nothing.
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser-tiles";
+  make_result_dir(dir, true, {"FGO", "FGO-PDR-CV-SMM"});
+  static const unsigned char kPng[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52,
+      0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x02, 0x00, 0x00, 0x00, 0x90, 0x77, 0x53,
+      0xde, 0x00, 0x00, 0x00, 0x0c, 0x49, 0x44, 0x41, 0x54, 0x08, 0xd7, 0x63, 0xf8, 0xcf, 0xc0, 0x00,
+      0x00, 0x03, 0x01, 0x01, 0x00, 0x18, 0xdd, 0x8d, 0xb0, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e,
+      0x44, 0xae, 0x42, 0x60, 0x82};
+  write(root / "tile.png", std::string(reinterpret_cast<const char*>(kPng), sizeof kPng));
+  rep::ReportOptions opt;
+  opt.tile_url = "file://" + fs::absolute(root / "tile.png").string() + "?{z}/{x}/{y}";
+  rep::write_html_report(dir.string(), opt);
+  const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--window-size=1400,1000 --dump-dom");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  for (const auto& l : console_lines(r.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
+  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos);
+  const std::string tiles = between(r.dom, "id=\"tiles\"", "class=\"mapctl\"");
+  std::size_t imgs = 0;
+  for (auto p = tiles.find("<img"); p != std::string::npos; p = tiles.find("<img", p + 1)) ++imgs;
+  // In a 1400 px window the map is about 1318 x 560 px: at least 6 x 3 tiles of 256 px cover it.
+  EXPECT_GE(imgs, 18u) << tiles.substr(0, 400);
+  const std::string note = between(r.dom, "id=\"map-note\"", ">");
+  EXPECT_EQ(note.find("data-tiles-ok=\"0\""), std::string::npos) << note;
+  EXPECT_NE(note.find("data-tiles-failed=\"0\""), std::string::npos) << note;
+}
+
 TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
   const std::string chromium = find_chromium();
   if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
@@ -486,6 +519,52 @@ TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
   EXPECT_TRUE(has_nonempty_path(map_paths, "PDR"));
   EXPECT_TRUE(has_nonempty_path(map_paths, "FGO-PDR-CV-SMM"));
   EXPECT_NE(r.dom.find("id=\"no-residuals\""), std::string::npos);
+}
+
+TEST(Report, LegendTogglesAndZoomWork) {
+  // A script appended to a copy of the page clicks "none", then FGO's toggle, then zooms the map with
+  // the mouse wheel, and writes what is visible into the DOM for this test to read.
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser-toggle";
+  make_result_dir(dir, true, rep::method_names());
+  rep::write_html_report(dir.string());
+  std::string html = slurp(dir / "report.html");
+  const std::string probe = R"JS(<script>
+(function(){
+  function visibleIn(sel){ var out=[], ps=document.querySelectorAll(sel+' path[data-method]');
+    for(var i=0;i<ps.length;i++) if(ps[i].style.display!=='none') out.push(ps[i].getAttribute('data-method'));
+    return out.join(','); }
+  var bs=document.querySelectorAll('#legend button');
+  for(var i=0;i<bs.length;i++) if(bs[i].textContent==='none') bs[i].click();
+  document.querySelector('#legend label[data-method="FGO"] input').click();
+  var b=document.body;
+  b.setAttribute('data-probe-map', visibleIn('#map'));
+  b.setAttribute('data-probe-error', visibleIn('#chart-error'));
+  b.setAttribute('data-probe-hist', visibleIn('#hist-pseudorange_m'));
+  b.setAttribute('data-probe-rows', String(document.querySelectorAll('#stats tbody tr:not(.off)').length));
+  var note=document.getElementById('map-note').textContent;
+  var m=document.getElementById('map'), r=m.getBoundingClientRect();
+  m.dispatchEvent(new WheelEvent('wheel',{deltaY:-100,clientX:r.left+r.width/2,clientY:r.top+r.height/2,bubbles:true,cancelable:true}));
+  var z1=+document.getElementById('map-note').textContent.match(/zoom (\d+)/)[1];
+  b.setAttribute('data-probe-zoom', String(z1-(+note.match(/zoom (\d+)/)[1])));
+})();
+</script>
+)JS";
+  const auto p = html.rfind("</body>");
+  ASSERT_NE(p, std::string::npos);
+  html.insert(p, probe);
+  write(dir / "report.html", html);
+  const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--dump-dom");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  for (const auto& l : console_lines(r.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
+  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos);
+  EXPECT_NE(r.dom.find("data-probe-map=\"FGO\""), std::string::npos) << between(r.dom, "<body", ">");
+  EXPECT_NE(r.dom.find("data-probe-error=\"FGO\""), std::string::npos) << between(r.dom, "<body", ">");
+  EXPECT_NE(r.dom.find("data-probe-hist=\"FGO\""), std::string::npos) << between(r.dom, "<body", ">");
+  EXPECT_NE(r.dom.find("data-probe-rows=\"1\""), std::string::npos) << between(r.dom, "<body", ">");
+  EXPECT_NE(r.dom.find("data-probe-zoom=\"1\""), std::string::npos) << between(r.dom, "<body", ">");
 }
 
 TEST(Report, BrowserCheckDetectsScriptErrors) {

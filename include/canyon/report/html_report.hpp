@@ -451,9 +451,12 @@ inline ReportData read_report_data(const std::string& dir, const ReportOptions& 
   std::size_t other_kinds = 0;
   for (const auto& t : d.tracks) {
     const std::string p = (res_dir / (t.method + ".csv")).string();
-    if (detail::file_exists(p)) d.residuals.push_back(detail::read_residuals(p, t.method, other_kinds));
+    if (!detail::file_exists(p)) continue;
+    MethodResiduals r = detail::read_residuals(p, t.method, other_kinds);
+    // canyon compare writes a file for every method; those without a graph (WLS, PDR, EKF) stay empty.
+    if (!r.pseudorange_m.empty() || !r.doppler_mps.empty()) d.residuals.push_back(std::move(r));
   }
-  if (d.residuals.empty()) d.notes.push_back("no residuals/: the residual histograms are omitted");
+  if (d.residuals.empty()) d.notes.push_back("no residuals/ (or all empty): the residual histograms are omitted");
   if (other_kinds > 0)
     d.notes.push_back(std::to_string(other_kinds) +
                       " residual rows of a kind other than pseudorange_m / doppler_mps ignored");
@@ -952,7 +955,7 @@ if(rj){
   try{
     var J=JSON.parse(rj.textContent);
     rj.textContent=JSON.stringify(J,null,2);
-    var name=J&&(J.dataset||J.dataset_name||J.name);
+    var name=J&&(J.dataset||J.dataset_name||J.name||J.input);
     if(typeof name==='string') document.getElementById('dataset').textContent='dataset: '+name;
   }catch(e){ /* not JSON: shown as it is */ }
 }
