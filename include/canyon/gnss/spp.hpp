@@ -518,7 +518,17 @@ inline std::vector<PreparedMeasurement> prepare_epoch(const ObservationLog& log,
   return out;
 }
 
+/// The receiver clock a system's measurements share: its own, or GPS's for QZSS when
+/// settings.qzss_uses_gps_clock (the factor-graph methods should group their clock variables the same way).
+inline System receiver_clock_system(System sys, const SppSettings& s) noexcept {
+  return sys == System::QZSS && s.qzss_uses_gps_clock ? System::GPS : sys;
+}
+
 namespace detail {
+
+inline int clock_slot(System sys, const SppSettings& s) noexcept {
+  return static_cast<int>(receiver_clock_system(sys, s));
+}
 
 using SppMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSppMaxUnknowns, kSppMaxUnknowns>;
 using SppVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kSppMaxUnknowns, 1>;
@@ -553,10 +563,6 @@ enum class WlsOutcome { Converged, TooFew, Diverged };
 
 inline bool active(const PreparedMeasurement& m) noexcept { return m.reject == MeasurementReject::None; }
 
-/// Clock parameter of a system: its own, or GPS's for QZSS when settings.qzss_uses_gps_clock.
-inline int clock_slot(System sys, const SppSettings& s) noexcept {
-  return sys == System::QZSS && s.qzss_uses_gps_clock ? static_cast<int>(System::GPS) : static_cast<int>(sys);
-}
 
 /// Iterated weighted least squares on position + per-system clocks over the active measurements,
 /// recomputing corrections and masks at every iterate. Allocation-free.
