@@ -43,12 +43,13 @@ endif()
 
 set(CANYON_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# examples first: the tool's end-to-end tests (tests/tool) refer to its target
+if(CANYON_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
+  add_subdirectory(examples)
+endif()
 if(CANYON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(CANYON_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
-  add_subdirectory(examples)
 endif()
 if(CANYON_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt")
   add_subdirectory(benchmarks)

@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: MIT
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(canyon_tool canyon_tool.cpp)
+set_target_properties(canyon_tool PROPERTIES OUTPUT_NAME canyon)
+target_link_libraries(canyon_tool PRIVATE canyon::canyon canyon_dev_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS canyon_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

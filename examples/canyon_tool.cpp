@@ -1,0 +1,334 @@
+// SPDX-License-Identifier: MIT
+// The canyon command-line tool:
+//   canyon run --method NAME (--log ANDROID_LOG | --obs RINEX_OBS) [--nav FILE]... [--imu FILE] [--config FILE]
+//              [--set key=value]... --out FILE [--format csv|pos|kml|geojson]
+//   canyon compare [inputs as above] --truth FILE --out DIR [--methods A,B,...]
+//   canyon simulate --preset campus|dense-urban|open-sky --nav FILE --out DIR [--seed N] [--duration S]
+//   canyon report DIR
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "canyon/io/android_gnss_logger.hpp"
+#include "canyon/io/imu_csv.hpp"
+#include "canyon/io/rinex_nav.hpp"
+#include "canyon/io/rinex_obs.hpp"
+#include "canyon/io/truth.hpp"
+#include "canyon/methods/evaluation.hpp"
+#include "canyon/methods/prepare.hpp"
+#include "canyon/methods/run_method.hpp"
+#include "canyon/methods/solution_io.hpp"
+#include "canyon/report/html_report.hpp"
+#include "canyon/sim/simulator.hpp"
+
+using namespace canyon;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Progress on stderr when it is a terminal; quiet otherwise (logs, CI).
+struct Progress {
+  bool tty = isatty(2) != 0;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  void say(const std::string& what) const {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (tty) std::fprintf(stderr, "\r\033[K[%6.2f s] %s", s, what.c_str());
+  }
+  void done() const {
+    if (tty) std::fprintf(stderr, "\r\033[K");
+  }
+};
+
+struct Inputs {
+  std::string log, obs, imu, config, truth;
+  std::vector<std::string> nav, set;
+};
+
+void add_input_options(CLI::App* app, Inputs& in) {
+  auto* g = app->add_option_group("input");
+  auto* log = g->add_option("--log", in.log, "Android GnssLogger text log (Raw, and Accel/Mag for PDR)")->check(CLI::ExistingFile);
+  auto* obs = g->add_option("--obs", in.obs, "RINEX 2.11 / 3.0x observation file")->check(CLI::ExistingFile);
+  log->excludes(obs);
+  g->require_option(1);
+  app->add_option("--nav", in.nav, "RINEX navigation file (repeatable; merged)")->check(CLI::ExistingFile)->required();
+  app->add_option("--imu", in.imu, "IMU file: GSDC device_imu.csv or canyon plain CSV (t_s,ax,ay,az[,mx,my,mz])")
+      ->check(CLI::ExistingFile);
+  app->add_option("--config", in.config, "JSON object of configuration keys (see docs/methods.md)")->check(CLI::ExistingFile);
+  app->add_option("--set", in.set, "override one configuration key: key=value (repeatable)");
+}
+
+methods::MethodConfig load_config(const Inputs& in) {
+  methods::MethodConfig cfg;
+  if (!in.config.empty()) {
+    std::ifstream f(in.config);
+    nlohmann::json j;
+    try {
+      f >> j;
+    } catch (const std::exception& e) {
+      throw Error(in.config + ": not valid JSON: " + e.what());
+    }
+    if (!j.is_object()) throw Error(in.config + ": the configuration must be a JSON object of key: value");
+    for (const auto& [k, v] : j.items()) {
+      try {
+        cfg.set(k, v.is_string() ? v.get<std::string>() : v.dump());
+      } catch (const Error& e) {
+        throw Error(in.config + ": " + e.what());
+      }
+    }
+  }
+  for (const auto& kv : in.set) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) throw Error("--set " + kv + ": expected key=value");
+    cfg.set(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  return cfg;
+}
+
+struct Loaded {
+  methods::MethodInput input;
+  std::string description;
+  std::size_t epochs = 0;
+};
+
+Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need_imu, const Progress& prog) {
+  Loaded L;
+  prog.say("reading navigation data");
+  io::RinexNavData nav;
+  for (std::size_t i = 0; i < in.nav.size(); ++i) {
+    io::RinexNavData n = io::read_rinex_nav(in.nav[i]);
+    if (i == 0) nav = std::move(n);
+    else nav.merge(n);
+  }
+  prog.say("reading observations");
+  gnss::ObservationLog log;
+  pdr::ImuLog imu;
+  bool have_imu = false;
+  if (!in.log.empty()) {
+    io::AndroidLogOptions opt;
+    opt.skip_malformed_rows = true;
+    io::AndroidLog a = io::read_android_gnss_log(in.log, opt);
+    log = std::move(a.log);
+    if (!a.imu_uncalibrated.accel_mps2.t_s.empty()) {
+      imu = std::move(a.imu_uncalibrated);
+      have_imu = true;
+    } else if (!a.imu.accel_mps2.t_s.empty()) {
+      imu = std::move(a.imu);
+      have_imu = true;
+    }
+    L.description = in.log;
+  } else {
+    log = std::move(io::read_rinex_obs(in.obs).log);
+    L.description = in.obs;
+  }
+  if (log.size() == 0) throw Error((in.log.empty() ? in.obs : in.log) + ": no observation epochs (empty time range)");
+  if (!in.imu.empty()) {
+    io::CsvReader probe = io::CsvReader::open(in.imu);
+    imu = probe.has_column("MessageType") ? io::read_gsdc_device_imu(in.imu).log : io::read_plain_imu_csv(in.imu).log;
+    have_imu = !imu.accel_mps2.t_s.empty();
+    if (!have_imu) throw Error(in.imu + ": no accelerometer samples");
+  }
+  if (need_imu && !have_imu)
+    throw Error("this method needs IMU data: give --imu FILE or a GnssLogger log with Accel/UncalAccel records");
+  prog.say("single-point positioning");
+  const gnss::SppSettings spp = methods::spp_settings(cfg, nav.header.gps_iono);
+  std::optional<pdr::PdrResult> pdr_result;
+  if (have_imu) {
+    prog.say("pedestrian dead reckoning");
+    pdr::PdrPipeline pipeline;
+    pdr_result = pipeline.run(imu);
+  }
+  L.input = methods::prepare_input(log, nav.ephemerides, spp, pdr_result ? &pdr_result->track : nullptr);
+  L.epochs = L.input.epochs.size();
+  std::size_t no_eph = 0;
+  for (const auto& e : L.input.epochs) no_eph += e.status == gnss::SppStatus::NoEphemeris;
+  if (no_eph == L.epochs)
+    throw Error("the navigation data (" + std::to_string(in.nav.size()) +
+                " file(s)) do not cover the observation period: no satellite of any epoch has an ephemeris");
+  return L;
+}
+
+void write_track(const std::string& path, const std::string& format, const methods::MethodResult& r, const std::string& name,
+                 const std::vector<double>* errors = nullptr) {
+  const std::string tmp = path + ".partial";
+  if (format == "csv") methods::write_solution_csv(tmp, r.solutions, errors);
+  else if (format == "pos") methods::write_solution_pos(tmp, r.solutions, "canyon " + name);
+  else if (format == "kml") methods::write_solution_kml(tmp, r.solutions, name);
+  else if (format == "geojson") methods::write_solution_geojson(tmp, r.solutions, name);
+  else throw Error("--format " + format + ": expected csv, pos, kml or geojson");
+  fs::rename(tmp, path);  // a result file appears only when complete
+}
+
+int cmd_run(const Inputs& in, const std::string& method_name, const std::string& out, const std::string& format) {
+  const Progress prog;
+  const methods::Method m = methods::parse_method(method_name);
+  const methods::MethodConfig cfg = load_config(in);
+  Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
+  prog.say(std::string("solving ") + method_name);
+  const methods::MethodResult r = methods::run_method(m, L.input, cfg);
+  std::size_t solved = 0;
+  for (const auto& s : r.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
+  if (solved == 0) throw Error(method_name + ": no epoch could be solved (" + r.solutions.front().detail + ")");
+  write_track(out, format, r, method_name);
+  prog.done();
+  std::fprintf(stderr, "%s: %zu epochs, %zu with a solution, wrote %s\n", method_name.c_str(), r.solutions.size(), solved,
+               out.c_str());
+  return 0;
+}
+
+int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<std::string>& only) {
+  const Progress prog;
+  const methods::MethodConfig cfg = load_config(in);
+  const io::TruthTrack truth = io::read_truth(in.truth);
+  if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
+  Loaded L = load_inputs(in, cfg, false, prog);
+  fs::create_directories(fs::path(out_dir) / "tracks");
+  fs::create_directories(fs::path(out_dir) / "residuals");
+  struct Row {
+    std::string name;
+    methods::ErrorStats st;
+    bool run = false;
+    std::string note;
+  };
+  std::vector<Row> rows;
+  double fgo_rmse = NAN;
+  for (methods::Method m : methods::kAllMethods) {
+    const std::string name = methods::method_name(m);
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
+    Row row{name, {}, false, ""};
+    if (methods::needs_imu(m) && !L.input.has_imu()) {
+      row.note = "not run: no IMU data";
+      rows.push_back(row);
+      continue;
+    }
+    prog.say("solving " + name);
+    const methods::MethodResult r = methods::run_method(m, L.input, cfg);
+    row.st = methods::error_stats(r.solutions, truth);
+    row.run = true;
+    const auto err = methods::horizontal_errors(r.solutions, truth);
+    write_track((fs::path(out_dir) / "tracks" / (name + ".csv")).string(), "csv", r, name, &err);
+    io::CsvWriter res((fs::path(out_dir) / "residuals" / (name + ".csv")).string(), {{"kind"}, {"value", 4}});
+    for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);
+    for (double v : r.residuals.doppler_mps) res.row(std::string_view("doppler_mps"), v);
+    if (m == methods::Method::FGO) fgo_rmse = row.st.rmse_m;
+    rows.push_back(row);
+  }
+  {
+    io::CsvWriter s((fs::path(out_dir) / "summary.csv").string(),
+                    {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
+                     {"improvement_rmse_pct", 2}});
+    for (const auto& r : rows) {
+      s.add(std::string_view(r.name));
+      if (r.run) {
+        s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
+        s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
+      } else {
+        for (int k = 0; k < 6; ++k) s.add(NAN);
+      }
+      s.end_row();
+    }
+  }
+  {
+    io::CsvWriter t((fs::path(out_dir) / "truth.csv").string(), {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
+    for (const auto& p : truth.points) t.row(p.time.tow_s(), p.lat_deg, p.lon_deg, p.height_m);
+  }
+  {
+    nlohmann::json j;
+    j["input"] = L.description;
+    j["truth"] = in.truth;
+    j["nav"] = in.nav;
+    j["epochs"] = L.epochs;
+    j["imu"] = L.input.has_imu();
+    j["config"] = cfg.to_map();
+    std::ofstream(fs::path(out_dir) / "run.json") << j.dump(2) << "\n";
+  }
+  prog.say("writing the report");
+  report::write_html_report(out_dir);
+  prog.done();
+  std::printf("%-16s %8s %8s %8s %8s %8s %12s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail", "impr_rmse_%");
+  for (const auto& r : rows) {
+    if (!r.run) {
+      std::printf("%-16s %s\n", r.name.c_str(), r.note.c_str());
+      continue;
+    }
+    const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
+    std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f\n", r.name.c_str(), r.st.rmse_m, r.st.mean_m, r.st.std_m,
+                r.st.max_m, r.st.availability, impr);
+  }
+  std::printf("wrote %s/summary.csv, tracks/, residuals/ and report.html\n", out_dir.c_str());
+  return 0;
+}
+
+int cmd_simulate(const std::string& preset, const std::string& nav, const std::string& out, std::uint64_t seed,
+                 double duration) {
+  sim::ScenarioSettings s;
+  s.name = preset;
+  s.city.preset = preset;
+  s.nav_path = nav;
+  s.seed = seed;
+  if (duration > 0) s.duration_s = duration;
+  const sim::SimulationResult r = sim::simulate(s);
+  sim::write_outputs(r, out);
+  std::fprintf(stderr, "simulated %s (%g s, seed %llu) into %s\n", preset.c_str(), s.duration_s,
+               static_cast<unsigned long long>(seed), out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"canyon: smartphone GNSS/PDR positioning in urban canyons (Zhong, Wen and Hsu's FGO methods)"};
+  app.require_subcommand(1);
+  Inputs run_in, cmp_in;
+  std::string method, out, format = "csv", out_dir, report_dir, preset = "campus", sim_nav, sim_out;
+  std::vector<std::string> only;
+  std::uint64_t seed = 1;
+  double duration = 0;
+
+  auto* run = app.add_subcommand("run", "run one method on a log and write its track");
+  add_input_options(run, run_in);
+  run->add_option("--method", method, "WLS, PDR, FGO, EKF-PDR, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV, FGO-PDR-CV-SMM")
+      ->required();
+  run->add_option("--out", out, "output file")->required();
+  run->add_option("--format", format, "csv (default), pos (RTKLIB), kml, geojson");
+
+  auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
+  add_input_options(cmp, cmp_in);
+  cmp->add_option("--truth", cmp_in.truth, "ground truth: GSDC ground_truth.csv or canyon truth CSV")
+      ->check(CLI::ExistingFile)->required();
+  cmp->add_option("--out", out_dir, "output directory")->required();
+  cmp->add_option("--methods", only, "only these methods (comma separated)")->delimiter(',');
+
+  auto* simc = app.add_subcommand("simulate", "generate an urban-canyon pedestrian scenario in real log formats");
+  simc->add_option("--preset", preset, "campus, dense-urban or open-sky");
+  simc->add_option("--nav", sim_nav, "RINEX navigation file for the satellites")->check(CLI::ExistingFile)->required();
+  simc->add_option("--out", sim_out, "output directory")->required();
+  simc->add_option("--seed", seed, "random seed");
+  simc->add_option("--duration", duration, "seconds (default: the preset's)");
+
+  auto* rep = app.add_subcommand("report", "write DIR/report.html from the files of `canyon compare`");
+  rep->add_option("dir", report_dir, "directory written by canyon compare")->required()->check(CLI::ExistingDirectory);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return cmd_run(run_in, method, out, format);
+    if (*cmp) return cmd_compare(cmp_in, out_dir, only);
+    if (*simc) return cmd_simulate(preset, sim_nav, sim_out, seed, duration);
+    if (*rep) {
+      report::write_html_report(report_dir);
+      std::printf("wrote %s/report.html\n", report_dir.c_str());
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\ncanyon: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file solution_io.hpp
+/// Writers of a method's track: canyon CSV (the columns scripts rely on), RTKLIB .pos (so existing
+/// tools plot it), KML and GeoJSON. Every writer emits one record per epoch that has a position;
+/// the CSV has one row per input epoch, with the status where there is no solution.
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "canyon/gnss/frames.hpp"
+#include "canyon/io/csv.hpp"
+#include "canyon/methods/epoch_solution.hpp"
+
+namespace canyon::methods {
+
+/// `gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status`
+/// plus `error_h_m` when `errors` is given (horizontal error against truth, empty where unknown).
+inline void write_solution_csv(const std::string& path, const std::vector<EpochSolution>& sol,
+                               const std::vector<double>* errors = nullptr) {
+  std::vector<io::CsvColumn> cols{{"gps_week"}, {"gps_tow", 3}, {"unix_ms"}, {"lat_deg", 9}, {"lon_deg", 9},
+                                  {"height_m", 3}, {"x_m", 3}, {"y_m", 3}, {"z_m", 3}, {"vx_mps", 3},
+                                  {"vy_mps", 3}, {"vz_mps", 3}, {"sigma_h_m", 3}, {"num_sats"}, {"status"}};
+  if (errors) cols.push_back({"error_h_m", 3});
+  io::CsvWriter w(path, cols);
+  for (std::size_t i = 0; i < sol.size(); ++i) {
+    const EpochSolution& s = sol[i];
+    w.add(s.time.week()).add(s.time.tow_s()).add(static_cast<std::int64_t>(s.time.to_unix_ms()));
+    if (s.status != SolutionStatus::NoSolution && s.position_ecef_m.allFinite()) {
+      const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
+      w.add(g.lat_rad * 180.0 / M_PI).add(g.lon_rad * 180.0 / M_PI).add(g.height_m);
+      w.add(s.position_ecef_m.x()).add(s.position_ecef_m.y()).add(s.position_ecef_m.z());
+    } else {
+      for (int k = 0; k < 6; ++k) w.add(NAN);
+    }
+    w.add(s.velocity_ecef_mps.x()).add(s.velocity_ecef_mps.y()).add(s.velocity_ecef_mps.z());
+    w.add(s.sigma_h_m).add(s.num_sats).add(std::string_view(to_string(s.status)));
+    if (errors) w.add((*errors)[i]);
+    w.end_row();
+  }
+}
+
+/// RTKLIB solution format (lat/lon/height in degrees, GPST week/tow), readable by rtkplot.
+inline void write_solution_pos(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& program) {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot open file for writing");
+  f << "% program   : " << program << "\n% pos mode  : single\n% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,"
+       "3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)\n"
+    << "%  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  "
+       "sdeu(m)  sdun(m) age(s)  ratio\n";
+  char line[256];
+  for (const auto& s : sol) {
+    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
+    const double sd = std::isfinite(s.sigma_h_m) ? s.sigma_h_m / std::sqrt(2.0) : 0.0;
+    std::snprintf(line, sizeof line, "%4d %10.3f   %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
+                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / M_PI, g.lon_rad * 180.0 / M_PI, g.height_m, 5,
+                  s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    f << line;
+  }
+}
+
+inline void write_solution_kml(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot open file for writing");
+  f << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document><name>" << name
+    << "</name><Placemark><name>" << name << "</name><LineString><tessellate>1</tessellate><coordinates>\n";
+  char line[96];
+  for (const auto& s : sol) {
+    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
+    std::snprintf(line, sizeof line, "%.9f,%.9f,%.3f\n", g.lon_rad * 180.0 / M_PI, g.lat_rad * 180.0 / M_PI, g.height_m);
+    f << line;
+  }
+  f << "</coordinates></LineString></Placemark></Document></kml>\n";
+}
+
+inline void write_solution_geojson(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot open file for writing");
+  f << "{\"type\":\"FeatureCollection\",\"features\":[{\"type\":\"Feature\",\"properties\":{\"name\":\"" << name
+    << "\"},\"geometry\":{\"type\":\"LineString\",\"coordinates\":[";
+  bool first = true;
+  char pt[96];
+  for (const auto& s : sol) {
+    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
+    std::snprintf(pt, sizeof pt, "%s[%.9f,%.9f,%.3f]", first ? "" : ",", g.lon_rad * 180.0 / M_PI, g.lat_rad * 180.0 / M_PI,
+                  g.height_m);
+    f << pt;
+    first = false;
+  }
+  f << "]}}]}\n";
+}
+
+}  // namespace canyon::methods

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# End-to-end checks of the canyon tool. Usage: tool_test.sh CASE CANYON DATA_DIR PIXEL5_OBS OUT_DIR
+set -uo pipefail
+case_name=$1 canyon=$2 data=$3 pixel5=$4 out=$5
+rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*"; exit 1; }
+# value of column COL for method M in summary.csv
+metric() { awk -F, -v m="$2" -v c="$3" 'NR==1{for(i=1;i<=NF;i++) if($i==c) k=i} $1==m{print $k}' "$1/summary.csv"; }
+# a <= b * f ?
+le() { awk -v a="$1" -v b="$2" -v f="${3:-1}" 'BEGIN{exit !(a != "" && b != "" && a <= b*f)}'; }
+
+case $case_name in
+paper_findings_dense_urban|paper_findings_campus)
+  scen=${case_name#paper_findings_}; scen=${scen/_/-}
+  "$canyon" compare --log "$data/sim/$scen/gnss_log.txt" --nav "$data/nagoya-septentrio-static/base.nav" \
+    --truth "$data/sim/$scen/truth.csv" --out "$out" || fail "compare exited non-zero"
+  cat "$out/summary.csv"
+  fgo=$(metric "$out" FGO rmse_m); wls=$(metric "$out" WLS rmse_m); full=$(metric "$out" FGO-PDR-CV-SMM rmse_m)
+  ekf=$(metric "$out" EKF-PDR rmse_m); pcv=$(metric "$out" FGO-PDR-CV rmse_m)
+  # The paper's qualitative findings (issue acceptance): FGO-PDR-CV-SMM at most 0.7 x FGO; FGO below WLS.
+  le "$full" "$fgo" 0.7 || fail "FGO-PDR-CV-SMM rmse $full > 0.7 x FGO $fgo"
+  le "$fgo" "$wls" || fail "FGO rmse $fgo >= WLS $wls"
+  if [ "$scen" = dense-urban ]; then
+    le "$pcv" "$ekf" || fail "EKF-PDR ($ekf) is not worse than FGO-PDR-CV ($pcv) in the dense-urban case"
+  fi
+  for m in WLS PDR FGO EKF-PDR FGO-CV FGO-CV-SMM FGO-PDR FGO-PDR-SMM FGO-PDR-CV FGO-PDR-CV-SMM; do
+    [ -s "$out/tracks/$m.csv" ] || fail "missing track $m"
+    rows=$(($(wc -l < "$out/tracks/$m.csv") - 1))
+    [ "$rows" -eq 301 ] || fail "$m: $rows rows, expected one per epoch (301)"
+  done
+  [ -s "$out/report.html" ] || fail "no report.html"
+  ;;
+pixel5_real_drive)
+  [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: $pixel5"
+  "$canyon" compare --obs "$pixel5" --nav "$data/gsdc-excerpts/rinex/nav/brdc1180.21n" \
+    --truth "$data/gsdc2021-pixel5/ground_truth.csv" --out "$out" || fail "compare exited non-zero"
+  cat "$out/summary.csv"
+  wls=$(metric "$out" WLS rmse_m); wlsmax=$(metric "$out" WLS max_m)
+  for m in FGO FGO-CV; do
+    r=$(metric "$out" $m rmse_m); x=$(metric "$out" $m max_m); a=$(metric "$out" $m availability)
+    le "$r" "$wls" || fail "$m rmse $r does not beat WLS $wls"
+    le "$x" "$wlsmax" || fail "$m max $x does not beat WLS max $wlsmax"
+  done
+  # every epoch of the drive has usable measurements: the motion factors give a solution everywhere
+  a=$(metric "$out" FGO-CV availability); le 1 "$a" || fail "FGO-CV availability $a < 1"
+  ;;
+run_outputs)
+  log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/t.csv" || fail "run csv"
+  head -1 "$out/t.csv" | grep -qx "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status" \
+    || fail "CSV header differs: $(head -1 "$out/t.csv")"
+  [ $(($(wc -l < "$out/t.csv") - 1)) -eq 301 ] || fail "not one row per epoch"
+  for f in pos kml geojson; do
+    "$canyon" run --method FGO --log "$log" --nav "$nav" --out "$out/t.$f" --format $f || fail "run --format $f"
+    [ -s "$out/t.$f" ] || fail "empty $f"
+  done
+  grep -q "^%  GPST" "$out/t.pos" || fail "pos header"
+  [ $(grep -vc "^%" "$out/t.pos") -eq 301 ] || fail "pos rows"
+  grep -q "<coordinates>" "$out/t.kml" || fail "kml"
+  grep -q '"LineString"' "$out/t.geojson" || fail "geojson"
+  echo '{"kernel": "huber:1.5", "cv_sigma_mps": 0.3}' > "$out/cfg.json"
+  "$canyon" run --method FGO-CV --log "$log" --nav "$nav" --config "$out/cfg.json" --set smm_sigma_mps2=0.2 \
+    --out "$out/c.csv" || fail "config file and --set"
+  ;;
+bad_input)
+  log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
+  expect_error() {  # expect_error PATTERN OUTFILE ARGS...
+    local pat=$1 o=$2; shift 2
+    local msg; msg=$("$canyon" "$@" 2>&1); local rc=$?
+    [ $rc -ne 0 ] || fail "exit 0 for: $*"
+    echo "$msg" | grep -q -- "$pat" || fail "message for '$*' lacks '$pat': $msg"
+    [ ! -e "$o" ] || fail "an output file was left for a failed run: $o"
+    echo "ok: $pat"
+  }
+  expect_error "unknown method 'FGO-XYZ'" "$out/a.csv" run --method FGO-XYZ --log "$log" --nav "$nav" --out "$out/a.csv"
+  expect_error "needs IMU data" "$out/b.csv" run --method FGO-PDR --obs "$data/rtklib-testdata/07590920.05o" \
+    --nav "$data/rtklib-testdata/07590920.05n" --out "$out/b.csv"
+  expect_error "do not cover the observation period" "$out/c.csv" run --method FGO --log "$log" \
+    --nav "$data/gsdc-excerpts/rinex/nav/brdc1180.21n" --out "$out/c.csv"
+  expect_error "unknown configuration key 'no_such_key'" "$out/d.csv" run --method FGO --log "$log" --nav "$nav" \
+    --set no_such_key=1 --out "$out/d.csv"
+  : > "$out/empty.txt"
+  expect_error "no observation epochs" "$out/e.csv" run --method FGO --log "$out/empty.txt" --nav "$nav" --out "$out/e.csv"
+  ;;
+*) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"
