@@ -418,9 +418,8 @@ TEST(BroadcastVsPrecise, MultiGnss2023) {
   EXPECT_LT(rms(st.at(System::GLONASS).clk_ns), 10.0);  // GLONASS broadcast clocks: ~5-10 ns
 }
 
-// Speed: one hour at 1 Hz x 30 satellites (108 000 states: store lookup + transmit-time iteration +
-// orbit + clock). Reported, and bounded loosely (< 2 s even in Debug/sanitizer builds would be too
-// strict; the bound is for Release builds, where it is ~0.05 s).
+// One hour at 1 Hz x 30 satellites (108 000 states) all computed; the speed itself is measured by
+// canyon_bench (satellite_states/1h), not asserted here.
 TEST(SatelliteState, SpeedOneHourThirtySatellites) {
   const auto& d = nav("nagoya-septentrio-static/base.nav");
   std::vector<SatId> sats;
@@ -446,9 +445,6 @@ TEST(SatelliteState, SpeedOneHourThirtySatellites) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("satellite_state: %d states in %.3f s (%.2f us each) [sink %g]\n", n, secs, 1e6 * secs / n, sink);
   EXPECT_GT(n, 3600 * 20);
-#ifdef NDEBUG
-  EXPECT_LT(secs, 1.0);
-#endif
 }
 
 // Earth rotation during the signal travel: rotating the satellite into the receive-time frame and

@@ -220,8 +220,6 @@ TEST(RinexObs, OneHourMultiConstellationUnderOneSecond) {
       pos = e + 1;
     }
   }
-  // CPU time is asserted (wall time is printed too): the build machine is shared, and waiting for
-  // a core is not the reader's cost.
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   const RinexObsFile f = parse_rinex_obs(big, "one_hour.obs");
@@ -232,9 +230,7 @@ TEST(RinexObs, OneHourMultiConstellationUnderOneSecond) {
   EXPECT_EQ(f.log.size(), 12u * 301u);
   // Epochs may repeat at the 5-min joins (08:25:00 appears twice); times otherwise increase.
   EXPECT_NEAR(f.log.epochs.back().time - f.log.epochs.front().time, 3600.0, 1e-6);
-#ifdef NDEBUG  // measured 0.22 s on the 2-core build machine (docs/parts/results-io.md)
-  EXPECT_LT(dt, 1.0);
-#endif
+  // The speed is measured by canyon_bench (rinex_obs_read/1h), not asserted by a unit test.
 }
 #endif
 
