@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# canyon's main job on the bundled data: builds the canyon tool, then runs `canyon compare` (every
+# method against ground truth, with the HTML report) on the simulated dense-urban scenario, the
+# simulated campus scenario and the real GSDC Pixel 5 drive. Results in out/<dataset>/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+BUILD=${BUILD:-build-demo}
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_TESTS=OFF -DCANYON_BUILD_BENCHMARKS=OFF \
+      -DCANYON_BUILD_EXAMPLES=ON > /dev/null
+cmake --build "$BUILD" -j2 --target canyon_tool
+CANYON="$BUILD/examples/canyon"
+OUT=${OUT:-out}
+mkdir -p "$OUT"
+for scen in dense-urban campus; do
+  echo "== simulated $scen scenario (data/sim/$scen)"
+  "$CANYON" compare --log "data/sim/$scen/gnss_log.txt" --nav data/nagoya-septentrio-static/base.nav \
+    --truth "data/sim/$scen/truth.csv" --out "$OUT/$scen"
+done
+echo "== GSDC 2021 Pixel 5 drive, Mountain View (real data; no IMU in this recording)"
+xz -dc data/gsdc2021-pixel5/Pixel5_GnssLog.21o.xz > "$OUT/Pixel5_GnssLog.21o"
+"$CANYON" compare --obs "$OUT/Pixel5_GnssLog.21o" --nav data/gsdc-excerpts/rinex/nav/brdc1180.21n \
+  --truth data/gsdc2021-pixel5/ground_truth.csv --out "$OUT/pixel5"
+echo "reports: $OUT/dense-urban/report.html $OUT/campus/report.html $OUT/pixel5/report.html"
