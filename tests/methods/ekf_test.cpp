@@ -410,6 +410,32 @@ TEST(EkfPdr, GatingRejectsA100mOutlierThePlainFilterIsPulledBy) {
   EXPECT_TRUE(noted);
 }
 
+TEST(EkfPdr, GatedFilterRecoversFromAPdrGlitch) {
+  // A 300 m PDR glitch (ECEF; 129 m of it horizontal) at epoch 100 puts the state outside the gate (≥ 300 m · cos 75° ≈ 78 m along any
+  // line of sight, against 4 √S ≈ 14 m): every pseudorange is rejected, and the covariance (+1.1 m² per
+  // axis and epoch) would need thousands of epochs to open the gate again. The lock-out guard resets from the SPP fix after 5 epochs; the plain filter is
+  // pulled back by the measurements themselves.
+  Synthetic s = make({});
+  s.input.pdr[100].delta_ecef_m += Eigen::Vector3d(180.0, -240.0, 0.0);
+  MethodConfig gated;
+  gated.doppler_weight_factor = 1.0;
+  gated.ekf_innovation_gate_sigma = 4.0;
+  EkfDiagnostics diag;
+  const MethodResult rg = canyon::methods::run_ekf_pdr(s.input, gated, &diag);
+  const MethodResult rp = canyon::methods::run_ekf_pdr(s.input, MethodConfig{});
+  EXPECT_TRUE(all_finite(rg) && all_finite(rp));
+  EXPECT_EQ(diag.resets, 1);
+  bool noted = false;
+  for (std::size_t k = 100; k < 110; ++k) {
+    noted |= rg.solutions[k].detail.find("reset from SPP") != std::string::npos;
+  }
+  EXPECT_TRUE(noted);
+  std::printf("PDR glitch: RMS epochs 110-300 gated %.2f m, plain %.2f m\n", rms_horizontal(s, rg, 110, 300),
+              rms_horizontal(s, rp, 110, 300));
+  EXPECT_LT(rms_horizontal(s, rg, 110, 300), 3.0);
+  EXPECT_LT(rms_horizontal(s, rp, 130, 300), 3.0);
+}
+
 // --- consistency ------------------------------------------------------------------------------------
 
 TEST(EkfPdr, NormalisedInnovationsHaveUnitVarianceOnCleanData) {

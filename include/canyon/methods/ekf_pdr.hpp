@@ -36,6 +36,7 @@
 /// Epochs before: NoSolution. Non-finite or absurd state or covariance (off the Earth's surface,
 /// > 150 m/s, position σ > 10 km, > 1 km from an SPP fix that passed its checks): reset from
 /// that epoch's SPP fix with a detail note; without one the filter waits (NoSolution) for the next.
+/// With the gate on, kMaxGatedOutEpochs epochs in a row with most pseudoranges gated also reset (lock-out).
 /// A common jump of a constellation's pseudorange innovations (receiver clock reset) re-seeds that clock.
 
 #include <algorithm>
@@ -96,6 +97,10 @@ inline constexpr double kMinRadius_m = 6.2e6, kMaxRadius_m = 6.5e6;  ///< −170
 inline constexpr double kMaxSpeed_mps = 150.0;
 inline constexpr double kMaxPositionSigma_m = 1e4;
 inline constexpr double kMaxDistanceToSpp_m = 1000.0;
+/// With the gate on: epochs in a row in which the gate rejected more than half of >= 4 pseudoranges
+/// before the filter is reset from a checked SPP fix (a state outside the gate cannot come back by itself
+/// until its covariance has grown to the error, ~100 epochs for a 50 m PDR glitch).
+inline constexpr int kMaxGatedOutEpochs = 5;
 
 struct Filter {
   StateVector x = StateVector::Zero();
@@ -369,6 +374,7 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
   std::vector<double> scratch;
   scratch.reserve(64);
   int n_ok = 0, n_motion = 0, n_none = 0, resets = 0, gated_pr = 0, gated_rr = 0, jumps = 0;
+  int gated_out_epochs = 0;
   const double gate = config.ekf_innovation_gate_sigma;
 
   for (std::size_t k = 0; k < n; ++k) {
@@ -433,6 +439,12 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
         }
       } else {
         u = update(f, ep, config, false, scratch, diag);
+        const bool locked_out = gate > 0.0 && u.pseudoranges >= 4 && 2 * u.pseudoranges_accepted < u.pseudoranges;
+        gated_out_epochs = locked_out ? gated_out_epochs + 1 : 0;
+        if (gated_out_epochs >= kMaxGatedOutEpochs && ep.passed_checks() && ep.position_ecef_m.allFinite()) {
+          start_from_spp("the gate rejected most pseudoranges for 5 epochs");
+          gated_out_epochs = 0;
+        }
       }
     }
     if (f.initialised && !spp_taken) {
