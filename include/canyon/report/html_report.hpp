@@ -60,8 +60,8 @@ struct ReportOptions {
   /// Bins of each residual histogram (paper Fig. 14).
   int histogram_bins = 60;
   /// The histogram range is symmetric about zero and covers this fraction of all residuals of a kind
-  /// (pooled over methods), rounded up to a 1-2-2.5-5 step; the rest is counted as outside.
-  double histogram_coverage = 0.99;
+  /// (pooled over methods), rounded up to a 1-1.5-2-2.5-3-4-5-6-8 step; the rest is counted as outside.
+  double histogram_coverage = 0.95;
   /// Truth is interpolated linearly between two samples at most this far apart (s); an epoch with no
   /// truth sample within reach has no error.
   double truth_max_gap_s = 2.0;
@@ -281,10 +281,10 @@ inline std::string cell(double v, int decimals) {
   return s;
 }
 
-/// Smallest 1, 2, 2.5 or 5 times a power of ten that is >= x (x > 0).
+/// Smallest 1, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten that is >= x (x > 0).
 inline double nice_ceil(double x) {
   const double p = std::pow(10.0, std::floor(std::log10(x)));
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+  for (double m : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0})
     if (m * p >= x * (1 - 1e-12)) return m * p;
   return 10 * p;
 }
@@ -956,7 +956,7 @@ if(rj){
     var J=JSON.parse(rj.textContent);
     rj.textContent=JSON.stringify(J,null,2);
     var name=J&&(J.dataset||J.dataset_name||J.name||J.input);
-    if(typeof name==='string') document.getElementById('dataset').textContent='dataset: '+name;
+    if(typeof name==='string') document.getElementById('dataset').textContent='dataset: '+name+' | ';
   }catch(e){ /* not JSON: shown as it is */ }
 }
 document.body.setAttribute('data-report-ready','1');
