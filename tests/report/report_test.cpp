@@ -523,7 +523,8 @@ TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
 
 TEST(Report, LegendTogglesAndZoomWork) {
   // A script appended to a copy of the page clicks "none", then FGO's toggle, then zooms the map with
-  // the mouse wheel, and writes what is visible into the DOM for this test to read.
+  // the mouse wheel and moves the mouse over the error chart, and writes what is visible into the DOM
+  // for this test to read.
   const std::string chromium = find_chromium();
   if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
   const fs::path root = test_root();
@@ -549,6 +550,9 @@ TEST(Report, LegendTogglesAndZoomWork) {
   m.dispatchEvent(new WheelEvent('wheel',{deltaY:-100,clientX:r.left+r.width/2,clientY:r.top+r.height/2,bubbles:true,cancelable:true}));
   var z1=+document.getElementById('map-note').textContent.match(/zoom (\d+)/)[1];
   b.setAttribute('data-probe-zoom', String(z1-(+note.match(/zoom (\d+)/)[1])));
+  var ov=document.querySelector('#chart-error rect.overlay'), o=ov.getBoundingClientRect();
+  ov.dispatchEvent(new MouseEvent('mousemove',{clientX:o.left+o.width/2,clientY:o.top+o.height/2,bubbles:true}));
+  b.setAttribute('data-probe-readout', document.querySelector('#chart-error g.readout').textContent);
 })();
 </script>
 )JS";
@@ -565,6 +569,11 @@ TEST(Report, LegendTogglesAndZoomWork) {
   EXPECT_NE(r.dom.find("data-probe-hist=\"FGO\""), std::string::npos) << between(r.dom, "<body", ">");
   EXPECT_NE(r.dom.find("data-probe-rows=\"1\""), std::string::npos) << between(r.dom, "<body", ">");
   EXPECT_NE(r.dom.find("data-probe-zoom=\"1\""), std::string::npos) << between(r.dom, "<body", ">");
+  // Read-out at the middle of the error chart: the epoch near t = 150 s and FGO's error there.
+  const std::string readout = between(r.dom, "data-probe-readout=\"", "\" ");
+  EXPECT_NE(readout.find("t = 1"), std::string::npos) << readout;
+  EXPECT_NE(readout.find("FGO: "), std::string::npos) << readout;
+  EXPECT_EQ(readout.find("WLS"), std::string::npos) << readout;  // hidden methods not listed
 }
 
 TEST(Report, BrowserCheckDetectsScriptErrors) {

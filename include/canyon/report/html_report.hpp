@@ -498,7 +498,7 @@ inline void histogram_json(std::string& out, const ReportData& d, bool pseudoran
     return;
   }
   const double cov = std::clamp(o.histogram_coverage, 0.5, 1.0);
-  const std::size_t k = std::min(pooled.size() - 1, static_cast<std::size_t>(cov * (pooled.size() - 1)));
+  const std::size_t k = std::min(pooled.size() - 1, static_cast<std::size_t>(cov * static_cast<double>(pooled.size() - 1)));
   std::nth_element(pooled.begin(), pooled.begin() + static_cast<std::ptrdiff_t>(k), pooled.end());
   double half = pooled[k];
   if (!(half > 0)) half = 1;
@@ -869,7 +869,43 @@ function frame(svg,H,xr,yr,xlabel,ylabel,CW,intY){
   var clip='clip-'+svg.id;
   var defs=el('defs',{},svg), cp=el('clipPath',{'id':clip},defs);
   el('rect',{'x':m.l,'y':m.t,'width':pw,'height':ph},cp);
-  return {X:X,Y:Y,g:el('g',{'clip-path':'url(#'+clip+')'},svg)};
+  return {X:X,Y:Y,g:el('g',{'clip-path':'url(#'+clip+')'},svg),left:m.l,top:m.t,pw:pw,ph:ph,
+          Xinv:function(px){ return xr[0]+(px-m.l)/pw*(xr[1]-xr[0]); }};
+}
+// Read-out under the cursor: a vertical line and each visible method's value at the nearest epoch.
+function hover(svg,f,key,unit,decimals){
+  var vline=el('line',{'x1':0,'x2':0,'y1':f.top,'y2':f.top+f.ph,'stroke':'#555','stroke-dasharray':'3 3','visibility':'hidden','pointer-events':'none'},svg);
+  var box=el('g',{'class':'readout','visibility':'hidden','pointer-events':'none'},svg);
+  var ov=el('rect',{'class':'overlay','x':f.left,'y':f.top,'width':f.pw,'height':f.ph,'fill':'transparent'},svg);
+  function nearest(ts,t){
+    var lo=0,hi=ts.length-1;
+    if(hi<0) return -1;
+    while(hi-lo>1){ var mid=(lo+hi)>>1; if(ts[mid]<t) lo=mid; else hi=mid; }
+    return Math.abs(ts[lo]-t)<=Math.abs(ts[hi]-t)?lo:hi;
+  }
+  ov.addEventListener('mousemove',function(ev){
+    var ctm=svg.getScreenCTM(); if(!ctm) return;
+    var pt=svg.createSVGPoint(); pt.x=ev.clientX; pt.y=ev.clientY; pt=pt.matrixTransform(ctm.inverse());
+    var t=f.Xinv(pt.x), lines=[], tt=null;
+    for(var a=0;a<D.methods.length;a++){
+      var M=D.methods[a]; if(!visible[M.name]) continue;
+      var j=nearest(M.t,t); if(j<0) continue;
+      if(tt===null) tt=M.t[j];
+      lines.push([M.colour,M.name+': '+(fin(M[key][j])?M[key][j].toFixed(decimals)+' '+unit:'no value')]);
+    }
+    clear(box);
+    if(tt===null) return;
+    var x=f.X(tt), w=190, h=18+16*lines.length, bx=(x+w+12>f.left+f.pw)?x-w-8:x+8;
+    vline.setAttribute('x1',x); vline.setAttribute('x2',x); vline.setAttribute('visibility','visible');
+    el('rect',{'x':bx,'y':f.top+4,'width':w,'height':h,'fill':'#fff','fill-opacity':0.92,'stroke':'#bbb'},box);
+    el('text',{'x':bx+8,'y':f.top+18,'font-weight':'bold'},box,'t = '+tt.toFixed(1)+' s');
+    for(var k=0;k<lines.length;k++){
+      el('rect',{'x':bx+8,'y':f.top+26+16*k,'width':10,'height':4,'fill':lines[k][0]},box);
+      el('text',{'x':bx+24,'y':f.top+32+16*k},box,lines[k][1]);
+    }
+    box.setAttribute('visibility','visible');
+  });
+  ov.addEventListener('mouseleave',function(){ vline.setAttribute('visibility','hidden'); box.setAttribute('visibility','hidden'); });
 }
 function seriesPath(f,xs,ys,step){
   var d=[], pen=false, py=0;
@@ -903,6 +939,7 @@ function lineChart(id,key,H,ylabel,step,ycap){
     if(!visible[Mb.name]) p.style.display='none';
     el('title',{},p,Mb.name);
   }
+  hover(svg,f,key,key==='sats'?'':'m',key==='sats'?0:2);
 }
 // Error axis: up to the largest visible value, but at most 3x the 95th percentile of the visible
 // errors so one outlier does not flatten every curve (the cut is said under the chart).
