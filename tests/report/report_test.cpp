@@ -553,6 +553,7 @@ TEST(Report, LegendTogglesAndZoomWork) {
   var ov=document.querySelector('#chart-error rect.overlay'), o=ov.getBoundingClientRect();
   ov.dispatchEvent(new MouseEvent('mousemove',{clientX:o.left+o.width/2,clientY:o.top+o.height/2,bubbles:true}));
   b.setAttribute('data-probe-readout', document.querySelector('#chart-error g.readout').textContent);
+  b.setAttribute('data-probe-marks', String(document.querySelectorAll('#map circle[data-mark]').length));
 })();
 </script>
 )JS";
@@ -574,6 +575,8 @@ TEST(Report, LegendTogglesAndZoomWork) {
   EXPECT_NE(readout.find("t = 1"), std::string::npos) << readout;
   EXPECT_NE(readout.find("FGO: "), std::string::npos) << readout;
   EXPECT_EQ(readout.find("WLS"), std::string::npos) << readout;  // hidden methods not listed
+  // ... and FGO's position at that epoch marked on the map (one dot: only FGO is visible).
+  EXPECT_NE(r.dom.find("data-probe-marks=\"1\""), std::string::npos) << between(r.dom, "<body", ">");
 }
 
 TEST(Report, BrowserCheckDetectsScriptErrors) {

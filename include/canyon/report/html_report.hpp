@@ -696,6 +696,12 @@ function niceStep(span,n){
   for(var j=0;j<m.length;j++) if(m[j]*p>=raw) return m[j]*p;
   return 10*p;
 }
+function nearest(ts,t){  // index of the epoch nearest to t in the ascending times ts, -1 if none
+  var lo=0,hi=ts.length-1;
+  if(hi<0) return -1;
+  while(hi-lo>1){ var mid=(lo+hi)>>1; if(ts[mid]<t) lo=mid; else hi=mid; }
+  return Math.abs(ts[lo]-t)<=Math.abs(ts[hi]-t)?lo:hi;
+}
 function fmt(v,step){
   var d=0;  // as many decimals as the step needs (2.5 -> 1, 0.25 -> 2)
   while(d<6 && Math.abs(Math.round(step*Math.pow(10,d))-step*Math.pow(10,d))>1e-6*step*Math.pow(10,d)) d++;
@@ -822,8 +828,25 @@ function drawMap(){
   el('path',{'d':'M18 '+(H-30)+'v6h'+px.toFixed(1)+'v-6','fill':'none','stroke':'#222','stroke-width':2},g);
   el('text',{'x':18+px/2,'y':H-32,'text-anchor':'middle','font-size':11},g,(len>=1000?(len/1000)+' km':len+' m'));
   scaleText=(len>=1000?(len/1000)+' km':len+' m')+' bar, zoom '+view.z;
+  marks=el('g',{'class':'marks'},mapSvg);
+  drawMarks();
   drawTiles(W,H,s);
   updateNote();
+}
+// Positions of the visible methods at the epoch under the chart cursor (markT), as dots on the map.
+var markT=null, marks=null;
+function drawMarks(){
+  if(!marks) return;
+  clear(marks);
+  if(markT===null) return;
+  var W=mapDiv.clientWidth||1200, H=mapDiv.clientHeight||560, s=Math.pow(2,view.z);
+  var ox=W/2-view.cx*s, oy=H/2-view.cy*s;
+  for(var a=0;a<D.methods.length;a++){
+    var M=D.methods[a]; if(!visible[M.name]) continue;
+    var j=nearest(M.t,markT); if(j<0||proj[a].x[j]===null) continue;
+    el('circle',{'data-mark':M.name,'cx':(proj[a].x[j]*s+ox).toFixed(1),'cy':(proj[a].y[j]*s+oy).toFixed(1),'r':5,
+      'fill':M.colour,'stroke':'#fff','stroke-width':1.5},marks);
+  }
 }
 )JS";
 
@@ -877,12 +900,6 @@ function hover(svg,f,key,unit,decimals){
   var vline=el('line',{'x1':0,'x2':0,'y1':f.top,'y2':f.top+f.ph,'stroke':'#555','stroke-dasharray':'3 3','visibility':'hidden','pointer-events':'none'},svg);
   var box=el('g',{'class':'readout','visibility':'hidden','pointer-events':'none'},svg);
   var ov=el('rect',{'class':'overlay','x':f.left,'y':f.top,'width':f.pw,'height':f.ph,'fill':'transparent'},svg);
-  function nearest(ts,t){
-    var lo=0,hi=ts.length-1;
-    if(hi<0) return -1;
-    while(hi-lo>1){ var mid=(lo+hi)>>1; if(ts[mid]<t) lo=mid; else hi=mid; }
-    return Math.abs(ts[lo]-t)<=Math.abs(ts[hi]-t)?lo:hi;
-  }
   ov.addEventListener('mousemove',function(ev){
     var ctm=svg.getScreenCTM(); if(!ctm) return;
     var pt=svg.createSVGPoint(); pt.x=ev.clientX; pt.y=ev.clientY; pt=pt.matrixTransform(ctm.inverse());
@@ -904,8 +921,9 @@ function hover(svg,f,key,unit,decimals){
       el('text',{'x':bx+24,'y':f.top+32+16*k},box,lines[k][1]);
     }
     box.setAttribute('visibility','visible');
+    markT=tt; drawMarks();
   });
-  ov.addEventListener('mouseleave',function(){ vline.setAttribute('visibility','hidden'); box.setAttribute('visibility','hidden'); });
+  ov.addEventListener('mouseleave',function(){ vline.setAttribute('visibility','hidden'); box.setAttribute('visibility','hidden'); markT=null; drawMarks(); });
 }
 function seriesPath(f,xs,ys,step){
   var d=[], pen=false, py=0;
