@@ -408,6 +408,16 @@ TEST(EkfPdr, GatingRejectsA100mOutlierThePlainFilterIsPulledBy) {
   bool noted = false;
   for (std::size_t k = 200; k < 215; ++k) noted |= rg_bad.solutions[k].detail.find("gated") != std::string::npos;
   EXPECT_TRUE(noted);
+
+  // The hazard of the paper's ×10 Doppler weight with a gate: honest range rates (σ 0.1 m/s, claimed
+  // 0.032 m/s) fail a 4σ gate whenever |noise| > ~0.13 m/s + the velocity uncertainty: a large fraction.
+  MethodConfig gated10;
+  gated10.ekf_innovation_gate_sigma = 4.0;
+  EkfDiagnostics d10;
+  (void)canyon::methods::run_ekf_pdr(clean.input, gated10, &d10);
+  const double frac = static_cast<double>(d10.gated_range_rates) / static_cast<double>(d10.normalised_range_rate.size());
+  std::printf("doppler_weight_factor 10 + 4 sigma gate on clean data: %.1f %% of range rates gated\n", 100 * frac);
+  EXPECT_GT(frac, 0.05);
 }
 
 TEST(EkfPdr, GatedFilterRecoversFromAPdrGlitch) {
