@@ -96,10 +96,15 @@ struct Loaded {
   methods::MethodInput input;
   std::string description;
   std::size_t epochs = 0;
+  double read_s = 0, preprocess_s = 0;  ///< reading files; SPP + PDR preparation
 };
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
 
 Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need_imu, const Progress& prog) {
   Loaded L;
+  const auto t_read = std::chrono::steady_clock::now();
   prog.say("reading navigation data");
   io::RinexNavData nav;
   for (std::size_t i = 0; i < in.nav.size(); ++i) {
@@ -137,6 +142,8 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   }
   if (need_imu && !have_imu)
     throw Error("this method needs IMU data: give --imu FILE or a GnssLogger log with Accel/UncalAccel records");
+  L.read_s = since(t_read);
+  const auto t_prep = std::chrono::steady_clock::now();
   prog.say("single-point positioning");
   const gnss::SppSettings spp = methods::spp_settings(cfg, nav.header.gps_iono);
   std::optional<pdr::PdrResult> pdr_result;
@@ -147,6 +154,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   }
   L.input = methods::prepare_input(log, nav.ephemerides, spp, pdr_result ? &pdr_result->track : nullptr);
   L.epochs = L.input.epochs.size();
+  L.preprocess_s = since(t_prep);
   std::size_t no_eph = 0;
   for (const auto& e : L.input.epochs) no_eph += e.status == gnss::SppStatus::NoEphemeris;
   if (no_eph == L.epochs)
@@ -166,13 +174,16 @@ void write_track(const std::string& path, const std::string& format, const metho
   fs::rename(tmp, path);  // a result file appears only when complete
 }
 
-int cmd_run(const Inputs& in, const std::string& method_name, const std::string& out, const std::string& format) {
+int cmd_run(const Inputs& in, const std::string& method_name, const std::string& out, const std::string& format,
+            bool verbose) {
   const Progress prog;
   const methods::Method m = methods::parse_method(method_name);
   const methods::MethodConfig cfg = load_config(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
   prog.say(std::string("solving ") + method_name);
+  const auto t_solve = std::chrono::steady_clock::now();
   const methods::MethodResult r = methods::run_method(m, L.input, cfg);
+  const double solve_s = since(t_solve);
   std::size_t solved = 0;
   for (const auto& s : r.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
   if (solved == 0) throw Error(method_name + ": no epoch could be solved (" + r.solutions.front().detail + ")");
@@ -180,6 +191,9 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
   prog.done();
   std::fprintf(stderr, "%s: %zu epochs, %zu with a solution, wrote %s\n", method_name.c_str(), r.solutions.size(), solved,
                out.c_str());
+  std::fprintf(stderr, "timing: read %.3f s, preprocess (SPP + PDR) %.3f s, solve %.3f s\n", L.read_s, L.preprocess_s,
+               solve_s);
+  if (verbose) std::fputs(r.summary.c_str(), stderr);
   return 0;
 }
 
@@ -268,11 +282,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
 
 int cmd_simulate(const std::string& preset, const std::string& nav, const std::string& out, std::uint64_t seed,
                  double duration) {
-  sim::ScenarioSettings s;
-  s.name = preset;
-  s.city.preset = preset;
-  s.nav_path = nav;
-  s.seed = seed;
+  sim::ScenarioSettings s = sim::scenario_preset(preset, nav, seed);
   if (duration > 0) s.duration_s = duration;
   const sim::SimulationResult r = sim::simulate(s);
   sim::write_outputs(r, out);
@@ -291,6 +301,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   std::uint64_t seed = 1;
   double duration = 0;
+  bool verbose = false;
 
   auto* run = app.add_subcommand("run", "run one method on a log and write its track");
   add_input_options(run, run_in);
@@ -298,6 +309,7 @@ int main(int argc, char** argv) {
       ->required();
   run->add_option("--out", out, "output file")->required();
   run->add_option("--format", format, "csv (default), pos (RTKLIB), kml, geojson");
+  run->add_flag("--verbose", verbose, "print the solver's summary (iterations, cost, timings)");
 
   auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
   add_input_options(cmp, cmp_in);
@@ -318,7 +330,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return cmd_run(run_in, method, out, format);
+    if (*run) return cmd_run(run_in, method, out, format, verbose);
     if (*cmp) return cmd_compare(cmp_in, out_dir, only);
     if (*simc) return cmd_simulate(preset, sim_nav, sim_out, seed, duration);
     if (*rep) {

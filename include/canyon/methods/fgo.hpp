@@ -256,7 +256,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
 
     OptimizerSettings os;
     os.max_iterations = cfg.max_iterations;
-    os.relative_cost_tolerance = 1e-8;
+    os.relative_cost_tolerance = cfg.relative_cost_tolerance;
     os.check_rank = true;
     OptimizerSummary sum;
     try {
@@ -279,6 +279,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     }
 
     // ---- results ----
+    const auto t_marg = clock::now();
     std::unique_ptr<Marginals> marg;
     try {
       marg = std::make_unique<Marginals>(graph, values);
@@ -310,7 +311,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     if (const auto* dp = graph.factors<DopplerFactor>())
       for (std::size_t i = 0; i < dp->capacity(); ++i)
         if (dp->alive(i)) res.residuals.doppler_mps.push_back((*dp)[i].error(values)[0]);
-    res.summary = sum.report();
+    res.summary = sum.report() + "marginal covariances and results: " +
+                  std::to_string(std::chrono::duration<double>(clock::now() - t_marg).count() * 1e3) + " ms\n";
     res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();
     return res;
   }

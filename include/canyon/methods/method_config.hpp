@@ -38,6 +38,9 @@ struct MethodConfig {
   double max_gap_s = 30.0;               ///< no motion factor across a larger time gap
   // --- solver ---
   int max_iterations = 50;
+  /// LM stops when an accepted step lowers the cost by less than this fraction. With robust kernels
+  /// the last iterations only re-balance the IRLS weights (cm-level changes): 1e-6 stops there.
+  double relative_cost_tolerance = 1e-6;
   // --- EKF-PDR ---
   double ekf_position_process_sigma_m = 1.0;   ///< per second, on the PDR prediction
   double ekf_velocity_process_sigma_mps = 0.5; ///< per second
@@ -121,6 +124,7 @@ struct MethodConfig {
     add(s, g, "clock_drift_sigma_mps", &MethodConfig::clock_drift_sigma_mps);
     add(s, g, "max_gap_s", &MethodConfig::max_gap_s);
     add(s, g, "max_iterations", &MethodConfig::max_iterations);
+    add(s, g, "relative_cost_tolerance", &MethodConfig::relative_cost_tolerance);
     add(s, g, "ekf_position_process_sigma_m", &MethodConfig::ekf_position_process_sigma_m);
     add(s, g, "ekf_velocity_process_sigma_mps", &MethodConfig::ekf_velocity_process_sigma_mps);
     add(s, g, "ekf_clock_process_sigma_m", &MethodConfig::ekf_clock_process_sigma_m);

@@ -43,6 +43,7 @@ struct OptimizerSettings {
   double min_diagonal = 1e-6;
   double max_diagonal = 1e32;
   double max_lambda = 1e16;
+  double min_lambda = 1e-12;  ///< floor of the damping after successful steps
   bool diagonal_scaling = true;  ///< false: D = I
   bool verbose = false;          ///< print the summary table to stderr as it goes
   /// Called after every iteration (progress displays, instrumentation); may be empty.
@@ -166,7 +167,7 @@ class Optimizer {
         accept = rho > 0.0 && actual >= 0.0;
         if (accept) {
           const double r = 2.0 * rho - 1.0;
-          lambda *= std::max(1.0 / 3.0, 1.0 - r * r * r);
+          lambda = std::max(settings_.min_lambda, lambda * std::max(1.0 / 3.0, 1.0 - r * r * r));
           nu = 2.0;
         } else {
           lambda *= nu;
