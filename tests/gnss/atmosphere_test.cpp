@@ -156,7 +156,7 @@ TEST(Weighting, GoGpsModel) {
 // Google's own az/el, scaled by (f_L1/f)^2 for every constellation (GPS L1/L5, GLONASS G1, BeiDou
 // B1I, Galileo E1/E5a). Agreement < 1 mm (measured ~1e-4 m: WLS position and az/el rounding).
 // Google's TroposphericDelayMeters is NOT Saastamoinen: it is ~3 % larger at high elevation (see
-// docs/parts/results-gnss-models.md); not asserted.
+// docs/results.md); not asserted.
 TEST(AtmosphereTest, KlobucharMatchesGoogleDerived2022) {
   const auto nav = canyon::io::read_rinex_nav(canyon_test::data_path("gsdc-excerpts/rinex/nav/brdc1190.21n"));
   ASSERT_TRUE(nav.header.gps_iono.valid());

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // RINEX navigation reader: every bundled nav file parses, record counts per system equal an
-// independent count of record-start lines (awk over the files, see docs/parts/results-gnss-models.md),
+// independent count of record-start lines (awk over the files, see docs/results.md),
 // hand-checked fields, header coefficients, and error reporting.
 #include <gtest/gtest.h>
 

@@ -154,11 +154,7 @@ TEST(RinexObs, Rinex303Pixel5WholeDriveAndTiming) {
   ASSERT_NE(g6, nullptr);
   EXPECT_NEAR(g6->carrier_phase_cycles, 4644591.295, kPrinted);
   EXPECT_EQ(find(f, f.log.size() - 1, {System::GPS, 6}, {'1', 'C'}), nullptr);
-  // The requirement: a one-hour 1 Hz file well under a second. This file is 33 min; allow 0.5 s
-  // (measured ~0.05 s on the build machine, see docs/parts/results-io.md) so a loaded CI passes.
-#ifdef NDEBUG  // timing is asserted only in optimised builds (Debug/sanitizer builds are ~10x slower)
-  EXPECT_LT(dt, 0.5);
-#endif
+  // Reading speed is measured by canyon_bench (rinex_obs_read/pixel5), not asserted here.
 }
 
 TEST(RinexObs, Rinex304SeptentrioNagoyaMultiFrequency) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The PDR on a real walk: data/walk-imu-rtk (hand-held device, accelerometer ~166 Hz in g, no
 // magnetometer; RTKLIB RTK track at 4 Hz as truth). Prints the figures recorded in
-// docs/parts/results-pdr.md ("[walk]" lines): run `build-pdr/pdr/pdr_walk_test` to reproduce.
+// docs/results.md ("[walk]" lines): run `build-pdr/pdr/pdr_walk_test` to reproduce.
 //
 // How the references are obtained (nothing here is tuned to them):
 // * Time alignment: the IMU clock is the device's own (ms, arbitrary origin). The lag between IMU
@@ -206,7 +206,7 @@ TEST(Walk, StepCountMatchesTheCadenceReference) {
 
 TEST(Walk, ThresholdSensitivity) {
   // Steps in the walking span for other choices of the detector's adaptive fraction, the paper's
-  // fixed 7.5 m/s^2 rule and a detection smoothing (printed for docs/parts/results-pdr.md).
+  // fixed 7.5 m/s^2 rule and a detection smoothing (printed for docs/results.md).
   const Walk& w = walk();
   auto count = [&](const pdr::PdrPipeline::Settings& s) {
     const auto r = pdr::PdrPipeline(s).run(w.imu.log);

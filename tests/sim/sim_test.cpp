@@ -249,7 +249,7 @@ TEST(SimWalk, PdrPipelineRecoversTheSimulatedSteps) {
     std::printf("%s: steps true %.0f pdr %.0f (%.1f %%), distance true %.1f m (path %.1f m) pdr %.1f m (%.1f %%)\n", name,
                 n_true, n_pdr, 100 * (n_pdr / n_true - 1), l_true, r.walk.walked_distance_m, l_pdr,
                 100 * (l_pdr / l_true - 1));
-    // Count within 3 % (the detector's own figure on real walks is -4.5 to -7 %, docs/parts/results-pdr.md;
+    // Count within 3 % (the detector's own figure on real walks is -4.5 to -7 %, docs/results.md;
     // the simulated walk is cleaner); distance within 10 % (Weinberg's per-step ~10 %, averaged).
     EXPECT_NEAR(n_pdr / n_true, 1.0, 0.03) << name;
     EXPECT_NEAR(l_pdr / l_true, 1.0, 0.10) << name;

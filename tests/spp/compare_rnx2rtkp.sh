@@ -4,7 +4,7 @@
 # navigation files, comparable settings (tests/spp/rnx2rtkp_spp.conf; RAIM FDE run both off and on).
 #   tests/spp/compare_rnx2rtkp.sh [build-dir]   (default build-spp; needs its spp_compare target)
 # Writes the rnx2rtkp solutions to <build-dir>/tests/spp/rnx2rtkp/ and prints one line per solver and
-# dataset (the figures of docs/parts/results-spp.md). Exits 0 without comparing if rnx2rtkp is absent.
+# dataset (the figures of docs/results.md). Exits 0 without comparing if rnx2rtkp is absent.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)

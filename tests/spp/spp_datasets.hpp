@@ -54,7 +54,7 @@ inline std::function<std::optional<Eigen::Vector3d>(const gnss::GpsTime&)> fixed
   return [p](const gnss::GpsTime&) -> std::optional<Eigen::Vector3d> { return p; };
 }
 
-/// Names of the datasets, in the order of docs/parts/results-spp.md.
+/// Names of the datasets, in the order of docs/results.md.
 inline std::vector<std::string> dataset_names() {
   return {"nagoya-septentrio-static", "polyu-ublox-static", "geonet-0759", "geonet-3040",
           "google-demo-2016-06-30", "google-demo-2016-08-22", "gsdc2021-pixel5-mtv"};

@@ -2,7 +2,7 @@
 /// Tests of canyon::gnss SPP (include/canyon/gnss/spp.hpp): exactness on simulated measurements
 /// built from real broadcast ephemerides, outlier exclusion, statuses and one result per epoch, and
 /// accuracy on the bundled static datasets and the GSDC 2021 Pixel 5 drive. The figures these tests
-/// print are those of docs/parts/results-spp.md (rnx2rtkp side: tests/spp/compare_rnx2rtkp.sh).
+/// print are those of docs/results.md (rnx2rtkp side: tests/spp/compare_rnx2rtkp.sh).
 
 #include "spp_datasets.hpp"
 
