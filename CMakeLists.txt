@@ -14,6 +14,7 @@ option(CANYON_BUILD_BENCHMARKS "Build canyon_bench (needs Google Benchmark)" ${_
 option(CANYON_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CANYON_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+include(GNUInstallDirs)  # before the target: its install interface uses CMAKE_INSTALL_INCLUDEDIR
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
@@ -56,7 +57,6 @@ if(CANYON_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CM
 endif()
 
 # ---- installation: headers, the INTERFACE target and a relocatable package config ----
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/canyon DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS canyon EXPORT canyonTargets)
