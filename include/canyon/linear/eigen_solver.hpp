@@ -103,12 +103,15 @@ class DenseLdltSolver final : public LinearSolver {
       }
     ldlt_.compute(H_);
     FactorizationStatus st;
-    // Pivoted LDLT: D is in the order of the transpositions; map back through them.
+    // Pivoted LDLT: P A Pᵀ = L D Lᵀ with P the product of the transpositions; position k of D
+    // belongs to the original column orig[k] = (P · (0, 1, ..., n−1))[k].
     const Eigen::VectorXd D = ldlt_.vectorD();
-    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> P(ldlt_.transpositionsP());
+    orig_.resize(n_);
+    for (int k = 0; k < n_; ++k) orig_[k] = k;
+    const auto& T = ldlt_.transpositionsP();
+    for (int k = 0; k < n_; ++k) std::swap(orig_[k], orig_[T.coeff(k)]);
     for (int k = 0; k < n_; ++k) {
-      // P maps original index i to position P.indices()[i]
-      const int orig = static_cast<int>(std::find(P.indices().data(), P.indices().data() + n_, k) - P.indices().data());
+      const int orig = orig_[k];
       const double ajj = H_(orig, orig);
       if (!(D[k] > pivot_tolerance * std::fabs(ajj)) || !std::isfinite(D[k])) st.deficient_columns.push_back(orig);
     }
@@ -124,6 +127,7 @@ class DenseLdltSolver final : public LinearSolver {
  private:
   Eigen::MatrixXd H_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  std::vector<int> orig_;
 };
 
 }  // namespace canyon
