@@ -61,8 +61,8 @@ void add_all(ceres::Problem& problem, const FactorGraph& g, Values& v) {
   }
 }
 
-void bm_ceres_solve(benchmark::State& state) {
-  const ChainProblem p = make_chain_problem(static_cast<int>(state.range(0)));
+void bm_ceres_solve(benchmark::State& state, int n) {
+  const ChainProblem p = make_chain_problem(n);
   ceres::Solver::Summary summary;
   for (auto _ : state) {
     state.PauseTiming();
@@ -96,7 +96,7 @@ void bm_ceres_solve(benchmark::State& state) {
 
 void register_ceres_benchmarks(const std::vector<int>& sizes) {
   for (int n : sizes) {
-    auto* b = benchmark::RegisterBenchmark(("ceres_solve/" + std::to_string(n)).c_str(), bm_ceres_solve)->Arg(n)->Unit(benchmark::kMillisecond);
+    auto* b = benchmark::RegisterBenchmark(("ceres_solve/" + std::to_string(n)).c_str(), bm_ceres_solve, n)->Unit(benchmark::kMillisecond);
     if (n >= 100000) b->Iterations(1);
   }
 }

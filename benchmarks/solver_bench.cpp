@@ -41,8 +41,8 @@ const BackendChoice kBackends[] = {
     {"eigen_ldlt_amd", LinearSolverType::EigenSimplicialLDLT, Ordering::Amd},
 };
 
-void bm_assembly(benchmark::State& state) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_assembly(benchmark::State& state, int n) {
+  const auto& p = problem(n);
   Values v = p.initial;
   NormalEquations ne;
   ne.bind(p.graph, v, true);
@@ -55,8 +55,8 @@ void bm_assembly(benchmark::State& state) {
   state.counters["nnz_H"] = ne.hessian().nnz();
 }
 
-void bm_symbolic(benchmark::State& state, BackendChoice b) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_symbolic(benchmark::State& state, BackendChoice b, int n) {
+  const auto& p = problem(n);
   Values v = p.initial;
   NormalEquations ne;
   ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
@@ -68,8 +68,8 @@ void bm_symbolic(benchmark::State& state, BackendChoice b) {
   }
 }
 
-void bm_numeric(benchmark::State& state, BackendChoice b) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_numeric(benchmark::State& state, BackendChoice b, int n) {
+  const auto& p = problem(n);
   Values v = p.initial;
   NormalEquations ne;
   ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
@@ -81,8 +81,8 @@ void bm_numeric(benchmark::State& state, BackendChoice b) {
   state.counters["nnz_L"] = static_cast<double>(solver->factor_nnz());
 }
 
-void bm_solve(benchmark::State& state, BackendChoice b) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_solve(benchmark::State& state, BackendChoice b, int n) {
+  const auto& p = problem(n);
   Values v = p.initial;
   NormalEquations ne;
   ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
@@ -102,8 +102,8 @@ void bm_solve(benchmark::State& state, BackendChoice b) {
 // same start and reports (manual time) the mean of iterations 2-4 as measured by the optimiser.
 // allocs_per_iter counts heap allocations (operator new and SuiteSparse's malloc) made between
 // the ends of consecutive iterations, i.e. inside iterations 2-4.
-void bm_iteration(benchmark::State& state, BackendChoice b, OptimizerType type) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_iteration(benchmark::State& state, BackendChoice b, OptimizerType type, int n) {
+  const auto& p = problem(n);
   Values v = p.initial;
   OptimizerSettings s;
   s.linear_solver = b.type;
@@ -140,8 +140,8 @@ void bm_iteration(benchmark::State& state, BackendChoice b, OptimizerType type) 
   state.counters["cost_after_4"] = cost;
 }
 
-void bm_canyon_solve(benchmark::State& state) {
-  const auto& p = problem(static_cast<int>(state.range(0)));
+void bm_canyon_solve(benchmark::State& state, int n) {
+  const auto& p = problem(n);
   OptimizerSummary sum;
   for (auto _ : state) {
     state.PauseTiming();
@@ -165,19 +165,19 @@ int main(int argc, char** argv) {
   install_suitesparse_counter();
   const std::vector<int> sizes{1000, 3600, 10000, 100000};
   for (int n : sizes) {
-    benchmark::RegisterBenchmark(("assembly/" + std::to_string(n)).c_str(), bm_assembly)->Arg(n)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("assembly/" + std::to_string(n)).c_str(), bm_assembly, n)->Unit(benchmark::kMillisecond);
     for (const auto& b : kBackends) {
       if (n == 100000 && b.type == LinearSolverType::EigenSimplicialLDLT) continue;
       const std::string suffix = std::string(b.name) + "/" + std::to_string(n);
-      benchmark::RegisterBenchmark(("symbolic/" + suffix).c_str(), bm_symbolic, b)->Arg(n)->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("numeric/" + suffix).c_str(), bm_numeric, b)->Arg(n)->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("solve/" + suffix).c_str(), bm_solve, b)->Arg(n)->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("lm_iteration/" + suffix).c_str(), bm_iteration, b, OptimizerType::LevenbergMarquardt)
-          ->Arg(n)->UseManualTime()->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("gn_iteration/" + suffix).c_str(), bm_iteration, b, OptimizerType::GaussNewton)
-          ->Arg(n)->UseManualTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("symbolic/" + suffix).c_str(), bm_symbolic, b, n)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("numeric/" + suffix).c_str(), bm_numeric, b, n)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("solve/" + suffix).c_str(), bm_solve, b, n)->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("lm_iteration/" + suffix).c_str(), bm_iteration, b, OptimizerType::LevenbergMarquardt, n)
+          ->UseManualTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("gn_iteration/" + suffix).c_str(), bm_iteration, b, OptimizerType::GaussNewton, n)
+          ->UseManualTime()->Unit(benchmark::kMillisecond);
     }
-    auto* cs = benchmark::RegisterBenchmark(("canyon_solve/" + std::to_string(n)).c_str(), bm_canyon_solve)->Arg(n)->Unit(benchmark::kMillisecond);
+    auto* cs = benchmark::RegisterBenchmark(("canyon_solve/" + std::to_string(n)).c_str(), bm_canyon_solve, n)->Unit(benchmark::kMillisecond);
     if (n >= 100000) cs->Iterations(1);
   }
   register_ceres_benchmarks(sizes);
