@@ -18,6 +18,7 @@ include(GNUInstallDirs)  # before the target: its install interface uses CMAKE_I
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
+find_package(Threads REQUIRED)  # the assembly's worker thread
 
 add_library(canyon INTERFACE)
 add_library(canyon::canyon ALIAS canyon)
@@ -25,7 +26,7 @@ target_compile_features(canyon INTERFACE cxx_std_17)
 target_include_directories(canyon INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(canyon INTERFACE Eigen3::Eigen CHOLMOD::CHOLMOD)
+target_link_libraries(canyon INTERFACE Eigen3::Eigen CHOLMOD::CHOLMOD Threads::Threads)
 
 # Flags for canyon's own programs (never forced on users of the INTERFACE target).
 add_library(canyon_dev_flags INTERFACE)

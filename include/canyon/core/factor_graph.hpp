@@ -8,6 +8,7 @@
 /// reused by later factors of the same type, and FactorId carries a generation so a stale id is
 /// detected instead of silently removing another factor.
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -99,10 +100,11 @@ class FactorStoreBase {
   /// Fills columns and block offsets into `cache` once the column order and the pattern are known.
   virtual void bind_columns(const ColumnLayout& layout, const BlockOffsets& offsets,
                             std::vector<std::uint32_t>& cache) const = 0;
-  /// Adds every factor's whitened, robustly weighted normal-equation terms at x to `target`;
-  /// returns the cost ½Σρ.
-  virtual double accumulate(const double* x, const std::vector<std::uint32_t>& cache,
-                            const AssemblyTarget& target) const = 0;
+  /// Adds the whitened, robustly weighted normal-equation terms at x of the factors with storage
+  /// index in [begin, end) to `target`; returns their cost ½Σρ. Disjoint ranges may run in
+  /// parallel into different targets.
+  virtual double accumulate(const double* x, const std::vector<std::uint32_t>& cache, const AssemblyTarget& target,
+                            std::size_t begin, std::size_t end) const = 0;
   /// The cost ½Σρ(‖e‖²) at x.
   virtual double cost(const double* x, const std::vector<std::uint32_t>& cache) const = 0;
   /// Whitened residual norms ‖e‖ (one per alive factor, in storage order), appended to `out`.
@@ -215,14 +217,14 @@ class FactorStore final : public FactorStoreBase {
     slots_tmp_.shrink_to_fit();
   }
 
-  double accumulate(const double* x, const std::vector<std::uint32_t>& cache,
-                    const AssemblyTarget& t) const override {
+  double accumulate(const double* x, const std::vector<std::uint32_t>& cache, const AssemblyTarget& t,
+                    std::size_t begin, std::size_t end) const override {
     double total = 0.0;
     typename F::Residual e;
     jacobian_tuple_t<F> J;
     const double* ptrs[N];
-    const std::size_t count = factors_.size();
-    for (std::size_t f = 0; f < count; ++f) {
+    const std::size_t count = std::min(end, factors_.size());
+    for (std::size_t f = begin; f < count; ++f) {
       if (!alive_[f]) continue;
       const std::uint32_t* c = cache.data() + f * kStride;
       for (int j = 0; j < N; ++j) ptrs[j] = x + c[j];

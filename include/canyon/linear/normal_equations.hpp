@@ -16,6 +16,10 @@
 #include <vector>
 
 #include <amd.h>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
 
 #include "canyon/core/factor_graph.hpp"
 #include "canyon/core/values.hpp"
@@ -161,18 +165,116 @@ class NormalEquations {
     }
   };
 
+  // Assembly of one buffer. Large graphs are split in two halves of every factor type: a worker
+  // thread accumulates the second halves into a private buffer that is then added in. Each
+  // thread writes only its own buffer, so no synchronisation is needed inside the loops.
   double assemble_into(const FactorGraph& graph, const double* x, int buffer) {
     std::vector<double>& H = Hx_[buffer];
     std::vector<double>& g = g_[buffer];
     std::fill(H.begin(), H.end(), 0.0);
     std::fill(g.begin(), g.end(), 0.0);
     const AssemblyTarget t{colptr_.data(), H.data(), g.data()};
-    double c = 0.0;
     const auto& stores = graph.stores();
+    std::size_t total = 0;
+    for (const auto& st : stores)
+      if (st) total += st->alive_count();
+    if (threads_ < 2 || total < kParallelMinFactors) {
+      double c = 0.0;
+      for (std::size_t i = 0; i < stores.size(); ++i)
+        if (stores[i] && stores[i]->alive_count())
+          c += stores[i]->accumulate(x, caches_[i], t, 0, stores[i]->capacity());
+      return c;
+    }
+    if (!worker_) worker_ = std::make_unique<Worker>();
+    Worker& w = *worker_;
+    w.H.assign(H.size(), 0.0);  // no allocation after the first call: same size
+    w.g.assign(g.size(), 0.0);
+    const AssemblyTarget tw{colptr_.data(), w.H.data(), w.g.data()};
+    double c_worker = 0.0;
+    auto second_halves = [&] {
+      for (std::size_t i = 0; i < stores.size(); ++i)
+        if (stores[i] && stores[i]->alive_count()) {
+          const std::size_t cap = stores[i]->capacity();
+          c_worker += stores[i]->accumulate(x, caches_[i], tw, cap / 2, cap);
+        }
+    };
+    w.run(second_halves);
+    double c = 0.0;
     for (std::size_t i = 0; i < stores.size(); ++i)
-      if (stores[i] && stores[i]->alive_count()) c += stores[i]->accumulate(x, caches_[i], t);
-    return c;
+      if (stores[i] && stores[i]->alive_count()) c += stores[i]->accumulate(x, caches_[i], t, 0, stores[i]->capacity() / 2);
+    w.wait();
+    for (std::size_t k = 0; k < H.size(); ++k) H[k] += w.H[k];
+    for (std::size_t k = 0; k < g.size(); ++k) g[k] += w.g[k];
+    return c + c_worker;
   }
+
+ public:
+  /// Threads used by assemble() (1 or 2; a second thread only for graphs of ≥ 20 000 factors).
+  void set_threads(int threads) noexcept { threads_ = std::max(1, std::min(2, threads)); }
+  int threads() const noexcept { return threads_; }
+
+ private:
+  static constexpr std::size_t kParallelMinFactors = 20000;
+
+  /// One persistent worker thread; run() hands it a job, wait() blocks until it is done.
+  class Worker {
+   public:
+    Worker() : thread_([this] { loop(); }) {}
+    ~Worker() {
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        stop_ = true;
+      }
+      cv_.notify_all();
+      thread_.join();
+    }
+    Worker(const Worker&) = delete;
+    Worker& operator=(const Worker&) = delete;
+    template <class Job>
+    void run(Job& job) {
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        job_ = &invoke<Job>;
+        arg_ = &job;
+        done_ = false;
+        ++ticket_;
+      }
+      cv_.notify_all();
+    }
+    void wait() {
+      std::unique_lock<std::mutex> lock(m_);
+      cv_.wait(lock, [this] { return done_; });
+    }
+    std::vector<double> H, g;
+
+   private:
+    template <class Job>
+    static void invoke(void* a) { (*static_cast<Job*>(a))(); }
+    void loop() {
+      std::uint64_t seen = 0;
+      for (;;) {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait(lock, [&] { return stop_ || ticket_ != seen; });
+        if (stop_) return;
+        seen = ticket_;
+        void (*job)(void*) = job_;
+        void* arg = arg_;
+        lock.unlock();
+        job(arg);
+        lock.lock();
+        done_ = true;
+        lock.unlock();
+        cv_.notify_all();
+      }
+    }
+    std::mutex m_;
+    std::condition_variable cv_;
+    void (*job_)(void*) = nullptr;
+    void* arg_ = nullptr;
+    std::uint64_t ticket_ = 0;
+    bool done_ = true, stop_ = false;
+    std::thread thread_;
+  };
 
   // AMD (SuiteSparse amd_order) on the graph of alive slots coupled by factors.
   static std::vector<std::uint32_t> amd_order_of_slots(const std::vector<Slot>& slots,
@@ -279,6 +381,8 @@ class NormalEquations {
   int current_ = 0;
   bool bound_ = false;
   bool fill_reducing_ = false;
+  int threads_ = 2;
+  std::unique_ptr<Worker> worker_;
   std::uint64_t graph_version_ = 0, values_version_ = 0;
   const FactorGraph* graph_ptr_ = nullptr;
   const Values* values_ptr_ = nullptr;

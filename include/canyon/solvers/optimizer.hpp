@@ -46,6 +46,7 @@ struct OptimizerSettings {
   double min_lambda = 1e-12;  ///< floor of the damping after successful steps
   bool diagonal_scaling = true;  ///< false: D = I
   bool verbose = false;          ///< print the summary table to stderr as it goes
+  int threads = 2;               ///< threads of the assembly (1 or 2; see NormalEquations::set_threads)
   /// Called after every iteration (progress displays, instrumentation); may be empty.
   std::function<void(const IterationSummary&)> callback;
 };
@@ -243,6 +244,7 @@ class Optimizer {
       solver_ordering_ = settings_.ordering;
     }
     const bool layout = settings_.ordering == Ordering::BlockAmd;
+    ne_.set_threads(settings_.threads);
     if (new_solver || ne_.needs_bind(graph, values, layout)) {
       ne_.bind(graph, values, layout);
       const int n = ne_.n();
