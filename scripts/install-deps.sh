@@ -1,19 +1,12 @@
 #!/usr/bin/env bash
-# Installs everything canyon's build, tests, benchmarks and demo need, from Debian's packages.
-# Safe to run again; needs root (or sudo).
+# Installs everything canyon's build, tests, benchmarks and demo need: the Debian packages listed in
+# scripts/debian-packages.txt. Safe to run again (installs only what is missing); needs root or sudo.
 set -euo pipefail
+cd "$(dirname "$0")"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-pkgs=(
-  build-essential cmake pkg-config xz-utils
-  libeigen3-dev libsuitesparse-dev          # the library's only dependencies
-  libgtest-dev libgmock-dev libbenchmark-dev # tests and benchmarks
-  libcli11-dev nlohmann-json3-dev            # the canyon tool
-  libceres-dev                               # optional peer in the benchmarks
-  rtklib                                     # rnx2rtkp: independent SPP reference in tests
-  chromium                                   # headless browser for the HTML report test
-)
+mapfile -t pkgs < <(grep -v '^\s*#' debian-packages.txt | grep -v '^\s*$')
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
