@@ -55,12 +55,26 @@ void bm_assembly(benchmark::State& state, int n) {
   state.counters["nnz_H"] = ne.hessian().nnz();
 }
 
-void bm_symbolic(benchmark::State& state, BackendChoice b, int n) {
-  const auto& p = problem(n);
-  Values v = p.initial;
+// The linear system of the chain at its initial values, laid out for backend b.
+struct LinearSetup {
+  Values v;
   NormalEquations ne;
-  ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
-  ne.assemble(p.graph, v);
+  LinearSetup(const ChainProblem& p, const BackendChoice& b) : v(p.initial) {
+    ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
+    ne.assemble(p.graph, v);
+  }
+  /// A backend with the symbolic analysis and one numeric factorisation done.
+  std::unique_ptr<LinearSolver> factorised(const BackendChoice& b) const {
+    auto solver = make_linear_solver(b.type, b.ordering);
+    solver->analyze(ne.hessian());
+    solver->factorize(ne.hessian());
+    return solver;
+  }
+};
+
+void bm_symbolic(benchmark::State& state, BackendChoice b, int n) {
+  const LinearSetup setup(problem(n), b);
+  const NormalEquations& ne = setup.ne;
   for (auto _ : state) {
     auto solver = make_linear_solver(b.type, b.ordering);
     solver->analyze(ne.hessian());
@@ -69,27 +83,17 @@ void bm_symbolic(benchmark::State& state, BackendChoice b, int n) {
 }
 
 void bm_numeric(benchmark::State& state, BackendChoice b, int n) {
-  const auto& p = problem(n);
-  Values v = p.initial;
-  NormalEquations ne;
-  ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
-  ne.assemble(p.graph, v);
-  auto solver = make_linear_solver(b.type, b.ordering);
-  solver->analyze(ne.hessian());
-  solver->factorize(ne.hessian());
+  const LinearSetup setup(problem(n), b);
+  const NormalEquations& ne = setup.ne;
+  auto solver = setup.factorised(b);
   for (auto _ : state) benchmark::DoNotOptimize(solver->factorize(ne.hessian()).ok);
   state.counters["nnz_L"] = static_cast<double>(solver->factor_nnz());
 }
 
 void bm_solve(benchmark::State& state, BackendChoice b, int n) {
-  const auto& p = problem(n);
-  Values v = p.initial;
-  NormalEquations ne;
-  ne.bind(p.graph, v, b.ordering == Ordering::BlockAmd);
-  ne.assemble(p.graph, v);
-  auto solver = make_linear_solver(b.type, b.ordering);
-  solver->analyze(ne.hessian());
-  solver->factorize(ne.hessian());
+  const LinearSetup setup(problem(n), b);
+  const NormalEquations& ne = setup.ne;
+  auto solver = setup.factorised(b);
   std::vector<double> x(ne.n());
   for (auto _ : state) {
     solver->solve(ne.gradient().data(), x.data());

@@ -12,6 +12,32 @@ function(canyon_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# Bundled data kept .xz to stay small are decompressed once, at configure time, into one folder of
+# the build tree that every test shares (CANYON_TEST_XZ_DIR). canyon_decompress_data(<have_var>
+# <files relative to data/...>) sets <have_var> to 1 when all of them are there.
+find_program(CANYON_XZ xz)
+set(CANYON_TEST_XZ_DIR "${CMAKE_CURRENT_BINARY_DIR}/data")
+file(MAKE_DIRECTORY "${CANYON_TEST_XZ_DIR}")
+function(canyon_decompress_data have_var)
+  set(_have 1)
+  foreach(_f ${ARGN})
+    string(REGEX REPLACE "\\.xz$" "" _plain "${_f}")
+    get_filename_component(_plain_name "${_plain}" NAME)
+    set(_out "${CANYON_TEST_XZ_DIR}/${_plain_name}")
+    if(CANYON_XZ AND NOT EXISTS "${_out}")
+      execute_process(COMMAND "${CANYON_XZ}" -dc "${CANYON_DATA_DIR}/${_f}" OUTPUT_FILE "${_out}" RESULT_VARIABLE _rc)
+      if(NOT _rc EQUAL 0)
+        file(REMOVE "${_out}")
+        message(WARNING "canyon tests: could not decompress ${_f}")
+      endif()
+    endif()
+    if(NOT EXISTS "${_out}")
+      set(_have 0)
+    endif()
+  endforeach()
+  set(${have_var} ${_have} PARENT_SCOPE)
+endfunction()
+
 # One folder per layer; each folder's CMakeLists.txt adds its tests.
 foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods tool report)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")

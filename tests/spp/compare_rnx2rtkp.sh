@@ -12,7 +12,7 @@ build=${1:-$root/build-spp}
 case $build in /*) ;; *) build=$root/$build ;; esac
 tool=$build/tests/spp/spp_compare
 data=$root/data
-xz=$build/tests/spp/data
+xz=$build/tests/data
 out=$build/tests/spp/rnx2rtkp
 conf=$here/rnx2rtkp_spp.conf
 if ! command -v rnx2rtkp >/dev/null 2>&1; then
