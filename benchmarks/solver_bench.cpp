@@ -39,6 +39,7 @@ const BackendChoice kBackends[] = {
     {"cholmod_supernodal_metis", LinearSolverType::CholmodSupernodal, Ordering::Metis},
     {"eigen_ldlt", LinearSolverType::EigenSimplicialLDLT, Ordering::BlockAmd},
     {"eigen_ldlt_amd", LinearSolverType::EigenSimplicialLDLT, Ordering::Amd},
+    {"block_cholesky", LinearSolverType::BlockCholesky, Ordering::BlockAmd},
 };
 
 void bm_assembly(benchmark::State& state, int n) {

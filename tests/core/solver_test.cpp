@@ -112,7 +112,9 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(LinearSolverType::CholmodSimplicial, Ordering::Natural),
                       std::make_tuple(LinearSolverType::EigenSimplicialLDLT, Ordering::Amd),
                       std::make_tuple(LinearSolverType::EigenSimplicialLDLT, Ordering::Natural),
-                      std::make_tuple(LinearSolverType::DenseLDLT, Ordering::Natural)));
+                      std::make_tuple(LinearSolverType::DenseLDLT, Ordering::Natural),
+                      std::make_tuple(LinearSolverType::BlockCholesky, Ordering::BlockAmd),
+                      std::make_tuple(LinearSolverType::BlockCholesky, Ordering::Natural)));
 
 namespace {
 // Localise 30 points in 2-D from ranges to 6 beacons and distances between neighbours.

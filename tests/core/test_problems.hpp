@@ -90,7 +90,8 @@ inline void expect_indeterminate(const FactorGraph& g, const Values& v, LinearSo
 
 inline const std::vector<LinearSolverType>& all_backends() {
   static const std::vector<LinearSolverType> b{LinearSolverType::CholmodAuto, LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
-                                               LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT};
+                                               LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT,
+                                               LinearSolverType::BlockCholesky};
   return b;
 }
 

@@ -18,7 +18,9 @@ enum class LinearSolverType {
   CholmodSupernodal,  ///< CHOLMOD supernodal LLᵀ (BLAS-3 on dense supernodes)
   CholmodSimplicial,  ///< CHOLMOD simplicial LDLᵀ (column by column)
   EigenSimplicialLDLT,///< Eigen::SimplicialLDLT (Eigen's AMD for Ordering::Amd, else natural order)
-  DenseLDLT           ///< Eigen dense LDLT with pivoting, for tiny problems and as a reference
+  DenseLDLT,          ///< Eigen dense LDLT with pivoting, for tiny problems and as a reference
+  BlockCholesky       ///< canyon's supernodal LLᵀ on dense column panels (block_cholesky.hpp), in the
+                      ///< block-AMD layout's order
 };
 
 enum class Ordering {
@@ -38,6 +40,7 @@ inline const char* to_string(LinearSolverType t) {
     case LinearSolverType::CholmodSimplicial: return "cholmod_simplicial";
     case LinearSolverType::EigenSimplicialLDLT: return "eigen_ldlt";
     case LinearSolverType::DenseLDLT: return "dense_ldlt";
+    case LinearSolverType::BlockCholesky: return "block_cholesky";
   }
   return "?";
 }
@@ -54,10 +57,10 @@ inline const char* to_string(Ordering o) {
 }
 inline LinearSolverType parse_linear_solver(const std::string& s) {
   for (auto t : {LinearSolverType::CholmodAuto, LinearSolverType::CholmodSupernodal, LinearSolverType::CholmodSimplicial,
-                 LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT})
+                 LinearSolverType::EigenSimplicialLDLT, LinearSolverType::DenseLDLT, LinearSolverType::BlockCholesky})
     if (s == to_string(t)) return t;
   throw Error("canyon: unknown linear solver '" + s +
-              "' (cholmod, cholmod_supernodal, cholmod_simplicial, eigen_ldlt, dense_ldlt)");
+              "' (cholmod, cholmod_supernodal, cholmod_simplicial, eigen_ldlt, dense_ldlt, block_cholesky)");
 }
 inline Ordering parse_ordering(const std::string& s) {
   for (auto o : {Ordering::Amd, Ordering::BlockAmd, Ordering::Colamd, Ordering::Metis, Ordering::Nesdis,

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "canyon/linear/block_cholesky.hpp"
 #include "canyon/linear/cholmod_solver.hpp"
 #include "canyon/linear/eigen_solver.hpp"
 
@@ -19,6 +20,7 @@ inline std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverType type, O
       return std::make_unique<CholmodSolver>(CholmodSolver::Mode::Simplicial, ordering);
     case LinearSolverType::EigenSimplicialLDLT: return std::make_unique<EigenLdltSolver>(ordering);
     case LinearSolverType::DenseLDLT: return std::make_unique<DenseLdltSolver>();
+    case LinearSolverType::BlockCholesky: return std::make_unique<BlockCholeskySolver>(ordering);
   }
   throw Error("canyon: unknown linear solver type");
 }
