@@ -93,6 +93,7 @@ struct SmootherUpdateStats {
   std::size_t factors_added = 0;
   std::size_t variables_relinearized = 0;
   std::size_t factors_relinearized = 0;
+  std::size_t nodes_reassembled = 0;     ///< nodes whose blocks of H were re-assembled from scratch
   std::size_t rows_refactored = 0;       ///< nodes whose row of L was recomputed
   std::size_t nodes_back_substituted = 0;
   std::size_t variables_marginalized = 0;
@@ -311,6 +312,8 @@ class IncrementalSmoother {
     std::vector<double> y, delta;
     std::uint64_t stamp = 0;       // workspace marks
     std::uint64_t queued = 0;
+    std::uint64_t reassembled = 0;  // == stamp_: H's row and column and g re-assembled from scratch now
+    std::uint64_t considered = 0;
     std::uint32_t ws = 0;          // workspace offset during a row solve
   };
 
@@ -355,7 +358,11 @@ class IncrementalSmoother {
           }
         }
       }
-      for (const FactorRef& f : relin_factors_) apply_factor(f, -1.0);
+      choose_reassembled_nodes();
+      // old terms out of the blocks that are not re-assembled (at the old linearisation point)
+      for (const FactorRef& f : relin_factors_)
+        if (touches_plain_block(f)) apply_factor(f, -1.0, Blocks::kPlain);
+      for (std::uint64_t k : reassembled_) zero_node_blocks(k);
       for (std::uint64_t v : relin_vars_) {
         Var& var = var_at(v);
         double* th = theta_.data() + theta_.slots()[var.slot].offset;
@@ -367,6 +374,8 @@ class IncrementalSmoother {
         var.theta_shift.assign(d, d + var.dim);
       }
       for (const FactorRef& f : relin_factors_) apply_factor(f, +1.0);
+      // factors that did not move but touch a re-assembled node: their unchanged terms, there only
+      for (const FactorRef& f : reassembly_factors_) apply_factor(f, +1.0, Blocks::kReassembled);
       for (std::uint32_t t : relin_terms_) shift_linear_term(t, +1.0);
       for (std::uint64_t v : relin_vars_) {
         Var& var = var_at(v);
@@ -375,8 +384,77 @@ class IncrementalSmoother {
       }
       st.variables_relinearized += relin_vars_.size();
       st.factors_relinearized += relin_factors_.size() + relin_terms_.size();
+      st.nodes_reassembled += reassembled_.size();
     }
 
+  }
+
+  /// Which nodes of the relinearised variables get their blocks of H and g re-assembled from
+  /// scratch rather than by subtracting and re-adding each relinearised factor. Re-assembling node k
+  /// evaluates every factor on k once (the relinearised ones at the new point, the others at their
+  /// unchanged one); subtract + add evaluates each relinearised factor twice. A node is re-assembled
+  /// when that is no more work (#not relinearised ≤ #relinearised among its factors) — on a GNSS
+  /// epoch whose position moved nearly all its factors move — and no marginalisation prior touches
+  /// it (the prior's Hessian lives only in H). Re-assembled blocks also carry no rounding from
+  /// earlier subtractions. Fills reassembled_ (marked Node::reassembled = stamp_) and
+  /// reassembly_factors_ (the unmoved factors on them; relin_factors_ are stamped stamp_ already).
+  void choose_reassembled_nodes() {
+    reassembled_.clear();
+    reassembly_factors_.clear();
+    for (std::uint64_t v : relin_vars_) {
+      const std::uint64_t k = var_at(v).node;
+      Node& nk = node_at(k);
+      if (nk.reassembled == stamp_ || nk.considered == stamp_) continue;
+      nk.considered = stamp_;
+      std::size_t moved = 0, unmoved = 0;
+      bool prior = false;
+      for (std::uint64_t u : nk.vars)
+        for (const FactorRef& f : var_at(u).factors) {
+          if (f.store == kLinearTermStore) prior = true;
+          else if (factor_stamp(f) == stamp_) ++moved;
+          else ++unmoved;
+        }
+      if (prior || unmoved > moved) continue;
+      nk.reassembled = stamp_;
+      reassembled_.push_back(k);
+    }
+    for (std::uint64_t k : reassembled_)
+      for (std::uint64_t u : node_at(k).vars)
+        for (const FactorRef& f : var_at(u).factors)
+          if (factor_stamp(f) != stamp_) {
+            factor_stamp(f) = stamp_;
+            reassembly_factors_.push_back(f);
+          }
+  }
+  bool reassembled_now(std::uint64_t k) const { return node_at(k).reassembled == stamp_; }
+  /// Whether factor f has a block of H outside the re-assembled nodes' rows and columns.
+  bool touches_plain_block(const FactorRef& f) const {
+    const std::uint64_t* fv = factor_vars(f);
+    const int n = graph_.stores()[f.store]->arity_of(f.index);
+    for (int j = 0; j < n; ++j)
+      if (!reassembled_now(var_at(fv[j]).node)) return true;
+    return false;
+  }
+  /// Zeroes row and column k of H (H_kk, the blocks H_jk stored in k and H_kj stored in later
+  /// nodes j) and g_k before re-assembly. The later nodes are found through k's factors.
+  void zero_node_blocks(std::uint64_t k) {
+    Node& nk = node_at(k);
+    std::fill(nk.Hkk.begin(), nk.Hkk.end(), 0.0);
+    std::fill(nk.g.begin(), nk.g.end(), 0.0);
+    std::fill(nk.hpool.begin(), nk.hpool.end(), 0.0);
+    for (std::uint64_t u : nk.vars)
+      for (const FactorRef& f : var_at(u).factors) {
+        const std::uint64_t* fv = factor_vars(f);
+        const int n = graph_.stores()[f.store]->arity_of(f.index);
+        for (int j = 0; j < n; ++j) {
+          const std::uint64_t kj = var_at(fv[j]).node;
+          if (kj <= k) continue;
+          Node& nj = node_at(kj);
+          double* H = h_block(nj, k, nk.dim);
+          std::fill(H, H + static_cast<std::size_t>(nk.dim) * nj.dim, 0.0);
+        }
+      }
+    mark_changed(k);
   }
 
   /// θ + Δ of the alive variables with ids in [first, end).
@@ -508,11 +586,17 @@ class IncrementalSmoother {
                   std::to_string(cols) + " scalars, more than " + std::to_string(IncrementalSmootherSettings::kMaxNodeDim));
     if (A_.size() < static_cast<std::size_t>(rows * cols)) A_.resize(rows * cols);
     if (b_.size() < static_cast<std::size_t>(rows)) b_.resize(rows);
-    if (ptrs_.size() < static_cast<std::size_t>(n)) ptrs_.resize(n);
+    if (ptrs_.size() < static_cast<std::size_t>(n)) ptrs_.resize(n), blk_.resize(n);
   }
 
   /// Adds sign × (AᵀA, Aᵀb) of one factor, linearised at the current linearisation point, to H and g.
-  void apply_factor(const FactorRef& f, double sign) {
+  /// The factor is a few scalars wide (R rows, D ≤ kMaxNodeDim columns): G = sign·AᵀA and sign·Aᵀb
+  /// are formed by plain loops over the contiguous columns of A into a fixed buffer, then scattered
+  /// into the blocks of H — dynamic-size matrix products cost more than the arithmetic at this size.
+  /// Which blocks apply_factor writes: all; only those outside the rows and columns of the nodes
+  /// re-assembled now; only those inside.
+  enum class Blocks { kAll, kPlain, kReassembled };
+  void apply_factor(const FactorRef& f, double sign, Blocks which = Blocks::kAll) {
     const FactorStoreBase& store = *graph_.stores()[f.store];
     const int n = store.arity_of(f.index);
     const int R = store.residual_dim_of(f.index);
@@ -521,33 +605,57 @@ class IncrementalSmoother {
     for (int j = 0; j < n; ++j) {
       const Var& v = var_at(fv[j]);
       ptrs_[j] = theta_.data() + theta_.slots()[v.slot].offset;
+      blk_[j] = &v;
       D += v.dim;
     }
     store.linearize_one(f.index, ptrs_.data(), A_.data(), b_.data());
-    const CMapM A(A_.data(), R, D);
-    G_.resize(D, D);
-    G_.noalias() = sign * A.transpose() * A;
-    gb_.resize(D);
-    gb_.noalias() = sign * A.transpose() * Eigen::Map<const Eigen::VectorXd>(b_.data(), R);
+    const double* A = A_.data();  // column-major R × D
+    double* G = G_.data();        // column-major D × D, upper triangle
+    double* gb = gb_.data();
+    for (int j = 0; j < D; ++j) {
+      const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
+      double s = 0.0;
+      for (int r = 0; r < R; ++r) s += aj[r] * b_[r];
+      gb[j] = sign * s;
+      for (int i = 0; i <= j; ++i) {
+        const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
+        double t = 0.0;
+        for (int r = 0; r < R; ++r) t += ai[r] * aj[r];
+        G[j * kMax + i] = sign * t;
+      }
+    }
+    auto wanted = [&](std::uint64_t ka, std::uint64_t kb) {
+      if (which == Blocks::kAll) return true;
+      const bool re = reassembled_now(ka) || reassembled_now(kb);
+      return which == Blocks::kReassembled ? re : !re;
+    };
     int ca = 0;
     for (int a = 0; a < n; ++a) {
-      const Var& va = var_at(fv[a]);
+      const Var& va = *blk_[a];
       Node& na = node_at(va.node);
-      for (int r = 0; r < va.dim; ++r) na.g[va.offset + r] += gb_[ca + r];
+      if (wanted(va.node, va.node)) {
+        double* g = na.g.data() + va.offset;
+        for (int i = 0; i < va.dim; ++i) g[i] += gb[ca + i];
+        mark_changed(va.node);
+      }
       int cb = 0;
       for (int b = 0; b < n; ++b) {
-        const Var& vb = var_at(fv[b]);
-        if (va.node == vb.node || va.node < vb.node) {
-          Node& nb = node_at(vb.node);
-          double* H = va.node == vb.node ? na.Hkk.data() : h_block(nb, va.node, na.dim);
+        const Var& vb = *blk_[b];
+        if (va.node <= vb.node && wanted(va.node, vb.node)) {
+          double* H = va.node == vb.node ? na.Hkk.data() : h_block(node_at(vb.node), va.node, na.dim);
+          H += static_cast<std::size_t>(vb.offset) * na.dim + va.offset;
           for (int c = 0; c < vb.dim; ++c) {
-            double* col = H + static_cast<std::size_t>(vb.offset + c) * na.dim + va.offset;
-            for (int r = 0; r < va.dim; ++r) col[r] += G_(ca + r, cb + c);
+            double* col = H + static_cast<std::size_t>(c) * na.dim;
+            const int j = cb + c;
+            for (int i = 0; i < va.dim; ++i) {
+              const int q = ca + i;
+              col[i] += q <= j ? G[j * kMax + q] : G[q * kMax + j];
+            }
           }
+          mark_changed(vb.node);  // the later node's row of L reads column vb.node of H
         }
         cb += vb.dim;
       }
-      mark_changed(va.node);
       ca += va.dim;
     }
   }
@@ -924,15 +1032,18 @@ class IncrementalSmoother {
   std::vector<int> farity_;
   // scratch (reused: no allocation once sizes are reached)
   std::vector<double> A_, b_, X_;
+  std::array<double, kMax * kMax> G_{};  // one factor's AᵀA
+  std::array<double, kMax> gb_{};
   std::vector<const double*> ptrs_;
+  std::vector<const Var*> blk_;
   std::vector<RawKey> keys_;
   std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_;
-  std::vector<FactorRef> relin_factors_;
+  std::vector<FactorRef> relin_factors_, reassembly_factors_;
+  std::vector<std::uint64_t> reassembled_;
   std::vector<std::uint32_t> relin_terms_;
   std::vector<double> undo_theta_;
   std::vector<std::uint64_t> heap_, old_cols_;
-  MatX S_, G_;
-  VecX gb_;
+  MatX S_;
   VecX rhs_;
   Eigen::LLT<MatX> llt_;
   std::uint64_t stamp_ = 0, mark_ = 0;
