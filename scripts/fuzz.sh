@@ -9,6 +9,10 @@
 # tests/fuzz/regressions/<target>/ once the reader is fixed: the ctest test fuzz_replay.<target> replays it.
 # The last libFuzzer status line of each target (executions, cov:, ft:, corp:, exec/s) is printed at the
 # end, with the CPU time the fuzzer process got.
+# BUDGET=cpu makes the seconds a budget of CPU time instead of wall time: the fuzzer runs until its process
+# has used that much CPU and is then interrupted (libFuzzer prints its final statistics and exits 72). On
+# a shared 2-core machine a niced fuzzer gets far less than one core, so an "hour" of wall time would be
+# a fraction of an hour of fuzzing; the CPU budget is the honest measure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
@@ -19,6 +23,8 @@ BUILD=${BUILD:-build-fuzz}
 JOBS=${JOBS:-2}
 PARALLEL=${PARALLEL:-1}
 NICE=${NICE:-0}
+BUDGET=${BUDGET:-wall}
+case $BUDGET in wall|cpu) ;; *) echo "fuzz.sh: BUDGET must be wall or cpu, not '$BUDGET'" >&2; exit 2 ;; esac
 
 CXX=${CXX:-clang++} CC=${CC:-clang} cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_FUZZERS=ON \
   -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=OFF -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
@@ -41,13 +47,28 @@ run_one() {
   mkdir -p "$corpus" "$art" "$(dirname "$log")"
   local dict=()
   [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
-  local rc=0
-  # bash's time: the CPU time the fuzzer got (on a shared machine far less than the wall time).
-  local TIMEFORMAT="cpu_user_s=%U cpu_sys_s=%S wall_s=%R"
-  { time nice -n "$NICE" "$BUILD/tests/fuzz/canyon_fuzz_$t" "$corpus" "tests/fuzz/corpus/$t" "${dict[@]}" \
-    -max_total_time="$SECONDS_PER_TARGET" -max_len="$(max_len "$t")" -timeout=10 -rss_limit_mb=2048 \
-    -artifact_prefix="$art/" -print_final_stats=1 > "$log" 2>&1; } 2> "$log.time" || rc=$?
-  cat "$log.time" >> "$log"
+  local rc=0 wall_limit=$SECONDS_PER_TARGET
+  [ "$BUDGET" = cpu ] && wall_limit=$((SECONDS_PER_TARGET * 100))
+  local started=$SECONDS
+  nice -n "$NICE" "$BUILD/tests/fuzz/canyon_fuzz_$t" "$corpus" "tests/fuzz/corpus/$t" "${dict[@]}" \
+    -max_total_time="$wall_limit" -max_len="$(max_len "$t")" -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="$art/" -print_final_stats=1 > "$log" 2>&1 &
+  local pid=$! tick cpu=0 interrupted=0
+  tick=$(getconf CLK_TCK)
+  # Poll the fuzzer's CPU time (utime + stime of /proc/PID/stat, fields 14 and 15).
+  while kill -0 "$pid" 2> /dev/null; do
+    cpu=$(awk -v t="$tick" '{ printf "%d", ($14 + $15) / t }' "/proc/$pid/stat" 2> /dev/null || echo "$cpu")
+    if [ "$BUDGET" = cpu ] && [ "$cpu" -ge "$SECONDS_PER_TARGET" ]; then
+      kill -INT "$pid" 2> /dev/null || true
+      interrupted=1
+      break
+    fi
+    sleep 5
+  done
+  wait "$pid" || rc=$?
+  # libFuzzer exits 72 when interrupted: that is the CPU budget running out, not a finding.
+  if [ "$interrupted" -eq 1 ] && [ "$rc" -eq 72 ]; then rc=0; fi
+  echo "cpu_s=$cpu wall_s=$((SECONDS - started)) nice=$NICE budget=$BUDGET" >> "$log"
   local last
   last=$(grep -E '^#[0-9]+' "$log" | tail -n 1 || true)
   local execs
@@ -57,7 +78,7 @@ run_one() {
     echo "      log $log; artifacts in $art"
     return 1
   fi
-  echo "ok    $t ${SECONDS_PER_TARGET}s $(grep -E '^cpu_user_s' "$log" | tail -n 1) executions=${execs:-?} last: $last"
+  echo "ok    $t ${SECONDS_PER_TARGET}s ($BUDGET) $(grep -E '^cpu_s=' "$log" | tail -n 1) executions=${execs:-?} last: $last"
 }
 
 status=0
