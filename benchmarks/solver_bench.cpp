@@ -2,7 +2,7 @@
 // canyon_bench: per-phase and per-iteration timings of canyon's solvers on the GNSS-like chain.
 // Names are stable for scripts: assembly/<N>, symbolic/<backend>/<N>, numeric/<backend>/<N>,
 // solve/<backend>/<N>, lm_iteration/<backend>/<N>, gn_iteration/<backend>/<N>, canyon_solve/<N>,
-// and (when Ceres is found) ceres_solve/<N>.
+// block_cholesky_zeros/<percent>/3600, and (when Ceres is found) ceres_solve/<N>.
 #include <map>
 #include <memory>
 #include <string>
@@ -89,6 +89,18 @@ void bm_numeric(benchmark::State& state, BackendChoice b, int n) {
   auto solver = setup.factorised(b);
   for (auto _ : state) benchmark::DoNotOptimize(solver->factorize(ne.hessian()).ok);
   state.counters["nnz_L"] = static_cast<double>(solver->factor_nnz());
+}
+
+// Numeric factorisation of block_cholesky against the relaxed amalgamation's zero allowance.
+void bm_block_zeros(benchmark::State& state, int percent, int n) {
+  const BackendChoice b{"block_cholesky", LinearSolverType::BlockCholesky, Ordering::BlockAmd};
+  const LinearSetup setup(problem(n), b);
+  BlockCholeskySolver solver(Ordering::BlockAmd);
+  solver.max_zero_fraction = percent / 100.0;
+  solver.analyze(setup.ne.hessian());
+  for (auto _ : state) benchmark::DoNotOptimize(solver.factorize(setup.ne.hessian()).ok);
+  state.counters["nnz_L"] = static_cast<double>(solver.factor_nnz());
+  state.counters["supernodes"] = solver.num_supernodes();
 }
 
 void bm_solve(benchmark::State& state, BackendChoice b, int n) {
@@ -182,6 +194,11 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("gn_iteration/" + suffix).c_str(), bm_iteration, b, OptimizerType::GaussNewton, n)
           ->UseManualTime()->Unit(benchmark::kMillisecond);
     }
+    if (n == 3600)
+      for (int percent : {0, 5, 10, 20, 30, 50})
+        benchmark::RegisterBenchmark(("block_cholesky_zeros/" + std::to_string(percent) + "/" + std::to_string(n)).c_str(),
+                                     bm_block_zeros, percent, n)
+            ->Unit(benchmark::kMillisecond);
     auto* cs = benchmark::RegisterBenchmark(("canyon_solve/" + std::to_string(n)).c_str(), bm_canyon_solve, n)->Unit(benchmark::kMillisecond);
     if (n >= 100000) cs->Iterations(1);
   }

@@ -311,7 +311,7 @@ TEST(Solvers, SummaryReportsIterations) {
   EXPECT_EQ(sum.num_factors, 300);
   EXPECT_GT(sum.factor_nnz, 0);
   const std::string r = sum.report();
-  EXPECT_NE(r.find("levenberg_marquardt/cholmod/block_amd"), std::string::npos) << r;
+  EXPECT_NE(r.find("levenberg_marquardt/block_cholesky/block_amd"), std::string::npos) << r;
   EXPECT_NE(r.find("final cost"), std::string::npos);
 }
 

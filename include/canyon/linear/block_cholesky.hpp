@@ -280,7 +280,8 @@ class BlockCholeskySolver final : public LinearSolver {
   long factor_nnz() const override { return nnz_; }
   /// Relaxed amalgamation (set before analyze()): explicit zeros allowed in a merged panel, as a
   /// fraction of its entries, and its largest width.
-  double max_zero_fraction = 0.3;
+  /// 0.1 measured fastest on the GNSS chain of canyon_bench (block_cholesky_zeros/* there).
+  double max_zero_fraction = 0.1;
   int max_width = 32;
   /// Number of supernodes (after analysis).
   int num_supernodes() const noexcept { return first_.empty() ? 0 : static_cast<int>(first_.size()) - 1; }

@@ -47,7 +47,10 @@ struct OptimizerSettings {
   double relative_cost_tolerance = 1e-10;  ///< stop when (F_old − F_new) ≤ tol · F_old
   double step_tolerance = 1e-10;           ///< stop when ‖δ‖ ≤ tol (‖x‖ + tol)
   double gradient_tolerance = 1e-12;       ///< stop when max |g_j| ≤ tol
-  LinearSolverType linear_solver = LinearSolverType::CholmodAuto;
+  /// canyon's supernodal Cholesky (block_cholesky.hpp) by default: on GNSS chains its numeric
+  /// factorisation is faster than CHOLMOD's (figures in docs/benchmarks.md). It needs the block_amd or natural
+  /// ordering; with another ordering choose a CHOLMOD or Eigen backend.
+  LinearSolverType linear_solver = LinearSolverType::BlockCholesky;
   Ordering ordering = Ordering::BlockAmd;
   /// Check, before iterating, that the undamped system determines every variable (one extra
   /// numeric factorisation); throws IndeterminateSystemError naming them. GN always checks.
