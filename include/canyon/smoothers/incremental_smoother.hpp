@@ -99,6 +99,80 @@ struct SmootherUpdateStats {
   std::size_t variables_marginalized = 0;
 };
 
+namespace detail {
+/// Dense kernels on the small column-major blocks of the smoother (a node is ≤ kMaxNodeDim wide,
+/// typically 5-9): plain loops, which at these sizes beat the dispatch and blocking of Eigen's
+/// dynamic-size products and triangular solves.
+namespace small {
+/// C (m × n, leading dimension ldc) −= A (m × p) · B (p × n).
+inline void sub_ab(double* C, int ldc, const double* A, int lda, const double* B, int ldb, int m, int p, int n) {
+  for (int j = 0; j < n; ++j) {
+    double* c = C + static_cast<std::ptrdiff_t>(j) * ldc;
+    for (int q = 0; q < p; ++q) {
+      const double b = B[q + static_cast<std::ptrdiff_t>(j) * ldb];
+      const double* a = A + static_cast<std::ptrdiff_t>(q) * lda;
+      for (int i = 0; i < m; ++i) c[i] -= a[i] * b;
+    }
+  }
+}
+/// X (d × n) ← L⁻¹ X for lower-triangular L (d × d).
+inline void solve_lower(const double* L, int d, double* X, int n) {
+  for (int j = 0; j < n; ++j) {
+    double* x = X + static_cast<std::ptrdiff_t>(j) * d;
+    for (int i = 0; i < d; ++i) {
+      const double* l = L + static_cast<std::ptrdiff_t>(i) * d;
+      const double xi = x[i] / l[i];
+      x[i] = xi;
+      for (int r = i + 1; r < d; ++r) x[r] -= l[r] * xi;
+    }
+  }
+}
+/// x (d) ← L⁻ᵀ x for lower-triangular L (d × d).
+inline void solve_lower_transposed(const double* L, int d, double* x) {
+  for (int i = d; i-- > 0;) {
+    const double* l = L + static_cast<std::ptrdiff_t>(i) * d;
+    double s = x[i];
+    for (int r = i + 1; r < d; ++r) s -= l[r] * x[r];
+    x[i] = s / l[i];
+  }
+}
+/// Lower triangle of S (n × n) −= Xᵀ X, and r (n) −= Xᵀ y, for X (d × n).
+inline void sub_gram(double* S, double* r, const double* X, const double* y, int d, int n) {
+  for (int c = 0; c < n; ++c) {
+    const double* xc = X + static_cast<std::ptrdiff_t>(c) * d;
+    double t = 0.0;
+    for (int i = 0; i < d; ++i) t += xc[i] * y[i];
+    r[c] -= t;
+    for (int q = c; q < n; ++q) {
+      const double* xq = X + static_cast<std::ptrdiff_t>(q) * d;
+      double u = 0.0;
+      for (int i = 0; i < d; ++i) u += xq[i] * xc[i];
+      S[q + static_cast<std::ptrdiff_t>(c) * n] -= u;
+    }
+  }
+}
+/// In-place Cholesky of the lower triangle of S (n × n): S = L Lᵀ, the strict upper part set to 0.
+/// Returns the first column whose pivot is not positive (or not finite), or −1.
+inline int cholesky(double* S, int n) {
+  for (int j = 0; j < n; ++j) {
+    double* sj = S + static_cast<std::ptrdiff_t>(j) * n;
+    for (int q = 0; q < j; ++q) {
+      const double* sq = S + static_cast<std::ptrdiff_t>(q) * n;
+      const double l = sq[j];
+      for (int i = j; i < n; ++i) sj[i] -= sq[i] * l;
+    }
+    const double p = sj[j];
+    if (!(p > 0.0) || !std::isfinite(p)) return j;
+    const double piv = std::sqrt(p);
+    sj[j] = piv;
+    for (int i = j + 1; i < n; ++i) sj[i] /= piv;
+    for (int i = 0; i < j; ++i) sj[i] = 0.0;
+  }
+  return -1;
+}
+}  // namespace small
+}  // namespace detail
+
 class IncrementalSmoother {
  public:
   explicit IncrementalSmoother(IncrementalSmootherSettings settings = {}) : settings_(settings) {
@@ -610,6 +684,38 @@ class IncrementalSmoother {
     }
     store.linearize_one(f.index, ptrs_.data(), A_.data(), b_.data());
     const double* A = A_.data();  // column-major R × D
+    // most factors (all GNSS ones) lie inside one node: the columns of A map to rows of its dense
+    // H_kk, and one D × D loop adds the whole term
+    bool one_node = true;
+    for (int j = 1; j < n; ++j) one_node &= blk_[j]->node == blk_[0]->node;
+    if (one_node) {
+      const std::uint64_t k = blk_[0]->node;
+      if (which != Blocks::kAll && reassembled_now(k) != (which == Blocks::kReassembled)) return;
+      Node& nk = node_at(k);
+      int* pos = pos_.data();
+      for (int j = 0, c = 0; j < n; ++j)
+        for (int q = 0; q < blk_[j]->dim; ++q) pos[c++] = blk_[j]->offset + q;
+      const std::size_t dk = static_cast<std::size_t>(nk.dim);
+      double* H = nk.Hkk.data();
+      double* g = nk.g.data();
+      for (int j = 0; j < D; ++j) {
+        const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
+        double s = 0.0;
+        for (int r = 0; r < R; ++r) s += aj[r] * b_[r];
+        g[pos[j]] += sign * s;
+        double* col = H + pos[j] * dk;
+        for (int i = 0; i <= j; ++i) {
+          const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
+          double t = 0.0;
+          for (int r = 0; r < R; ++r) t += ai[r] * aj[r];
+          t *= sign;
+          col[pos[i]] += t;
+          if (i != j) H[pos[i] * dk + pos[j]] += t;
+        }
+      }
+      mark_changed(k);
+      return;
+    }
     double* G = G_.data();        // column-major D × D, upper triangle
     double* gb = gb_.data();
     for (int j = 0; j < D; ++j) {
@@ -714,8 +820,6 @@ class IncrementalSmoother {
 
   // ---------------- factorisation ----------------
   static constexpr int kMax = IncrementalSmootherSettings::kMaxNodeDim;
-  using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMax, kMax>;
-  using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMax, 1>;
   using MapM = Eigen::Map<Eigen::MatrixXd>;
   using CMapM = Eigen::Map<const Eigen::MatrixXd>;
 
@@ -785,32 +889,30 @@ class IncrementalSmoother {
       std::copy(nk.hpool.begin() + nk.hoff[q], nk.hpool.begin() + nk.hoff[q] + static_cast<std::size_t>(nj.dim) * dk,
                 X_.begin() + nj.ws);
     }
-    MatX& S = S_;
-    S = CMapM(nk.Hkk.data(), dk, dk);
-    VecX& rhs = rhs_;
-    rhs = -Eigen::Map<const Eigen::VectorXd>(nk.g.data(), dk);
+    double* S = S_.data();  // dk × dk
+    double* rhs = rhs_.data();
+    std::copy(nk.Hkk.begin(), nk.Hkk.end(), S);
+    for (int c = 0; c < dk; ++c) rhs[c] = -nk.g[c];
+    namespace sm = detail::small;
     for (std::uint64_t j : pattern_) {
       const Node& nj = node_at(j);
-      MapM Xj(X_.data() + nj.ws, nj.dim, dk);
+      double* Xj = X_.data() + nj.ws;
       for (std::size_t q = 0; q < nj.lcols.size(); ++q) {
         const std::uint64_t i = nj.lcols[q];
         if (i < node_base_) continue;
         const Node& ni = node_at(i);
         if (ni.stamp != mark) continue;
-        CMapM Lji(nj.lpool.data() + nj.loff[q], nj.dim, ni.dim);
-        Xj.noalias() -= Lji * CMapM(X_.data() + ni.ws, ni.dim, dk);
+        sm::sub_ab(Xj, nj.dim, nj.lpool.data() + nj.loff[q], nj.dim, X_.data() + ni.ws, ni.dim, nj.dim, ni.dim, dk);
       }
-      CMapM(nj.Lkk.data(), nj.dim, nj.dim).triangularView<Eigen::Lower>().solveInPlace(Xj);
-      S.noalias() -= Xj.transpose() * Xj;
-      rhs.noalias() -= Xj.transpose() * Eigen::Map<const Eigen::VectorXd>(nj.y.data(), nj.dim);
+      sm::solve_lower(nj.Lkk.data(), nj.dim, Xj, dk);
+      sm::sub_gram(S, rhs, Xj, nj.y.data(), nj.dim, dk);
     }
-    llt_.compute(S);
-    if (llt_.info() != Eigen::Success) throw_indeterminate(k);
-    // pivots far below the diagonal's scale (or not finite): a direction the factors do not constrain
+    if (sm::cholesky(S, dk) >= 0) throw_indeterminate(k);
+    // pivots far below the diagonal's scale: a direction the factors do not constrain
     for (int c = 0; c < dk; ++c) {
-      const double piv = llt_.matrixLLT()(c, c);
+      const double piv = S[static_cast<std::size_t>(c) * dk + c];
       const double h = nk.Hkk[static_cast<std::size_t>(c) * dk + c];
-      if (!std::isfinite(piv) || !(piv * piv > 1e-12 * std::max(h, 1e-300))) throw_indeterminate(k);
+      if (!(piv * piv > 1e-12 * std::max(h, 1e-300))) throw_indeterminate(k);
     }
     // store the row
     auto& old_cols = old_cols_;  // only for the parents lists
@@ -825,14 +927,14 @@ class IncrementalSmoother {
     nk.lpool.resize(off);
     for (std::size_t q = 0; q < pattern_.size(); ++q) {
       const Node& nj = node_at(pattern_[q]);
-      MapM(nk.lpool.data() + nk.loff[q], dk, nj.dim) = CMapM(X_.data() + nj.ws, nj.dim, dk).transpose();
+      double* Lkj = nk.lpool.data() + nk.loff[q];  // dk × d_j = X_jᵀ
+      const double* Xj = X_.data() + nj.ws;
+      for (int c = 0; c < dk; ++c)
+        for (int r = 0; r < nj.dim; ++r) Lkj[c + static_cast<std::ptrdiff_t>(r) * dk] = Xj[r + static_cast<std::ptrdiff_t>(c) * nj.dim];
     }
-    nk.Lkk.resize(static_cast<std::size_t>(dk) * dk);
-    MapM Lkk(nk.Lkk.data(), dk, dk);
-    Lkk = llt_.matrixLLT();
-    Lkk.triangularView<Eigen::StrictlyUpper>().setZero();
-    Lkk.triangularView<Eigen::Lower>().solveInPlace(rhs);
-    Eigen::Map<Eigen::VectorXd>(nk.y.data(), dk) = rhs;
+    nk.Lkk.assign(S, S + static_cast<std::size_t>(dk) * dk);
+    sm::solve_lower(nk.Lkk.data(), dk, rhs, 1);
+    std::copy(rhs, rhs + dk, nk.y.begin());
     // elimination tree and column lists
     for (std::uint64_t j : pattern_) {
       Node& nj = node_at(j);
@@ -860,17 +962,25 @@ class IncrementalSmoother {
     auto solve_node = [&](std::uint64_t k) -> double {
       Node& nk = node_at(k);
       const int dk = nk.dim;
-      VecX& r = rhs_;
-      r = Eigen::Map<const Eigen::VectorXd>(nk.y.data(), dk);
+      double* r = rhs_.data();
+      std::copy(nk.y.begin(), nk.y.end(), r);
       for (std::uint64_t i : nk.parents) {
         const Node& ni = node_at(i);
-        const double* L = find_l_block(ni, k);
-        r.noalias() -= CMapM(L, ni.dim, dk).transpose() * Eigen::Map<const Eigen::VectorXd>(ni.delta.data(), ni.dim);
+        const double* L = find_l_block(ni, k);  // ni.dim × dk: r −= Lᵀ Δ_i
+        const double* di = ni.delta.data();
+        for (int c = 0; c < dk; ++c) {
+          const double* l = L + static_cast<std::ptrdiff_t>(c) * ni.dim;
+          double t = 0.0;
+          for (int q = 0; q < ni.dim; ++q) t += l[q] * di[q];
+          r[c] -= t;
+        }
       }
-      CMapM(nk.Lkk.data(), dk, dk).transpose().triangularView<Eigen::Upper>().solveInPlace(r);
-      Eigen::Map<Eigen::VectorXd> d(nk.delta.data(), dk);
-      const double change = (r - d).cwiseAbs().maxCoeff();
-      d = r;
+      detail::small::solve_lower_transposed(nk.Lkk.data(), dk, r);
+      double change = 0.0;
+      for (int c = 0; c < dk; ++c) {
+        change = std::max(change, std::abs(r[c] - nk.delta[c]));
+        nk.delta[c] = r[c];
+      }
       ++count;
       for (std::uint64_t v : nk.vars) {
         Var& var = var_at(v);
@@ -1034,6 +1144,7 @@ class IncrementalSmoother {
   std::vector<double> A_, b_, X_;
   std::array<double, kMax * kMax> G_{};  // one factor's AᵀA
   std::array<double, kMax> gb_{};
+  std::array<int, kMax> pos_{};
   std::vector<const double*> ptrs_;
   std::vector<const Var*> blk_;
   std::vector<RawKey> keys_;
@@ -1043,9 +1154,8 @@ class IncrementalSmoother {
   std::vector<std::uint32_t> relin_terms_;
   std::vector<double> undo_theta_;
   std::vector<std::uint64_t> heap_, old_cols_;
-  MatX S_;
-  VecX rhs_;
-  Eigen::LLT<MatX> llt_;
+  std::array<double, kMax * kMax> S_{};
+  std::array<double, kMax> rhs_{};
   std::uint64_t stamp_ = 0, mark_ = 0;
   bool exact_valid_ = true;
   double threshold_factor_ = 1.0;
