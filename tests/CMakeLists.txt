@@ -4,8 +4,14 @@ include(GoogleTest)
 
 # canyon_add_test(<name> <sources...>): one GoogleTest executable, its tests registered with ctest.
 # Tests find bundled data through CANYON_DATA_DIR and shared test helpers under tests/support.
+# The sources of one executable are compiled as one translation unit (a unity build): canyon is
+# header-only, so every test file that runs the optimizer, a reader or a method compiles that code
+# again; one unit per executable compiles it once. Measured in session 3 (clang 14, -O1 -g1, ASan +
+# UBSan, CPU seconds of the compiler): core_test 73.6 s as 3 units -> 40.0 s as one, smoother_test
+# 168.9 s as 2 units -> 70.8 s as one. Test files must therefore not define the same helper twice.
 function(canyon_add_test name)
   add_executable(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${name} PRIVATE canyon::canyon canyon_dev_flags GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE CANYON_DATA_DIR="${CANYON_DATA_DIR}")

@@ -26,14 +26,15 @@
 #include "canyon/methods/evaluation.hpp"
 #include "canyon/methods/prepare.hpp"
 #include "canyon/methods/run_method.hpp"
+#include "test_data.hpp"
 
 namespace {
+using canyon::test::kData;
 
 using namespace canyon;
 using methods::Method;
 using methods::SolutionStatus;
 
-const std::string kData = CANYON_DATA_DIR;
 constexpr std::int64_t kFirstEpochNanos = 12345000000000;  // TimeNanos of the campus log's first Raw epoch
 // elapsedRealtimeNanos of the sensor sample at that time (another clock: utcTimeMillis maps both)
 constexpr std::int64_t kFirstEpochElapsedNanos = 12340000000000;

@@ -1,9 +1,5 @@
 # SPDX-License-Identifier: MIT
-canyon_add_test(gnss_time_test time_test.cpp)
-canyon_add_test(gnss_satellite_test satellite_test.cpp)
-canyon_add_test(gnss_frames_test frames_test.cpp)
-canyon_add_test(gnss_ephemeris_test ephemeris_test.cpp)
-canyon_add_test(gnss_atmosphere_test atmosphere_test.cpp)
-canyon_add_test(gnss_rinex_nav_test rinex_nav_test.cpp)
-canyon_add_test(gnss_sp3_test sp3_test.cpp)
-canyon_add_test(gnss_pseudorange_model_test pseudorange_model_test.cpp)
+# One executable for the GNSS layer (time, satellites, frames, ephemerides, atmosphere, RINEX nav,
+# SP3, pseudorange model): the ctest names are the GoogleTest names, e.g. Ephemeris.*.
+canyon_add_test(gnss_test time_test.cpp satellite_test.cpp frames_test.cpp ephemeris_test.cpp atmosphere_test.cpp
+                rinex_nav_test.cpp sp3_test.cpp pseudorange_model_test.cpp)

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include "test_data.hpp"
+#include "canyon/gnss/constants.hpp"
 
 using canyon::ParseError;
 using canyon::gnss::System;
@@ -21,12 +23,9 @@ using canyon::io::parse_android_gnss_log;
 using canyon::io::read_android_gnss_log;
 
 namespace {
+using canyon::test::kData;
+using canyon::test::kMillimetre;
 
-const std::string kData = CANYON_DATA_DIR;
-constexpr double kC = 299792458.0;
-// Millimetre: the agreement asked of the pseudorange construction. Integer-ns arithmetic leaves only
-// double rounding of a ~2e7 m value (~4e-9 m), so 1 mm is generous for same-definition comparisons.
-constexpr double kMillimetre = 1e-3;
 
 // Independent count of records per type: first comma-separated field of every non-comment line.
 std::map<std::string, std::size_t> count_records(const std::string& path) {
@@ -113,7 +112,7 @@ TEST(AndroidGnssLogger, PseudorangeRolloversAllSystems) {
   constexpr long long kNs = 1000000000LL, kWeek = 604800LL * kNs, kDay = 86400LL * kNs;
   const long long full_bias = -1303768821813692247LL;  // any value; TimeNanos chosen to give t_rx
   const long long tau_ns = 72123456;                     // 72.123456 ms travel time
-  const double expected = tau_ns * 1e-9 * kC;
+  const double expected = tau_ns * 1e-9 * canyon::gnss::kSpeedOfLight_mps;
   canyon::io::AndroidLogOptions o;
   // Receive times just after a GPS week start (t_tx in the previous week) and mid-week.
   for (long long t_rx : {2155LL * kWeek + 30000000LL, 2155LL * kWeek + 3 * kDay + 123456789LL}) {
@@ -140,7 +139,7 @@ TEST(AndroidGnssLogger, PseudorangeRolloversAllSystems) {
     // Sub-nanosecond BiasNanos and TimeOffsetNanos enter with their signs: t_rx + toff - bias.
     const auto r = android_pseudorange(System::GPS, st::kCodeLock | st::kTowDecoded, time_nanos, full_bias, 0.25, 0.75,
                                        mod(t_tx, kWeek), 10.0, o);
-    EXPECT_NEAR(r.pseudorange_m, (tau_ns + 0.5) * 1e-9 * kC, 1e-6);
+    EXPECT_NEAR(r.pseudorange_m, (tau_ns + 0.5) * 1e-9 * canyon::gnss::kSpeedOfLight_mps, 1e-6);
     // State bits that leave the time ambiguous are rejected with the right reason.
     EXPECT_EQ(*android_pseudorange(System::GPS, st::kCodeLock, time_nanos, full_bias, 0, 0, 0, 10, o).rejected,
               AndroidReject::kTimeOfWeekUnknown);
@@ -182,8 +181,8 @@ TEST(AndroidGnssLogger, VersionsSensorsAndFields) {
     EXPECT_EQ(s.sat.to_string(), "G02");
     EXPECT_DOUBLE_EQ(s.cn0_dbhz, 31.6);
     EXPECT_DOUBLE_EQ(s.pseudorange_rate_mps, -384.09503173828125);
-    EXPECT_NEAR(s.doppler_hz, 384.09503173828125 / (kC / 1575.42e6), 1e-9);
-    EXPECT_NEAR(s.pseudorange_sigma_m, 13e-9 * kC, 1e-9);
+    EXPECT_NEAR(s.doppler_hz, 384.09503173828125 / (canyon::gnss::kSpeedOfLight_mps / 1575.42e6), 1e-9);
+    EXPECT_NEAR(s.pseudorange_sigma_m, 13e-9 * canyon::gnss::kSpeedOfLight_mps, 1e-9);
     EXPECT_EQ(a.extras[0].received_sv_time_ns, 422785326362991);
     EXPECT_EQ(a.extras[0].time_nanos, 72076939000000);
     EXPECT_TRUE(std::isnan(a.extras[0].agc_db));  // 1.4 logs have no AgcDb
@@ -366,7 +365,7 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGoogleWorkedExample) {
     EXPECT_EQ(dev % 64, 0);          // double-precision rounding steps of the sheet
     EXPECT_LE(std::llabs(dev), 512);  // at most two 256-ns ulps
     max_sheet_dev_ns = std::max(max_sheet_dev_ns, std::llabs(dev));
-    const double expected_m = static_cast<double>(trx_exact - csv.integer(c_ttx)) * 1e-9 * kC;
+    const double expected_m = static_cast<double>(trx_exact - csv.integer(c_ttx)) * 1e-9 * canyon::gnss::kSpeedOfLight_mps;
     const double got = ours.at({tn, sv});
     if (std::isfinite(got)) {
       EXPECT_NEAR(got, expected_m, kMillimetre);
@@ -414,8 +413,8 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGsdc2023RawPseudorangeMeters) {
       if (!std::isfinite(diff[i])) continue;
       if (!std::isfinite(first)) {
         first = diff[i];
-        const double ns = first / kC * 1e9;
-        EXPECT_NEAR(ns, std::round(ns), kMillimetre / kC * 1e9) << "epoch " << e;
+        const double ns = first / canyon::gnss::kSpeedOfLight_mps * 1e9;
+        EXPECT_NEAR(ns, std::round(ns), kMillimetre / canyon::gnss::kSpeedOfLight_mps * 1e9) << "epoch " << e;
         continue;
       }
       EXPECT_NEAR(diff[i], first, kMillimetre) << a.log.signals[i].sat.to_string();

@@ -13,6 +13,8 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include "test_data.hpp"
+#include "canyon/gnss/constants.hpp"
 
 using canyon::ParseError;
 using canyon::gnss::GpsTime;
@@ -20,9 +22,8 @@ using canyon::gnss::System;
 using namespace canyon::io;
 
 namespace {
-const std::string kData = CANYON_DATA_DIR;
-constexpr double kC = 299792458.0;
-constexpr double kMillimetre = 1e-3;  // same-definition pseudorange agreement asked of the readers
+using canyon::test::kData;
+using canyon::test::kMillimetre;
 
 std::size_t count_data_lines(const std::string& path) {  // lines after the header, non-empty
   std::ifstream in(path);
@@ -47,8 +48,8 @@ std::size_t check_common_mode(const canyon::gnss::ObservationLog& log, const std
       if (!std::isfinite(d)) continue;
       if (!std::isfinite(first)) {
         first = d;
-        const double ns = d / kC * 1e9;
-        EXPECT_NEAR(ns, std::round(ns), kMillimetre / kC * 1e9);
+        const double ns = d / canyon::gnss::kSpeedOfLight_mps * 1e9;
+        EXPECT_NEAR(ns, std::round(ns), kMillimetre / canyon::gnss::kSpeedOfLight_mps * 1e9);
         continue;
       }
       EXPECT_NEAR(d, first, kMillimetre) << log.signals[i].sat.to_string() << " " << log.signals[i].code.to_string();

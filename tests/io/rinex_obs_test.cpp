@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include "test_data.hpp"
 
 using canyon::ParseError;
 using canyon::gnss::GpsTime;
@@ -26,8 +27,8 @@ using canyon::io::read_rinex_obs;
 using canyon::io::RinexObsFile;
 
 namespace {
+using canyon::test::kData;
 
-const std::string kData = CANYON_DATA_DIR;
 
 // Independent count of lines starting with `prefix` (the "grep -c" of the test).
 std::size_t count_lines_starting_with(const std::string& path, const std::string& prefix) {

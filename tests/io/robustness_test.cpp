@@ -17,10 +17,11 @@
 #include <functional>
 #include <random>
 #include <string>
+#include "test_data.hpp"
 
 namespace {
+using canyon::test::kData;
 
-const std::string kData = CANYON_DATA_DIR;
 #ifndef CANYON_ROBUSTNESS_SCALE  // -DCANYON_ROBUSTNESS_SCALE=10 for a longer hunt
 #define CANYON_ROBUSTNESS_SCALE 1
 #endif

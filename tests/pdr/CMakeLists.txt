@@ -1,5 +1,3 @@
 # SPDX-License-Identifier: MIT
-canyon_add_test(pdr_components_test components_test.cpp)
-canyon_add_test(pdr_synthetic_test synthetic_test.cpp)
-canyon_add_test(pdr_walk_test walk_test.cpp)
-canyon_add_test(pdr_readers_test readers_test.cpp)
+# One executable for the PDR pipeline (components, synthetic walks, the real walk, IMU readers).
+canyon_add_test(pdr_test components_test.cpp synthetic_test.cpp walk_test.cpp readers_test.cpp)

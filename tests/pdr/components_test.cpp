@@ -15,12 +15,13 @@
 #include "canyon/pdr/orientation.hpp"
 #include "canyon/pdr/pdr_track.hpp"
 #include "canyon/pdr/stride_length.hpp"
+#include "test_data.hpp"
 
 using namespace canyon;
 using namespace canyon::pdr;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
+using canyon::test::kDeg;
 const Eigen::Vector3d kUpG(0.0, 0.0, 9.80665);
 const Eigen::Vector3d kFieldEnu(0.0, 20.0, -40.0);  // 20 uT north, 40 uT down (mid northern latitudes)
 }  // namespace

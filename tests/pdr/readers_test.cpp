@@ -11,11 +11,12 @@
 #include "canyon/io/imu_csv.hpp"
 #include "canyon/io/rtklib_pos.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
+#include "test_data.hpp"
 
 using namespace canyon;
 
 namespace {
-const std::string kData = CANYON_DATA_DIR;
+using canyon::test::kData;
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;

@@ -10,6 +10,7 @@
 
 #include "canyon/pdr/pdr_pipeline.hpp"
 #include "synthetic_walk.hpp"
+#include "test_data.hpp"
 
 using canyon::pdr::HeadingReference;
 using canyon::pdr::HeadingSource;
@@ -17,8 +18,8 @@ using canyon::pdr::PdrPipeline;
 using canyon::pdr::test::SyntheticWalk;
 
 namespace {
+using canyon::test::kDeg;
 
-constexpr double kDeg = M_PI / 180.0;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
