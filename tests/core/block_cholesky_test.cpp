@@ -3,6 +3,7 @@
 // several structures (chains of blocks, random couplings, a dense one), with and without relaxed
 // amalgamation, repeated factorisations, and the columns it reports as not determined.
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -173,4 +174,22 @@ TEST(BlockCholesky, RefusesOrderingsItDoesNotApply) {
   EXPECT_THROW(BlockCholeskySolver(Ordering::Metis), Error);
   EXPECT_NO_THROW(BlockCholeskySolver(Ordering::BlockAmd));
   EXPECT_NO_THROW(BlockCholeskySolver(Ordering::Natural));
+}
+
+TEST(BlockCholesky, EmptyMatrixAndMissingDiagonal) {
+  BlockCholeskySolver s(Ordering::Natural);
+  const int colptr0[1] = {0};
+  s.analyze(SymmetricCsc{0, colptr0, nullptr, nullptr});
+  EXPECT_EQ(s.num_supernodes(), 0);
+  EXPECT_TRUE(s.factorize(SymmetricCsc{0, colptr0, nullptr, nullptr}).ok);
+  // 2 × 2 with H(0, 1) but no H(1, 1): refused by name, not read out of bounds.
+  const int colptr[3] = {0, 1, 2};
+  const int rowidx[2] = {0, 0};
+  const double values[2] = {4.0, 1.0};
+  try {
+    s.analyze(SymmetricCsc{2, colptr, rowidx, values});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("column 1"), std::string::npos) << e.what();
+  }
 }

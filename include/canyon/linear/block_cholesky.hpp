@@ -98,7 +98,7 @@ class BlockCholeskySolver final : public LinearSolver {
         }
         true_nnz = nnz_s;
       }
-      merged.push_back(n);
+      if (nf > 0) merged.push_back(n);
       first_.swap(merged);
       for (int s = 0; s + 1 < static_cast<int>(first_.size()); ++s)
         for (int j = first_[s]; j < first_[s + 1]; ++j) super_of_[j] = s;
@@ -142,7 +142,7 @@ class BlockCholeskySolver final : public LinearSolver {
     // 5. Where each entry H(i, j), i ≤ j, goes: L(j, i), in the panel of i's supernode.
     const int nnz = A.nnz();
     amap_.resize(nnz);
-    diag_pos_.resize(n);
+    diag_pos_.assign(n, -1);
     for (int j = 0; j < n; ++j)
       for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p) {
         const int i = A.rowidx[p];
@@ -151,6 +151,10 @@ class BlockCholeskySolver final : public LinearSolver {
         amap_[p] = px_[s] + static_cast<long>(i - first_[s]) * nr + position(s, j);
         if (i == j) diag_pos_[j] = p;
       }
+    for (int j = 0; j < n; ++j)
+      if (diag_pos_[j] < 0)
+        throw Error("canyon: block_cholesky needs every diagonal entry in the pattern (column " + std::to_string(j) +
+                    " has none)");
     // 6. Updates: the rows of supernode s below its columns fall, in runs, into the columns of
     //    ancestor supernodes t; run [q0, q0 + g) updates g columns of t, on the rows q0.. of s,
     //    whose positions in t's row list are stored in rel_.
