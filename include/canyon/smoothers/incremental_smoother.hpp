@@ -9,8 +9,9 @@
 /// variables come last, so a new epoch changes only the last rows of L — exactly the part an
 /// up-looking Cholesky recomputes from the rows above it, which are kept. Each update therefore
 ///  1. relinearises the variables whose linearisation point moved by more than a per-kind threshold
-///     (fluid relinearisation): their factors' old terms are subtracted from H and g, the factors are
-///     linearised again at the new point (robust-kernel weights refreshed) and added back;
+///     (fluid relinearisation): their factors are linearised again at the new point (robust-kernel
+///     weights refreshed); a node most of whose factors moved has its blocks of H and g re-assembled
+///     from scratch, elsewhere the factors' old terms are subtracted and the new ones added;
 ///  2. adds the new factors' terms;
 ///  3. recomputes, in elimination order, the rows of L whose column of H changed and their ancestors
 ///     in the elimination tree (for a chain: the last one or two epochs), each row by a sparse block
@@ -115,13 +116,15 @@ inline void sub_ab(double* C, int ldc, const double* A, int lda, const double* B
     }
   }
 }
-/// X (d × n) ← L⁻¹ X for lower-triangular L (d × d).
+/// X (d × n) ← L⁻¹ X for lower-triangular L (d × d, d ≤ 64).
 inline void solve_lower(const double* L, int d, double* X, int n) {
+  double inv[64];
+  for (int i = 0; i < d; ++i) inv[i] = 1.0 / L[static_cast<std::ptrdiff_t>(i) * d + i];
   for (int j = 0; j < n; ++j) {
     double* x = X + static_cast<std::ptrdiff_t>(j) * d;
     for (int i = 0; i < d; ++i) {
       const double* l = L + static_cast<std::ptrdiff_t>(i) * d;
-      const double xi = x[i] / l[i];
+      const double xi = x[i] * inv[i];
       x[i] = xi;
       for (int r = i + 1; r < d; ++r) x[r] -= l[r] * xi;
     }
@@ -204,8 +207,9 @@ class IncrementalSmoother {
                     " was marginalised already and cannot be added again");
     }
     {
-      std::vector<std::uint8_t> touched_new(new_values.slots().size(), 0);
-      std::vector<RawKey> keys;
+      std::vector<std::uint8_t>& touched_new = touched_new_;  // scratch kept between updates
+      touched_new.assign(new_values.slots().size(), 0);
+      std::vector<RawKey>& keys = keys_;
       for (const auto& store : new_factors.stores()) {
         if (!store) continue;
         keys.resize(store->arity());  // the largest arity of the store
@@ -698,6 +702,17 @@ class IncrementalSmoother {
       const std::size_t dk = static_cast<std::size_t>(nk.dim);
       double* H = nk.Hkk.data();
       double* g = nk.g.data();
+      if (R == 1) {  // pseudorange, Doppler: G = sign · a aᵀ
+        const double sb = sign * b_[0];
+        for (int j = 0; j < D; ++j) {
+          const double sa = sign * A[j];
+          g[pos[j]] += sb * A[j];
+          double* col = H + pos[j] * dk;
+          for (int i = 0; i < D; ++i) col[pos[i]] += sa * A[i];
+        }
+        mark_changed(k);
+        return;
+      }
       for (int j = 0; j < D; ++j) {
         const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
         double s = 0.0;
@@ -1148,6 +1163,7 @@ class IncrementalSmoother {
   std::vector<const double*> ptrs_;
   std::vector<const Var*> blk_;
   std::vector<RawKey> keys_;
+  std::vector<std::uint8_t> touched_new_;
   std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_;
   std::vector<FactorRef> relin_factors_, reassembly_factors_;
   std::vector<std::uint64_t> reassembled_;
