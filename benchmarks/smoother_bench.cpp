@@ -10,8 +10,9 @@
 // ClockBias, 20 pseudoranges and 20 Dopplers (Huber, 10 % NLOS-like outliers), CV, SMM and clock
 // factors to the previous epoch. Thresholds as methods/streaming.hpp: 0.5 m (position, clock bias),
 // 0.05 m/s (velocity, drift). Each benchmark reports the median, p95, p99 and maximum of the timed
-// updates (counters median_us, p95_us, p99_us, max_us) and the memory held (rss_mb after building
-// the history). Building the history is not timed.
+// updates (counters median_us, p95_us, p99_us, max_us), the memory held (rss_mb after building
+// the history) and, for smoother_update, the heap allocations (operator new, counted by
+// alloc_counter.hpp) per update. Building the history is not timed.
 
 #include <benchmark/benchmark.h>
 
@@ -25,6 +26,7 @@
 #include <vector>
 
 #include "canyon/smoothers/fixed_lag_smoother.hpp"
+#include "alloc_counter.hpp"
 #include "canyon/solvers/optimizer.hpp"
 #include "streaming_chain.hpp"
 
@@ -69,18 +71,22 @@ void run_updates(benchmark::State& state, Smoother& sm, test::StreamingChain& ch
   state.counters["rss_mb"] = rss_mb();
   std::vector<double> us;
   us.reserve(kTimedUpdates);
+  long allocs = 0;
   for (auto _ : state) {
     for (int k = 0; k < kTimedUpdates; ++k) {
       test::StreamingEpoch e = chain.next();
       const double t = static_cast<double>(chain.epochs() - 1);
+      const long a0 = bench::allocation_count().load();
       const auto t0 = std::chrono::steady_clock::now();
       sm.update(std::move(e.factors), e.values, t);
       const auto t1 = std::chrono::steady_clock::now();
+      allocs += bench::allocation_count().load() - a0;
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
     state.SetIterationTime(std::accumulate(us.begin(), us.end(), 0.0) * 1e-6 / kTimedUpdates);
   }
   report(state, us);
+  state.counters["allocs_per_update"] = static_cast<double>(allocs) / kTimedUpdates;
 }
 
 void BM_IncrementalUpdate(benchmark::State& state) {
