@@ -170,10 +170,10 @@ TEST(BlockCholesky, ReportsEveryUndeterminedColumnInOneFactorisation) {
 }
 
 TEST(BlockCholesky, RefusesOrderingsItDoesNotApply) {
-  EXPECT_THROW(BlockCholeskySolver(Ordering::Amd), Error);
-  EXPECT_THROW(BlockCholeskySolver(Ordering::Metis), Error);
-  EXPECT_NO_THROW(BlockCholeskySolver(Ordering::BlockAmd));
-  EXPECT_NO_THROW(BlockCholeskySolver(Ordering::Natural));
+  EXPECT_THROW((void)BlockCholeskySolver(Ordering::Amd), Error);
+  EXPECT_THROW((void)BlockCholeskySolver(Ordering::Metis), Error);
+  EXPECT_NO_THROW((void)BlockCholeskySolver(Ordering::BlockAmd));
+  EXPECT_NO_THROW((void)BlockCholeskySolver(Ordering::Natural));
 }
 
 TEST(BlockCholesky, EmptyMatrixAndMissingDiagonal) {

@@ -2,6 +2,8 @@
 // Solver tests: closed-form linear problems, a nonlinear localisation, robust kernels, backend
 // agreement, rank-deficiency messages and structural changes between solves.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Dense>
@@ -18,6 +20,7 @@ struct LinearProblem {
   FactorGraph graph;
   Values initial;
   Eigen::VectorXd closed_form;  // stacked (x0, x1, ...) solution of the weighted LS problem
+  double lambda_min = 0;        // smallest eigenvalue of the information matrix AᵀA
 };
 
 // A random chain of 3-D points with full-covariance priors and between factors. The closed form
@@ -66,6 +69,7 @@ LinearProblem make_linear_problem(int n, unsigned seed) {
     b.segment(3 * k, 3) = rows_b[k];
   }
   p.closed_form = A.colPivHouseholderQr().solve(b);
+  p.lambda_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A.transpose() * A).eigenvalues().minCoeff();
   return p;
 }
 
@@ -91,12 +95,17 @@ TEST_P(BackendTest, LinearGaussianMatchesClosedForm) {
   EXPECT_LE(sum.iterations.size(), 3u) << sum.report();
   const Eigen::VectorXd x = stacked(v, 60);
   EXPECT_LT((x - p.closed_form).cwiseAbs().maxCoeff(), 1e-9) << to_string(type) << "/" << to_string(ordering);
-  // LM reaches the same minimum.
+  // LM reaches the same minimum, as far as a cost comparison can tell: LM accepts a step only if
+  // the computed cost F decreases, and F is known to a few ulps, so near x* (F − F* = ½ δᵀHδ) it
+  // cannot resolve an error δ below √(2 k ε F* / λ_min(H)). Observed: 2.4e-8 with clang -O1, < 1e-9
+  // with gcc -O3, against a bound of 1.3e-6 (k = 16 ulps, λ_min = 0.032, F* = 7.38) for this chain.
   Values v2 = p.initial;
   s.relative_cost_tolerance = 1e-15;
   s.step_tolerance = 1e-14;
-  Optimizer(OptimizerType::LevenbergMarquardt, s).optimize(p.graph, v2);
-  EXPECT_LT((stacked(v2, 60) - p.closed_form).cwiseAbs().maxCoeff(), 1e-9);
+  const auto lm = Optimizer(OptimizerType::LevenbergMarquardt, s).optimize(p.graph, v2);
+  const double resolvable =
+      std::sqrt(2.0 * 16.0 * std::numeric_limits<double>::epsilon() * lm.final_cost / p.lambda_min);
+  EXPECT_LT((stacked(v2, 60) - p.closed_form).cwiseAbs().maxCoeff(), resolvable) << to_string(type) << "/" << to_string(ordering);
 }
 
 INSTANTIATE_TEST_SUITE_P(
