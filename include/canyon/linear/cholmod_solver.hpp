@@ -19,7 +19,7 @@ namespace canyon {
 class CholmodSolver final : public LinearSolver {
  public:
   enum class Mode { Auto, Supernodal, Simplicial };
-  CholmodSolver(Mode mode, Ordering ordering) : mode_(mode), ordering_(ordering) {
+  CholmodSolver(Mode mode, Ordering ordering) : mode_(mode) {
     cholmod_start(&c_);
     c_.print = 0;              // canyon reports problems itself
     c_.error_handler = nullptr;
@@ -185,7 +185,6 @@ class CholmodSolver final : public LinearSolver {
   }
 
   Mode mode_;
-  Ordering ordering_;
   cholmod_common c_{};
   cholmod_sparse A_{};
   cholmod_dense B_{};
