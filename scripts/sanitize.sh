@@ -1,30 +1,35 @@
 #!/usr/bin/env bash
-# Tests under AddressSanitizer + UndefinedBehaviorSanitizer (CANYON_SANITIZE=ON; the readers, fuzz
-# replays and engine by default, everything with SANITIZE_TARGETS=all; no benchmarks); any
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CANYON_SANITIZE=ON): every
+# test executable and the `canyon` tool (the tool tests run the sanitized binary), no benchmarks. Any
 # sanitizer report fails the test that triggered it (-fno-sanitize-recover, halt_on_error). Then,
 # unless FUZZ_SECONDS=0, a short smoke run of every libFuzzer target (scripts/fuzz.sh, clang).
-# Called by .ci/run after scripts/test.sh. Environment: BUILD (default build-asan), FUZZ_SECONDS
-# (per target, default 0: no fuzzing), FUZZ_BUILD (default build-fuzz).
-# -O1 -g1: sanitizer builds of Eigen-heavy tests at -O3 take much longer to compile for little gain in
-# run time; line tables are enough for the reports' stack traces. No -Werror here: with
-# -fsanitize GCC 12 gives false maybe-uninitialized warnings (std::optional<Eigen::Vector3d> copies in
-# tests/pdr); the normal build (scripts/test.sh) is where warnings are judged.
+# Called by .ci/run after scripts/test.sh. Environment: BUILD (default build-asan), SANITIZE_CXX
+# (default clang++ when installed, else g++), SANITIZE_TARGETS (default all; or a list of test
+# executables, e.g. "core_test solver_test", which then run directly with the fuzz replays),
+# FUZZ_SECONDS (per target, default 0: no fuzzing), FUZZ_BUILD (default build-fuzz).
+# clang by default: the same sanitized -O1 -g1 translation unit costs about 0.6 times the CPU under
+# clang 14 that it does under GCC 12 (tests/methods/ekf_test.cpp: 33.1 s against 52.5 s, measured in
+# session 3 with each build's compile command), which is what keeps the whole suite inside CI's
+# budget. -O1 -g1 (line tables): enough for the reports' stack traces; -O3 compiles much longer for
+# little gain in run time. No -Werror here (warnings are judged in the normal build, scripts/test.sh):
+# with -fsanitize, GCC 12 gives false maybe-uninitialized warnings on std::optional<Eigen::Vector3d>.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build-asan}
 FUZZ_SECONDS=${FUZZ_SECONDS:-0}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" \
-      -DCANYON_SANITIZE=ON -DCANYON_WARNINGS_AS_ERRORS=OFF \
-      -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=OFF -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
-# Which test executables: on CI (2 cores, 20-minute budget) the parsers and the engine — every reader
-# (RINEX obs/nav, SP3, GnssLogger, GSDC, CSV, smartLoc, IMU), the fuzz replays of the seed corpora and
-# regressions, the factor-graph core, solvers and smoothers. A sanitized build of all test executables
-# and the tool was 16 % done after 8 minutes of a CI run at e232fc6 (about 50 minutes extrapolated), so
-# the whole suite runs under sanitizers with SANITIZE_TARGETS=all (locally; docs/reliability.md).
-DEFAULT_TARGETS="io_csv_test io_rinex_obs_test io_android_gnss_logger_test io_gsdc_test io_robustness_test
-  gnss_rinex_nav_test gnss_sp3_test gnss_time_test berlin_smartloc_test pdr_readers_test core_test solver_test
-  smoother_test factors_test"
-TARGETS=${SANITIZE_TARGETS:-$DEFAULT_TARGETS}
+if [ -z "${SANITIZE_CXX:-}" ]; then
+  if command -v clang++ > /dev/null; then SANITIZE_CXX=clang++; else SANITIZE_CXX=g++; fi
+fi
+case $SANITIZE_CXX in *clang*) SANITIZE_CC=clang ;; *) SANITIZE_CC=gcc ;; esac
+TARGETS=${SANITIZE_TARGETS:-all}
+if [ -f "$BUILD/CMakeCache.txt" ] && ! grep -q "^CMAKE_CXX_COMPILER:.*$(command -v "$SANITIZE_CXX")\$" "$BUILD/CMakeCache.txt"; then
+  echo "sanitize: $BUILD was configured with another compiler than $SANITIZE_CXX; remove it or set BUILD" >&2
+  exit 2
+fi
+CXX=$SANITIZE_CXX CC=$SANITIZE_CC cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
+      -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" -DCANYON_SANITIZE=ON -DCANYON_WARNINGS_AS_ERRORS=OFF \
+      -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
+echo "sanitize: $SANITIZE_CXX, targets: $TARGETS"
 start=$SECONDS
 if [ "$TARGETS" = all ]; then
   cmake --build "$BUILD" -j2
@@ -37,7 +42,10 @@ else
 fi
 echo "sanitize: build $((SECONDS - start)) s"
 start=$SECONDS
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}
+# detect_stack_use_after_return is off by default: it makes the tests 1.5 times slower (tool.run_outputs
+# 15.7 s with it, 10.1 s without, same load, session 3), which CI's budget cannot spare. Use after scope
+# (clang's default) stays on; ASAN_OPTIONS=...:detect_stack_use_after_return=1 adds the check locally.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 if [ "$TARGETS" = all ]; then
   ctest --test-dir "$BUILD" --output-on-failure -j2 --timeout 900
@@ -49,7 +57,7 @@ else
   done
   ctest --test-dir "$BUILD" --output-on-failure -j2 --timeout 900 -R '^fuzz_replay\.'
 fi
-echo "sanitize: the selected tests passed under ASan + UBSan (run $((SECONDS - start)) s)"
+echo "sanitize: the tests ($TARGETS) passed under ASan + UBSan (run $((SECONDS - start)) s)"
 
 if [ "$FUZZ_SECONDS" -gt 0 ]; then
   if command -v clang++ > /dev/null; then

@@ -8,13 +8,16 @@ if(TARGET canyon_tool)
     add_test(NAME tool.${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${_pixel5} ${CMAKE_CURRENT_BINARY_DIR}/out_${_case})
-    set_tests_properties(tool.${_case} PROPERTIES TIMEOUT 600)
+    set_tests_properties(tool.${_case} PROPERTIES TIMEOUT 600 COST 50)
   endforeach()
   # canyon run --stream (incremental and fixed-lag smoothers)
   foreach(_case dense_urban_incremental dense_urban_fixed_lag pixel5_incremental bad_input)
     add_test(NAME tool.stream_${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${_pixel5} ${CMAKE_CURRENT_BINARY_DIR}/out_stream_${_case})
-    set_tests_properties(tool.stream_${_case} PROPERTIES TIMEOUT 600)
+    set_tests_properties(tool.stream_${_case} PROPERTIES TIMEOUT 600 COST 50)
   endforeach()
+  # ctest -j2 starts the costliest tests first; without this a fresh build (no cost data yet) could
+  # start the longest test, the Pixel 5 streaming run, last and leave one core idle while it runs.
+  set_tests_properties(tool.stream_pixel5_incremental PROPERTIES COST 500)
 endif()
