@@ -41,7 +41,7 @@ class AutoDiffFactor : public Factor<AutoDiffFactor<Derived, R, Vars...>, R, Var
   Residual evaluate_error(const typename Vars::Vector&... x, Args*... H) const {
     static_assert(sizeof...(Args) == sizeof...(Vars));
     const Derived& self = static_cast<const Derived&>(*this);
-    if (((H == nullptr) && ...)) return self.error(x...);
+    if ((!H && ...)) return self.error(x...);
     // Seed: variable i's component k is independent direction offset_i + k.
     auto seeded = seed(std::index_sequence_for<Vars...>{}, x...);
     const Eigen::Matrix<Dual, R, 1> e = std::apply([&](const auto&... xd) { return self.error(xd...); }, seeded);
