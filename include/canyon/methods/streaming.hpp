@@ -21,8 +21,9 @@
 /// Relinearisation thresholds: 0.5 m for positions and clock biases, 0.05 m/s for velocities and
 /// drift. They are a fraction of the measurement noise (pseudorange σ of metres), below which the
 /// only nonlinearity that matters here — the robust kernel's weights — does not change; finish()
-/// at the end relinearises with thresholds a thousand times smaller (0.5 mm), up to 200 rounds, so the final track is the
-/// batch optimum of the same graph (tests/methods/streaming_test.cpp).
+/// at the end relinearises with thresholds a thousand times smaller (0.5 mm), up to 200 rounds, so
+/// the final track is the batch optimum of the same graph (`canyon run --stream --check-batch`,
+/// tests/tool/stream_test.sh).
 
 #include <algorithm>
 #include <chrono>
