@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 #include "test_data.hpp"
 #include "canyon/gnss/constants.hpp"
 
@@ -102,6 +103,82 @@ TEST(AndroidGnssLogger, MillisecondAmbiguityResolvedWithL1) {
   const AndroidLog b = read_android_gnss_log(kData + "/gnss-compare-mi8-static/mi8_excerpt_first2000lines.txt", off);
   EXPECT_EQ(b.raw_report.total[int(AndroidReject::kMsecAmbiguous)],
             a.raw_report.total[int(AndroidReject::kMsecAmbiguous)] + a.raw_report.msec_ambiguities_resolved);
+}
+
+// A row that fails to parse after its pseudorange was found millisecond-ambiguous must leave nothing
+// behind when skipped: no rejection count and no pending resolution pointing at a measurement that was
+// never stored (fuzz_android_log found the second as a heap overflow: the candidate's index then
+// pointed past the last measurement, or at the next row's). The Mi 8 excerpt's first L5 row with
+// STATE_MSEC_AMBIGUOUS gets an unparsable AgcDb; the result must be the clean file's minus that row.
+TEST(AndroidGnssLogger, SkippedAmbiguousRowLeavesNoCandidate) {
+  const std::string path = kData + "/gnss-compare-mi8-static/mi8_excerpt_first2000lines.txt";
+  const std::string text = canyon::io::read_text_file(path);
+  std::vector<std::string> lines;
+  for (std::size_t pos = 0; pos < text.size();) {
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string::npos) e = text.size();
+    lines.push_back(text.substr(pos, e - pos));
+    pos = e + 1;
+  }
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::size_t b = 0;
+    for (std::size_t i = 0; i <= l.size(); ++i)
+      if (i == l.size() || l[i] == ',') f.push_back(l.substr(b, i - b)), b = i + 1;
+    return f;
+  };
+  int c_state = -1, c_freq = -1, c_agc = -1;
+  std::size_t target = 0;
+  for (std::size_t i = 0; i < lines.size() && target == 0; ++i) {
+    auto f = split(lines[i]);
+    if (f[0] == "# Raw") {
+      for (std::size_t k = 0; k < f.size(); ++k) {
+        if (f[k] == "State") c_state = int(k);
+        if (f[k] == "CarrierFrequencyHz") c_freq = int(k);
+        if (f[k] == "AgcDb") c_agc = int(k);
+      }
+    } else if (f[0] == "Raw" && c_state >= 0 && c_freq >= 0 && c_agc >= 0) {
+      const long state = std::stol(f[std::size_t(c_state)]);
+      const double fc = std::stod(f[std::size_t(c_freq)]);
+      if ((state & long(canyon::io::android_state::kMsecAmbiguous)) && std::fabs(fc - 1176.45e6) < 1e5) {
+        f[std::size_t(c_agc)] = "x";
+        std::string joined;
+        for (std::size_t k = 0; k < f.size(); ++k) joined += (k ? "," : "") + f[k];
+        lines[i] = joined;
+        target = i + 1;  // 1-based line number
+      }
+    }
+  }
+  ASSERT_GT(target, 0u) << "no ambiguous L5 row in " << path;
+  std::string corrupted;
+  for (const auto& l : lines) corrupted += l + "\n";
+
+  canyon::io::AndroidLogOptions o;
+  o.skip_malformed_rows = true;
+  const AndroidLog clean = parse_android_gnss_log(text, path, o);
+  const AndroidLog a = parse_android_gnss_log(corrupted, path, o);
+  ASSERT_EQ(a.malformed_rows.size(), 1u);
+  EXPECT_EQ(a.malformed_rows[0].line(), target);
+  EXPECT_EQ(a.malformed_rows[0].field(), "AgcDb");
+  EXPECT_EQ(a.raw_report.measurements + 1, clean.raw_report.measurements);
+  EXPECT_EQ(a.log.signals.size() + 1, clean.log.signals.size());
+  // The skipped row was either resolved or counted as ambiguous in the clean file; neither here.
+  const auto amb = [](const AndroidLog& l) {
+    return l.raw_report.total[int(AndroidReject::kMsecAmbiguous)] + l.raw_report.msec_ambiguities_resolved;
+  };
+  EXPECT_EQ(amb(a) + 1, amb(clean));
+  EXPECT_LE(clean.raw_report.with_pseudorange - a.raw_report.with_pseudorange, 1u);
+  // Every resolved signal still agrees with its satellite's L1 (a candidate applied to the wrong
+  // measurement would not).
+  for (std::size_t e = 0; e < a.log.size(); ++e)
+    for (const auto& s : a.log.signals_of(e)) {
+      if (!(s.flags & canyon::gnss::kObsAmbiguityResolved)) continue;
+      for (const auto& r : a.log.signals_of(e)) {
+        if (r.sat == s.sat && r.code.band == '1' && r.has_pseudorange()) {
+          EXPECT_LT(std::fabs(s.pseudorange_m - r.pseudorange_m), 100.0) << s.sat.to_string();
+        }
+      }
+    }
 }
 
 // android_pseudorange on synthetic fields built from a known transmit-receive interval, for every

@@ -613,26 +613,9 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     const double time_offset_ns = rc.time_offset >= 0 && !f[rc.time_offset].empty() ? num(rc.time_offset) : 0.0;
     const double bias_ns = rc.bias >= 0 && !f[rc.bias].empty() ? num(rc.bias) : 0.0;
     if (!(std::fabs(time_offset_ns) < 1.0e9)) throw ParseError(name, cur_line, "TimeOffsetNanos", "outside (-1e9, 1e9) ns");
-    const AndroidPseudorange apr = android_pseudorange(*sys, state, time_nanos, *full_bias, bias_ns, time_offset_ns,
-                                                       rx_sv_ns, sv_unc_ns, opt);
-    std::optional<AndroidReject> why = apr.rejected;
-    if (!why) o.pseudorange_m = apr.pseudorange_m;
-    if (why && *why == AndroidReject::kMsecAmbiguous && opt.resolve_msec_ambiguity) {
-      // Keep the value with the ambiguity ignored; resolved against another signal of the same
-      // satellite once the epoch is complete (see below).
-      const AndroidPseudorange cand =
-          android_pseudorange(*sys, state & ~android_state::kMsecAmbiguous, time_nanos, *full_bias, bias_ns, time_offset_ns,
-                              rx_sv_ns, sv_unc_ns, opt);
-      if (!cand.rejected) msec_candidates.push_back({out.log.signals.size(), cand.pseudorange_m, out.log.size() - 1});
-    }
-    if (why) {
-      o.flags |= gnss::kObsPseudorangeRejected;
-      if (*why == AndroidReject::kTimeOfWeekUnknown || *why == AndroidReject::kMsecAmbiguous)
-        o.flags |= gnss::kObsPseudorangeAmbiguous;
-      reject(*why);
-    } else {
-      ++out.raw_report.with_pseudorange;
-    }
+    // Every field that can still fail to parse is read before anything is counted or queued, so that a
+    // row rejected below (skip_malformed_rows) leaves no count and no millisecond candidate behind
+    // pointing at a measurement that was never stored (found by fuzz_android_log).
     AndroidSignalExtra x;
     x.agc_db = num(rc.agc);
     x.baseband_cn0_dbhz = num(rc.bb_cn0);
@@ -643,6 +626,29 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     x.snr_db = num(rc.snr);
     x.received_sv_time_ns = rx_sv_ns;
     x.time_nanos = time_nanos;
+    std::optional<double> msec_candidate;
+    const AndroidPseudorange apr = android_pseudorange(*sys, state, time_nanos, *full_bias, bias_ns, time_offset_ns,
+                                                       rx_sv_ns, sv_unc_ns, opt);
+    std::optional<AndroidReject> why = apr.rejected;
+    if (!why) o.pseudorange_m = apr.pseudorange_m;
+    if (why && *why == AndroidReject::kMsecAmbiguous && opt.resolve_msec_ambiguity) {
+      // Keep the value with the ambiguity ignored; resolved against another signal of the same
+      // satellite once the epoch is complete (see below).
+      const AndroidPseudorange cand =
+          android_pseudorange(*sys, state & ~android_state::kMsecAmbiguous, time_nanos, *full_bias, bias_ns, time_offset_ns,
+                              rx_sv_ns, sv_unc_ns, opt);
+      if (!cand.rejected) msec_candidate = cand.pseudorange_m;
+    }
+    if (why) {
+      o.flags |= gnss::kObsPseudorangeRejected;
+      if (*why == AndroidReject::kTimeOfWeekUnknown || *why == AndroidReject::kMsecAmbiguous)
+        o.flags |= gnss::kObsPseudorangeAmbiguous;
+      reject(*why);
+    } else {
+      ++out.raw_report.with_pseudorange;
+    }
+    if (msec_candidate)
+      msec_candidates.push_back({out.log.signals.size(), *msec_candidate, out.log.size() - 1});
     out.log.add(o);
     out.extras.push_back(x);
     ++out.raw_report.measurements;
