@@ -257,6 +257,23 @@ void write_track(const std::string& path, const std::string& format, const metho
   fs::rename(tmp, path);  // a result file appears only when complete
 }
 
+/// `canyon run --truth FILE`: one line of horizontal error statistics of a track against ground truth,
+/// on stdout (`truth <label>: rmse_m=… mean_m=… max_m=… availability=… epochs=…`).
+/// The truth is read before the run (a bad file fails at once, not after a long solve).
+std::optional<io::TruthTrack> read_run_truth(const Inputs& in) {
+  if (in.truth.empty()) return std::nullopt;
+  io::TruthTrack t = io::read_truth(in.truth);
+  if (t.points.empty()) throw Error(in.truth + ": no ground-truth points");
+  return t;
+}
+void print_truth_errors(const io::TruthTrack& truth, const std::string& truth_path, const std::string& label,
+                        const std::vector<methods::EpochSolution>& solutions) {
+  const methods::ErrorStats st = methods::error_stats(solutions, truth);
+  if (st.epochs_with_truth == 0) throw Error(truth_path + ": the ground truth covers none of the solved epochs");
+  std::printf("truth %s: rmse_m=%.3f mean_m=%.3f max_m=%.3f availability=%.4f epochs=%d\n", label.c_str(), st.rmse_m,
+              st.mean_m, st.max_m, st.availability, st.epochs_with_truth);
+}
+
 /// Options of `canyon run --stream`.
 struct StreamArgs {
   bool on = false;
@@ -264,6 +281,8 @@ struct StreamArgs {
   double lag_s = 10.0;
   std::string filtered_out;
   bool check_batch = false;
+  int iterations = methods::StreamingOptions{}.iterations_per_update;
+  double threshold_scale = 1.0;
 };
 
 /// `canyon run --stream`: one smoother update per epoch; each epoch's filtered solution is written
@@ -280,7 +299,15 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   if (!(sa.lag_s > 0.0)) throw Error("--lag must be a positive number of seconds");
   opt.lag_s = sa.lag_s;
   opt.check_batch = sa.check_batch;
+  if (sa.iterations < 1) throw Error("--smoother-iterations must be >= 1");
+  opt.iterations_per_update = sa.iterations;
+  if (!(sa.threshold_scale > 0.0)) throw Error("--relin-scale must be a positive number");
+  opt.position_threshold_m *= sa.threshold_scale;
+  opt.velocity_threshold_mps *= sa.threshold_scale;
+  opt.clock_threshold_m *= sa.threshold_scale;
+  opt.drift_threshold_mps *= sa.threshold_scale;
   const methods::MethodConfig cfg = load_config(in);
+  const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
   std::unique_ptr<io::CsvWriter> filtered;
   if (!sa.filtered_out.empty()) filtered = std::make_unique<io::CsvWriter>(sa.filtered_out, methods::solution_csv_columns());
@@ -308,6 +335,10 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
                r.smoothed.solutions.size(), solved, out.c_str(), filtered ? " and " : "",
                filtered ? sa.filtered_out.c_str() : "");
   std::printf("update_us %s (%zu updates)\n", methods::update_time_summary(r.update_us).c_str(), r.update_us.size());
+  if (truth) {
+    print_truth_errors(*truth, in.truth, "filtered", r.filtered);
+    print_truth_errors(*truth, in.truth, "smoothed", r.smoothed.solutions);
+  }
   std::fprintf(stderr, "timing: read %.3f s, preprocess (SPP + PDR) %.3f s, stream %.3f s\n", L.read_s, L.preprocess_s, solve_s);
   if (sa.check_batch) {
     if (std::isnan(r.batch_max_difference_m))
@@ -335,6 +366,7 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
   const Progress prog;
   const methods::Method m = methods::parse_method(method_name);
   const methods::MethodConfig cfg = load_config(in);
+  const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
   prog.say(std::string("solving ") + method_name);
   const auto t_solve = std::chrono::steady_clock::now();
@@ -349,6 +381,7 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
                out.c_str());
   std::fprintf(stderr, "timing: read %.3f s, preprocess (SPP + PDR) %.3f s, solve %.3f s\n", L.read_s, L.preprocess_s,
                solve_s);
+  if (truth) print_truth_errors(*truth, in.truth, method_name, r.solutions);
   if (verbose) std::fputs(r.summary.c_str(), stderr);
   return 0;
 }
@@ -472,6 +505,9 @@ int main(int argc, char** argv) {
   run->add_option("--method", method, "WLS, PDR, FGO, EKF-PDR, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV, FGO-PDR-CV-SMM")
       ->required();
   run->add_option("--out", out, "output file")->required();
+  run->add_option("--truth", run_in.truth,
+                  "ground truth (as for compare): also print the track's horizontal errors (with --stream: filtered and smoothed)")
+      ->check(CLI::ExistingFile);
   run->add_option("--format", format, "csv (default), pos (RTKLIB), kml, geojson");
   run->add_flag("--verbose", verbose, "print the solver's summary (iterations, cost, timings)");
   StreamArgs stream;
@@ -482,6 +518,10 @@ int main(int argc, char** argv) {
                   "with --stream: CSV of each epoch's filtered solution, written as it arrives (columns as --out)");
   run->add_flag("--check-batch", stream.check_batch,
                 "with --stream (incremental): also solve the same graph in batch and print the largest difference");
+  run->add_option("--smoother-iterations", stream.iterations,
+                  "with --stream: Gauss-Newton passes per update (default " + std::to_string(stream.iterations) + ")");
+  run->add_option("--relin-scale", stream.threshold_scale,
+                  "with --stream: multiply the relinearisation thresholds (0.5 m, 0.05 m/s) by this (default 1)");
 
   auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
   add_input_options(cmp, cmp_in);
@@ -503,8 +543,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) {
-      if (!stream.on && (!stream.filtered_out.empty() || stream.check_batch || run->count("--smoother") || run->count("--lag")))
-        throw Error("--smoother, --lag, --filtered-out and --check-batch need --stream");
+      if (!stream.on && (!stream.filtered_out.empty() || stream.check_batch || run->count("--smoother") || run->count("--lag") ||
+                         run->count("--smoother-iterations") || run->count("--relin-scale")))
+        throw Error("--smoother, --lag, --smoother-iterations, --relin-scale, --filtered-out and --check-batch need --stream");
       if (stream.on) return cmd_run_stream(run_in, method, out, format, stream, verbose);
       return cmd_run(run_in, method, out, format, verbose);
     }

@@ -29,7 +29,7 @@ dense_urban_incremental)
   # (4.4 cm apart on this scenario, docs/smoothers.md), so equality is a property of a convex kernel.
   "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother incremental \
     --set kernel=huber:1.345 --filtered-out "$out/filtered.csv" --out "$out/smoothed.csv" --check-batch \
-    > "$out/stdout.txt" 2> "$out/stderr.txt" || { cat "$out/stderr.txt"; fail "run --stream exited non-zero"; }
+    --truth "$du/truth.csv" > "$out/stdout.txt" 2> "$out/stderr.txt" || { cat "$out/stderr.txt"; fail "run --stream exited non-zero"; }
   cat "$out/stdout.txt"
   grep -Eq '^update_us median=[0-9.]+ p95=[0-9.]+ max=[0-9.]+' "$out/stdout.txt" || fail "no update_us line"
   d=$(batch_diff "$out/stdout.txt")
@@ -44,6 +44,28 @@ dense_urban_incremental)
   fr=$(rmse_h "$du/truth.csv" "$out/filtered.csv"); sr=$(rmse_h "$du/truth.csv" "$out/smoothed.csv")
   echo "filtered rmse $fr m, smoothed rmse $sr m"
   le "$sr" "$fr" || fail "smoothed rmse $sr > filtered $fr"
+  # --truth: the tool's own statistics agree with this script's (spherical Earth here: < 0.5 %)
+  for f in filtered smoothed; do
+    t=$(sed -n "s/^truth $f: rmse_m=\([0-9.]*\) .*/\1/p" "$out/stdout.txt")
+    mine=$([ $f = filtered ] && echo "$fr" || echo "$sr")
+    awk -v a="$t" -v b="$mine" 'BEGIN { exit !(a != "" && (a - b) ^ 2 <= (0.01 * b) ^ 2) }' ||
+      fail "--truth $f rmse '$t' differs from the CSV's $mine by more than 1 %"
+  done
+  # one Gauss-Newton pass per update and doubled thresholds: still one row per epoch, accuracy comparable
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother-iterations 1 \
+    --relin-scale 2 --out "$out/fast.csv" > "$out/fast.txt" 2> /dev/null || fail "--smoother-iterations 1 --relin-scale 2 failed"
+  rows=$(($(wc -l < "$out/fast.csv") - 1))
+  [ "$rows" -eq 301 ] || fail "fast.csv: $rows rows, expected 301"
+  fa=$(rmse_h "$du/truth.csv" "$out/fast.csv")
+  echo "1 iteration, thresholds x2: smoothed rmse $fa m"
+  le "$fa" "$sr" 1.1 || fail "1 iteration and doubled thresholds: smoothed rmse $fa > 1.1 x $sr"
+  # --truth without --stream: the batch track's statistics, checked the same way
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --truth "$du/truth.csv" \
+    --out "$out/batch.csv" > "$out/batch.txt" 2> /dev/null || fail "run --truth (batch) failed"
+  t=$(sed -n 's/^truth FGO-PDR-CV-SMM: rmse_m=\([0-9.]*\) .*/\1/p' "$out/batch.txt")
+  br=$(rmse_h "$du/truth.csv" "$out/batch.csv")
+  awk -v a="$t" -v b="$br" 'BEGIN { exit !(a != "" && (a - b) ^ 2 <= (0.01 * b) ^ 2) }' ||
+    fail "run --truth rmse '$t' differs from the CSV's $br by more than 1 %"
   ;;
 dense_urban_fixed_lag)
   # A short window (5 s) against the EKF baseline on the same scenario: no worse (issue acceptance).
@@ -86,6 +108,15 @@ bad_input)
   "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --filtered-out "$out/f.csv" --out "$out/x.csv" \
     2> "$out/e3.txt" && fail "--filtered-out without --stream accepted"
   grep -q "need --stream" "$out/e3.txt" || fail "unclear message: $(cat "$out/e3.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother-iterations 0 --out "$out/x.csv" \
+    2> "$out/e4.txt" && fail "--smoother-iterations 0 accepted"
+  grep -q "smoother-iterations must be >= 1" "$out/e4.txt" || fail "unclear message: $(cat "$out/e4.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-scale -1 --out "$out/x.csv" \
+    2> "$out/e5.txt" && fail "--relin-scale -1 accepted"
+  grep -q "relin-scale must be a positive number" "$out/e5.txt" || fail "unclear message: $(cat "$out/e5.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --smoother-iterations 1 --out "$out/x.csv" \
+    2> "$out/e6.txt" && fail "--smoother-iterations without --stream accepted"
+  grep -q "need --stream" "$out/e6.txt" || fail "unclear message: $(cat "$out/e6.txt")"
   [ ! -e "$out/x.csv" ] || fail "an output file was written by a failed run"
   ;;
 *) fail "unknown case $case_name" ;;

@@ -55,6 +55,7 @@ struct StreamingOptions {
   double velocity_threshold_mps = 0.05;
   double clock_threshold_m = 0.5;
   double drift_threshold_mps = 0.05;
+  int iterations_per_update = IncrementalSmootherSettings{}.iterations_per_update;  ///< Gauss-Newton passes per epoch
   double finish_threshold_factor = 0.001;  ///< thresholds × this in the final relinearisation
   int finish_max_rounds = 200;
   /// Incremental only: also solve the smoother's final graph in batch with LM from the same initial
@@ -110,6 +111,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   is.set_relinearize_threshold<Velocity>(opt.velocity_threshold_mps);
   is.set_relinearize_threshold<ClockBias>(opt.clock_threshold_m);
   is.set_relinearize_threshold<ClockDrift>(opt.drift_threshold_mps);
+  if (opt.iterations_per_update < 1) throw Error("canyon: iterations per update must be >= 1");
+  is.iterations_per_update = opt.iterations_per_update;
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;
   if (opt.smoother == SmootherKind::FixedLag) {
