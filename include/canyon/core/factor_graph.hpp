@@ -24,6 +24,7 @@
 #include "canyon/core/factor.hpp"
 #include "canyon/core/values.hpp"
 #include "canyon/util/error.hpp"
+#include "canyon/util/huge_page_allocator.hpp"
 
 namespace canyon {
 
@@ -146,7 +147,9 @@ std::uint32_t& store_index_of() {
 }
 
 /// The factors of one type in one contiguous vector, with the bookkeeping of removal: a removed
-/// factor's place is reused by the next one added, and its generation changes.
+/// factor's place is reused by the next one added, and its generation changes. The vector's large
+/// blocks are huge-page mappings (util/huge_page_allocator.hpp): a graph that grows epoch by epoch
+/// inside a streaming smoother would otherwise take a page fault for every 4 KiB it adds.
 template <class F>
 class FactorSlots {
  public:
@@ -174,7 +177,7 @@ class FactorSlots {
   }
 
  protected:
-  std::vector<F> factors_;
+  std::vector<F, HugePageAllocator<F>> factors_;
   std::vector<std::uint8_t> alive_;
   std::vector<std::uint32_t> generation_;
   std::vector<std::uint32_t> free_;

@@ -50,6 +50,7 @@
 #include "canyon/core/values.hpp"
 #include "canyon/solvers/optimizer_summary.hpp"
 #include "canyon/util/error.hpp"
+#include "canyon/util/huge_page_allocator.hpp"
 
 namespace canyon {
 
@@ -1141,9 +1142,13 @@ class IncrementalSmoother {
   IncrementalSmootherSettings settings_;
   FactorGraph graph_;
   Values theta_;  // linearisation points
-  // contiguous; element 0 has id var_base_ / node_base_ (marginalisation erases from the front)
-  std::vector<Var> vars_;
-  std::vector<Node> nodes_;
+  // contiguous; element 0 has id var_base_ / node_base_ (marginalisation erases from the front).
+  // The arrays that grow with the history use huge-page blocks (util/huge_page_allocator.hpp): with
+  // 4 KiB pages their growth cost a page fault every few updates each.
+  template <class T>
+  using GrowingArray = std::vector<T, HugePageAllocator<T>>;
+  GrowingArray<Var> vars_;
+  GrowingArray<Node> nodes_;
   std::uint64_t var_base_ = 0, node_base_ = 0, first_unsized_node_ = 0;
   std::unordered_map<RawKey, std::uint64_t> var_index_;
   std::unordered_set<RawKey> marginalized_;
@@ -1152,8 +1157,8 @@ class IncrementalSmoother {
   std::uint64_t update_serial_ = 0;
   std::vector<LinearTerm> linear_terms_;
   // per factor store: variables of each factor (arity per factor), stamps
-  std::vector<std::vector<std::uint64_t>> fvars_;
-  std::vector<std::vector<std::uint64_t>> fstamp_;
+  std::vector<GrowingArray<std::uint64_t>> fvars_;
+  std::vector<GrowingArray<std::uint64_t>> fstamp_;
   std::vector<int> farity_;
   // scratch (reused: no allocation once sizes are reached)
   std::vector<double> A_, b_, X_;
