@@ -3,7 +3,10 @@
 # time. Usage: scripts/fuzz.sh [seconds-per-target] [target...]   (default 60 s, every target)
 #   targets: rinex_obs rinex_nav android_log gsdc_device_gnss csv_readers config
 # Environment: BUILD (default build-fuzz), JOBS (make -j, default 2), PARALLEL (targets run at the same
-# time, default 1), NICE (default 0). Each run starts from the committed seed corpus
+# time, default 1), NICE (default 0), TIMEOUT (libFuzzer -timeout: seconds of wall time one input may take
+# before it counts as a hang, default 10; raise it when the fuzzers share the machine with heavy work or
+# are paused: the clock runs on while a starved or stopped fuzzer waits, and a 0.2-s input then reads as
+# a hang). Each run starts from the committed seed corpus
 # (tests/fuzz/corpus/<target>) plus the inputs it grew before, kept in $BUILD/fuzz-corpus/<target>;
 # crashing inputs are written to $BUILD/fuzz-artifacts/<target>/ and the script fails. Copy each one to
 # tests/fuzz/regressions/<target>/ once the reader is fixed: the ctest test fuzz_replay.<target> replays it.
@@ -24,6 +27,7 @@ JOBS=${JOBS:-2}
 PARALLEL=${PARALLEL:-1}
 NICE=${NICE:-0}
 BUDGET=${BUDGET:-wall}
+TIMEOUT=${TIMEOUT:-10}
 case $BUDGET in wall|cpu) ;; *) echo "fuzz.sh: BUDGET must be wall or cpu, not '$BUDGET'" >&2; exit 2 ;; esac
 # With the kernel's autogroup scheduling (sched_autogroup_enabled = 1, the default on Debian) a nice
 # value only ranks processes inside their own session: fuzzers started with setsid still took a third
@@ -59,7 +63,7 @@ run_one() {
   [ "$BUDGET" = cpu ] && wall_limit=$((SECONDS_PER_TARGET * 100))
   local started=$SECONDS
   nice -n "$NICE" "$BUILD/tests/fuzz/canyon_fuzz_$t" "$corpus" "tests/fuzz/corpus/$t" "${dict[@]}" \
-    -max_total_time="$wall_limit" -max_len="$(max_len "$t")" -timeout=10 -rss_limit_mb=2048 \
+    -max_total_time="$wall_limit" -max_len="$(max_len "$t")" -timeout="$TIMEOUT" -rss_limit_mb=2048 \
     -artifact_prefix="$art/" -print_final_stats=1 > "$log" 2>&1 &
   local pid=$! tick cpu=0 interrupted=0
   tick=$(getconf CLK_TCK)
@@ -76,7 +80,7 @@ run_one() {
   wait "$pid" || rc=$?
   # libFuzzer exits 72 when interrupted: that is the CPU budget running out, not a finding.
   if [ "$interrupted" -eq 1 ] && [ "$rc" -eq 72 ]; then rc=0; fi
-  echo "cpu_s=$cpu wall_s=$((SECONDS - started)) nice=$NICE budget=$BUDGET" >> "$log"
+  echo "cpu_s=$cpu wall_s=$((SECONDS - started)) nice=$NICE budget=$BUDGET timeout=$TIMEOUT" >> "$log"
   local last
   last=$(grep -E '^#[0-9]+' "$log" | tail -n 1 || true)
   local execs
