@@ -190,6 +190,39 @@ TEST(IncrementalSmoother, IndeterminateUpdateNamesTheVariableAndIsRolledBack) {
   EXPECT_NO_THROW(sm.update(std::move(e.factors), e.values));
 }
 
+// A rolled-back update that had added several factors to an older variable must take all of them off
+// its factor list (they were popped oldest first, so only the last came off: the others stayed on the
+// list as references to removed factors, whose places the next factors reuse). The run then goes on
+// and must still reach the batch solution of the graph without the rejected factors.
+TEST(IncrementalSmoother, RolledBackUpdateLeavesNoFactorOnOlderVariables) {
+  constexpr int kBefore = 10, kAfter = 40;
+  Twin tw(kBefore, IncrementalSmootherSettings{});
+  StreamingChain ra, rb;  // the twin's chain again, past the epochs it has
+  for (int t = 0; t < kBefore; ++t) ra.next(), rb.next();
+  FactorGraph f;
+  Values v;
+  // three priors pulling an existing position 100 m away, and a pair of new clocks whose sum no
+  // factor measures: the update is indeterminate and rolled back
+  const Eigen::Vector3d far = tw.smoother.estimate(position_key(kBefore - 1)) + Eigen::Vector3d(100.0, 0.0, 0.0);
+  for (int i = 0; i < 3; ++i) f.add(PriorFactor<Position>(position_key(kBefore - 1), far, NoiseModel<3>::isotropic(0.1)));
+  v.insert(clock_bias_key(kBefore, 3), Eigen::Matrix<double, 1, 1>(0.0));
+  v.insert(clock_bias_key(kBefore, 4), Eigen::Matrix<double, 1, 1>(0.0));
+  f.add(BetweenFactor<ClockBias>(clock_bias_key(kBefore, 3), clock_bias_key(kBefore, 4), Eigen::Matrix<double, 1, 1>(1.0),
+                                 NoiseModel<1>::isotropic(1.0)));
+  EXPECT_THROW(tw.smoother.update(std::move(f), v), IndeterminateSystemError);
+  EXPECT_EQ(tw.smoother.num_factors(), tw.graph.size());
+  for (int t = 0; t < kAfter; ++t) {
+    test::StreamingEpoch ea = ra.next(), eb = rb.next();
+    tw.smoother.update(std::move(ea.factors), ea.values);
+    tw.graph.absorb(std::move(eb.factors));
+    for (const Slot& s : eb.values.slots()) tw.values.insert_raw(s.key, s.dim, eb.values.data() + s.offset);
+  }
+  tw.smoother.finish();
+  tw.solve_batch();
+  const double d = max_position_difference(tw.smoother.estimate(), tw.values, kBefore + kAfter);
+  EXPECT_LT(d, 0.01) << "the rejected priors still act on position " << kBefore - 1;
+}
+
 TEST(IncrementalSmoother, NewVariableWithoutFactorIsNamed) {
   IncrementalSmoother sm;
   Values v;

@@ -260,6 +260,7 @@ class IncrementalSmoother {
     // ---- 3. new factors ----
     const std::vector<FactorId> ids = graph_.absorb(std::move(new_factors));
     for (const FactorId& id : ids) register_factor(id);
+    attach_factors(ids);
     for (const FactorId& id : ids) apply_factor(FactorRef{id.store, id.index}, +1.0);
     st.factors_added = graph_.size() - factors_before;
 
@@ -365,6 +366,7 @@ class IncrementalSmoother {
     int dim = 0;
     bool alive = false;
     bool candidate = false;        // queued for the relinearisation check
+    std::uint32_t pending = 0;     // factors about to be attached (attach_factors)
     std::vector<FactorRef> factors;
     std::vector<double> theta_shift;  // change of the linearisation point in this update
   };
@@ -654,10 +656,7 @@ class IncrementalSmoother {
     store.keys_into(id.index, keys_.data());
     std::uint64_t* fv = fvars_[id.store].data() + static_cast<std::size_t>(id.index) * n;
     const int ni = store.arity_of(id.index);
-    for (int j = 0; j < ni; ++j) {
-      fv[j] = var_index_.at(keys_[j]);
-      var_at(fv[j]).factors.push_back(FactorRef{id.store, id.index});
-    }
+    for (int j = 0; j < ni; ++j) fv[j] = var_index_.at(keys_[j]);
     int rows = store.residual_dim_of(id.index), cols = 0;
     for (int j = 0; j < ni; ++j) cols += store.var_dim_of(id.index, j);
     if (cols > IncrementalSmootherSettings::kMaxNodeDim)
@@ -666,6 +665,32 @@ class IncrementalSmoother {
     if (A_.size() < static_cast<std::size_t>(rows * cols)) A_.resize(rows * cols);
     if (b_.size() < static_cast<std::size_t>(rows)) b_.resize(rows);
     if (ptrs_.size() < static_cast<std::size_t>(n)) ptrs_.resize(n), blk_.resize(n);
+  }
+
+  /// Appends the new factors to their variables' factor lists, each list grown once to its final
+  /// size (a position variable gets ~25 factors in one update: growing by push_back cost five
+  /// allocations per variable).
+  void attach_factors(const std::vector<FactorId>& ids) {
+    attach_vars_.clear();
+    for (const FactorId& id : ids) {
+      const std::uint64_t* fv = factor_vars(FactorRef{id.store, id.index});
+      const int ni = graph_.stores()[id.store]->arity_of(id.index);
+      for (int j = 0; j < ni; ++j) {
+        Var& v = var_at(fv[j]);
+        if (v.pending == 0) attach_vars_.push_back(fv[j]);
+        ++v.pending;
+      }
+    }
+    for (std::uint64_t vi : attach_vars_) {
+      Var& v = var_at(vi);
+      v.factors.reserve(v.factors.size() + v.pending);
+      v.pending = 0;
+    }
+    for (const FactorId& id : ids) {
+      const std::uint64_t* fv = factor_vars(FactorRef{id.store, id.index});
+      const int ni = graph_.stores()[id.store]->arity_of(id.index);
+      for (int j = 0; j < ni; ++j) var_at(fv[j]).factors.push_back(FactorRef{id.store, id.index});
+    }
   }
 
   /// Adds sign × (AᵀA, Aᵀb) of one factor, linearised at the current linearisation point, to H and g.
@@ -1102,7 +1127,9 @@ class IncrementalSmoother {
         for (int c = 0; c < var.dim; ++c) d[c] = var.theta_shift[c];  // Δ as before the update
       }
     }
-    for (const FactorId& id : ids) {
+    // newest first: a variable's list ends with this update's factors in the order of ids
+    for (auto it = ids.rbegin(); it != ids.rend(); ++it) {
+      const FactorId& id = *it;
       const std::uint64_t* fv = factor_vars(FactorRef{id.store, id.index});
       for (int j = 0; j < graph_.stores()[id.store]->arity_of(id.index); ++j) {
         auto& fl = var_at(fv[j]).factors;
@@ -1174,7 +1201,7 @@ class IncrementalSmoother {
   std::vector<std::uint64_t> reassembled_;
   std::vector<std::uint32_t> relin_terms_;
   std::vector<double> undo_theta_;
-  std::vector<std::uint64_t> heap_, old_cols_;
+  std::vector<std::uint64_t> heap_, old_cols_, attach_vars_;
   std::array<double, kMax * kMax> S_{};
   std::array<double, kMax> rhs_{};
   std::uint64_t stamp_ = 0, mark_ = 0;

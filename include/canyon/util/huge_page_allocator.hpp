@@ -3,8 +3,9 @@
 // An allocator for the large arrays that grow for the life of a stream (the factor stores of a
 // FactorGraph held by an incremental smoother): blocks of 2 MiB and more are mapped on their own,
 // 2 MiB aligned, and advised as transparent huge pages (Linux madvise(MADV_HUGEPAGE)), so that the
-// kernel backs them with 2 MiB pages where it can. Smaller blocks, other systems, and builds under
-// AddressSanitizer (which must see every block) use plain operator new.
+// kernel backs them with 2 MiB pages where it can. Smaller blocks, other systems, builds under
+// AddressSanitizer (which must see every block) and builds with CANYON_NO_HUGE_PAGES defined use plain
+// operator new.
 //
 // Why: a growing std::vector touches fresh memory page by page, and each first touch of a 4 KiB page
 // is a page fault. On the 2-core VM this library is developed on a fault costs about 5 µs (perf
@@ -21,7 +22,9 @@
 #include <sys/mman.h>
 #endif
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(CANYON_NO_HUGE_PAGES)  // the user's switch: plain operator new everywhere
+#define CANYON_HUGE_PAGES_OFF 1
+#elif defined(__SANITIZE_ADDRESS__)
 #define CANYON_HUGE_PAGES_OFF 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
