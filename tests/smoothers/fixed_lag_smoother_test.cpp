@@ -68,35 +68,47 @@ TEST(FixedLagSmoother, LinearChainWindowEqualsFullBatchExactly) {
   }
 }
 
-TEST(FixedLagSmoother, LongWindowMatchesBatchLmOverTheWindowWithinOneCentimetre) {
+// A long window (100 s) on the nonlinear robust chain, against batch LM of the whole graph, over the
+// window, for eight seeds of the chain. The factors that left the window keep the linearisation point
+// and robust weight they had then, while batch LM relinearises and reweights them to the end: on this
+// chain that costs 5-19 mm (docs/smoothers.md, "Fixed-lag against batch"; before session 4 the test
+// ran seed 7 alone, at 9.5 mm, and claimed 1 cm, which six of the eight seeds exceed with that code
+// too). Faults injected into the marginalisation (session 4) moved the window by much more: the
+// Schur complement's gradient term dropped, 0.13-0.39 m on the eight seeds; one link factor left out
+// of the stored prior, 0.05-49 m on seven of them. The bound of 3 cm separates the two.
+TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
   constexpr int kEpochs = 300;
-  FixedLagSmoother fl(window_of(100.0));
-  test::StreamingChain a, b;
-  FactorGraph g;
-  Values v;
-  for (int t = 0; t < kEpochs; ++t) {
-    test::StreamingEpoch ea = a.next(), eb = b.next();
-    fl.update(std::move(ea.factors), ea.values, static_cast<double>(t));
-    g.absorb(std::move(eb.factors));
-    for (const Slot& s : eb.values.slots()) v.insert_raw(s.key, s.dim, eb.values.data() + s.offset);
-  }
-  fl.finish();
-  OptimizerSettings os;
-  os.max_iterations = 100;
-  os.relative_cost_tolerance = 1e-12;
-  Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(g, v);
-  const Values est = fl.estimate();
-  double worst = 0.0;
-  int in_window = 0;
-  for (int t = 0; t < kEpochs; ++t)
-    if (est.exists(position_key(t))) {
-      ++in_window;
-      worst = std::max(worst, (est.get(position_key(t)) - v.get(position_key(t))).norm());
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    FixedLagSmoother fl(window_of(100.0));
+    test::StreamingChainSettings cs;
+    cs.seed = seed;
+    test::StreamingChain a(cs), b(cs);
+    FactorGraph g;
+    Values v;
+    for (int t = 0; t < kEpochs; ++t) {
+      test::StreamingEpoch ea = a.next(), eb = b.next();
+      fl.update(std::move(ea.factors), ea.values, static_cast<double>(t));
+      g.absorb(std::move(eb.factors));
+      for (const Slot& s : eb.values.slots()) v.insert_raw(s.key, s.dim, eb.values.data() + s.offset);
     }
-  EXPECT_GE(in_window, 100);
-  EXPECT_LE(in_window, 102);
-  EXPECT_LT(worst, 0.01);
-  std::printf("fixed-lag (100 s) vs batch LM over the window: max position difference %.3g m\n", worst);
+    fl.finish();
+    OptimizerSettings os;
+    os.max_iterations = 100;
+    os.relative_cost_tolerance = 1e-12;
+    Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(g, v);
+    const Values est = fl.estimate();
+    double worst = 0.0;
+    int in_window = 0;
+    for (int t = 0; t < kEpochs; ++t)
+      if (est.exists(position_key(t))) {
+        ++in_window;
+        worst = std::max(worst, (est.get(position_key(t)) - v.get(position_key(t))).norm());
+      }
+    EXPECT_GE(in_window, 100) << "seed " << seed;
+    EXPECT_LE(in_window, 102) << "seed " << seed;
+    EXPECT_LT(worst, 0.03) << "seed " << seed;
+    std::printf("seed %u: fixed-lag (100 s) vs batch LM over the window: max position difference %.4f m\n", seed, worst);
+  }
 }
 
 TEST(FixedLagSmoother, StateStaysBoundedAndEveryVariableIsReportedWhenItLeaves) {

@@ -271,10 +271,20 @@ class IncrementalSmoother {
       rollback(ids, first_new_var, first_new_node);
       throw;
     }
-    // ---- 5. back-substitution (wildfire) ----
-    st.nodes_back_substituted = back_substitute(settings_.wildfire_threshold);
-    // ---- 6. further Gauss-Newton iterations on what moved (typically the new epoch) ----
-    for (int it = 1; it < settings_.iterations_per_update && !relin_candidates_.empty(); ++it) {
+    // ---- 5./6. back-substitution (wildfire), and further Gauss-Newton iterations on what moved ----
+    // Between iterations only this update's new nodes are solved (they are the last in the
+    // elimination order, so their Δ is exact without the older ones): the new epoch, linearised at
+    // its initial values, is what the next iteration relinearises. Older variables that moved are
+    // found by the one wildfire back-substitution at the end, over every row refactored in the
+    // update, and are relinearised at the next update. One wildfire pass per update instead of one
+    // per iteration (on the streaming chain 61 nodes solved per update instead of 106). An update
+    // without new variables (finish()) has no newest part: each iteration solves in full.
+    for (int it = 1; it < settings_.iterations_per_update; ++it) {
+      if (first_new_node < nodes_end())
+        st.nodes_back_substituted += back_substitute_from(first_new_node);
+      else
+        st.nodes_back_substituted += back_substitute(settings_.wildfire_threshold);
+      if (relin_candidates_.empty()) break;
       ++stamp_;
       changed_nodes_.clear();
       relinearize_moved(st);
@@ -285,8 +295,8 @@ class IncrementalSmoother {
         rollback({}, vars_end(), nodes_end());
         throw;
       }
-      st.nodes_back_substituted += back_substitute(settings_.wildfire_threshold);
     }
+    st.nodes_back_substituted += back_substitute(settings_.wildfire_threshold);
     exact_valid_ = settings_.wildfire_threshold == 0.0;
     after_update(st, time);
     return st;
@@ -393,6 +403,7 @@ class IncrementalSmoother {
     std::vector<double> y, delta;
     std::uint64_t stamp = 0;       // workspace marks
     std::uint64_t queued = 0;
+    std::uint64_t forced = 0;      // == the back-substitution's mark: refactored, children must be visited
     std::uint64_t reassembled = 0;  // == stamp_: H's row and column and g re-assembled from scratch now
     std::uint64_t considered = 0;
     std::uint32_t ws = 0;          // workspace offset during a row solve
@@ -998,57 +1009,78 @@ class IncrementalSmoother {
 
   /// Δ from Lᵀ Δ = y, newest node first. With a threshold > 0 only the refactored nodes and the
   /// older nodes whose Δ keeps changing by more than it are visited.
+  /// Solves Δ of nodes first..end only (the newest nodes: their parents are among them), without
+  /// touching the list of refactored rows that the next back_substitute() starts from.
+  std::size_t back_substitute_from(std::uint64_t first) {
+    std::size_t count = 0;
+    for (std::uint64_t k = nodes_end(); k-- > std::max(first, node_base_);) {
+      solve_node(k);
+      ++count;
+    }
+    return count;
+  }
+
+  /// Δ of node k from its y and its parents' Δ (Lᵀ Δ = y); queues the node's variables whose Δ
+  /// exceeds their threshold for relinearisation. Returns the largest change of Δ.
+  double solve_node(std::uint64_t k) {
+    Node& nk = node_at(k);
+    const int dk = nk.dim;
+    double* r = rhs_.data();
+    std::copy(nk.y.begin(), nk.y.end(), r);
+    for (std::uint64_t i : nk.parents) {
+      const Node& ni = node_at(i);
+      const double* L = find_l_block(ni, k);  // ni.dim × dk: r −= Lᵀ Δ_i
+      const double* di = ni.delta.data();
+      for (int c = 0; c < dk; ++c) {
+        const double* l = L + static_cast<std::ptrdiff_t>(c) * ni.dim;
+        double t = 0.0;
+        for (int q = 0; q < ni.dim; ++q) t += l[q] * di[q];
+        r[c] -= t;
+      }
+    }
+    detail::small::solve_lower_transposed(nk.Lkk.data(), dk, r);
+    double change = 0.0;
+    for (int c = 0; c < dk; ++c) {
+      change = std::max(change, std::abs(r[c] - nk.delta[c]));
+      nk.delta[c] = r[c];
+    }
+    for (std::uint64_t v : nk.vars) {
+      Var& var = var_at(v);
+      if (!var.candidate) {
+        const double thr = threshold_factor_ * settings_.relinearize_threshold_of(var.key);
+        for (int c = 0; c < var.dim; ++c)
+          if (std::abs(nk.delta[var.offset + c]) > thr) {
+            var.candidate = true;
+            relin_candidates_.push_back(v);
+            break;
+          }
+      }
+    }
+    return change;
+  }
+
   std::size_t back_substitute(double threshold, bool all = false) {
     std::size_t count = 0;
-    auto solve_node = [&](std::uint64_t k) -> double {
-      Node& nk = node_at(k);
-      const int dk = nk.dim;
-      double* r = rhs_.data();
-      std::copy(nk.y.begin(), nk.y.end(), r);
-      for (std::uint64_t i : nk.parents) {
-        const Node& ni = node_at(i);
-        const double* L = find_l_block(ni, k);  // ni.dim × dk: r −= Lᵀ Δ_i
-        const double* di = ni.delta.data();
-        for (int c = 0; c < dk; ++c) {
-          const double* l = L + static_cast<std::ptrdiff_t>(c) * ni.dim;
-          double t = 0.0;
-          for (int q = 0; q < ni.dim; ++q) t += l[q] * di[q];
-          r[c] -= t;
-        }
-      }
-      detail::small::solve_lower_transposed(nk.Lkk.data(), dk, r);
-      double change = 0.0;
-      for (int c = 0; c < dk; ++c) {
-        change = std::max(change, std::abs(r[c] - nk.delta[c]));
-        nk.delta[c] = r[c];
-      }
+    auto solve_counted = [&](std::uint64_t k) -> double {
       ++count;
-      for (std::uint64_t v : nk.vars) {
-        Var& var = var_at(v);
-        if (!var.candidate) {
-          const double thr = threshold_factor_ * settings_.relinearize_threshold_of(var.key);
-          for (int c = 0; c < var.dim; ++c)
-            if (std::abs(nk.delta[var.offset + c]) > thr) {
-              var.candidate = true;
-              relin_candidates_.push_back(v);
-              break;
-            }
-        }
-      }
-      return change;
+      return solve_node(k);
     };
     if (all) {
-      for (std::uint64_t k = nodes_end(); k-- > node_base_;) solve_node(k);
+      for (std::uint64_t k = nodes_end(); k-- > node_base_;) solve_counted(k);
       refactored_.clear();
       return count;
     }
-    // max-heap of node ids on a reused vector; the refactored nodes (queued == stamp_) must be
-    // solved, older ones only while the change propagates
+    // max-heap of node ids on a reused vector; the rows refactored since the last back-substitution
+    // (refactored_, possibly over several iterations of one update) must be solved and their
+    // children visited, older ones only while the change propagates
     auto& heap = heap_;
     const std::uint64_t mark = ++mark_;
     heap.clear();
     for (std::uint64_t k : refactored_) {
-      node_at(k).stamp = mark;
+      Node& n = node_at(k);
+      n.forced = mark;
+      if (n.stamp == mark) continue;  // refactored in two iterations
+      n.stamp = mark;
       heap.push_back(k);
     }
     std::make_heap(heap.begin(), heap.end());
@@ -1057,8 +1089,8 @@ class IncrementalSmoother {
       std::pop_heap(heap.begin(), heap.end());
       const std::uint64_t k = heap.back();
       heap.pop_back();
-      const bool forced = node_at(k).queued == stamp_;
-      const double change = solve_node(k);
+      const bool forced = node_at(k).forced == mark;
+      const double change = solve_counted(k);
       if (forced || change > threshold) {
         for (std::uint64_t j : node_at(k).lcols)
           if (j >= node_base_ && node_at(j).stamp != mark) {
