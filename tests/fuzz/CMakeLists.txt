@@ -7,12 +7,16 @@
 set(CANYON_FUZZ_TARGETS rinex_obs rinex_nav android_log gsdc_device_gnss csv_readers config)
 find_package(nlohmann_json 3 QUIET)
 
+# the replay driver is the same for every target: compiled once
+add_library(canyon_fuzz_replay_main OBJECT replay_main.cpp)
+target_link_libraries(canyon_fuzz_replay_main PRIVATE canyon::canyon canyon_dev_flags)
+
 foreach(t ${CANYON_FUZZ_TARGETS})
   if(t STREQUAL "config" AND NOT nlohmann_json_FOUND)
     message(STATUS "canyon fuzz: nlohmann-json not found, no config target")
     continue()
   endif()
-  add_executable(fuzz_replay_${t} fuzz_${t}.cpp replay_main.cpp)
+  add_executable(fuzz_replay_${t} fuzz_${t}.cpp $<TARGET_OBJECTS:canyon_fuzz_replay_main>)
   target_link_libraries(fuzz_replay_${t} PRIVATE canyon::canyon canyon_dev_flags)
   if(t STREQUAL "config")
     target_link_libraries(fuzz_replay_${t} PRIVATE nlohmann_json::nlohmann_json)
