@@ -1007,8 +1007,6 @@ class IncrementalSmoother {
                                    keys);
   }
 
-  /// Δ from Lᵀ Δ = y, newest node first. With a threshold > 0 only the refactored nodes and the
-  /// older nodes whose Δ keeps changing by more than it are visited.
   /// Solves Δ of nodes first..end only (the newest nodes: their parents are among them), without
   /// touching the list of refactored rows that the next back_substitute() starts from.
   std::size_t back_substitute_from(std::uint64_t first) {
@@ -1059,6 +1057,8 @@ class IncrementalSmoother {
     return change;
   }
 
+  /// Δ from Lᵀ Δ = y, newest node first. With a threshold > 0 only the refactored nodes and the
+  /// older nodes whose Δ keeps changing by more than it are visited.
   std::size_t back_substitute(double threshold, bool all = false) {
     std::size_t count = 0;
     auto solve_counted = [&](std::uint64_t k) -> double {
