@@ -257,6 +257,18 @@ void write_track(const std::string& path, const std::string& format, const metho
   fs::rename(tmp, path);  // a result file appears only when complete
 }
 
+/// The ground truth must cover at least one input epoch; checked before any solve.
+void require_truth_covers(const io::TruthTrack& truth, const std::string& truth_path, const Loaded& L) {
+  std::size_t with_truth = 0;
+  for (const auto& e : L.input.epochs) with_truth += truth.interpolate(e.time).has_value();
+  if (with_truth == 0 && !L.input.epochs.empty())
+    throw Error(truth_path + ": the ground truth (" + truth.points.front().time.to_string(gnss::TimeScale::GPST, 1) + " to " +
+                truth.points.back().time.to_string(gnss::TimeScale::GPST, 1) + ") covers none of the " +
+                std::to_string(L.input.epochs.size()) + " epochs of " + L.description + " (" +
+                L.input.epochs.front().time.to_string(gnss::TimeScale::GPST, 1) + " to " +
+                L.input.epochs.back().time.to_string(gnss::TimeScale::GPST, 1) + ")");
+}
+
 /// `canyon run --truth FILE`: one line of horizontal error statistics of a track against ground truth,
 /// on stdout (`truth <label>: rmse_m=… mean_m=… max_m=… availability=… epochs=…`).
 /// The truth is read before the run (a bad file fails at once, not after a long solve).
@@ -309,6 +321,7 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   const methods::MethodConfig cfg = load_config(in);
   const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
+  if (truth) require_truth_covers(*truth, in.truth, L);
   std::unique_ptr<io::CsvWriter> filtered;
   if (!sa.filtered_out.empty()) filtered = std::make_unique<io::CsvWriter>(sa.filtered_out, methods::solution_csv_columns());
   prog.say(std::string("streaming ") + method_name + " (" + sa.smoother + ")");
@@ -368,6 +381,7 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
   const methods::MethodConfig cfg = load_config(in);
   const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
+  if (truth) require_truth_covers(*truth, in.truth, L);
   prog.say(std::string("solving ") + method_name);
   const auto t_solve = std::chrono::steady_clock::now();
   const methods::MethodResult r = methods::run_method(m, L.input, cfg);
@@ -392,14 +406,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   const io::TruthTrack truth = io::read_truth(in.truth);
   if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
   Loaded L = load_inputs(in, cfg, false, prog);
-  std::size_t with_truth = 0;
-  for (const auto& e : L.input.epochs) with_truth += truth.interpolate(e.time).has_value();
-  if (with_truth == 0 && !L.input.epochs.empty())
-    throw Error(in.truth + ": the ground truth (" + truth.points.front().time.to_string(gnss::TimeScale::GPST, 1) + " to " +
-                truth.points.back().time.to_string(gnss::TimeScale::GPST, 1) + ") covers none of the " +
-                std::to_string(L.input.epochs.size()) + " epochs of " + L.description + " (" +
-                L.input.epochs.front().time.to_string(gnss::TimeScale::GPST, 1) + " to " +
-                L.input.epochs.back().time.to_string(gnss::TimeScale::GPST, 1) + ")");
+  require_truth_covers(truth, in.truth, L);
   fs::create_directories(fs::path(out_dir) / "tracks");
   fs::create_directories(fs::path(out_dir) / "residuals");
   struct Row {

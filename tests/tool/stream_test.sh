@@ -117,6 +117,9 @@ bad_input)
   "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --smoother-iterations 1 --out "$out/x.csv" \
     2> "$out/e6.txt" && fail "--smoother-iterations without --stream accepted"
   grep -q "need --stream" "$out/e6.txt" || fail "unclear message: $(cat "$out/e6.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --truth "$data/gsdc2021-pixel5/ground_truth.csv" \
+    --out "$out/x.csv" 2> "$out/e7.txt" && fail "--truth covering no epoch accepted"
+  grep -q "covers none of the" "$out/e7.txt" || fail "unclear message: $(cat "$out/e7.txt")"
   [ ! -e "$out/x.csv" ] || fail "an output file was written by a failed run"
   ;;
 *) fail "unknown case $case_name" ;;
