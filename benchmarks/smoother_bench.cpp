@@ -3,6 +3,9 @@
 //
 //   smoother_update/incremental/N   IncrementalSmoother holding N epochs: the next 2000 updates
 //   smoother_update/fixed_lag/N     FixedLagSmoother (10 s window) after N epochs: the next 2000 updates
+//   smoother_window/fixed_lag/W/R   FixedLagSmoother with a W-second window after 1000 epochs, with
+//                                   (R = 1, the default) or without (R = 0) relinearising the leaving
+//                                   variables at their estimate before marginalising them
 //   batch_resolve/N                 re-solving the whole graph in batch (LM) after every epoch, at N
 //   smoother_thresholds/incremental/CM/IT  thresholds (CM cm; CM/1000 m/s) and iterations per update
 //
@@ -106,6 +109,16 @@ void BM_FixedLagUpdate(benchmark::State& state) {
   run_updates(state, sm, chain, history);
 }
 
+void BM_FixedLagWindow(benchmark::State& state) {
+  FixedLagSmootherSettings s;
+  s.incremental = gnss_thresholds();
+  s.lag_s = static_cast<double>(state.range(0));
+  if (state.range(1) == 0) s.marginalization_threshold_factor = -1.0;
+  FixedLagSmoother sm(s);
+  test::StreamingChain chain;
+  run_updates(state, sm, chain, 1000);
+}
+
 // Re-solving in batch after each new epoch, warm-started from the previous solution (what one
 // would do without an incremental solver): a few epochs timed at history N.
 void BM_BatchResolve(benchmark::State& state) {
@@ -166,5 +179,7 @@ BENCHMARK(BM_IncrementalUpdate)->Name("smoother_update/incremental")->Arg(1000)-
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FixedLagUpdate)->Name("smoother_update/fixed_lag")->Arg(1000)->Arg(10000)->Arg(100000)
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FixedLagWindow)->Name("smoother_window/fixed_lag")->Args({10, 1})->Args({10, 0})->Args({100, 1})
+    ->Args({100, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BatchResolve)->Name("batch_resolve")->Arg(1000)->Arg(10000)
     ->Iterations(5)->UseManualTime()->Unit(benchmark::kMillisecond);

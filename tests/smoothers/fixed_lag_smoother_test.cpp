@@ -69,13 +69,13 @@ TEST(FixedLagSmoother, LinearChainWindowEqualsFullBatchExactly) {
 }
 
 // A long window (100 s) on the nonlinear robust chain, against batch LM of the whole graph, over the
-// window, for eight seeds of the chain. The factors that left the window keep the linearisation point
-// and robust weight they had then, while batch LM relinearises and reweights them to the end: on this
-// chain that costs 5-19 mm (docs/smoothers.md, "Fixed-lag against batch"; before session 4 the test
-// ran seed 7 alone, at 9.5 mm, and claimed 1 cm, which six of the eight seeds exceed with that code
-// too). Faults injected into the marginalisation (session 4) moved the window by much more: the
-// Schur complement's gradient term dropped, 0.13-0.39 m on the eight seeds; one link factor left out
-// of the stored prior, 0.05-49 m on seven of them. The bound of 3 cm separates the two.
+// window, for eight seeds of the chain: within the issue's 1 cm. The factors that leave the window
+// are frozen into the prior, so the leaving variables and their separator are relinearised at their
+// estimate first (marginalization_threshold_factor, default 0.02): 0.8-2.3 mm on the eight seeds.
+// With that off (the prior at the linearisation point fluid relinearisation left, up to a threshold
+// away, robust weights included) 8.5-17.1 mm, six seeds over 1 cm (docs/smoothers.md, "Fixed-lag
+// against batch"). finish() runs with thresholds scaled to 1 mm: at the default 5 mm the smoother's
+// own convergence floor is 5-9 mm even without marginalisation (a 1000 s window).
 TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
   constexpr int kEpochs = 300;
   for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -91,7 +91,7 @@ TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
       g.absorb(std::move(eb.factors));
       for (const Slot& s : eb.values.slots()) v.insert_raw(s.key, s.dim, eb.values.data() + s.offset);
     }
-    fl.finish();
+    fl.finish(10, 0.01);
     OptimizerSettings os;
     os.max_iterations = 100;
     os.relative_cost_tolerance = 1e-12;
@@ -106,7 +106,7 @@ TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
       }
     EXPECT_GE(in_window, 100) << "seed " << seed;
     EXPECT_LE(in_window, 102) << "seed " << seed;
-    EXPECT_LT(worst, 0.03) << "seed " << seed;
+    EXPECT_LT(worst, 0.01) << "seed " << seed;
     std::printf("seed %u: fixed-lag (100 s) vs batch LM over the window: max position difference %.4f m\n", seed, worst);
   }
 }

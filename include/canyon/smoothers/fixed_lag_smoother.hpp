@@ -10,8 +10,11 @@
 /// factors being removed). P and g_P become one dense Gaussian prior ("linear term") on S, kept at
 /// the linearisation point of the moment: when a variable of S is relinearised later, the prior's
 /// gradient is shifted by P Δθ (its Hessian does not change), which is the usual first-estimate
-/// treatment of marginalisation priors. The rows of L that remain are unchanged by marginalisation,
-/// so it costs O(window) and time and memory per update stay bounded however long the stream.
+/// treatment of marginalisation priors. Since the prior is frozen, the point matters: before they
+/// leave, the leaving variables and their separator are relinearised at their estimate
+/// (FixedLagSmootherSettings::marginalization_threshold_factor), which refactors the window. The
+/// rows of L that remain are unchanged by the marginalisation itself, so an update costs O(window)
+/// and time and memory per update stay bounded however long the stream.
 ///
 /// The estimate each variable had when it left the window (exact back-substitution at that moment)
 /// is handed to an optional callback: that is the fixed-lag smoothed track.
@@ -31,6 +34,14 @@ struct FixedLagSmootherSettings {
   /// Window length in updates that added variables (0: not used). With both set, a variable leaves
   /// the window when either says so.
   std::size_t lag_updates = 0;
+  /// Before variables leave the window, they and the separator variables the prior will be on are
+  /// relinearised at their estimate where their Δ exceeds this fraction of their relinearisation
+  /// threshold, so that the factors frozen into the marginalisation prior are linearised (and
+  /// robust-weighted) where the variables are, not where fluid relinearisation last put them (up to a
+  /// whole threshold away). It costs a refactorisation of the window per update (docs/smoothers.md,
+  /// "Fixed-lag against batch"). Negative: off; the prior then keeps the linearisation point of the
+  /// moment, as GTSAM's fixed-lag smoothers do.
+  double marginalization_threshold_factor = 0.02;
 };
 
 class FixedLagSmoother final : public IncrementalSmoother {
@@ -60,14 +71,29 @@ class FixedLagSmoother final : public IncrementalSmoother {
       ++m;
     }
     if (m == 0) return;
+    back_substitute(0.0, /*all=*/true);  // exact Δ of the leaving variables and their separator
+    if (fl_.marginalization_threshold_factor >= 0.0) {
+      // the leaving nodes and their separator, at their estimate (relinearize_nodes solves again)
+      std::vector<std::uint64_t>& nodes = relin_nodes_;
+      nodes.clear();
+      const std::uint64_t c = node_base_ + m;  // first node that stays
+      for (std::uint64_t k = node_base_; k < c; ++k) {
+        nodes.push_back(k);
+        for (std::uint64_t i : node_at(k).parents)
+          if (i >= c) nodes.push_back(i);
+      }
+      std::sort(nodes.begin(), nodes.end());
+      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+      relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
+    }
     st.variables_marginalized = marginalize_front(m);
     marginalized_count_ += st.variables_marginalized;
   }
 
  private:
-  /// Marginalises the first m nodes; returns the number of variables removed.
+  /// Marginalises the first m nodes (Δ must be exact: back_substitute(0, true)); returns the number
+  /// of variables removed.
   std::size_t marginalize_front(std::size_t m) {
-    back_substitute(0.0, /*all=*/true);  // exact Δ of the leaving variables (O(window))
     const std::uint64_t c = node_base_ + m;  // first node that stays
     // --- the leaving variables, their estimates, factors and linear terms ---
     const std::uint64_t first_var = var_base_;
@@ -273,6 +299,7 @@ class FixedLagSmoother final : public IncrementalSmoother {
   FixedLagSmootherSettings fl_;
   double latest_ = std::numeric_limits<double>::quiet_NaN();
   std::size_t marginalized_count_ = 0;
+  std::vector<std::uint64_t> relin_nodes_;  // scratch
   std::function<void(const Values&)> on_marginalize_;
 };
 

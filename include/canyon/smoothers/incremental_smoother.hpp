@@ -565,6 +565,49 @@ class IncrementalSmoother {
     return out;
   }
 
+  /// Relinearises, at their current estimate, the variables of the given nodes whose Δ exceeds
+  /// `threshold_factor` × their threshold, then refactorises and solves in full. FixedLagSmoother
+  /// calls it on the nodes about to leave the window and their separator: the factors between them
+  /// are frozen into the marginalisation prior at their linearisation point (robust weights
+  /// included), which otherwise may lie up to a whole relinearisation threshold from the estimate.
+  /// Δ must be exact (back_substitute(0, true)). The other queued candidates keep their place for
+  /// the next update.
+  /// If the refactorisation fails (it cannot on the same structure unless the new point is
+  /// degenerate) the relinearisation is undone and false returned.
+  bool relinearize_nodes(const std::vector<std::uint64_t>& nodes, double threshold_factor, SmootherUpdateStats& st) {
+    std::vector<std::uint64_t>& others = other_candidates_;
+    others.clear();
+    others.swap(relin_candidates_);
+    for (std::uint64_t v : others)
+      if (var_alive(v)) var_at(v).candidate = false;  // out of the list until restored below
+    for (std::uint64_t k : nodes)
+      for (std::uint64_t v : node_at(k).vars)
+        if (var_alive(v)) relin_candidates_.push_back(v);
+    const double saved_factor = threshold_factor_;
+    threshold_factor_ = threshold_factor;
+    ++stamp_;
+    changed_nodes_.clear();
+    relinearize_moved(st);
+    threshold_factor_ = saved_factor;
+    bool ok = true;
+    if (!relin_vars_.empty()) {
+      try {
+        st.rows_refactored += refactor();
+      } catch (const IndeterminateSystemError&) {
+        rollback({}, vars_end(), nodes_end());
+        ok = false;
+      }
+      if (ok) st.nodes_back_substituted += back_substitute(0.0, /*all=*/true);
+    }
+    // the candidates queued before stay queued (once: the solve above may have queued them again)
+    for (std::uint64_t v : others)
+      if (var_alive(v) && !var_at(v).candidate) {
+        var_at(v).candidate = true;
+        relin_candidates_.push_back(v);
+      }
+    return ok;
+  }
+
   /// Hook run at the end of every update (FixedLagSmoother marginalises there).
   virtual void after_update(SmootherUpdateStats& /*st*/, double /*time*/) {}
 
@@ -1228,7 +1271,7 @@ class IncrementalSmoother {
   std::vector<const Var*> blk_;
   std::vector<RawKey> keys_;
   std::vector<std::uint8_t> touched_new_;
-  std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_;
+  std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_, other_candidates_;
   std::vector<FactorRef> relin_factors_, reassembly_factors_;
   std::vector<std::uint64_t> reassembled_;
   std::vector<std::uint32_t> relin_terms_;
