@@ -8,7 +8,8 @@
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
 /// measurements that pass the masks; between epochs the receiver clock model (bias integrates the
 /// drift, drift a random walk) in every method, and per method the PDR (eq. (13)), CV (eq. (15))
-/// and SMM (eq. (18)) factors. Plain FGO links consecutive epochs only through the clock, so an
+/// and SMM (eq. (18)) factors (the factors themselves, their σ and the measurement selection are
+/// those of epoch_factors.hpp, shared with the streaming builder, streaming.hpp). Plain FGO links consecutive epochs only through the clock, so an
 /// epoch without enough satellites of its own has no solution there; the motion factors carry the
 /// track through outages (status motion_only). A variable the graph cannot determine is reported
 /// (IndeterminateSystemError names it) and its epoch is dropped from the graph and reported as
@@ -31,6 +32,7 @@
 
 #include "canyon/factors.hpp"
 #include "canyon/gnss/frames.hpp"
+#include "canyon/methods/epoch_factors.hpp"
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/method.hpp"
 #include "canyon/methods/method_config.hpp"
@@ -38,28 +40,6 @@
 #include "canyon/solvers/optimizer.hpp"
 
 namespace canyon::methods {
-
-namespace detail {
-
-/// Receiver clock index of a constellation: QZSS shares the GPS clock (same time system).
-inline int clock_index(gnss::System s) {
-  return s == gnss::System::QZSS ? static_cast<int>(gnss::System::GPS) : static_cast<int>(s);
-}
-
-/// A measurement passes the configured masks (paper: elevation 15°, C/N0 20 dB-Hz).
-inline bool passes_masks(const gnss::PreparedMeasurement& m, const MethodConfig& c) {
-  if (!m.usable() || !std::isfinite(m.corrected_pseudorange_m) || !std::isfinite(m.sigma_m)) return false;
-  if (std::isfinite(m.elevation_rad) && m.elevation_rad < c.elevation_mask_deg * M_PI / 180.0) return false;
-  if (std::isfinite(m.cn0_dbhz) && m.cn0_dbhz < c.cn0_mask_dbhz) return false;
-  return true;
-}
-
-inline Eigen::Matrix3d enu_rotation_at(const Eigen::Vector3d& ecef) {
-  const gnss::Geodetic g = gnss::ecef_to_geodetic(ecef);
-  return gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
-}
-
-}  // namespace detail
 
 inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& cfg) {
   using clock = std::chrono::steady_clock;
@@ -77,20 +57,9 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
   const bool link_pos = mf.pdr || mf.cv;
   const bool link_vel = mf.cv || mf.smm;
 
-  // Usable measurements per epoch and system.
-  std::vector<std::vector<std::size_t>> meas(n);
-  std::vector<std::array<int, gnss::kNumSystems>> per_sys(n);
-  std::vector<int> n_rate(n, 0);
-  for (std::size_t t = 0; t < n; ++t) {
-    per_sys[t].fill(0);
-    const auto& ms = in.epochs[t].measurements;
-    for (std::size_t k = 0; k < ms.size(); ++k)
-      if (detail::passes_masks(ms[k], cfg)) {
-        meas[t].push_back(k);
-        ++per_sys[t][detail::clock_index(ms[k].sat.system)];
-        if (cfg.use_doppler && std::isfinite(ms[k].corrected_range_rate_mps)) ++n_rate[t];
-      }
-  }
+  // Usable measurements per epoch and receiver clock (epoch_factors.hpp).
+  std::vector<EpochSelection> sel(n);
+  for (std::size_t t = 0; t < n; ++t) sel[t] = select_measurements(in.epochs[t].measurements, cfg);
   std::vector<std::uint8_t> excluded(n, 0);
   std::vector<std::uint8_t> no_velocity(n, 0);
 
@@ -98,7 +67,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     // Segments: maximal runs of consecutive epochs closer than max_gap_s (motion factors never span
     // a larger gap). Which epochs get which variables:
     std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
-    std::vector<std::array<std::uint8_t, gnss::kNumSystems>> has_clk(n);
+    std::vector<ClockSet> has_clk(n);
     std::vector<int> seg_of(n, -1);
     int seg = -1;
     for (std::size_t t = 0; t < n; ++t) {
@@ -119,19 +88,16 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     for (auto& a : seg_sys) a.fill(0);
     for (std::size_t t = 0; t < n; ++t)
       if (seg_of[t] >= 0) {
-        seg_pr[seg_of[t]] += static_cast<int>(meas[t].size());
-        for (int s = 0; s < gnss::kNumSystems; ++s) seg_sys[seg_of[t]][s] += per_sys[t][s];
+        seg_pr[seg_of[t]] += static_cast<int>(sel[t].measurements.size());
+        for (int s = 0; s < gnss::kNumSystems; ++s) seg_sys[seg_of[t]][s] += sel[t].per_clock[s];
       }
     for (std::size_t t = 0; t < n; ++t) {
       if (seg_of[t] < 0) continue;
-      int nsys = 0;
-      for (int s = 0; s < gnss::kNumSystems; ++s) nsys += per_sys[t][s] > 0;
-      const bool own = static_cast<int>(meas[t].size()) >= 3 + std::max(1, nsys);
-      has_pos[t] = link_pos ? (seg_pr[seg_of[t]] >= 4) : own;
+      has_pos[t] = link_pos ? (seg_pr[seg_of[t]] >= 4) : sel[t].own_fix();
       if (!has_pos[t]) continue;
-      has_vel[t] = !no_velocity[t] && (link_vel || mf.cv || n_rate[t] >= 4);
+      has_vel[t] = !no_velocity[t] && (link_vel || mf.cv || sel[t].range_rates >= 4);
       for (int s = 0; s < gnss::kNumSystems; ++s)
-        has_clk[t][s] = link_pos ? seg_sys[seg_of[t]][s] > 0 : per_sys[t][s] > 0;
+        has_clk[t][s] = link_pos ? seg_sys[seg_of[t]][s] > 0 : sel[t].per_clock[s] > 0;
     }
     // A clock chain only links epochs that both have a position (plain FGO: isolated epochs).
     auto linked = [&](std::size_t t) {
@@ -207,61 +173,32 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     std::vector<int> pos_factors(n, 0), vel_factors(n, 0);  // factors on Position(t) / Velocity(t)
     for (std::size_t t = 0; t < n; ++t) {
       if (!has_pos[t]) continue;
-      const auto& ms = in.epochs[t].measurements;
-      for (std::size_t k : meas[t]) {
-        const auto& m = ms[k];
-        const int s = detail::clock_index(m.sat.system);
-        if (!has_clk[t][s]) continue;
-        const double sigma = m.sigma_m * cfg.pseudorange_sigma_scale;
-        graph.add(PseudorangeFactor(position_key(t), clock_bias_key(t, s), m.corrected_pseudorange_m,
-                                    m.satellite.position_m, sigma, kernel));
-        ++gnss_count[t];
-        ++pos_factors[t];
-        if (has_vel[t] && cfg.use_doppler && std::isfinite(m.corrected_range_rate_mps)) {
-          // Σ^D from the same elevation/C/N0 model, information × doppler_weight_factor (Section III.B)
-          const double sd = (std::isfinite(m.range_rate_sigma_mps) ? m.range_rate_sigma_mps : cfg.doppler_sigma_mps) /
-                            std::sqrt(cfg.doppler_weight_factor);
-          graph.add(DopplerFactor(position_key(t), velocity_key(t), clock_drift_key(t), m.corrected_range_rate_mps,
-                                  m.satellite.position_m, m.satellite.velocity_mps, sd, kernel));
-          drift_touched[t] = 1;
-          ++vel_factors[t];
-        }
-      }
+      const GnssFactorCounts c =
+          add_gnss_factors(graph, t, in.epochs[t].measurements, sel[t], has_clk[t], has_vel[t], cfg, kernel);
+      gnss_count[t] = c.pseudoranges;
+      pos_factors[t] += c.pseudoranges;
+      vel_factors[t] += c.dopplers;
+      if (c.dopplers > 0) drift_touched[t] = 1;
     }
     for (std::size_t t = 1; t < n; ++t) {
       if (!linked(t)) continue;
       const double dt = in.epochs[t].time - in.epochs[t - 1].time;
       if (clock_linked(t)) {
-        for (int s = 0; s < gnss::kNumSystems; ++s)
-          if (has_clk[t][s] && has_clk[t - 1][s])
-            graph.add(ClockBiasFactor(clock_bias_key(t - 1, s), clock_bias_key(t, s), clock_drift_key(t - 1),
-                                      clock_drift_key(t), dt, cfg.clock_bias_sigma_m * std::sqrt(dt)));
-        graph.add(BetweenFactor<ClockDrift>(clock_drift_key(t - 1), clock_drift_key(t),
-                                            Eigen::Matrix<double, 1, 1>(0.0),
-                                            NoiseModel<1>::isotropic(cfg.clock_drift_sigma_mps * std::sqrt(dt))));
+        add_clock_link(graph, t, dt, has_clk[t - 1], has_clk[t], cfg);
         drift_touched[t] = drift_touched[t - 1] = 1;
       }
       if (mf.pdr && in.pdr[t].valid) {
-        const auto noise = cfg.pdr_use_pipeline_covariance
-                               ? NoiseModel<3>::covariance(in.pdr[t].covariance_m2 + 1e-6 * Eigen::Matrix3d::Identity())
-                               : NoiseModel<3>::isotropic(std::sqrt(cfg.pdr_sigma2_m2));
-        graph.add(PdrFactor(position_key(t - 1), position_key(t), in.pdr[t].delta_ecef_m, noise));
+        add_pdr_factor(graph, t, in.pdr[t], cfg);
         ++pos_factors[t - 1], ++pos_factors[t];
       }
       if (mf.cv && has_vel[t] && has_vel[t - 1]) {
-        graph.add(ConstantVelocityFactor(position_key(t - 1), position_key(t), velocity_key(t - 1), velocity_key(t), dt,
-                                         NoiseModel<3>::isotropic(cfg.cv_sigma_mps)));
+        add_cv_factor(graph, t, dt, cfg);
         ++pos_factors[t - 1], ++pos_factors[t], ++vel_factors[t - 1], ++vel_factors[t];
       }
       // FGO-CV: velocities without a Doppler fix of their own are tied by the SMM factor (see top).
-      const bool smm_bridge = mf.cv && !mf.smm && (n_rate[t] < 4 || n_rate[t - 1] < 4);
+      const bool smm_bridge = mf.cv && !mf.smm && (sel[t].range_rates < 4 || sel[t - 1].range_rates < 4);
       if ((mf.smm || smm_bridge) && has_vel[t] && has_vel[t - 1]) {
-        const Eigen::Matrix3d R = detail::enu_rotation_at(p0[t]);
-        const Eigen::Vector3d s2(cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2, cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2,
-                                 cfg.smm_vertical_sigma_mps2 * cfg.smm_vertical_sigma_mps2);
-        const Eigen::Matrix3d cov = R.transpose() * s2.asDiagonal() * R;
-        graph.add(SmoothnessFactor(velocity_key(t - 1), velocity_key(t), dt,
-                                   NoiseModel<3>::covariance(0.5 * (cov + cov.transpose()))));
+        add_smm_factor(graph, t, dt, p0[t], cfg);
         ++vel_factors[t - 1], ++vel_factors[t];
       }
     }
@@ -274,9 +211,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     if (dropped) continue;
     // An isolated epoch (plain FGO) whose drift has no Doppler: tie it weakly to its SPP value.
     for (std::size_t t = 0; t < n; ++t)
-      if (has_pos[t] && !drift_touched[t])
-        graph.add(PriorFactor<ClockDrift>(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]),
-                                          NoiseModel<1>::isotropic(100.0)));
+      if (has_pos[t] && !drift_touched[t]) add_drift_anchor(graph, t, d0[t]);
     if (values.empty()) {
       for (auto& s : res.solutions) s.detail = "no epoch has enough measurements for this method";
       res.summary = "empty graph";

@@ -12,11 +12,13 @@
 ///    with FGO-PDR*, constant velocity with FGO-*CV*): the motion factors carry the track through
 ///    outages (status motion_only).
 ///  - A constellation's clock bias exists where it has measurements, and is carried through epochs
-///    without them by the clock model (eqs. in fgo.hpp) where the positions are linked.
+///    without them by the clock model (epoch_factors.hpp) where the positions are linked.
 ///  - No factor spans more than max_gap_s; the clock factors are cut at a receiver clock restart.
 ///  - Velocity exists with ≥ 4 range rates, or where CV/SMM links it to the previous epoch; with CV
-///    and without SMM an epoch with < 4 range rates gets the SMM tie (eq. (18)) as in fgo.hpp.
-/// Factor weights and kernels are those of fgo.hpp (eqs. (3)-(7), (13), (15), (18)).
+///    and without SMM a link where either epoch has < 4 range rates gets the SMM tie (eq. (18)) as
+///    in fgo.hpp.
+/// The measurement selection and the factors, with their weights and kernels (eqs. (3)-(7), (13),
+/// (15), (18)), are epoch_factors.hpp's, the same calls as the batch builder makes.
 ///
 /// Relinearisation thresholds: 0.5 m for positions and clock biases, 0.05 m/s for velocities and
 /// drift. They are a fraction of the measurement noise (pseudorange σ of metres), below which the
@@ -130,8 +132,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const bool link_pos = mf.pdr || mf.cv;
   const bool link_vel = mf.cv || mf.smm;
   std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
-  std::vector<std::array<std::uint8_t, gnss::kNumSystems>> has_clk(n);
-  std::vector<int> gnss_count(n, 0);
+  std::vector<ClockSet> has_clk(n);
+  std::vector<int> gnss_count(n, 0), range_rates(n, 0);
   // fixed-lag: the smoothed solution of an epoch is its estimate when it leaves the window
   if (fl)
     fl->set_marginalization_callback([&](const Values& left) {
@@ -149,19 +151,10 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     has_clk[t].fill(0);
     const gnss::SppEpochResult& ep = in.epochs[t];
     EpochSolution& out = res.filtered[t];
-    // usable measurements
-    std::vector<std::size_t> meas;
-    std::array<int, gnss::kNumSystems> per_sys{};
-    int n_rate = 0;
-    for (std::size_t k = 0; k < ep.measurements.size(); ++k)
-      if (methods::detail::passes_masks(ep.measurements[k], cfg)) {
-        meas.push_back(k);
-        ++per_sys[methods::detail::clock_index(ep.measurements[k].sat.system)];
-        if (cfg.use_doppler && std::isfinite(ep.measurements[k].corrected_range_rate_mps)) ++n_rate;
-      }
-    int nsys = 0;
-    for (int s = 0; s < gnss::kNumSystems; ++s) nsys += per_sys[s] > 0;
-    const bool own = static_cast<int>(meas.size()) >= 3 + std::max(1, nsys);
+    // usable measurements (epoch_factors.hpp, as the batch builder)
+    const EpochSelection sel = select_measurements(ep.measurements, cfg);
+    range_rates[t] = sel.range_rates;
+    const bool own = sel.own_fix();
     const double dt = t > 0 ? ep.time - in.epochs[t - 1].time : 0.0;
     const bool prev_ok = t > 0 && has_pos[t - 1] && dt > 0.0 && dt <= cfg.max_gap_s;
     const bool clock_link = prev_ok && !in.clock_reset_at(t);
@@ -170,16 +163,16 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     has_pos[t] = own || (link_pos && (pdr_link || cv_link));
     if (!has_pos[t]) {
       out.status = SolutionStatus::NoSolution;
-      out.detail = meas.empty() ? "no usable measurements and no motion factor to the previous epoch"
+      out.detail = sel.measurements.empty() ? "no usable measurements and no motion factor to the previous epoch"
                                 : "too few measurements for this method and no motion factor to the previous epoch";
       res.smoothed.solutions[t].status = SolutionStatus::NoSolution;
       res.smoothed.solutions[t].detail = out.detail;
       if (on_filtered) on_filtered(t, out);
       continue;
     }
-    has_vel[t] = n_rate >= 4 || (link_vel && prev_ok && has_vel[t - 1]);
+    has_vel[t] = sel.range_rates >= 4 || (link_vel && prev_ok && has_vel[t - 1]);
     for (int s = 0; s < gnss::kNumSystems; ++s)
-      has_clk[t][s] = per_sys[s] > 0 || (link_pos && clock_link && has_clk[t - 1][s]);
+      has_clk[t][s] = sel.per_clock[s] > 0 || (link_pos && clock_link && has_clk[t - 1][s]);
 
     // ---- initial values: SPP where it solved, else the previous estimate propagated ----
     Eigen::Vector3d p0, v0 = Eigen::Vector3d::Zero();
@@ -221,9 +214,9 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       } else {  // the mean pseudorange residual of that constellation at p0
         double sum = 0.0;
         int cnt = 0;
-        for (std::size_t k : meas) {
+        for (std::size_t k : sel.measurements) {
           const auto& m = ep.measurements[k];
-          if (methods::detail::clock_index(m.sat.system) != s) continue;
+          if (detail::clock_index(m.sat.system) != s) continue;
           sum += m.corrected_pseudorange_m - (m.satellite.position_m - p0).norm();
           ++cnt;
         }
@@ -239,52 +232,21 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     nv.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0));
     for (int s = 0; s < gnss::kNumSystems; ++s)
       if (has_clk[t][s]) nv.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[s]));
-    bool drift_touched = false;
-    for (std::size_t k : meas) {
-      const auto& m = ep.measurements[k];
-      const int s = methods::detail::clock_index(m.sat.system);
-      nf.add(PseudorangeFactor(position_key(t), clock_bias_key(t, s), m.corrected_pseudorange_m, m.satellite.position_m,
-                               m.sigma_m * cfg.pseudorange_sigma_scale, kernel));
-      ++gnss_count[t];
-      if (has_vel[t] && cfg.use_doppler && std::isfinite(m.corrected_range_rate_mps)) {
-        const double sd = (std::isfinite(m.range_rate_sigma_mps) ? m.range_rate_sigma_mps : cfg.doppler_sigma_mps) /
-                          std::sqrt(cfg.doppler_weight_factor);
-        nf.add(DopplerFactor(position_key(t), velocity_key(t), clock_drift_key(t), m.corrected_range_rate_mps,
-                             m.satellite.position_m, m.satellite.velocity_mps, sd, kernel));
-        drift_touched = true;
-      }
-    }
+    const GnssFactorCounts c = add_gnss_factors(nf, t, ep.measurements, sel, has_clk[t], has_vel[t], cfg, kernel);
+    gnss_count[t] = c.pseudoranges;
+    bool drift_touched = c.dopplers > 0;
     if (clock_link) {
-      for (int s = 0; s < gnss::kNumSystems; ++s)
-        if (has_clk[t][s] && has_clk[t - 1][s])
-          nf.add(ClockBiasFactor(clock_bias_key(t - 1, s), clock_bias_key(t, s), clock_drift_key(t - 1), clock_drift_key(t),
-                                 dt, cfg.clock_bias_sigma_m * std::sqrt(dt)));
-      nf.add(BetweenFactor<ClockDrift>(clock_drift_key(t - 1), clock_drift_key(t), Eigen::Matrix<double, 1, 1>(0.0),
-                                       NoiseModel<1>::isotropic(cfg.clock_drift_sigma_mps * std::sqrt(dt))));
+      add_clock_link(nf, t, dt, has_clk[t - 1], has_clk[t], cfg);
       drift_touched = true;
     }
     if (prev_ok) {
-      if (pdr_link) {
-        const auto noise = cfg.pdr_use_pipeline_covariance
-                               ? NoiseModel<3>::covariance(in.pdr[t].covariance_m2 + 1e-6 * Eigen::Matrix3d::Identity())
-                               : NoiseModel<3>::isotropic(std::sqrt(cfg.pdr_sigma2_m2));
-        nf.add(PdrFactor(position_key(t - 1), position_key(t), in.pdr[t].delta_ecef_m, noise));
-      }
-      if (mf.cv && has_vel[t] && has_vel[t - 1]) {
-        nf.add(ConstantVelocityFactor(position_key(t - 1), position_key(t), velocity_key(t - 1), velocity_key(t), dt,
-                                      NoiseModel<3>::isotropic(cfg.cv_sigma_mps)));
-      }
-      const bool smm_tie = mf.cv && !mf.smm && n_rate < 4;  // as fgo.hpp: CV alone leaves such an epoch's velocity free
-      if ((mf.smm || smm_tie) && has_vel[t] && has_vel[t - 1]) {
-        const Eigen::Matrix3d R = methods::detail::enu_rotation_at(p0);
-        const Eigen::Vector3d s2(cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2, cfg.smm_sigma_mps2 * cfg.smm_sigma_mps2,
-                                 cfg.smm_vertical_sigma_mps2 * cfg.smm_vertical_sigma_mps2);
-        const Eigen::Matrix3d cov = R.transpose() * s2.asDiagonal() * R;
-        nf.add(SmoothnessFactor(velocity_key(t - 1), velocity_key(t), dt, NoiseModel<3>::covariance(0.5 * (cov + cov.transpose()))));
-      }
+      if (pdr_link) add_pdr_factor(nf, t, in.pdr[t], cfg);
+      if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, dt, cfg);
+      // as fgo.hpp: CV alone leaves the velocity of an epoch with < 4 range rates (either side) free
+      const bool smm_tie = mf.cv && !mf.smm && (range_rates[t] < 4 || range_rates[t - 1] < 4);
+      if ((mf.smm || smm_tie) && has_vel[t] && has_vel[t - 1]) add_smm_factor(nf, t, dt, p0, cfg);
     }
-    if (!drift_touched)
-      nf.add(PriorFactor<ClockDrift>(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0), NoiseModel<1>::isotropic(100.0)));
+    if (!drift_touched) add_drift_anchor(nf, t, d0);
 
     // ---- update ----
     const auto t0 = clock::now();
