@@ -8,8 +8,13 @@ bash scripts/install-deps.sh
 BUILD=${BUILD:-build}
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON \
       -DCANYON_BUILD_BENCHMARKS=ON
+start=$SECONDS
 cmake --build "$BUILD" -j2
+echo "test: build $((SECONDS - start)) s"
+start=$SECONDS
 ctest --test-dir "$BUILD" --output-on-failure -j2 --timeout 900
+echo "test: ctest $((SECONDS - start)) s"
+start=$SECONDS
 
 # Downstream use: install to a prefix and build a consumer with find_package(canyon).
 PREFIX=$(mktemp -d)
@@ -22,4 +27,4 @@ cmake -S tests/downstream -B "$BUILD/downstream-subdir" -DCANYON_SOURCE_DIR="$PW
 cmake --build "$BUILD/downstream-subdir" -j2 > /dev/null
 "$BUILD/downstream-subdir/canyon_downstream"
 rm -rf "$PREFIX"
-echo "downstream: find_package and add_subdirectory builds passed"
+echo "downstream: find_package and add_subdirectory builds passed ($((SECONDS - start)) s)"
