@@ -11,7 +11,8 @@
 //
 // The problem is tests/support/streaming_chain.hpp: per epoch Position, Velocity, ClockDrift and two
 // ClockBias, 20 pseudoranges and 20 Dopplers (Huber, 10 % NLOS-like outliers), CV, SMM and clock
-// factors to the previous epoch. Thresholds as methods/streaming.hpp: 0.5 m (position, clock bias),
+// factors to the previous epoch. Settings of `canyon run --stream` (methods/streaming_options.hpp):
+// wildfire threshold 0.01, 0.5 m (position, clock bias),
 // 0.05 m/s (velocity, drift). Each benchmark reports the median, p95, p99 and maximum of the timed
 // updates (counters median_us, p95_us, p99_us, max_us), the memory held (rss_mb after building
 // the history) and, for smoother_update, the heap allocations (operator new, counted by
@@ -28,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "canyon/methods/streaming_options.hpp"
 #include "canyon/smoothers/fixed_lag_smoother.hpp"
 #include "alloc_counter.hpp"
 #include "canyon/solvers/optimizer.hpp"
@@ -37,14 +39,13 @@ namespace {
 
 using namespace canyon;
 
+// The settings of `canyon run --stream` (methods/streaming_options.hpp), thresholds scaled to `metres`.
 IncrementalSmootherSettings gnss_thresholds(double metres = 0.5, int iterations = 2) {
-  IncrementalSmootherSettings s;
-  s.set_relinearize_threshold<Position>(metres);
-  s.set_relinearize_threshold<ClockBias>(metres);
-  s.set_relinearize_threshold<Velocity>(metres / 10);
-  s.set_relinearize_threshold<ClockDrift>(metres / 10);
-  s.iterations_per_update = iterations;
-  return s;
+  methods::StreamingOptions o;
+  o.position_threshold_m = o.clock_threshold_m = metres;
+  o.velocity_threshold_mps = o.drift_threshold_mps = metres / 10;
+  o.iterations_per_update = iterations;
+  return methods::smoother_settings(o);
 }
 
 double rss_mb() {

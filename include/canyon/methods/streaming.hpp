@@ -37,33 +37,12 @@
 #include <vector>
 
 #include "canyon/methods/fgo.hpp"
+#include "canyon/methods/streaming_options.hpp"
 #include "canyon/smoothers/fixed_lag_smoother.hpp"
 #include "canyon/smoothers/incremental_smoother.hpp"
 
 namespace canyon::methods {
 
-enum class SmootherKind { Incremental, FixedLag };
-
-inline SmootherKind parse_smoother(const std::string& s) {
-  if (s == "incremental") return SmootherKind::Incremental;
-  if (s == "fixed-lag") return SmootherKind::FixedLag;
-  throw Error("canyon: unknown smoother '" + s + "' (expected incremental or fixed-lag)");
-}
-
-struct StreamingOptions {
-  SmootherKind smoother = SmootherKind::Incremental;
-  double lag_s = 10.0;  ///< FixedLagSmoother window
-  double position_threshold_m = 0.5;
-  double velocity_threshold_mps = 0.05;
-  double clock_threshold_m = 0.5;
-  double drift_threshold_mps = 0.05;
-  int iterations_per_update = IncrementalSmootherSettings{}.iterations_per_update;  ///< Gauss-Newton passes per epoch
-  double finish_threshold_factor = 0.001;  ///< thresholds × this in the final relinearisation
-  int finish_max_rounds = 200;
-  /// Incremental only: also solve the smoother's final graph in batch with LM from the same initial
-  /// values and report the largest position difference (StreamingResult::batch_max_difference_m).
-  bool check_batch = false;
-};
 
 struct StreamingResult {
   std::vector<EpochSolution> filtered;  ///< each epoch's solution right after its update
@@ -108,13 +87,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const auto t_start = clock::now();
   Values initial_all;  // with check_batch
 
-  IncrementalSmootherSettings is;
-  is.set_relinearize_threshold<Position>(opt.position_threshold_m);
-  is.set_relinearize_threshold<Velocity>(opt.velocity_threshold_mps);
-  is.set_relinearize_threshold<ClockBias>(opt.clock_threshold_m);
-  is.set_relinearize_threshold<ClockDrift>(opt.drift_threshold_mps);
-  if (opt.iterations_per_update < 1) throw Error("canyon: iterations per update must be >= 1");
-  is.iterations_per_update = opt.iterations_per_update;
+  const IncrementalSmootherSettings is = smoother_settings(opt);
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;
   if (opt.smoother == SmootherKind::FixedLag) {

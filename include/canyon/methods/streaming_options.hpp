@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file streaming_options.hpp
+/// The options of the streaming methods (methods/streaming.hpp, `canyon run --stream`) and the
+/// smoother settings they give: per-kind relinearisation thresholds for the GNSS state, Gauss-Newton
+/// passes per epoch, the wildfire threshold. Kept apart from streaming.hpp so that the smoother
+/// benchmarks (benchmarks/smoother_bench.cpp) time the settings the tool runs without compiling the
+/// methods.
+
+#include <string>
+
+#include "canyon/factors/variables.hpp"
+#include "canyon/smoothers/incremental_smoother.hpp"
+#include "canyon/util/error.hpp"
+
+namespace canyon::methods {
+
+enum class SmootherKind { Incremental, FixedLag };
+
+inline SmootherKind parse_smoother(const std::string& s) {
+  if (s == "incremental") return SmootherKind::Incremental;
+  if (s == "fixed-lag") return SmootherKind::FixedLag;
+  throw Error("canyon: unknown smoother '" + s + "' (expected incremental or fixed-lag)");
+}
+
+struct StreamingOptions {
+  SmootherKind smoother = SmootherKind::Incremental;
+  double lag_s = 10.0;  ///< FixedLagSmoother window
+  double position_threshold_m = 0.5;
+  double velocity_threshold_mps = 0.05;
+  double clock_threshold_m = 0.5;
+  double drift_threshold_mps = 0.05;
+  int iterations_per_update = IncrementalSmootherSettings{}.iterations_per_update;  ///< Gauss-Newton passes per epoch
+  /// Back-substitution stops where Δ changes by less than this (m, m/s): 1 cm instead of the
+  /// library's 1 mm. The epoch just added is exact either way (it is solved first) and finish()
+  /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
+  /// RMSE unchanged to 10 µm (docs/smoothers.md, "Session 5").
+  double wildfire_threshold = 0.01;
+  double finish_threshold_factor = 0.001;  ///< thresholds × this in the final relinearisation
+  int finish_max_rounds = 200;
+  /// Incremental only: also solve the smoother's final graph in batch with LM from the same initial
+  /// values and report the largest position difference (StreamingResult::batch_max_difference_m).
+  bool check_batch = false;
+};
+
+/// The IncrementalSmoother settings of the options (also FixedLagSmootherSettings::incremental).
+inline IncrementalSmootherSettings smoother_settings(const StreamingOptions& opt) {
+  IncrementalSmootherSettings is;
+  is.set_relinearize_threshold<Position>(opt.position_threshold_m);
+  is.set_relinearize_threshold<Velocity>(opt.velocity_threshold_mps);
+  is.set_relinearize_threshold<ClockBias>(opt.clock_threshold_m);
+  is.set_relinearize_threshold<ClockDrift>(opt.drift_threshold_mps);
+  if (opt.iterations_per_update < 1) throw Error("canyon: iterations per update must be >= 1");
+  is.iterations_per_update = opt.iterations_per_update;
+  if (!(opt.wildfire_threshold >= 0.0)) throw Error("canyon: the wildfire threshold must be >= 0");
+  is.wildfire_threshold = opt.wildfire_threshold;
+  return is;
+}
+
+}  // namespace canyon::methods
