@@ -71,9 +71,11 @@ class FixedLagSmoother final : public IncrementalSmoother {
       ++m;
     }
     if (m == 0) return;
-    back_substitute(0.0, /*all=*/true);  // exact Δ of the leaving variables and their separator
+    // the leaving nodes and their separator, at their estimate: judged on Δ as the wildfire pass left
+    // it; a relinearisation refactors and solves in full, else the full solve is done here (the
+    // callback's estimates must be exact)
+    bool solved = false;
     if (fl_.marginalization_threshold_factor >= 0.0) {
-      // the leaving nodes and their separator, at their estimate (relinearize_nodes solves again)
       std::vector<std::uint64_t>& nodes = relin_nodes_;
       nodes.clear();
       const std::uint64_t c = node_base_ + m;  // first node that stays
@@ -84,8 +86,11 @@ class FixedLagSmoother final : public IncrementalSmoother {
       }
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+      const std::size_t before = st.variables_relinearized;
       relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
+      solved = st.variables_relinearized > before;
     }
+    if (!solved) back_substitute(0.0, /*all=*/true);
     st.variables_marginalized = marginalize_front(m);
     marginalized_count_ += st.variables_marginalized;
   }

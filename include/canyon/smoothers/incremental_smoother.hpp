@@ -570,8 +570,8 @@ class IncrementalSmoother {
   /// calls it on the nodes about to leave the window and their separator: the factors between them
   /// are frozen into the marginalisation prior at their linearisation point (robust weights
   /// included), which otherwise may lie up to a whole relinearisation threshold from the estimate.
-  /// Δ must be exact (back_substitute(0, true)). The other queued candidates keep their place for
-  /// the next update.
+  /// Δ is taken as the last back-substitution left it. The other queued candidates keep their place
+  /// for the next update.
   /// If the refactorisation fails (it cannot on the same structure unless the new point is
   /// degenerate) the relinearisation is undone and false returned.
   bool relinearize_nodes(const std::vector<std::uint64_t>& nodes, double threshold_factor, SmootherUpdateStats& st) {
