@@ -9,9 +9,9 @@
 /// measurements that pass the masks; between epochs the receiver clock model (bias integrates the
 /// drift, drift a random walk) in every method, and per method the PDR (eq. (13)), CV (eq. (15))
 /// and SMM (eq. (18)) factors (the factors themselves, their σ and the measurement selection are
-/// those of epoch_factors.hpp, shared with the streaming builder, streaming.hpp). Plain FGO links consecutive epochs only through the clock, so an
-/// epoch without enough satellites of its own has no solution there; the motion factors carry the
-/// track through outages (status motion_only). A variable the graph cannot determine is reported
+/// those of epoch_factors.hpp, shared with the streaming builder, streaming.hpp). Plain FGO links
+/// consecutive epochs only through the clock, so an epoch without enough satellites of its own has
+/// no solution there; the motion factors carry the track through outages (status motion_only). A variable the graph cannot determine is reported
 /// (IndeterminateSystemError names it) and its epoch is dropped from the graph and reported as
 /// no_solution, never silently lost.
 ///
