@@ -86,9 +86,7 @@ class FixedLagSmoother final : public IncrementalSmoother {
       }
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      const std::size_t before = st.variables_relinearized;
-      relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
-      solved = st.variables_relinearized > before;
+      solved = relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
     }
     if (!solved) back_substitute(0.0, /*all=*/true);
     st.variables_marginalized = marginalize_front(m);

@@ -573,7 +573,8 @@ class IncrementalSmoother {
   /// Δ is taken as the last back-substitution left it. The other queued candidates keep their place
   /// for the next update.
   /// If the refactorisation fails (it cannot on the same structure unless the new point is
-  /// degenerate) the relinearisation is undone and false returned.
+  /// degenerate) the relinearisation is undone. Returns whether Δ was solved in full (something was
+  /// relinearised, or undone); if not, Δ is as it was.
   bool relinearize_nodes(const std::vector<std::uint64_t>& nodes, double threshold_factor, SmootherUpdateStats& st) {
     std::vector<std::uint64_t>& others = other_candidates_;
     others.clear();
@@ -589,15 +590,14 @@ class IncrementalSmoother {
     changed_nodes_.clear();
     relinearize_moved(st);
     threshold_factor_ = saved_factor;
-    bool ok = true;
-    if (!relin_vars_.empty()) {
+    const bool solved = !relin_vars_.empty();
+    if (solved) {
       try {
         st.rows_refactored += refactor();
+        st.nodes_back_substituted += back_substitute(0.0, /*all=*/true);
       } catch (const IndeterminateSystemError&) {
-        rollback({}, vars_end(), nodes_end());
-        ok = false;
+        rollback({}, vars_end(), nodes_end());  // ends with a full back-substitution
       }
-      if (ok) st.nodes_back_substituted += back_substitute(0.0, /*all=*/true);
     }
     // the candidates queued before stay queued (once: the solve above may have queued them again)
     for (std::uint64_t v : others)
@@ -605,7 +605,7 @@ class IncrementalSmoother {
         var_at(v).candidate = true;
         relin_candidates_.push_back(v);
       }
-    return ok;
+    return solved;
   }
 
   /// Hook run at the end of every update (FixedLagSmoother marginalises there).
