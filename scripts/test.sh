@@ -19,12 +19,18 @@ start=$SECONDS
 # Downstream use: install to a prefix and build a consumer with find_package(canyon).
 PREFIX=$(mktemp -d)
 cmake --install "$BUILD" --prefix "$PREFIX" > /dev/null
-cmake -S tests/downstream -B "$BUILD/downstream-installed" -DCMAKE_PREFIX_PATH="$PREFIX" > /dev/null
-cmake --build "$BUILD/downstream-installed" -j2 > /dev/null
-"$BUILD/downstream-installed/canyon_downstream"
-# ... and with add_subdirectory of the source tree.
-cmake -S tests/downstream -B "$BUILD/downstream-subdir" -DCANYON_SOURCE_DIR="$PWD" > /dev/null
-cmake --build "$BUILD/downstream-subdir" -j2 > /dev/null
-"$BUILD/downstream-subdir/canyon_downstream"
+downstream() {  # <build dir> <cmake arguments...>: configure, build and run the consumer
+  local dir=$1
+  shift
+  cmake -S tests/downstream -B "$dir" "$@" > /dev/null && cmake --build "$dir" > /dev/null && "$dir/canyon_downstream"
+}
+# ... and with add_subdirectory of the source tree. Each consumer is one translation unit: the two
+# are built side by side, one per core.
+downstream "$BUILD/downstream-installed" -DCMAKE_PREFIX_PATH="$PREFIX" &
+installed=$!
+downstream "$BUILD/downstream-subdir" -DCANYON_SOURCE_DIR="$PWD" &
+subdir=$!
+wait "$installed"
+wait "$subdir"
 rm -rf "$PREFIX"
 echo "downstream: find_package and add_subdirectory builds passed ($((SECONDS - start)) s)"
