@@ -3,9 +3,11 @@
 //
 //   smoother_update/incremental/N   IncrementalSmoother holding N epochs: the next 2000 updates
 //   smoother_update/fixed_lag/N     FixedLagSmoother (10 s window) after N epochs: the next 2000 updates
-//   smoother_window/fixed_lag/W/R   FixedLagSmoother with a W-second window after 1000 epochs, with
-//                                   (R = 1, the default) or without (R = 0) relinearising the leaving
-//                                   variables at their estimate before marginalising them
+//   smoother_window/fixed_lag/W/R   FixedLagSmoother with a W-second window after 1000 epochs, the
+//                                   marginalisation prior linearised at the estimate with the
+//                                   separator relinearised live first (R = 1, the default), at the
+//                                   estimate alone (R = 2: relinearize_separator = false) or at the
+//                                   linearisation point of the moment (R = 0: factor −1)
 //   batch_resolve/N                 re-solving the whole graph in batch (LM) after every epoch, at N
 //   smoother_thresholds/incremental/CM/IT  thresholds (CM cm; CM/1000 m/s) and iterations per update
 //
@@ -115,6 +117,7 @@ void BM_FixedLagWindow(benchmark::State& state) {
   s.incremental = gnss_thresholds();
   s.lag_s = static_cast<double>(state.range(0));
   if (state.range(1) == 0) s.marginalization_threshold_factor = -1.0;
+  if (state.range(1) == 2) s.relinearize_separator = false;
   FixedLagSmoother sm(s);
   test::StreamingChain chain;
   run_updates(state, sm, chain, 1000);
@@ -180,7 +183,7 @@ BENCHMARK(BM_IncrementalUpdate)->Name("smoother_update/incremental")->Arg(1000)-
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FixedLagUpdate)->Name("smoother_update/fixed_lag")->Arg(1000)->Arg(10000)->Arg(100000)
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FixedLagWindow)->Name("smoother_window/fixed_lag")->Args({10, 1})->Args({10, 0})->Args({100, 1})
-    ->Args({100, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FixedLagWindow)->Name("smoother_window/fixed_lag")->Args({10, 1})->Args({10, 2})->Args({10, 0})
+    ->Args({100, 1})->Args({100, 2})->Args({100, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BatchResolve)->Name("batch_resolve")->Arg(1000)->Arg(10000)
     ->Iterations(5)->UseManualTime()->Unit(benchmark::kMillisecond);

@@ -70,44 +70,55 @@ TEST(FixedLagSmoother, LinearChainWindowEqualsFullBatchExactly) {
 
 // A long window (100 s) on the nonlinear robust chain, against batch LM of the whole graph, over the
 // window, for eight seeds of the chain: within the issue's 1 cm. The factors that leave the window
-// are frozen into the prior, so the leaving variables and their separator are relinearised at their
-// estimate first (marginalization_threshold_factor, default 0.02): 0.8-2.3 mm on the eight seeds.
-// With that off (the prior at the linearisation point fluid relinearisation left, up to a threshold
-// away, robust weights included) 8.5-17.1 mm, six seeds over 1 cm (docs/smoothers.md, "Fixed-lag
-// against batch"). finish() runs with thresholds scaled to 1 mm: at the default 5 mm the smoother's
-// own convergence floor is 5-9 mm even without marginalisation (a 1000 s window).
-TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
+// are frozen into the prior, so it is linearised at the estimate (marginalization_threshold_factor,
+// default 0.02) with the separator relinearised live first (relinearize_separator, default):
+// 0.8-2.2 mm on the eight seeds; at the estimate alone 0.8-5.0 mm. At the linearisation point fluid
+// relinearisation left (up to a threshold away, robust weights included; factor −1) 8.5-17.1 mm,
+// six seeds over 1 cm (docs/smoothers.md, "Fixed-lag against batch"). finish() runs with thresholds
+// scaled to 1 mm: at the default 5 mm the smoother's own convergence floor is 5-9 mm even without
+// marginalisation (a 1000 s window).
+double worst_window_difference(const FixedLagSmootherSettings& s, unsigned seed) {
   constexpr int kEpochs = 300;
-  for (unsigned seed = 1; seed <= 8; ++seed) {
-    FixedLagSmoother fl(window_of(100.0));
-    test::StreamingChainSettings cs;
-    cs.seed = seed;
-    test::StreamingChain a(cs), b(cs);
-    FactorGraph g;
-    Values v;
-    for (int t = 0; t < kEpochs; ++t) {
-      test::StreamingEpoch ea = a.next(), eb = b.next();
-      fl.update(std::move(ea.factors), ea.values, static_cast<double>(t));
-      g.absorb(std::move(eb.factors));
-      for (const Slot& s : eb.values.slots()) v.insert_raw(s.key, s.dim, eb.values.data() + s.offset);
+  FixedLagSmoother fl(s);
+  test::StreamingChainSettings cs;
+  cs.seed = seed;
+  test::StreamingChain a(cs), b(cs);
+  FactorGraph g;
+  Values v;
+  for (int t = 0; t < kEpochs; ++t) {
+    test::StreamingEpoch ea = a.next(), eb = b.next();
+    fl.update(std::move(ea.factors), ea.values, static_cast<double>(t));
+    g.absorb(std::move(eb.factors));
+    for (const Slot& sl : eb.values.slots()) v.insert_raw(sl.key, sl.dim, eb.values.data() + sl.offset);
+  }
+  fl.finish(10, 0.01);
+  OptimizerSettings os;
+  os.max_iterations = 100;
+  os.relative_cost_tolerance = 1e-12;
+  Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(g, v);
+  const Values est = fl.estimate();
+  double worst = 0.0;
+  int in_window = 0;
+  for (int t = 0; t < kEpochs; ++t)
+    if (est.exists(position_key(t))) {
+      ++in_window;
+      worst = std::max(worst, (est.get(position_key(t)) - v.get(position_key(t))).norm());
     }
-    fl.finish(10, 0.01);
-    OptimizerSettings os;
-    os.max_iterations = 100;
-    os.relative_cost_tolerance = 1e-12;
-    Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(g, v);
-    const Values est = fl.estimate();
-    double worst = 0.0;
-    int in_window = 0;
-    for (int t = 0; t < kEpochs; ++t)
-      if (est.exists(position_key(t))) {
-        ++in_window;
-        worst = std::max(worst, (est.get(position_key(t)) - v.get(position_key(t))).norm());
-      }
-    EXPECT_GE(in_window, 100) << "seed " << seed;
-    EXPECT_LE(in_window, 102) << "seed " << seed;
-    EXPECT_LT(worst, 0.01) << "seed " << seed;
-    std::printf("seed %u: fixed-lag (100 s) vs batch LM over the window: max position difference %.4f m\n", seed, worst);
+  EXPECT_GE(in_window, 100) << "seed " << seed;
+  EXPECT_LE(in_window, 102) << "seed " << seed;
+  return worst;
+}
+
+TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
+  for (const bool live : {true, false}) {
+    FixedLagSmootherSettings s = window_of(100.0);
+    s.relinearize_separator = live;
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+      const double worst = worst_window_difference(s, seed);
+      EXPECT_LT(worst, 0.01) << "seed " << seed << (live ? "" : ", separator not relinearised");
+      std::printf("seed %u%s: fixed-lag (100 s) vs batch LM over the window: max position difference %.4f m\n", seed,
+                  live ? "" : " (separator not relinearised)", worst);
+    }
   }
 }
 

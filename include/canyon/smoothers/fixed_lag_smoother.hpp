@@ -2,19 +2,30 @@
 #pragma once
 /// \file fixed_lag_smoother.hpp
 /// canyon::FixedLagSmoother: the incremental smoother restricted to a window of the last T seconds
-/// (or N updates). After each update the variables that left the window are marginalised: since
-/// they are the first in the elimination order, their rows of L are the first rows, and the
-/// information they carried is the Schur complement
-///     P = H^X_SS − L_SO L_SOᵀ,   g_P = g^X_S + L_SO y_O
-/// on their separator S (the later variables their rows of L reach; H^X, g^X the terms of the
-/// factors being removed). P and g_P become one dense Gaussian prior ("linear term") on S, kept at
-/// the linearisation point of the moment: when a variable of S is relinearised later, the prior's
-/// gradient is shifted by P Δθ (its Hessian does not change), which is the usual first-estimate
-/// treatment of marginalisation priors. Since the prior is frozen, the point matters: before they
-/// leave, the leaving variables and their separator are relinearised at their estimate
-/// (FixedLagSmootherSettings::marginalization_threshold_factor), which refactors the window. The
-/// rows of L that remain are unchanged by the marginalisation itself, so an update costs O(window)
-/// and time and memory per update stay bounded however long the stream.
+/// (or N updates). After each update the variables that left the window (O, the first in the
+/// elimination order) are marginalised into one dense Gaussian prior ("linear term") on their
+/// separator S, the staying variables that the removed factors and priors reach. The prior is the
+/// Schur complement of the removed terms, linearised at a point x̄ of O ∪ S:
+///     P = H_SS − H_SO H_OO⁻¹ H_OS,   g_P = g_S − H_SO H_OO⁻¹ g_O,
+/// computed locally from those terms alone (O's whole row of H is in them), then moved to the
+/// linearisation point θ_S that S keeps: g ← g_P − P (x̄_S − θ_S). When a variable of S is
+/// relinearised later, the prior's gradient is shifted by P Δθ (its Hessian does not change), the
+/// usual first-estimate treatment of marginalisation priors.
+///
+/// The prior is frozen, so x̄ matters (docs/smoothers.md, "Fixed-lag against batch"): it is the
+/// exact current estimate θ + Δ wherever Δ exceeds a fraction of the relinearisation threshold
+/// (FixedLagSmootherSettings::marginalization_threshold_factor), not the point fluid
+/// relinearisation last left, up to a whole threshold away, robust weights included. By default the
+/// separator is first relinearised at its estimate in the live factorisation as well
+/// (relinearize_separator), which recomputes the rows of the window after it and solves again: the
+/// leaving variables' estimate is then one Gauss-Newton step better.
+///
+/// When x̄ ≠ θ the new prior changes S's rows of H by more than dropping O's rows of L accounts for;
+/// S's rows of L are not recomputed then (that would recompute every later row, the whole window)
+/// but marked stale: L keeps describing the system of the moment it was computed, with the prior of
+/// the fluid linearisation point, until those rows are recomputed anyway (relinearisation) or
+/// estimate(), marginal_covariance() or finish() refresh them. So an update costs O(window), and
+/// time and memory per update stay bounded however long the stream.
 ///
 /// The estimate each variable had when it left the window (exact back-substitution at that moment)
 /// is handed to an optional callback: that is the fixed-lag smoothed track.
@@ -34,14 +45,18 @@ struct FixedLagSmootherSettings {
   /// Window length in updates that added variables (0: not used). With both set, a variable leaves
   /// the window when either says so.
   std::size_t lag_updates = 0;
-  /// Before variables leave the window, they and the separator variables the prior will be on are
-  /// relinearised at their estimate where their Δ exceeds this fraction of their relinearisation
-  /// threshold, so that the factors frozen into the marginalisation prior are linearised (and
-  /// robust-weighted) where the variables are, not where fluid relinearisation last put them (up to a
-  /// whole threshold away). It costs a refactorisation of the window per update (docs/smoothers.md,
-  /// "Fixed-lag against batch"). Negative: off; the prior then keeps the linearisation point of the
-  /// moment, as GTSAM's fixed-lag smoothers do.
+  /// The marginalisation prior is linearised at the estimate θ + Δ of the leaving variables and
+  /// of its separator wherever their Δ exceeds this fraction of their relinearisation threshold
+  /// (elsewhere at θ), so that the factors frozen into it are linearised (and robust-weighted) where
+  /// the variables are. Negative: always at θ, the linearisation point of the moment, as GTSAM's
+  /// fixed-lag smoothers do (8.5-17 mm from batch on the 100 s chain test, against 0.8-2.2 mm).
   double marginalization_threshold_factor = 0.02;
+  /// With marginalization_threshold_factor ≥ 0: the separator is also relinearised at its estimate
+  /// in the live factorisation before the prior is formed, which recomputes the window's rows of L
+  /// after it and solves again (docs/smoothers.md has the cost: about 1.3 times the update time).
+  /// false: the prior is linearised at the estimate of the moment alone (0.8-5.0 mm on the chain
+  /// test, 10 mm on the 200 s dense-urban window against 3.7 mm).
+  bool relinearize_separator = true;
 };
 
 class FixedLagSmoother final : public IncrementalSmoother {
@@ -71,24 +86,22 @@ class FixedLagSmoother final : public IncrementalSmoother {
       ++m;
     }
     if (m == 0) return;
-    // the leaving nodes and their separator, at their estimate: judged on Δ as the wildfire pass left
-    // it; a relinearisation refactors and solves in full, else the full solve is done here (the
-    // callback's estimates must be exact)
+    // the separator at its estimate (live: its rows of L are recomputed, and everything is solved
+    // again, which makes the leaving variables' estimate the better for it); a relinearisation solves
+    // in full, else the full solve is done here (the callback's estimates and x̄ need exact Δ)
     bool solved = false;
-    if (fl_.marginalization_threshold_factor >= 0.0) {
+    if (fl_.marginalization_threshold_factor >= 0.0 && fl_.relinearize_separator) {
       std::vector<std::uint64_t>& nodes = relin_nodes_;
       nodes.clear();
       const std::uint64_t c = node_base_ + m;  // first node that stays
-      for (std::uint64_t k = node_base_; k < c; ++k) {
-        nodes.push_back(k);
+      for (std::uint64_t k = node_base_; k < c; ++k)
         for (std::uint64_t i : node_at(k).parents)
           if (i >= c) nodes.push_back(i);
-      }
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
       solved = relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
     }
-    if (!solved) back_substitute(0.0, /*all=*/true);
+    if (!solved) back_substitute(0.0, /*all=*/true);  // exact Δ: the estimates handed out and the prior's point
     st.variables_marginalized = marginalize_front(m);
     marginalized_count_ += st.variables_marginalized;
   }
@@ -104,8 +117,10 @@ class FixedLagSmoother final : public IncrementalSmoother {
     while (end_var < vars_end() && var_at(end_var).node < c) ++end_var;
     if (on_marginalize_) on_marginalize_(estimates_of(first_var, end_var));
     ++stamp_;
-    std::vector<FactorRef> removed;
-    std::vector<std::uint32_t> removed_terms;
+    std::vector<FactorRef>& removed = removed_;
+    std::vector<std::uint32_t>& removed_terms = removed_terms_;
+    removed.clear();
+    removed_terms.clear();
     for (std::uint64_t v = first_var; v < end_var; ++v)
       for (const FactorRef& f : var_at(v).factors) {
         if (f.store == kLinearTermStore) {
@@ -115,109 +130,132 @@ class FixedLagSmoother final : public IncrementalSmoother {
           removed.push_back(f);
         }
       }
-    // --- separator: the later nodes whose rows of L reach the leaving ones ---
-    std::vector<std::uint64_t> S;
-    for (std::uint64_t o = node_base_; o < c; ++o)
-      for (std::uint64_t i : node_at(o).parents)
-        if (i >= c) S.push_back(i);
+    // --- separator S: the staying nodes that the removed factors and terms reach ---
+    std::vector<std::uint64_t>& S = separator_;
+    S.clear();
+    for (const FactorRef& f : removed) {
+      const std::uint64_t* fv = factor_vars(f);
+      for (int j = 0; j < graph_.stores()[f.store]->arity_of(f.index); ++j)
+        if (var_at(fv[j]).node >= c) S.push_back(var_at(fv[j]).node);
+    }
+    for (std::uint32_t t : removed_terms)
+      for (std::uint64_t v : linear_terms_[t].vars)
+        if (var_at(v).node >= c) S.push_back(var_at(v).node);
     std::sort(S.begin(), S.end());
     S.erase(std::unique(S.begin(), S.end()), S.end());
-    std::vector<int> soff(S.size() + 1, 0);
-    for (std::size_t a = 0; a < S.size(); ++a) soff[a + 1] = soff[a] + node_at(S[a]).dim;
-    const int nS = soff.back();
-    auto s_index = [&](std::uint64_t node) -> int {
-      const auto it = std::lower_bound(S.begin(), S.end(), node);
-      return (it != S.end() && *it == node) ? static_cast<int>(it - S.begin()) : -1;
-    };
-    // offsets of the leaving nodes in one dense vector
-    std::vector<int> ooff(m + 1, 0);
+    // local numbering: the leaving nodes' scalars first (nO), then S's (nS)
+    std::vector<int>& ooff = ooff_;
+    ooff.assign(m + 1, 0);
     for (std::size_t a = 0; a < m; ++a) ooff[a + 1] = ooff[a] + node_at(node_base_ + a).dim;
     const int nO = ooff.back();
-    Eigen::MatrixXd HX = Eigen::MatrixXd::Zero(nS, nS);
-    Eigen::VectorXd gX = Eigen::VectorXd::Zero(nS);
-    // --- H^X, g^X: terms of the removed factors on S (their parts on O are dropped) ---
+    std::vector<int>& soff = soff_;
+    soff.assign(S.size() + 1, nO);
+    for (std::size_t a = 0; a < S.size(); ++a) soff[a + 1] = soff[a] + node_at(S[a]).dim;
+    const int n = soff.back(), nS = n - nO;
+    auto local = [&](const Var& v) -> int {
+      if (v.node < c) return ooff[v.node - node_base_] + v.offset;
+      return soff[std::lower_bound(S.begin(), S.end(), v.node) - S.begin()] + v.offset;
+    };
+    // --- the prior's linearisation point x̄: the estimate θ + Δ where Δ exceeds the fraction of the
+    // threshold, else θ (s = x̄ − θ, per local scalar) ---
+    Eigen::VectorXd& s = shift_;
+    s.setZero(n);
+    bool moved = false;
+    const double fac = fl_.marginalization_threshold_factor;
+    auto take_shift = [&](const Var& v) {
+      if (fac < 0.0) return;
+      const double thr = fac * settings_.relinearize_threshold_of(v.key);
+      const double* d = delta_of(v);
+      bool over = false;
+      for (int q = 0; q < v.dim; ++q) over |= std::abs(d[q]) > thr;
+      if (!over) return;
+      moved = true;
+      const int o = local(v);
+      for (int q = 0; q < v.dim; ++q) s[o + q] = d[q];
+    };
+    for (std::uint64_t v = first_var; v < end_var; ++v) take_shift(var_at(v));
+    for (std::uint64_t k : S)
+      for (std::uint64_t v : node_at(k).vars) take_shift(var_at(v));
+    // the rows of L that stay describe the system they were computed from; the prior changes S's
+    // rows of H beyond what dropping the leaving rows of L accounts for when x̄ ≠ θ, or when the
+    // leaving rows were stale already
+    bool stale = moved;
+    for (std::size_t a = 0; a < m; ++a) stale |= node_at(node_base_ + a).stale;
+    // --- the removed factors and terms over O ∪ S at x̄ (H, g), and the parts on S × S at θ, which
+    // H of the nodes holds now (H0, g0): only the factors that reach S contribute there ---
+    Eigen::MatrixXd& H = local_h_;
+    Eigen::VectorXd& g = local_g_;
+    Eigen::MatrixXd& H0 = held_h_;
+    Eigen::VectorXd& g0 = held_g_;
+    H.setZero(n, n);
+    g.setZero(n);
+    if (moved) H0.setZero(nS, nS), g0.setZero(nS);
+    xbar_.resize(static_cast<std::size_t>(n));
+    for (std::uint64_t v = first_var; v < end_var; ++v) put_point(var_at(v), local(var_at(v)), s);
+    for (std::uint64_t k : S)
+      for (std::uint64_t v : node_at(k).vars) put_point(var_at(v), local(var_at(v)), s);
     for (const FactorRef& f : removed) {
-      const FactorStoreBase& store = *graph_.stores()[f.store];
-      const int n = store.arity_of(f.index), R = store.residual_dim_of(f.index);
-      const std::uint64_t* fv = factor_vars(f);
-      int D = 0;
-      for (int j = 0; j < n; ++j) {
-        ptrs_[j] = theta_.data() + theta_.slots()[var_at(fv[j]).slot].offset;
-        D += var_at(fv[j]).dim;
-      }
-      store.linearize_one(f.index, ptrs_.data(), A_.data(), b_.data());
-      const CMapM A(A_.data(), R, D);
-      int ca = 0;
-      for (int a = 0; a < n; ++a) {
-        const Var& va = var_at(fv[a]);
-        const int sa = va.node >= c ? s_index(va.node) : -1;
-        if (sa >= 0) {
-          const int ra = soff[sa] + va.offset;
-          gX.segment(ra, va.dim).noalias() += A.middleCols(ca, va.dim).transpose() * Eigen::Map<const Eigen::VectorXd>(b_.data(), R);
-          int cb = 0;
-          for (int b = 0; b < n; ++b) {
-            const Var& vb = var_at(fv[b]);
-            const int sb = vb.node >= c ? s_index(vb.node) : -1;
-            if (sb >= 0)
-              HX.block(ra, soff[sb] + vb.offset, va.dim, vb.dim).noalias() +=
-                  A.middleCols(ca, va.dim).transpose() * A.middleCols(cb, vb.dim);
-            cb += vb.dim;
-          }
-        }
-        ca += va.dim;
-      }
+      accumulate_factor(f, local, /*at_xbar=*/moved, /*from=*/0, H, g);
+      if (moved) accumulate_factor(f, local, /*at_xbar=*/false, /*from=*/nO, H0, g0);
     }
     for (std::uint32_t t : removed_terms) {
       const LinearTerm& lt = linear_terms_[t];
       for (std::size_t a = 0; a < lt.vars.size(); ++a) {
         const Var& va = var_at(lt.vars[a]);
-        const int sa = va.node >= c ? s_index(va.node) : -1;
-        if (sa < 0) continue;
-        gX.segment(soff[sa] + va.offset, va.dim) += lt.g.segment(lt.offsets[a], va.dim);
+        const int ia = local(va);
+        g.segment(ia, va.dim) += lt.g.segment(lt.offsets[a], va.dim);
+        if (moved && ia >= nO) g0.segment(ia - nO, va.dim) += lt.g.segment(lt.offsets[a], va.dim);
         for (std::size_t b = 0; b < lt.vars.size(); ++b) {
           const Var& vb = var_at(lt.vars[b]);
-          const int sb = vb.node >= c ? s_index(vb.node) : -1;
-          if (sb >= 0)
-            HX.block(soff[sa] + va.offset, soff[sb] + vb.offset, va.dim, vb.dim) +=
-                lt.P.block(lt.offsets[a], lt.offsets[b], va.dim, vb.dim);
+          const int ib = local(vb);
+          const auto Pab = lt.P.block(lt.offsets[a], lt.offsets[b], va.dim, vb.dim);
+          H.block(ia, ib, va.dim, vb.dim) += Pab;
+          if (moved) {
+            g.segment(ia, va.dim).noalias() += Pab * s.segment(ib, vb.dim);  // its gradient at x̄
+            if (ia >= nO && ib >= nO) H0.block(ia - nO, ib - nO, va.dim, vb.dim) += Pab;
+          }
         }
       }
     }
-    // --- Y = L_SO (dense) and y_O ---
-    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(nS, nO);
-    Eigen::VectorXd yO(nO);
-    for (std::size_t a = 0; a < m; ++a) {
-      const Node& no = node_at(node_base_ + a);
-      yO.segment(ooff[a], no.dim) = Eigen::Map<const Eigen::VectorXd>(no.y.data(), no.dim);
-    }
-    for (std::size_t a = 0; a < S.size(); ++a) {
-      const Node& nk = node_at(S[a]);
-      for (std::size_t q = 0; q < nk.lcols.size() && nk.lcols[q] < c; ++q) {
-        const std::size_t o = nk.lcols[q] - node_base_;
-        Y.block(soff[a], ooff[o], nk.dim, node_at(nk.lcols[q]).dim) =
-            CMapM(nk.lpool.data() + nk.loff[q], nk.dim, node_at(nk.lcols[q]).dim);
-      }
-    }
-    const Eigen::MatrixXd YYt = Y * Y.transpose();
-    const Eigen::VectorXd Yy = Y * yO;
-    // --- H and g of S: remove H^X, add the prior P = H^X − Y Yᵀ: net −Y Yᵀ; g: net + Y y_O ---
+    if (!moved) H0 = H.bottomRightCorner(nS, nS), g0 = g.tail(nS);
+    // --- Schur complement onto S at x̄: P = H_SS − H_SO H_OO⁻¹ H_OS, g_P = g_S − H_SO H_OO⁻¹ g_O,
+    // then moved to θ_S (the point S keeps): g ← g_P − P s_S ---
+    Eigen::LLT<Eigen::MatrixXd>& llt = llt_;
+    llt.compute(H.topLeftCorner(nO, nO));
+    if (llt.info() != Eigen::Success) throw_indeterminate(node_base_);
+    Eigen::MatrixXd& W = schur_w_;
+    W = H.topRightCorner(nO, nS);
+    llt.matrixL().solveInPlace(W);
+    Eigen::VectorXd& w = schur_v_;
+    w = g.head(nO);
+    llt.matrixL().solveInPlace(w);
+    Eigen::MatrixXd& P = prior_P_;
+    P = H.bottomRightCorner(nS, nS);
+    P.noalias() -= W.transpose() * W;
+    P = 0.5 * (P + P.transpose());
+    Eigen::VectorXd& gP = prior_g_;
+    gP = g.tail(nS);
+    gP.noalias() -= W.transpose() * w;
+    if (moved) gP.noalias() -= P * s.tail(nS);
+    // --- H and g of S: the removed terms out (at θ), the prior in ---
     for (std::size_t a = 0; a < S.size(); ++a) {
       Node& nk = node_at(S[a]);
-      for (int r = 0; r < nk.dim; ++r) nk.g[r] += Yy[soff[a] + r];
+      const int ra = soff[a] - nO;
+      for (int r = 0; r < nk.dim; ++r) nk.g[r] += gP[ra + r] - g0[ra + r];
       for (std::size_t b = 0; b <= a; ++b) {
         Node& nj = node_at(S[b]);
-        double* H = (b == a) ? nk.Hkk.data() : h_block(nk, S[b], nj.dim);
-        // block H_jk (rows of j, columns of k)
+        const int rb = soff[b] - nO;
+        double* Hb = (b == a) ? nk.Hkk.data() : h_block(nk, S[b], nj.dim);  // H_jk: rows of j, columns of k
         for (int cc = 0; cc < nk.dim; ++cc)
-          for (int r = 0; r < nj.dim; ++r) H[static_cast<std::size_t>(cc) * nj.dim + r] -= YYt(soff[b] + r, soff[a] + cc);
+          for (int r = 0; r < nj.dim; ++r)
+            Hb[static_cast<std::size_t>(cc) * nj.dim + r] += P(rb + r, ra + cc) - H0(rb + r, ra + cc);
       }
+      if (stale) mark_stale(S[a]);
     }
-    // --- the prior as a linear term on all variables of S ---
-    std::uint32_t ti = 0;
-    while (ti < linear_terms_.size() && linear_terms_[ti].alive) ++ti;
-    // removed terms die first so their place can be reused
+    // --- the prior as a linear term on all variables of S (removed terms die first: their place is
+    // reused) ---
     for (std::uint32_t t : removed_terms) drop_linear_term(t, c);
-    ti = 0;
+    std::uint32_t ti = 0;
     while (ti < linear_terms_.size() && linear_terms_[ti].alive) ++ti;
     if (ti == linear_terms_.size()) linear_terms_.emplace_back();
     LinearTerm& lt = linear_terms_[ti];
@@ -228,25 +266,32 @@ class FixedLagSmoother final : public IncrementalSmoother {
     for (std::size_t a = 0; a < S.size(); ++a)
       for (std::uint64_t v : node_at(S[a]).vars) {
         lt.vars.push_back(v);
-        lt.offsets.push_back(soff[a] + var_at(v).offset);
+        lt.offsets.push_back(soff[a] - nO + var_at(v).offset);
         var_at(v).factors.push_back(FactorRef{kLinearTermStore, ti});
       }
-    lt.P = HX - YYt;
-    lt.P = 0.5 * (lt.P + lt.P.transpose());
-    lt.g = gX + Yy;
+    lt.P = P;
+    lt.g = gP;
     // --- remove the factors from the graph and from the lists of the staying variables ---
     for (const FactorRef& f : removed) {
       const std::uint64_t* fv = factor_vars(f);
       for (int j = 0; j < graph_.stores()[f.store]->arity_of(f.index); ++j)
         if (fv[j] >= end_var) {
           auto& fl = var_at(fv[j]).factors;
-          fl.erase(std::remove_if(fl.begin(), fl.end(), [&](const FactorRef& g) { return g.store == f.store && g.index == f.index; }),
+          fl.erase(std::remove_if(fl.begin(), fl.end(), [&](const FactorRef& q) { return q.store == f.store && q.index == f.index; }),
                    fl.end());
         }
       graph_.remove(FactorId{f.store, f.index, graph_.stores()[f.store]->generation(f.index)});
     }
-    // --- drop the leaving nodes' blocks from the staying rows ---
-    for (std::uint64_t k : S) {
+    // --- drop the leaving nodes' blocks from the staying rows: S and every row of L that reaches
+    // them ---
+    std::vector<std::uint64_t>& rows = rows_;
+    rows.assign(S.begin(), S.end());
+    for (std::uint64_t o = node_base_; o < c; ++o)
+      for (std::uint64_t i : node_at(o).parents)
+        if (i >= c) rows.push_back(i);
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    for (std::uint64_t k : rows) {
       Node& nk = node_at(k);
       std::size_t q = 0;
       while (q < nk.lcols.size() && nk.lcols[q] < c) ++q;
@@ -260,16 +305,17 @@ class FixedLagSmoother final : public IncrementalSmoother {
       std::size_t h = 0;
       while (h < nk.hcols.size() && nk.hcols[h] < c) ++h;
       if (h > 0) {
-        std::vector<double> pool;
-        std::vector<std::uint32_t> off;
+        // the blocks that stay move to the front of the pool, in order
+        std::uint32_t out = 0;
         for (std::size_t p = h; p < nk.hcols.size(); ++p) {
           const std::size_t len = static_cast<std::size_t>(node_at(nk.hcols[p]).dim) * nk.dim;
-          off.push_back(static_cast<std::uint32_t>(pool.size()));
-          pool.insert(pool.end(), nk.hpool.begin() + nk.hoff[p], nk.hpool.begin() + nk.hoff[p] + len);
+          std::copy(nk.hpool.begin() + nk.hoff[p], nk.hpool.begin() + nk.hoff[p] + len, nk.hpool.begin() + out);
+          nk.hoff[p] = out;
+          out += static_cast<std::uint32_t>(len);
         }
+        nk.hpool.resize(out);
         nk.hcols.erase(nk.hcols.begin(), nk.hcols.begin() + h);
-        nk.hpool.swap(pool);
-        nk.hoff.swap(off);
+        nk.hoff.erase(nk.hoff.begin(), nk.hoff.begin() + h);
       }
     }
     // --- forget the variables and nodes ---
@@ -283,7 +329,54 @@ class FixedLagSmoother final : public IncrementalSmoother {
     var_base_ = end_var;
     nodes_.erase(nodes_.begin(), nodes_.begin() + static_cast<std::ptrdiff_t>(m));
     node_base_ = c;
+    prune_stale_rows();
     return end_var - first_var;
+  }
+
+  /// The linearisation point of variable v for the local system: θ + s (s = x̄ − θ) at its local
+  /// offset o of xbar_.
+  void put_point(const Var& v, int o, const Eigen::VectorXd& s) {
+    const double* th = theta_.data() + theta_.slots()[v.slot].offset;
+    for (int q = 0; q < v.dim; ++q) xbar_[static_cast<std::size_t>(o + q)] = th[q] + s[o + q];
+  }
+
+  /// Adds AᵀA and Aᵀb of removed factor f, linearised at θ or at x̄ (xbar_), to the local H and g:
+  /// the rows and columns of local index ≥ `from`, shifted by −from (from = 0: all). Plain loops
+  /// over the contiguous columns of A, as IncrementalSmoother::apply_factor.
+  template <class Local>
+  void accumulate_factor(const FactorRef& f, const Local& local, bool at_xbar, int from, Eigen::MatrixXd& H,
+                         Eigen::VectorXd& g) {
+    const FactorStoreBase& store = *graph_.stores()[f.store];
+    const int na = store.arity_of(f.index), R = store.residual_dim_of(f.index);
+    const std::uint64_t* fv = factor_vars(f);
+    int D = 0;
+    bool reaches = false;
+    for (int j = 0; j < na; ++j) {
+      const Var& v = var_at(fv[j]);
+      const int o = local(v);
+      reaches |= o >= from;
+      ptrs_[j] = at_xbar ? xbar_.data() + o : theta_.data() + theta_.slots()[v.slot].offset;
+      for (int q = 0; q < v.dim; ++q) pos_[D + q] = o + q - from;
+      D += v.dim;
+    }
+    if (!reaches) return;
+    store.linearize_one(f.index, ptrs_.data(), A_.data(), b_.data());
+    const double* A = A_.data();  // column-major R × D
+    for (int j = 0; j < D; ++j) {
+      if (pos_[j] < 0) continue;
+      const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
+      double t = 0.0;
+      for (int r = 0; r < R; ++r) t += aj[r] * b_[r];
+      g[pos_[j]] += t;
+      for (int i = 0; i <= j; ++i) {
+        if (pos_[i] < 0) continue;
+        const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
+        double u = 0.0;
+        for (int r = 0; r < R; ++r) u += ai[r] * aj[r];
+        H(pos_[i], pos_[j]) += u;
+        if (i != j) H(pos_[j], pos_[i]) += u;
+      }
+    }
   }
 
   void drop_linear_term(std::uint32_t t, std::uint64_t first_staying_node) {
@@ -302,7 +395,18 @@ class FixedLagSmoother final : public IncrementalSmoother {
   FixedLagSmootherSettings fl_;
   double latest_ = std::numeric_limits<double>::quiet_NaN();
   std::size_t marginalized_count_ = 0;
-  std::vector<std::uint64_t> relin_nodes_;  // scratch
+  // scratch of marginalize_front (kept between updates: no allocation once sizes are reached)
+  std::vector<std::uint64_t> relin_nodes_;
+  std::vector<FactorRef> removed_;
+  std::vector<std::uint32_t> removed_terms_;
+  std::vector<std::uint64_t> separator_, rows_;
+  std::vector<int> ooff_, soff_;
+  std::vector<double> xbar_;
+  Eigen::VectorXd shift_, schur_v_, prior_g_;
+  Eigen::MatrixXd local_h_, held_h_;
+  Eigen::VectorXd local_g_, held_g_;
+  Eigen::MatrixXd schur_w_, prior_P_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
   std::function<void(const Values&)> on_marginalize_;
 };
 

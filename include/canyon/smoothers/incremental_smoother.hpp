@@ -309,6 +309,7 @@ class IncrementalSmoother {
     threshold_factor_ = threshold_factor;
     int n = 0;
     try {
+      refresh_stale_rows();
       back_substitute(0.0, /*all=*/true);  // exact Δ everywhere; collects the candidates
       for (; n < max_updates && !relin_candidates_.empty(); ++n) {
         const SmootherUpdateStats st = update(FactorGraph(), Values());
@@ -333,6 +334,7 @@ class IncrementalSmoother {
   }
   /// Estimates of all variables, from an exact back-substitution over the whole history.
   Values estimate() {
+    refresh_stale_rows();
     if (!exact_valid_) {
       back_substitute(0.0, /*all=*/true);
       exact_valid_ = true;
@@ -343,6 +345,7 @@ class IncrementalSmoother {
   template <class V>
   Eigen::Matrix<double, V::dim, V::dim> marginal_covariance(Key<V> key) {
     const Var& var = var_at(checked_var(key.raw()));
+    refresh_stale_rows();
     const Eigen::MatrixXd S = marginal_block(var);
     return S;
   }
@@ -406,6 +409,7 @@ class IncrementalSmoother {
     std::uint64_t forced = 0;      // == the back-substitution's mark: refactored, children must be visited
     std::uint64_t reassembled = 0;  // == stamp_: H's row and column and g re-assembled from scratch now
     std::uint64_t considered = 0;
+    bool stale = false;            // row of L not recomputed since H changed (mark_stale)
     std::uint32_t ws = 0;          // workspace offset during a row solve
   };
 
@@ -567,10 +571,9 @@ class IncrementalSmoother {
 
   /// Relinearises, at their current estimate, the variables of the given nodes whose Δ exceeds
   /// `threshold_factor` × their threshold, then refactorises and solves in full. FixedLagSmoother
-  /// calls it on the nodes about to leave the window and their separator: the factors between them
-  /// are frozen into the marginalisation prior at their linearisation point (robust weights
-  /// included), which otherwise may lie up to a whole relinearisation threshold from the estimate.
-  /// Δ is taken as the last back-substitution left it. The other queued candidates keep their place
+  /// calls it on the separator of the variables about to leave the window, whose estimate (and so
+  /// the point at which their factors are frozen into the marginalisation prior) is the better for
+  /// the second Gauss-Newton step this gives the front of the window. Δ is taken as the last back-substitution left it. The other queued candidates keep their place
   /// for the next update.
   /// If the refactorisation fails (it cannot on the same structure unless the new point is
   /// degenerate) the relinearisation is undone. Returns whether Δ was solved in full (something was
@@ -606,6 +609,35 @@ class IncrementalSmoother {
         relin_candidates_.push_back(v);
       }
     return solved;
+  }
+
+  /// Rows of L left stale on purpose: FixedLagSmoother changes the rows of H of a marginalisation
+  /// prior's separator without recomputing their rows of L (which would recompute every later row:
+  /// the whole window). The stale rows and everything computed from them describe the system as it
+  /// was when they were computed; refresh_stale_rows() recomputes them from H.
+  void mark_stale(std::uint64_t k) {
+    Node& n = node_at(k);
+    if (n.stale) return;
+    n.stale = true;
+    stale_rows_.push_back(k);
+  }
+  /// Forgets stale rows that were marginalised (or recomputed meanwhile).
+  void prune_stale_rows() {
+    stale_rows_.erase(std::remove_if(stale_rows_.begin(), stale_rows_.end(),
+                                     [&](std::uint64_t k) { return k < node_base_ || !node_at(k).stale; }),
+                      stale_rows_.end());
+  }
+  /// Recomputes the stale rows of L and their ancestors, and solves in full.
+  void refresh_stale_rows() {
+    if (stale_rows_.empty()) return;
+    ++stamp_;
+    changed_nodes_.clear();
+    for (std::uint64_t k : stale_rows_)
+      if (k >= node_base_ && k < nodes_end() && node_at(k).stale) mark_changed(k);
+    stale_rows_.clear();
+    refactor();
+    back_substitute(0.0, /*all=*/true);
+    exact_valid_ = true;
   }
 
   /// Hook run at the end of every update (FixedLagSmoother marginalises there).
@@ -1028,6 +1060,7 @@ class IncrementalSmoother {
         for (int r = 0; r < nj.dim; ++r) Lkj[c + static_cast<std::ptrdiff_t>(r) * dk] = Xj[r + static_cast<std::ptrdiff_t>(c) * nj.dim];
     }
     nk.Lkk.assign(S, S + static_cast<std::size_t>(dk) * dk);
+    nk.stale = false;
     sm::solve_lower(nk.Lkk.data(), dk, rhs, 1);
     std::copy(rhs, rhs + dk, nk.y.begin());
     // elimination tree and column lists
@@ -1271,7 +1304,7 @@ class IncrementalSmoother {
   std::vector<const Var*> blk_;
   std::vector<RawKey> keys_;
   std::vector<std::uint8_t> touched_new_;
-  std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_, other_candidates_;
+  std::vector<std::uint64_t> pattern_, changed_nodes_, refactored_, relin_vars_, relin_candidates_, stale_rows_, other_candidates_;
   std::vector<FactorRef> relin_factors_, reassembly_factors_;
   std::vector<std::uint64_t> reassembled_;
   std::vector<std::uint32_t> relin_terms_;
