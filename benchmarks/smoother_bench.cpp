@@ -4,9 +4,9 @@
 //   smoother_update/incremental/N   IncrementalSmoother holding N epochs: the next 2000 updates
 //   smoother_update/fixed_lag/N     FixedLagSmoother (10 s window) after N epochs: the next 2000 updates
 //   smoother_window/fixed_lag/W/R   FixedLagSmoother with a W-second window after 1000 epochs, the
-//                                   marginalisation prior linearised at the estimate with the
-//                                   separator relinearised live first (R = 1, the default), at the
-//                                   estimate alone (R = 2: relinearize_separator = false) or at the
+//                                   marginalisation prior linearised at the estimate with the front of
+//                                   the window relinearised live (R = 1, the default), at the estimate
+//                                   alone (R = 2: front_relinearization_fraction 0) or at the
 //                                   linearisation point of the moment (R = 0: factor −1)
 //   batch_resolve/N                 re-solving the whole graph in batch (LM) after every epoch, at N
 //   smoother_thresholds/incremental/CM/IT  thresholds (CM cm; CM/1000 m/s) and iterations per update
@@ -117,7 +117,7 @@ void BM_FixedLagWindow(benchmark::State& state) {
   s.incremental = gnss_thresholds();
   s.lag_s = static_cast<double>(state.range(0));
   if (state.range(1) == 0) s.marginalization_threshold_factor = -1.0;
-  if (state.range(1) == 2) s.relinearize_separator = false;
+  if (state.range(1) == 2) s.front_relinearization_fraction = 0.0;
   FixedLagSmoother sm(s);
   test::StreamingChain chain;
   run_updates(state, sm, chain, 1000);

@@ -71,8 +71,8 @@ TEST(FixedLagSmoother, LinearChainWindowEqualsFullBatchExactly) {
 // A long window (100 s) on the nonlinear robust chain, against batch LM of the whole graph, over the
 // window, for eight seeds of the chain: within the 1 cm. The factors that leave the window
 // are frozen into the prior, so it is linearised at the estimate (marginalization_threshold_factor,
-// default 0.02) with the separator relinearised live first (relinearize_separator, default):
-// 0.8-2.2 mm on the eight seeds; at the estimate alone 0.8-5.0 mm. At the linearisation point fluid
+// default 0.02) with the older half of the window relinearised live once (front_relinearization_fraction,
+// default 0.5): 0.8-2.2 mm on the eight seeds; at the estimate alone (fraction 0) 0.8-5.0 mm. At the linearisation point fluid
 // relinearisation left (up to a threshold away, robust weights included; factor −1) 8.5-17.1 mm,
 // six seeds over 1 cm (docs/smoothers.md, "Fixed-lag against batch"). finish() runs with thresholds
 // scaled to 1 mm: at the default 5 mm the smoother's own convergence floor is 5-9 mm even without
@@ -112,12 +112,12 @@ double worst_window_difference(const FixedLagSmootherSettings& s, unsigned seed)
 TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
   for (const bool live : {true, false}) {
     FixedLagSmootherSettings s = window_of(100.0);
-    s.relinearize_separator = live;
+    if (!live) s.front_relinearization_fraction = 0.0;
     for (unsigned seed = 1; seed <= 8; ++seed) {
       const double worst = worst_window_difference(s, seed);
-      EXPECT_LT(worst, 0.01) << "seed " << seed << (live ? "" : ", separator not relinearised");
+      EXPECT_LT(worst, 0.01) << "seed " << seed << (live ? "" : ", front not relinearised");
       std::printf("seed %u%s: fixed-lag (100 s) vs batch LM over the window: max position difference %.4f m\n", seed,
-                  live ? "" : " (separator not relinearised)", worst);
+                  live ? "" : " (front not relinearised)", worst);
     }
   }
 }

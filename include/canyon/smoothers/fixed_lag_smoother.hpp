@@ -15,10 +15,11 @@
 /// The prior is frozen, so x̄ matters (docs/smoothers.md, "Fixed-lag against batch"): it is the
 /// exact current estimate θ + Δ wherever Δ exceeds a fraction of the relinearisation threshold
 /// (FixedLagSmootherSettings::marginalization_threshold_factor), not the point fluid
-/// relinearisation last left, up to a whole threshold away, robust weights included. By default the
-/// separator is first relinearised at its estimate in the live factorisation as well
-/// (relinearize_separator), which recomputes the rows of the window after it and solves again: the
-/// leaving variables' estimate is then one Gauss-Newton step better.
+/// relinearisation last left, up to a whole threshold away, robust weights included. The front of the
+/// window is also relinearised at its estimate in the live factorisation, which recomputes the rows
+/// of the window after it and solves again, so that the estimates the priors are linearised at are
+/// one Gauss-Newton step better: a batch of nodes at a time, each once, in the older half of the
+/// window (front_relinearization_fraction), so the refactorisation of the window is shared.
 ///
 /// When x̄ ≠ θ the new prior changes S's rows of H by more than dropping O's rows of L accounts for;
 /// S's rows of L are not recomputed then (that would recompute every later row, the whole window)
@@ -51,12 +52,13 @@ struct FixedLagSmootherSettings {
   /// the variables are. Negative: always at θ, the linearisation point of the moment, as GTSAM's
   /// fixed-lag smoothers do (8.5-17 mm from batch on the 100 s chain test, against 0.8-2.2 mm).
   double marginalization_threshold_factor = 0.02;
-  /// With marginalization_threshold_factor ≥ 0: the separator is also relinearised at its estimate
-  /// in the live factorisation before the prior is formed, which recomputes the window's rows of L
-  /// after it and solves again (docs/smoothers.md has the cost: about 1.3 times the update time).
-  /// false: the prior is linearised at the estimate of the moment alone (0.8-5.0 mm on the chain
-  /// test, 10 mm on the 200 s dense-urban window against 3.7 mm).
-  bool relinearize_separator = true;
+  /// With marginalization_threshold_factor ≥ 0: the front of the window is also relinearised at its
+  /// estimate in the live factorisation, K updates' worth at a time, K = this fraction of the
+  /// updates in the window (at least 1): every K updates, the separator and the nodes that leave in
+  /// the next K updates. That recomputes the window's rows of L after them and solves again, which
+  /// makes the estimates the priors are linearised at one Gauss-Newton step better. 0: never (the
+  /// prior at the estimate of the moment alone). docs/smoothers.md, "Session 6", has the trade-off.
+  double front_relinearization_fraction = 0.5;
 };
 
 class FixedLagSmoother final : public IncrementalSmoother {
@@ -86,20 +88,31 @@ class FixedLagSmoother final : public IncrementalSmoother {
       ++m;
     }
     if (m == 0) return;
-    // the separator at its estimate (live: its rows of L are recomputed, and everything is solved
-    // again, which makes the leaving variables' estimate the better for it); a relinearisation solves
-    // in full, else the full solve is done here (the callback's estimates and x̄ need exact Δ)
+    // the front of the window at its estimate, live, every K updates: the separator and the nodes
+    // that leave in the next K updates (their rows of L and all later ones are recomputed, and
+    // everything is solved again, which makes the estimates the next priors are linearised at one
+    // Gauss-Newton step better); a relinearisation solves in full, else the full solve is done here
+    // (the callback's estimates and x̄ need exact Δ)
     bool solved = false;
-    if (fl_.marginalization_threshold_factor >= 0.0 && fl_.relinearize_separator) {
-      std::vector<std::uint64_t>& nodes = relin_nodes_;
-      nodes.clear();
-      const std::uint64_t c = node_base_ + m;  // first node that stays
-      for (std::uint64_t k = node_base_; k < c; ++k)
-        for (std::uint64_t i : node_at(k).parents)
-          if (i >= c) nodes.push_back(i);
-      std::sort(nodes.begin(), nodes.end());
-      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      solved = relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
+    const std::uint64_t c = node_base_ + m;  // first node that stays
+    if (fl_.marginalization_threshold_factor >= 0.0 && fl_.front_relinearization_fraction > 0.0) {
+      const std::uint64_t first_serial = node_at(c).serial;
+      const double window_updates = static_cast<double>(update_serial_ - first_serial + 1);
+      const std::uint64_t K =
+          std::max<std::uint64_t>(1, static_cast<std::uint64_t>(fl_.front_relinearization_fraction * window_updates));
+      if (updates_since_front_ == 0 || updates_since_front_ >= K) {  // the first marginalisation, then every K
+        updates_since_front_ = 0;
+        std::vector<std::uint64_t>& nodes = relin_nodes_;
+        nodes.clear();
+        for (std::uint64_t k = node_base_; k < c; ++k)
+          for (std::uint64_t i : node_at(k).parents)
+            if (i >= c) nodes.push_back(i);
+        for (std::uint64_t k = c; k < nodes_end() && node_at(k).serial < first_serial + K; ++k) nodes.push_back(k);
+        std::sort(nodes.begin(), nodes.end());
+        nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+        solved = relinearize_nodes(nodes, fl_.marginalization_threshold_factor, st);
+      }
+      ++updates_since_front_;
     }
     if (!solved) back_substitute(0.0, /*all=*/true);  // exact Δ: the estimates handed out and the prior's point
     st.variables_marginalized = marginalize_front(m);
@@ -396,6 +409,7 @@ class FixedLagSmoother final : public IncrementalSmoother {
   double latest_ = std::numeric_limits<double>::quiet_NaN();
   std::size_t marginalized_count_ = 0;
   // scratch of marginalize_front (kept between updates: no allocation once sizes are reached)
+  std::uint64_t updates_since_front_ = 0;
   std::vector<std::uint64_t> relin_nodes_;
   std::vector<FactorRef> removed_;
   std::vector<std::uint32_t> removed_terms_;

@@ -571,9 +571,9 @@ class IncrementalSmoother {
 
   /// Relinearises, at their current estimate, the variables of the given nodes whose Δ exceeds
   /// `threshold_factor` × their threshold, then refactorises and solves in full. FixedLagSmoother
-  /// calls it on the separator of the variables about to leave the window, whose estimate (and so
-  /// the point at which their factors are frozen into the marginalisation prior) is the better for
-  /// the second Gauss-Newton step this gives the front of the window. Δ is taken as the last back-substitution left it. The other queued candidates keep their place
+  /// calls it on the front of the window, whose estimate (the point at which its factors are frozen
+  /// into the marginalisation priors) is the better for the second Gauss-Newton step this gives.
+  /// Δ is taken as the last back-substitution left it. The other queued candidates keep their place
   /// for the next update.
   /// If the refactorisation fails (it cannot on the same structure unless the new point is
   /// degenerate) the relinearisation is undone. Returns whether Δ was solved in full (something was
