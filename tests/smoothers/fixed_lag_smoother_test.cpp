@@ -122,6 +122,61 @@ TEST(FixedLagSmoother, LongWindowStaysCloseToBatchLmOverTheWindow) {
   }
 }
 
+// estimate() solves the problem the smoother holds: one batch Gauss-Newton step from its
+// linearisation point over its factors and its marginalisation priors (an independent assembly and
+// solve) lands on estimate() to rounding. Mid-stream, with the front not relinearised, so that rows
+// of L are stale when estimate() is called: it must refresh them (their system differs by the
+// difference between the priors at the estimate and at the linearisation point, millimetres).
+TEST(FixedLagSmoother, EstimateSolvesTheWindowAndItsPriors) {
+  for (const double fraction : {0.0, 0.5}) {
+    FixedLagSmootherSettings s = window_of(20.0);
+    s.front_relinearization_fraction = fraction;
+    FixedLagSmoother fl(s);
+    test::StreamingChain a, b;  // b: the same factors again, for the batch graph
+    std::vector<FactorGraph> copies;
+    for (int t = 0; t < 120; ++t) {
+      test::StreamingEpoch e = a.next();
+      fl.update(std::move(e.factors), e.values, static_cast<double>(t));
+      copies.push_back(std::move(b.next().factors));
+    }
+    const Values est = fl.estimate();
+    // the window's factors: those of the copies whose variables are all still held
+    FactorGraph g = fl.marginalization_priors();
+    ASSERT_GE(g.size(), 1u);
+    for (FactorGraph& c : copies) {
+      std::vector<FactorId> gone;
+      for (std::uint32_t st = 0; st < c.stores().size(); ++st) {
+        const auto& store = c.stores()[st];
+        if (!store) continue;
+        for (std::size_t i = 0; i < store->capacity(); ++i) {
+          if (!store->alive(i)) continue;
+          for (RawKey k : store->keys_of(i))
+            if (!fl.exists(k)) {
+              gone.push_back(FactorId{st, static_cast<std::uint32_t>(i), store->generation(i)});
+              break;
+            }
+        }
+      }
+      for (const FactorId& id : gone) c.remove(id);
+      g.absorb(std::move(c));
+    }
+    EXPECT_EQ(g.size(), fl.num_factors() + fl.marginalization_priors().size());
+    Values x = fl.linearization_point();
+    OptimizerSettings os;
+    os.max_iterations = 1;
+    Optimizer(OptimizerType::GaussNewton, os).optimize(g, x);
+    double worst = 0.0;
+    for (const Slot& sl : x.slots()) {
+      if (!sl.alive) continue;
+      const Eigen::Map<const Eigen::VectorXd> xa(x.data() + sl.offset, sl.dim);
+      const Eigen::Map<const Eigen::VectorXd> xb(est.data() + est.slots()[est.slot_of(sl.key)].offset, sl.dim);
+      worst = std::max(worst, (xa - xb).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-6) << "front relinearisation fraction " << fraction;
+    std::printf("fraction %.1f: estimate() vs one batch Gauss-Newton step over the window and its priors: %.2e\n", fraction, worst);
+  }
+}
+
 TEST(FixedLagSmoother, StateStaysBoundedAndEveryVariableIsReportedWhenItLeaves) {
   FixedLagSmootherSettings s;
   s.lag_updates = 10;

@@ -34,6 +34,7 @@
 #include <functional>
 #include <limits>
 
+#include "canyon/core/linear_prior_factor.hpp"
 #include "canyon/smoothers/incremental_smoother.hpp"
 
 namespace canyon {
@@ -72,6 +73,40 @@ class FixedLagSmoother final : public IncrementalSmoother {
   void set_marginalization_callback(std::function<void(const Values&)> cb) { on_marginalize_ = std::move(cb); }
   /// Number of variables marginalised so far.
   std::size_t num_marginalized() const noexcept { return marginalized_count_; }
+
+  /// The marginalisation priors held now, each a LinearPriorFactor (core/linear_prior_factor.hpp)
+  /// carrying the quadratic model (P, g) at the current linearisation point. With factors() they
+  /// are the whole problem of the window: a batch solve of both from linearization_point() is what
+  /// the smoother solves (one Gauss-Newton step gives estimate()).
+  FactorGraph marginalization_priors() const {
+    FactorGraph out;
+    for (const LinearTerm& lt : linear_terms_) {
+      if (!lt.alive) continue;
+      // stacked in the order of lt.vars; P and g are indexed by lt.offsets
+      KeyList keys;
+      std::vector<int> index;
+      for (std::size_t i = 0; i < lt.vars.size(); ++i) {
+        const Var& v = var_at(lt.vars[i]);
+        keys.add_raw(v.key, v.dim);
+        for (int q = 0; q < v.dim; ++q) index.push_back(lt.offsets[i] + q);
+      }
+      const int n = static_cast<int>(index.size());
+      Eigen::MatrixXd P(n, n);
+      Eigen::VectorXd g(n), x0(n);
+      for (int a = 0; a < n; ++a) {
+        g[a] = lt.g[index[a]];
+        for (int b = 0; b < n; ++b) P(a, b) = lt.P(index[a], index[b]);
+      }
+      int o = 0;
+      for (std::uint64_t vi : lt.vars) {
+        const Var& v = var_at(vi);
+        const double* th = theta_.data() + theta_.slots()[v.slot].offset;
+        for (int q = 0; q < v.dim; ++q) x0[o++] = th[q];
+      }
+      out.add(LinearPriorFactor::from_information(std::move(keys), P, g, x0));
+    }
+    return out;
+  }
 
  protected:
   void after_update(SmootherUpdateStats& st, double time) override {
