@@ -20,4 +20,10 @@ if(TARGET canyon_tool)
   # ctest -j2 starts the costliest tests first; without this a fresh build (no cost data yet) could
   # start the longest test, the Pixel 5 streaming run, last and leave one core idle while it runs.
   set_tests_properties(tool.stream_pixel5_incremental PROPERTIES COST 500)
+  # Under the sanitizers the Pixel 5 streaming run skips its batch-LM comparison (--check-batch, 500 LM
+  # iterations over 1985 epochs: about three quarters of the test, 80 s under ASan), which the normal
+  # build checks; the streaming path itself still runs sanitized.
+  if(CANYON_SANITIZE)
+    set_tests_properties(tool.stream_pixel5_incremental PROPERTIES ENVIRONMENT CANYON_SANITIZED=1)
+  endif()
 endif()

@@ -107,12 +107,21 @@ dense_urban_fixed_lag)
   ;;
 pixel5_incremental)
   [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: $pixel5"
+  # the batch comparison is left to the normal build under the sanitizers (CANYON_SANITIZED, set by
+  # tests/tool/CMakeLists.txt): it is most of the test's time there
+  check=--check-batch
+  [ -n "${CANYON_SANITIZED:-}" ] && check=""
+  # shellcheck disable=SC2086
   "$canyon" run --method FGO-CV --obs "$pixel5" --nav "$data/gsdc-excerpts/rinex/nav/brdc1180.21n" --stream \
-    --set kernel=huber:1.345 --out "$out/smoothed.csv" --check-batch > "$out/stdout.txt" 2> "$out/stderr.txt" ||
+    --set kernel=huber:1.345 --out "$out/smoothed.csv" $check > "$out/stdout.txt" 2> "$out/stderr.txt" ||
     { cat "$out/stderr.txt"; fail "run --stream exited non-zero"; }
   cat "$out/stdout.txt"
-  d=$(batch_diff "$out/stdout.txt")
-  le "$d" 0.01 || fail "incremental vs batch LM on the Pixel 5 drive: $d m > 1 cm"
+  rows=$(($(wc -l < "$out/smoothed.csv") - 1))
+  [ "$rows" -eq 1985 ] || fail "smoothed.csv: $rows rows, expected one per epoch (1985)"
+  if [ -n "$check" ]; then
+    d=$(batch_diff "$out/stdout.txt")
+    le "$d" 0.01 || fail "incremental vs batch LM on the Pixel 5 drive: $d m > 1 cm"
+  fi
   ;;
 bad_input)
   "$canyon" run --method WLS --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --out "$out/x.csv" 2> "$out/e1.txt" &&
