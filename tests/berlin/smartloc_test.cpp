@@ -8,7 +8,8 @@
 #include <canyon/io/truth.hpp>
 #include <canyon/methods/method.hpp>
 #include <canyon/methods/prepare.hpp>
-#include <canyon/methods/run_method.hpp>
+
+#include "compiled_pipeline.hpp"
 
 #include <gtest/gtest.h>
 
@@ -203,7 +204,7 @@ TEST(SmartLocBerlin, BundledDriveReadsWhole) {
   for (auto m : {canyon::methods::Method::PDR, canyon::methods::Method::EKF_PDR, canyon::methods::Method::FGO_PDR,
                  canyon::methods::Method::FGO_PDR_CV_SMM}) {
     try {
-      canyon::methods::run_method(m, mi, cfg);
+      canyon::test::run_method(m, mi, cfg);
       ADD_FAILURE() << canyon::methods::method_name(m) << " ran without IMU data";
     } catch (const canyon::Error& e) {
       EXPECT_NE(std::string(e.what()).find("needs IMU data"), std::string::npos) << e.what();

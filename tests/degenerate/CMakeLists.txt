@@ -2,6 +2,7 @@
 # Degenerate inputs (docs/reliability.md, "Degenerate inputs"): through the library API, and end to
 # end through `canyon run` when the tool is built.
 canyon_add_test(degenerate_test degenerate_test.cpp)
+target_link_libraries(degenerate_test PRIVATE canyon_test_pipeline)
 if(TARGET canyon_tool)
   foreach(_case few_satellites clock_reset gaps_duplicates_order cut_and_absurd nav_coverage imu_clock)
     add_test(NAME degenerate.tool.${_case}

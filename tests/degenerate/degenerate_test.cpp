@@ -25,7 +25,7 @@
 #include "canyon/io/truth.hpp"
 #include "canyon/methods/evaluation.hpp"
 #include "canyon/methods/prepare.hpp"
-#include "canyon/methods/run_method.hpp"
+#include "compiled_pipeline.hpp"
 #include "test_data.hpp"
 
 namespace {
@@ -118,9 +118,9 @@ Prepared prepare(const std::string& text, const io::RinexNavData& nav = base_nav
   opt.skip_malformed_rows = true;
   p.log = io::parse_android_gnss_log(text, "test_log.txt", opt);
   p.order = io::sort_and_merge_epochs(p.log.log);
-  const pdr::PdrResult pdr_result = pdr::PdrPipeline().run(p.log.imu_uncalibrated);
+  const pdr::PdrResult pdr_result = test::run_pdr(p.log.imu_uncalibrated);
   const methods::MethodConfig cfg;
-  p.input = methods::prepare_input(p.log.log, nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono),
+  p.input = test::prepare_input(p.log.log, nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono),
                                    &pdr_result.track, imu_coverage_check ? &p.log.imu_uncalibrated.accel_mps2 : nullptr);
   return p;
 }
@@ -142,7 +142,7 @@ std::map<Method, methods::MethodResult> run_all(const methods::MethodInput& in) 
   std::map<Method, methods::MethodResult> out;
   const methods::MethodConfig cfg;
   for (Method m : methods::kAllMethods) {
-    out[m] = methods::run_method(m, in, cfg);
+    out[m] = test::run_method(m, in, cfg);
     expect_rows(in, out[m], m);
   }
   return out;
@@ -273,8 +273,8 @@ TEST(DegenerateTimeGaps, NoMotionFactorSpansAGapLongerThanMaxGap) {
   methods::MethodConfig bridged;
   bridged.max_gap_s = 120.0;
   for (Method m : {Method::FGO_PDR, Method::FGO_CV, Method::FGO_PDR_CV_SMM}) {
-    const auto alone = methods::run_method(m, q.input, {});
-    const auto linked = methods::run_method(m, p.input, bridged);
+    const auto alone = test::run_method(m, q.input, {});
+    const auto linked = test::run_method(m, p.input, bridged);
     double worst = 0.0, worst_bridged = 0.0;
     for (std::size_t t = 0; t < q.input.epochs.size(); ++t) {
       worst = std::max(worst, horizontal_distance(alone.solutions[t].position_ecef_m,
@@ -320,7 +320,7 @@ TEST(DegenerateDuplicatesAndOrder, SortedAndMergedWithCountsOrRefused) {
   // Not sorted: the methods' front end refuses it with the source lines.
   const methods::MethodConfig cfg;
   try {
-    methods::prepare_input(raw.log, base_nav().ephemerides, methods::spp_settings(cfg, base_nav().header.gps_iono), nullptr);
+    test::prepare_input(raw.log, base_nav().ephemerides, methods::spp_settings(cfg, base_nav().header.gps_iono), nullptr);
     ADD_FAILURE() << "unsorted log accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("not later than the one before"), std::string::npos) << e.what();
@@ -337,7 +337,7 @@ TEST(DegenerateDuplicatesAndOrder, SortedAndMergedWithCountsOrRefused) {
   EXPECT_EQ(fixed.order.duplicate_measurements, rows10 + rows20);
   ASSERT_EQ(fixed.input.epochs.size(), clean.input.epochs.size());
   const auto r = run_all(fixed.input);
-  const auto r0 = methods::run_method(Method::WLS, clean.input, cfg);
+  const auto r0 = test::run_method(Method::WLS, clean.input, cfg);
   for (std::size_t t = 0; t < clean.input.epochs.size(); ++t) {
     EXPECT_EQ(fixed.input.epochs[t].time, clean.input.epochs[t].time);
     EXPECT_LT((r.at(Method::WLS).solutions[t].position_ecef_m - r0.solutions[t].position_ecef_m).norm(), 1e-6) << t;
@@ -493,10 +493,10 @@ TEST(DegenerateImuStream, ImuOnAnotherClockCoversNothingAndIsCounted) {
     SCOPED_TRACE(boot ? "boot clock" : "GPS time");
     const pdr::ImuLog imu = io::read_plain_imu_csv(plain_imu_csv(boot)).log;
     ASSERT_GT(imu.accel_mps2.size(), 2900u);
-    const pdr::PdrResult pr = pdr::PdrPipeline().run(imu);
-    const methods::MethodInput in = methods::prepare_input(log.log.log, base_nav().ephemerides, spp, &pr.track, &imu.accel_mps2);
+    const pdr::PdrResult pr = test::run_pdr(imu);
+    const methods::MethodInput in = test::prepare_input(log.log.log, base_nav().ephemerides, spp, &pr.track, &imu.accel_mps2);
     EXPECT_EQ(in.pdr_uncovered, boot ? 60u : 0u);
-    for (Method m : {Method::FGO_PDR, Method::EKF_PDR}) expect_rows(in, methods::run_method(m, in, cfg), m);
+    for (Method m : {Method::FGO_PDR, Method::EKF_PDR}) expect_rows(in, test::run_method(m, in, cfg), m);
   }
 }
 
