@@ -9,10 +9,19 @@ include(GoogleTest)
 # again; one unit per executable compiles it once. Measured in session 3 (clang 14, -O1 -g1, ASan +
 # UBSan, CPU seconds of the compiler): core_test 73.6 s as 3 units -> 40.0 s as one, smoother_test
 # 168.9 s as 2 units -> 70.8 s as one. Test files must therefore not define the same helper twice.
+# Test code is compiled at -O2 where the build type asks for -O3 (Release): the same code paths and
+# results (no -ffast-math), 22 % less compile time (tests/support/compiled_pipeline.cpp with gcc 12:
+# 77.5 s against 99.9 s), which CI's budget needs. The tool and the benchmarks keep the build type's
+# flags; the sanitizer build (-O1) is left as it is.
+add_library(canyon_test_flags INTERFACE)
+if(CMAKE_CXX_FLAGS_RELEASE MATCHES "-O3")
+  target_compile_options(canyon_test_flags INTERFACE $<$<CONFIG:Release>:-O2>)
+endif()
+
 function(canyon_add_test name)
   add_executable(${name} ${ARGN})
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-  target_link_libraries(${name} PRIVATE canyon::canyon canyon_dev_flags GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE canyon::canyon canyon_dev_flags canyon_test_flags GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE CANYON_DATA_DIR="${CANYON_DATA_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -22,7 +31,7 @@ endfunction()
 # for the executables that run them (tests/support/compiled_pipeline.hpp): each unit that called
 # them compiled every method again. canyon_link_pipeline(<test>) links it.
 add_library(canyon_test_pipeline STATIC ${PROJECT_SOURCE_DIR}/tests/support/compiled_pipeline.cpp)
-target_link_libraries(canyon_test_pipeline PUBLIC canyon::canyon PRIVATE canyon_dev_flags)
+target_link_libraries(canyon_test_pipeline PUBLIC canyon::canyon PRIVATE canyon_dev_flags canyon_test_flags)
 target_include_directories(canyon_test_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Bundled data kept .xz to stay small are decompressed once, at configure time, into one folder of

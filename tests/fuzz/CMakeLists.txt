@@ -9,7 +9,7 @@ find_package(nlohmann_json 3 QUIET)
 
 # the replay driver is the same for every target: compiled once
 add_library(canyon_fuzz_replay_main OBJECT replay_main.cpp)
-target_link_libraries(canyon_fuzz_replay_main PRIVATE canyon::canyon canyon_dev_flags)
+target_link_libraries(canyon_fuzz_replay_main PRIVATE canyon::canyon canyon_dev_flags canyon_test_flags)
 
 foreach(t ${CANYON_FUZZ_TARGETS})
   if(t STREQUAL "config" AND NOT nlohmann_json_FOUND)
@@ -17,7 +17,7 @@ foreach(t ${CANYON_FUZZ_TARGETS})
     continue()
   endif()
   add_executable(fuzz_replay_${t} fuzz_${t}.cpp $<TARGET_OBJECTS:canyon_fuzz_replay_main>)
-  target_link_libraries(fuzz_replay_${t} PRIVATE canyon::canyon canyon_dev_flags)
+  target_link_libraries(fuzz_replay_${t} PRIVATE canyon::canyon canyon_dev_flags canyon_test_flags)
   if(t STREQUAL "config")
     target_link_libraries(fuzz_replay_${t} PRIVATE nlohmann_json::nlohmann_json)
   endif()

@@ -11,6 +11,6 @@ target_compile_definitions(spp_test PRIVATE CANYON_SPP_XZ_DIR="${CANYON_SPP_XZ_D
 
 # Not a test: prints canyon's (and optionally rnx2rtkp's) statistics for one dataset.
 add_executable(spp_compare spp_compare.cpp)
-target_link_libraries(spp_compare PRIVATE canyon::canyon canyon_dev_flags)
+target_link_libraries(spp_compare PRIVATE canyon::canyon canyon_dev_flags canyon_test_flags)
 target_include_directories(spp_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(spp_compare PRIVATE CANYON_DATA_DIR="${CANYON_DATA_DIR}" CANYON_SPP_XZ_DIR="${CANYON_SPP_XZ_DIR}")
