@@ -389,8 +389,8 @@ class FixedLagSmoother final : public IncrementalSmoother {
   }
 
   /// Adds AᵀA and Aᵀb of removed factor f, linearised at θ or at x̄ (xbar_), to the local H and g:
-  /// the rows and columns of local index ≥ `from`, shifted by −from (from = 0: all). Plain loops
-  /// over the contiguous columns of A, as IncrementalSmoother::apply_factor.
+  /// the rows and columns of local index ≥ `from`, shifted by −from (from = 0: all). The terms come
+  /// from the same kernel as IncrementalSmoother::apply_factor's (detail::small::normal_terms).
   template <class Local>
   void accumulate_factor(const FactorRef& f, const Local& local, bool at_xbar, int from, Eigen::MatrixXd& H,
                          Eigen::VectorXd& g) {
@@ -409,18 +409,13 @@ class FixedLagSmoother final : public IncrementalSmoother {
     }
     if (!reaches) return;
     store.linearize_one(f.index, ptrs_.data(), A_.data(), b_.data());
-    const double* A = A_.data();  // column-major R × D
+    detail::small::normal_terms(A_.data(), b_.data(), R, D, 1.0, G_.data(), kMax, gb_.data());
     for (int j = 0; j < D; ++j) {
       if (pos_[j] < 0) continue;
-      const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
-      double t = 0.0;
-      for (int r = 0; r < R; ++r) t += aj[r] * b_[r];
-      g[pos_[j]] += t;
+      g[pos_[j]] += gb_[j];
       for (int i = 0; i <= j; ++i) {
         if (pos_[i] < 0) continue;
-        const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
-        double u = 0.0;
-        for (int r = 0; r < R; ++r) u += ai[r] * aj[r];
+        const double u = G_[static_cast<std::size_t>(j) * kMax + i];
         H(pos_[i], pos_[j]) += u;
         if (i != j) H(pos_[j], pos_[i]) += u;
       }

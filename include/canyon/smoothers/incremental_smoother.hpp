@@ -140,6 +140,22 @@ inline void solve_lower_transposed(const double* L, int d, double* x) {
     x[i] = s / l[i];
   }
 }
+/// One factor's normal-equation terms: the upper triangle of G (D × D, column-major, leading
+/// dimension ldg) = sign · AᵀA and gb (D) = sign · Aᵀb, for A (R × D, column-major) and b (R).
+inline void normal_terms(const double* A, const double* b, int R, int D, double sign, double* G, int ldg, double* gb) {
+  for (int j = 0; j < D; ++j) {
+    const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
+    double s = 0.0;
+    for (int r = 0; r < R; ++r) s += aj[r] * b[r];
+    gb[j] = sign * s;
+    for (int i = 0; i <= j; ++i) {
+      const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
+      double t = 0.0;
+      for (int r = 0; r < R; ++r) t += ai[r] * aj[r];
+      G[static_cast<std::ptrdiff_t>(j) * ldg + i] = sign * t;
+    }
+  }
+}
 /// Lower triangle of S (n × n) −= Xᵀ X, and r (n) −= Xᵀ y, for X (d × n).
 inline void sub_gram(double* S, double* r, const double* X, const double* y, int d, int n) {
   for (int c = 0; c < n; ++c) {
@@ -845,18 +861,7 @@ class IncrementalSmoother {
     }
     double* G = G_.data();        // column-major D × D, upper triangle
     double* gb = gb_.data();
-    for (int j = 0; j < D; ++j) {
-      const double* aj = A + static_cast<std::ptrdiff_t>(j) * R;
-      double s = 0.0;
-      for (int r = 0; r < R; ++r) s += aj[r] * b_[r];
-      gb[j] = sign * s;
-      for (int i = 0; i <= j; ++i) {
-        const double* ai = A + static_cast<std::ptrdiff_t>(i) * R;
-        double t = 0.0;
-        for (int r = 0; r < R; ++r) t += ai[r] * aj[r];
-        G[j * kMax + i] = sign * t;
-      }
-    }
+    detail::small::normal_terms(A, b_.data(), R, D, sign, G, kMax, gb);
     auto wanted = [&](std::uint64_t ka, std::uint64_t kb) {
       if (which == Blocks::kAll) return true;
       const bool re = reassembled_now(ka) || reassembled_now(kb);
