@@ -223,6 +223,44 @@ TEST(IncrementalSmoother, RolledBackUpdateLeavesNoFactorOnOlderVariables) {
   EXPECT_LT(d, 0.01) << "the rejected priors still act on position " << kBefore - 1;
 }
 
+// The per-node arrays live in a pool owned by the smoother (util/block_pool.hpp). Moving the smoother
+// — construction, and assignment over one that holds a history of its own — must keep every array
+// with the pool it came from: the moved smoother continues the stream bit for bit like one that was
+// never moved, and the smoother assigned over frees its old arrays safely (a block freed into the
+// wrong or a destroyed pool corrupts the next allocations, which the continued stream would show).
+TEST(IncrementalSmoother, MovedSmootherContinuesTheStreamUnchanged) {
+  StreamingChainSettings other;
+  other.seed = 99;
+  StreamingChain ref_chain, moved_chain, other_chain(other);
+  IncrementalSmoother ref, first, target;
+  for (int t = 0; t < 40; ++t) {
+    test::StreamingEpoch a = ref_chain.next(), b = moved_chain.next();
+    ref.update(std::move(a.factors), a.values);
+    first.update(std::move(b.factors), b.values);
+  }
+  for (int t = 0; t < 25; ++t) {
+    test::StreamingEpoch c = other_chain.next();
+    target.update(std::move(c.factors), c.values);
+  }
+  target = std::move(first);             // assignment over a smoother with its own history
+  IncrementalSmoother moved(std::move(target));  // and construction
+  for (int t = 40; t < 80; ++t) {
+    test::StreamingEpoch a = ref_chain.next(), b = moved_chain.next();
+    ref.update(std::move(a.factors), a.values);
+    moved.update(std::move(b.factors), b.values);
+    ASSERT_EQ(moved.estimate(position_key(t)), ref.estimate(position_key(t))) << "epoch " << t;
+  }
+  const Values a = ref.estimate(), b = moved.estimate();
+  EXPECT_EQ(max_position_difference(a, b, 80), 0.0);
+  // a moved-from smoother can be assigned a new one and used again
+  target = IncrementalSmoother();
+  first = IncrementalSmoother();
+  StreamingChain fresh;
+  test::StreamingEpoch e = fresh.next();
+  EXPECT_NO_THROW(target.update(std::move(e.factors), e.values));
+  EXPECT_TRUE(target.exists(position_key(0)));
+}
+
 TEST(IncrementalSmoother, NewVariableWithoutFactorIsNamed) {
   IncrementalSmoother sm;
   Values v;

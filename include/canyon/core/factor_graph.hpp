@@ -425,11 +425,16 @@ class FactorGraph {
   /// by store in storage order. Incremental smoothers take a batch of new factors this way.
   std::vector<FactorId> absorb(FactorGraph&& other) {
     std::vector<FactorId> ids;
+    absorb(std::move(other), ids);
+    return ids;
+  }
+  /// The same, replacing the contents of `ids` (a buffer the caller reuses).
+  void absorb(FactorGraph&& other, std::vector<FactorId>& ids) {
+    ids.clear();
     ids.reserve(other.size());
     for (auto& st : other.stores_)
       if (st) st->move_into(*this, ids);
     other = FactorGraph();
-    return ids;
   }
 
   /// Number of factors.

@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <string>
 #include <unordered_map>
@@ -49,6 +50,7 @@
 #include "canyon/core/factor_graph.hpp"
 #include "canyon/core/values.hpp"
 #include "canyon/solvers/optimizer_summary.hpp"
+#include "canyon/util/block_pool.hpp"
 #include "canyon/util/error.hpp"
 #include "canyon/util/huge_page_allocator.hpp"
 
@@ -117,10 +119,10 @@ inline void sub_ab(double* C, int ldc, const double* A, int lda, const double* B
     }
   }
 }
-/// X (d × n) ← L⁻¹ X for lower-triangular L (d × d, d ≤ 64).
-inline void solve_lower(const double* L, int d, double* X, int n) {
-  double inv[64];
-  for (int i = 0; i < d; ++i) inv[i] = 1.0 / L[static_cast<std::ptrdiff_t>(i) * d + i];
+/// X (d × n) ← L⁻¹ X for lower-triangular L (d × d) whose reciprocal pivots 1/L_ii are inv (d).
+/// (The reciprocals are kept with L: a division per pivot in the chain of dependent steps cost
+/// more than the rest of a back-substitution step.)
+inline void solve_lower(const double* L, const double* inv, int d, double* X, int n) {
   for (int j = 0; j < n; ++j) {
     double* x = X + static_cast<std::ptrdiff_t>(j) * d;
     for (int i = 0; i < d; ++i) {
@@ -131,13 +133,13 @@ inline void solve_lower(const double* L, int d, double* X, int n) {
     }
   }
 }
-/// x (d) ← L⁻ᵀ x for lower-triangular L (d × d).
-inline void solve_lower_transposed(const double* L, int d, double* x) {
+/// x (d) ← L⁻ᵀ x for lower-triangular L (d × d) with reciprocal pivots inv (d).
+inline void solve_lower_transposed(const double* L, const double* inv, int d, double* x) {
   for (int i = d; i-- > 0;) {
     const double* l = L + static_cast<std::ptrdiff_t>(i) * d;
     double s = x[i];
     for (int r = i + 1; r < d; ++r) s -= l[r] * x[r];
-    x[i] = s / l[i];
+    x[i] = s * inv[i];
   }
 }
 /// One factor's normal-equation terms: the upper triangle of G (D × D, column-major, leading
@@ -201,6 +203,7 @@ class IncrementalSmoother {
   }
   IncrementalSmoother(const IncrementalSmoother&) = delete;
   IncrementalSmoother& operator=(const IncrementalSmoother&) = delete;
+  /// Movable; a moved-from smoother may only be destroyed or assigned a new one.
   IncrementalSmoother(IncrementalSmoother&&) = default;
   IncrementalSmoother& operator=(IncrementalSmoother&&) = default;
   virtual ~IncrementalSmoother() = default;
@@ -274,7 +277,8 @@ class IncrementalSmoother {
     st.variables_added = vars_end() - first_new_var;
 
     // ---- 3. new factors ----
-    const std::vector<FactorId> ids = graph_.absorb(std::move(new_factors));
+    std::vector<FactorId>& ids = new_ids_;  // scratch kept between updates
+    graph_.absorb(std::move(new_factors), ids);
     for (const FactorId& id : ids) register_factor(id);
     attach_factors(ids);
     for (const FactorId& id : ids) apply_factor(FactorRef{id.store, id.index}, +1.0);
@@ -387,7 +391,12 @@ class IncrementalSmoother {
   static constexpr std::uint32_t kLinearTermStore = 0xfffffffeu;
   static constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
 
+  // The per-variable and per-node arrays come from the smoother's BlockPool (util/block_pool.hpp):
+  // an update creates a node and five variables with some twenty small arrays, and malloc plus the
+  // first touch of fresh heap pages were about 15 % of an update's time.
   struct Var {
+    Var() = default;
+    explicit Var(BlockPool* p) : factors(PoolAllocator<FactorRef>(p)), theta_shift(PoolAllocator<double>(p)) {}
     RawKey key = 0;
     std::uint32_t slot = 0;        // in theta_
     std::uint64_t node = 0;
@@ -396,30 +405,38 @@ class IncrementalSmoother {
     bool alive = false;
     bool candidate = false;        // queued for the relinearisation check
     std::uint32_t pending = 0;     // factors about to be attached (attach_factors)
-    std::vector<FactorRef> factors;
-    std::vector<double> theta_shift;  // change of the linearisation point in this update
+    PoolVector<FactorRef> factors;
+    PoolVector<double> theta_shift;  // change of the linearisation point in this update
   };
 
   /// One elimination unit: consecutive variables, their block row of H (upper blocks H_jk, j < k,
   /// stored in this node k) and of L (blocks L_kj, j < k), and their parts of g, y and Δ.
   struct Node {
+    Node() = default;
+    explicit Node(BlockPool* p)
+        : vars(PoolAllocator<std::uint64_t>(p)), Hkk(PoolAllocator<double>(p)), g(PoolAllocator<double>(p)),
+          hcols(PoolAllocator<std::uint64_t>(p)), hoff(PoolAllocator<std::uint32_t>(p)), hpool(PoolAllocator<double>(p)),
+          Lkk(PoolAllocator<double>(p)), lcols(PoolAllocator<std::uint64_t>(p)), loff(PoolAllocator<std::uint32_t>(p)),
+          lpool(PoolAllocator<double>(p)), parents(PoolAllocator<std::uint64_t>(p)), y(PoolAllocator<double>(p)),
+          delta(PoolAllocator<double>(p)) {}
     int dim = 0;
     double time = std::numeric_limits<double>::quiet_NaN();
     std::uint64_t serial = 0;  // the update that added it
-    std::vector<std::uint64_t> vars;
+    PoolVector<std::uint64_t> vars;
     // H: full dense diagonal block (dim × dim, column-major) and upper blocks from earlier nodes
-    std::vector<double> Hkk, g;
-    std::vector<std::uint64_t> hcols;  // sorted earlier nodes j with H_jk != 0
-    std::vector<std::uint32_t> hoff;   // offsets into hpool of the d_j × dim blocks
-    std::vector<double> hpool;
-    // L: lower-triangular diagonal block and row blocks L_kj (dim × d_j) for j in lcols (sorted)
-    std::vector<double> Lkk;
-    std::vector<std::uint64_t> lcols;
-    std::vector<std::uint32_t> loff;
-    std::vector<double> lpool;
-    std::vector<std::uint64_t> parents;  // later nodes i whose row has a block in this column
+    PoolVector<double> Hkk, g;
+    PoolVector<std::uint64_t> hcols;  // sorted earlier nodes j with H_jk != 0
+    PoolVector<std::uint32_t> hoff;   // offsets into hpool of the d_j × dim blocks
+    PoolVector<double> hpool;
+    // L: lower-triangular diagonal block (dim × dim, followed by its dim reciprocal pivots 1/L_ii:
+    // pivots()) and row blocks L_kj (dim × d_j) for j in lcols (sorted)
+    PoolVector<double> Lkk;
+    PoolVector<std::uint64_t> lcols;
+    PoolVector<std::uint32_t> loff;
+    PoolVector<double> lpool;
+    PoolVector<std::uint64_t> parents;  // later nodes i whose row has a block in this column
     std::uint64_t etree_parent = kNone;
-    std::vector<double> y, delta;
+    PoolVector<double> y, delta;
     std::uint64_t stamp = 0;       // workspace marks
     std::uint64_t queued = 0;
     std::uint64_t forced = 0;      // == the back-substitution's mark: refactored, children must be visited
@@ -427,6 +444,7 @@ class IncrementalSmoother {
     std::uint64_t considered = 0;
     bool stale = false;            // row of L not recomputed since H changed (mark_stale)
     std::uint32_t ws = 0;          // workspace offset during a row solve
+    const double* pivots() const { return Lkk.data() + static_cast<std::ptrdiff_t>(dim) * dim; }
   };
 
   /// A dense Gaussian term ½ δᵀ P δ + gᵀ δ, δ = x − x̄, on a set of variables (a marginalisation prior).
@@ -708,7 +726,7 @@ class IncrementalSmoother {
         throw Error("canyon::IncrementalSmoother: " + key_to_string(slots[s].key) + " has dimension " +
                     std::to_string(dim) + ", more than max_node_dim = " + std::to_string(settings_.max_node_dim));
       if (node_dim + dim > settings_.max_node_dim) {
-        nodes_.emplace_back();
+        nodes_.emplace_back(pool_.get());
         nodes_.back().time = time;
         nodes_.back().serial = update_serial_;
         node_dim = 0;
@@ -716,7 +734,7 @@ class IncrementalSmoother {
       const std::uint64_t k = nodes_end() - 1;
       Node& node = node_at(k);
       const std::uint64_t v = vars_end();
-      vars_.emplace_back();
+      vars_.emplace_back(pool_.get());
       Var& var = vars_.back();
       var.key = slots[s].key;
       theta_.insert_raw(var.key, dim, nv.data() + slots[s].offset);
@@ -1036,7 +1054,7 @@ class IncrementalSmoother {
         if (ni.stamp != mark) continue;
         sm::sub_ab(Xj, nj.dim, nj.lpool.data() + nj.loff[q], nj.dim, X_.data() + ni.ws, ni.dim, nj.dim, ni.dim, dk);
       }
-      sm::solve_lower(nj.Lkk.data(), nj.dim, Xj, dk);
+      sm::solve_lower(nj.Lkk.data(), nj.pivots(), nj.dim, Xj, dk);
       sm::sub_gram(S, rhs, Xj, nj.y.data(), nj.dim, dk);
     }
     if (sm::cholesky(S, dk) >= 0) throw_indeterminate(k);
@@ -1064,9 +1082,11 @@ class IncrementalSmoother {
       for (int c = 0; c < dk; ++c)
         for (int r = 0; r < nj.dim; ++r) Lkj[c + static_cast<std::ptrdiff_t>(r) * dk] = Xj[r + static_cast<std::ptrdiff_t>(c) * nj.dim];
     }
-    nk.Lkk.assign(S, S + static_cast<std::size_t>(dk) * dk);
+    nk.Lkk.resize(static_cast<std::size_t>(dk) * dk + dk);
+    std::copy(S, S + static_cast<std::size_t>(dk) * dk, nk.Lkk.begin());
+    for (int c = 0; c < dk; ++c) nk.Lkk[static_cast<std::size_t>(dk) * dk + c] = 1.0 / S[static_cast<std::size_t>(c) * dk + c];
     nk.stale = false;
-    sm::solve_lower(nk.Lkk.data(), dk, rhs, 1);
+    sm::solve_lower(nk.Lkk.data(), nk.pivots(), dk, rhs, 1);
     std::copy(rhs, rhs + dk, nk.y.begin());
     // elimination tree and column lists
     for (std::uint64_t j : pattern_) {
@@ -1117,7 +1137,7 @@ class IncrementalSmoother {
         r[c] -= t;
       }
     }
-    detail::small::solve_lower_transposed(nk.Lkk.data(), dk, r);
+    detail::small::solve_lower_transposed(nk.Lkk.data(), nk.pivots(), dk, r);
     double change = 0.0;
     for (int c = 0; c < dk; ++c) {
       change = std::max(change, std::abs(r[c] - nk.delta[c]));
@@ -1280,6 +1300,20 @@ class IncrementalSmoother {
   }
 
   IncrementalSmootherSettings settings_;
+  // Declared before the arrays whose storage it holds, so it is destroyed after them; held by
+  // pointer, so its address survives moving the smoother. Move assignment swaps the pools: the
+  // arrays this smoother held are freed into their own pool, which the moved-from smoother keeps.
+  struct PoolOwner {
+    std::unique_ptr<BlockPool> pool = std::make_unique<BlockPool>();
+    PoolOwner() = default;
+    PoolOwner(PoolOwner&&) noexcept = default;
+    PoolOwner& operator=(PoolOwner&& o) noexcept {
+      pool.swap(o.pool);
+      return *this;
+    }
+    BlockPool* get() const noexcept { return pool.get(); }
+  };
+  PoolOwner pool_;
   FactorGraph graph_;
   Values theta_;  // linearisation points
   // contiguous; element 0 has id var_base_ / node_base_ (marginalisation erases from the front).
@@ -1315,6 +1349,7 @@ class IncrementalSmoother {
   std::vector<std::uint32_t> relin_terms_;
   std::vector<double> undo_theta_;
   std::vector<std::uint64_t> heap_, old_cols_, attach_vars_;
+  std::vector<FactorId> new_ids_;
   std::array<double, kMax * kMax> S_{};
   std::array<double, kMax> rhs_{};
   std::uint64_t stamp_ = 0, mark_ = 0;

@@ -22,14 +22,18 @@
 #include <sys/mman.h>
 #endif
 
-#if defined(CANYON_NO_HUGE_PAGES)  // the user's switch: plain operator new everywhere
-#define CANYON_HUGE_PAGES_OFF 1
-#elif defined(__SANITIZE_ADDRESS__)
-#define CANYON_HUGE_PAGES_OFF 1
+// CANYON_MEMORY_SANITIZED: built with AddressSanitizer or MemorySanitizer (gcc or clang), which must
+// see every block allocated (also used by util/block_pool.hpp).
+#if defined(__SANITIZE_ADDRESS__)
+#define CANYON_MEMORY_SANITIZED 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
-#define CANYON_HUGE_PAGES_OFF 1
+#define CANYON_MEMORY_SANITIZED 1
 #endif
+#endif
+
+#if defined(CANYON_NO_HUGE_PAGES) || defined(CANYON_MEMORY_SANITIZED)  // CANYON_NO_HUGE_PAGES: the user's switch
+#define CANYON_HUGE_PAGES_OFF 1
 #endif
 
 namespace canyon {
