@@ -15,7 +15,8 @@
 // ClockBias, 20 pseudoranges and 20 Dopplers (Huber, 10 % NLOS-like outliers), CV, SMM and clock
 // factors to the previous epoch. Settings of `canyon run --stream` (methods/streaming_options.hpp):
 // wildfire threshold 0.01, 0.5 m (position, clock bias),
-// 0.05 m/s (velocity, drift). Each benchmark reports the median, p95, p99 and maximum of the timed
+// 0.05 m/s (velocity, drift), past epochs checked for relinearisation every 10 updates by the
+// incremental smoother and at every update by the fixed-lag one (relinearize_skip). Each benchmark reports the median, p95, p99 and maximum of the timed
 // updates (counters median_us, p95_us, p99_us, max_us), the memory held (rss_mb after building
 // the history) and, for smoother_update, the heap allocations (operator new, counted by
 // alloc_counter.hpp) per update. Building the history is not timed.
@@ -42,8 +43,10 @@ namespace {
 using namespace canyon;
 
 // The settings of `canyon run --stream` (methods/streaming_options.hpp), thresholds scaled to `metres`.
-IncrementalSmootherSettings gnss_thresholds(double metres = 0.5, int iterations = 2) {
+IncrementalSmootherSettings gnss_thresholds(double metres = 0.5, int iterations = 2,
+                                            methods::SmootherKind kind = methods::SmootherKind::Incremental) {
   methods::StreamingOptions o;
+  o.smoother = kind;
   o.position_threshold_m = o.clock_threshold_m = metres;
   o.velocity_threshold_mps = o.drift_threshold_mps = metres / 10;
   o.iterations_per_update = iterations;
@@ -105,7 +108,7 @@ void BM_IncrementalUpdate(benchmark::State& state) {
 void BM_FixedLagUpdate(benchmark::State& state) {
   const int history = static_cast<int>(state.range(0));
   FixedLagSmootherSettings s;
-  s.incremental = gnss_thresholds();
+  s.incremental = gnss_thresholds(0.5, 2, methods::SmootherKind::FixedLag);
   s.lag_s = 10.0;
   FixedLagSmoother sm(s);
   test::StreamingChain chain;
@@ -114,7 +117,7 @@ void BM_FixedLagUpdate(benchmark::State& state) {
 
 void BM_FixedLagWindow(benchmark::State& state) {
   FixedLagSmootherSettings s;
-  s.incremental = gnss_thresholds();
+  s.incremental = gnss_thresholds(0.5, 2, methods::SmootherKind::FixedLag);
   s.lag_s = static_cast<double>(state.range(0));
   if (state.range(1) == 0) s.marginalization_threshold_factor = -1.0;
   if (state.range(1) == 2) s.front_relinearization_fraction = 0.0;

@@ -295,6 +295,7 @@ struct StreamArgs {
   bool check_batch = false;
   int iterations = methods::StreamingOptions{}.iterations_per_update;
   double threshold_scale = 1.0;
+  int relinearize_skip = methods::StreamingOptions{}.relinearize_skip;
 };
 
 /// `canyon run --stream`: one smoother update per epoch; each epoch's filtered solution is written
@@ -313,6 +314,8 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   opt.check_batch = sa.check_batch;
   if (sa.iterations < 1) throw Error("--smoother-iterations must be >= 1");
   opt.iterations_per_update = sa.iterations;
+  if (sa.relinearize_skip < 0) throw Error("--relin-skip must be >= 1 (0: the smoother's default)");
+  opt.relinearize_skip = sa.relinearize_skip;
   if (!(sa.threshold_scale > 0.0)) throw Error("--relin-scale must be a positive number");
   opt.position_threshold_m *= sa.threshold_scale;
   opt.velocity_threshold_mps *= sa.threshold_scale;
@@ -529,6 +532,9 @@ int main(int argc, char** argv) {
                   "with --stream: Gauss-Newton passes per update (default " + std::to_string(stream.iterations) + ")");
   run->add_option("--relin-scale", stream.threshold_scale,
                   "with --stream: multiply the relinearisation thresholds (0.5 m, 0.05 m/s) by this (default 1)");
+  run->add_option("--relin-skip", stream.relinearize_skip,
+                  "with --stream: check past epochs for relinearisation every N updates (default 0: 10 for "
+                  "incremental, 1 for fixed-lag; 1 = every update)");
 
   auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
   add_input_options(cmp, cmp_in);
@@ -551,8 +557,9 @@ int main(int argc, char** argv) {
   try {
     if (*run) {
       if (!stream.on && (!stream.filtered_out.empty() || stream.check_batch || run->count("--smoother") || run->count("--lag") ||
-                         run->count("--smoother-iterations") || run->count("--relin-scale")))
-        throw Error("--smoother, --lag, --smoother-iterations, --relin-scale, --filtered-out and --check-batch need --stream");
+                         run->count("--smoother-iterations") || run->count("--relin-scale") || run->count("--relin-skip")))
+        throw Error("--smoother, --lag, --smoother-iterations, --relin-scale, --relin-skip, --filtered-out and --check-batch "
+                    "need --stream");
       if (stream.on) return cmd_run_stream(run_in, method, out, format, stream, verbose);
       return cmd_run(run_in, method, out, format, verbose);
     }

@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Accuracy and update time of `canyon run --stream` (incremental smoother) against its Gauss-Newton
 # passes per update and the scale of its relinearisation thresholds, on the bundled logs with ground
-# truth (docs/smoothers.md, "Session 6"). Usage: scripts/stream_sweep.sh [BUILD] ["ITERATIONS"] ["SCALES"]
-# (defaults: build, "2 1", "1 2 4"). One line per run: filtered and smoothed horizontal RMSE (m, the
+# truth (docs/smoothers.md, "Session 6" and "Session 7"). Usage:
+#   scripts/stream_sweep.sh [BUILD] ["ITERATIONS"] ["SCALES"] ["SKIPS"]
+# (defaults: build, "2 1", "1 2 4", "0": --relin-skip, 0 = the smoother's default). One line per run: filtered and smoothed horizontal RMSE (m, the
 # tool's --truth statistics) and the update_us line. Pin it (taskset -c 1) for comparable times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 ITERATIONS=${2:-2 1}
 SCALES=${3:-1 2 4}
+SKIPS=${4:-0}
 canyon=$BUILD/examples/canyon
 pixel5=$BUILD/tests/data/Pixel5_GnssLog.21o
 [ -x "$canyon" ] || { echo "stream_sweep: $canyon not built" >&2; exit 2; }
@@ -20,11 +22,14 @@ sweep() {  # name, run arguments...
   shift
   for it in $ITERATIONS; do
     for sc in $SCALES; do
-      r=$("$canyon" run "$@" --stream --smoother-iterations "$it" --relin-scale "$sc" --out "$out/$name.csv" 2> /dev/null)
-      f=$(sed -n 's/^truth filtered: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
-      s=$(sed -n 's/^truth smoothed: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
-      u=$(grep -o 'update_us median=[0-9.]* p95=[0-9.]*' <<< "$r")
-      echo "$name iterations=$it scale=$sc filtered_rmse_m=$f smoothed_rmse_m=$s $u"
+      for sk in $SKIPS; do
+        r=$("$canyon" run "$@" --stream --smoother-iterations "$it" --relin-scale "$sc" --relin-skip "$sk" \
+          --out "$out/$name.csv" 2> /dev/null)
+        f=$(sed -n 's/^truth filtered: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
+        s=$(sed -n 's/^truth smoothed: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
+        u=$(grep -o 'update_us median=[0-9.]* p95=[0-9.]*' <<< "$r")
+        echo "$name iterations=$it scale=$sc skip=$sk filtered_rmse_m=$f smoothed_rmse_m=$s $u"
+      done
     done
   done
 }

@@ -261,6 +261,47 @@ TEST(IncrementalSmoother, MovedSmootherContinuesTheStreamUnchanged) {
   EXPECT_TRUE(target.exists(position_key(0)));
 }
 
+// relinearize_skip: past epochs are relinearised only at every skip-th update, so the updates
+// between only recompute the rows of the newest epochs; with 1 a past epoch that moved beyond its
+// threshold recomputes every row from it to the newest at once. After finish() both reach the batch
+// optimum (NonlinearRobustChainMatchesBatchWithinOneCentimetre runs the default, 10).
+TEST(IncrementalSmoother, RelinearizeSkipDefersPastEpochs) {
+  auto worst_rows_between_checks = [](int skip, std::size_t& worst_at_checks) {
+    IncrementalSmootherSettings is;
+    is.relinearize_skip = skip;
+    IncrementalSmoother sm(is);
+    StreamingChain c;
+    std::size_t worst = 0;
+    worst_at_checks = 0;
+    for (int t = 1; t <= 300; ++t) {
+      test::StreamingEpoch e = c.next();
+      const SmootherUpdateStats st = sm.update(std::move(e.factors), e.values);
+      if (t < 20) continue;  // the start, before the chain's estimates settle
+      if (t % 10 == 0)
+        worst_at_checks = std::max(worst_at_checks, st.rows_refactored);
+      else
+        worst = std::max(worst, st.rows_refactored);
+    }
+    return worst;
+  };
+  std::size_t checks_10 = 0, checks_1 = 0;
+  const std::size_t between_10 = worst_rows_between_checks(10, checks_10);
+  const std::size_t between_1 = worst_rows_between_checks(1, checks_1);
+  std::printf("rows refactored per update, worst: skip 10 %zu between checks, %zu at checks; skip 1 %zu / %zu\n",
+              between_10, checks_10, between_1, checks_1);
+  // each pass recomputes the rows of the epochs it relinearised or extended and of those after them:
+  // the newest two or three epochs per pass
+  EXPECT_LE(between_10, 6u);
+  EXPECT_GT(checks_10, 6u);  // the waiting past epochs, relinearised together
+  EXPECT_GT(between_1, 6u);  // without the skip, past epochs are relinearised at any update
+  EXPECT_THROW(IncrementalSmoother([] {
+                 IncrementalSmootherSettings is;
+                 is.relinearize_skip = 0;
+                 return is;
+               }()),
+               Error);
+}
+
 TEST(IncrementalSmoother, NewVariableWithoutFactorIsNamed) {
   IncrementalSmoother sm;
   Values v;

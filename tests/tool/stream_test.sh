@@ -80,10 +80,12 @@ dense_urban_fixed_lag)
   echo "fixed-lag 5 s: filtered rmse $fr m, smoothed rmse $sr m; EKF-PDR rmse $er m"
   le "$fr" "$er" || fail "fixed-lag filtered rmse $fr > EKF-PDR $er"
   le "$sr" "$er" || fail "fixed-lag smoothed rmse $sr > EKF-PDR $er"
-  # a window longer than the scenario is the incremental smoother: same smoothed track
+  # a window longer than the scenario is the incremental smoother: same smoothed track, with the
+  # same settings (the fixed-lag default --relin-skip 1; with the incremental default, 10, the
+  # default kernel's non-convex cost ends in another optimum 10 cm away)
   "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother fixed-lag --lag 1000 \
     --out "$out/long.csv" > /dev/null 2>&1 || fail "fixed-lag 1000 s exited non-zero"
-  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream \
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-skip 1 \
     --out "$out/inc.csv" > /dev/null 2>&1 || fail "incremental exited non-zero"
   worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); if (d > m) m = d } END { printf "%.4f\n", m }')
   echo "fixed-lag (1000 s) vs incremental: max position difference $worst m"
@@ -142,6 +144,12 @@ bad_input)
   "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --smoother-iterations 1 --out "$out/x.csv" \
     2> "$out/e6.txt" && fail "--smoother-iterations without --stream accepted"
   grep -q "need --stream" "$out/e6.txt" || fail "unclear message: $(cat "$out/e6.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-skip -2 --out "$out/x.csv" \
+    2> "$out/e8.txt" && fail "--relin-skip -2 accepted"
+  grep -q "relin-skip must be >= 1" "$out/e8.txt" || fail "unclear message: $(cat "$out/e8.txt")"
+  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --relin-skip 5 --out "$out/x.csv" \
+    2> "$out/e9.txt" && fail "--relin-skip without --stream accepted"
+  grep -q "need --stream" "$out/e9.txt" || fail "unclear message: $(cat "$out/e9.txt")"
   "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --truth "$data/gsdc2021-pixel5/ground_truth.csv" \
     --out "$out/x.csv" 2> "$out/e7.txt" && fail "--truth covering no epoch accepted"
   grep -q "covers none of the" "$out/e7.txt" || fail "unclear message: $(cat "$out/e7.txt")"

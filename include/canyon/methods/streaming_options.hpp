@@ -10,7 +10,7 @@
 #include <string>
 
 #include "canyon/factors/variables.hpp"
-#include "canyon/smoothers/incremental_smoother.hpp"
+#include "canyon/smoothers/fixed_lag_smoother.hpp"
 #include "canyon/util/error.hpp"
 
 namespace canyon::methods {
@@ -31,6 +31,9 @@ struct StreamingOptions {
   double clock_threshold_m = 0.5;
   double drift_threshold_mps = 0.05;
   int iterations_per_update = IncrementalSmootherSettings{}.iterations_per_update;  ///< Gauss-Newton passes per epoch
+  /// Past epochs are checked for relinearisation every this many updates (the newest at every
+  /// one); 0: the smoother's default (IncrementalSmootherSettings: 10, FixedLagSmootherSettings: 1).
+  int relinearize_skip = 0;
   /// Back-substitution stops where Δ changes by less than this (m, m/s): 1 cm instead of the
   /// library's 1 mm. The epoch just added is exact either way (it is solved first) and finish()
   /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
@@ -52,6 +55,10 @@ inline IncrementalSmootherSettings smoother_settings(const StreamingOptions& opt
   is.set_relinearize_threshold<ClockDrift>(opt.drift_threshold_mps);
   if (opt.iterations_per_update < 1) throw Error("canyon: iterations per update must be >= 1");
   is.iterations_per_update = opt.iterations_per_update;
+  if (opt.relinearize_skip < 0) throw Error("canyon: the relinearisation skip must be >= 1 (0: the default)");
+  is.relinearize_skip = opt.relinearize_skip > 0 ? opt.relinearize_skip
+                        : opt.smoother == SmootherKind::FixedLag ? FixedLagSmootherSettings::kRelinearizeSkip
+                                                                 : IncrementalSmootherSettings{}.relinearize_skip;
   if (!(opt.wildfire_threshold >= 0.0)) throw Error("canyon: the wildfire threshold must be >= 0");
   is.wildfire_threshold = opt.wildfire_threshold;
   return is;

@@ -40,7 +40,17 @@
 namespace canyon {
 
 struct FixedLagSmootherSettings {
-  IncrementalSmootherSettings incremental;
+  /// The engine's settings, with relinearize_skip 1 (every variable checked at every update): the
+  /// priors freeze the window's estimates as they are when variables leave, and estimates whose
+  /// relinearisation waited are less converged. On the dense-urban scenario a 200 s window ends
+  /// 3.7 mm from the whole-graph optimum with 1, 21 mm with 2 and 18 mm with 10, even when the
+  /// checks wait only until the first marginalisation (docs/smoothers.md, "Session 7").
+  IncrementalSmootherSettings incremental = [] {
+    IncrementalSmootherSettings s;
+    s.relinearize_skip = kRelinearizeSkip;
+    return s;
+  }();
+  static constexpr int kRelinearizeSkip = 1;
   /// Window length in seconds of update time stamps (NaN: not used; then updates that add variables
   /// must carry a time stamp).
   double lag_s = std::numeric_limits<double>::quiet_NaN();

@@ -11,7 +11,8 @@
 ///  1. relinearises the variables whose linearisation point moved by more than a per-kind threshold
 ///     (fluid relinearisation): their factors are linearised again at the new point (robust-kernel
 ///     weights refreshed); a node most of whose factors moved has its blocks of H and g re-assembled
-///     from scratch, elsewhere the factors' old terms are subtracted and the new ones added;
+///     from scratch, elsewhere the factors' old terms are subtracted and the new ones added. Past
+///     epochs are checked every relinearize_skip updates, the newest at every one;
 ///  2. adds the new factors' terms;
 ///  3. recomputes, in elimination order, the rows of L whose column of H changed and their ancestors
 ///     in the elimination tree (for a chain: the last one or two epochs), each row by a sparse block
@@ -66,6 +67,14 @@ struct IncrementalSmootherSettings {
   /// Largest node (the dense unit of the factorisation): variables added in one update are split into
   /// nodes of at most this many scalars.
   int max_node_dim = 32;
+  /// Variables older than the newest epoch are checked for relinearisation only at every
+  /// relinearize_skip-th update (iSAM2's relinearizeSkip); an update's new variables are checked in
+  /// that update and at the start of the next one. Candidates found meanwhile wait, with their Δ
+  /// still solved and used, so a past epoch that keeps moving is relinearised once per skip rather
+  /// than at every update, and each relinearisation's refactorisation from it to the newest row is
+  /// shared. finish(), and the fixed-lag smoother's relinearisation of its front, check everything.
+  /// 1 checks all at every update.
+  int relinearize_skip = 10;
   /// Gauss-Newton iterations per update: after the first, variables that moved beyond their
   /// threshold (mostly the new epoch's, linearised at their initial values) are relinearised and
   /// the changed rows solved again, so the newest estimate is converged rather than one step.
@@ -200,6 +209,7 @@ class IncrementalSmoother {
   explicit IncrementalSmoother(IncrementalSmootherSettings settings = {}) : settings_(settings) {
     if (settings_.max_node_dim < 1 || settings_.max_node_dim > IncrementalSmootherSettings::kMaxNodeDim)
       throw Error("canyon: max_node_dim must be in [1, " + std::to_string(IncrementalSmootherSettings::kMaxNodeDim) + "]");
+    if (settings_.relinearize_skip < 1) throw Error("canyon: relinearize_skip must be >= 1");
   }
   IncrementalSmoother(const IncrementalSmoother&) = delete;
   IncrementalSmoother& operator=(const IncrementalSmoother&) = delete;
@@ -269,6 +279,9 @@ class IncrementalSmoother {
     changed_nodes_.clear();
 
     // ---- 1. fluid relinearisation of the variables that moved ----
+    ++update_count_;
+    check_all_ = settings_.relinearize_skip <= 1 || threshold_factor_ != 1.0 ||
+                 update_count_ % static_cast<std::uint64_t>(settings_.relinearize_skip) == 0;
     relinearize_moved(st);
 
     // ---- 2. new variables and nodes ----
@@ -460,11 +473,18 @@ class IncrementalSmoother {
 
   /// Fluid relinearisation: the candidates whose Δ exceeds their threshold get a new linearisation
   /// point (θ += Δ, Δ = 0); their factors' terms are subtracted at the old point and added at the new.
+  /// Candidates of nodes added before the last update wait (stay queued) unless check_all_ is set
+  /// (relinearize_skip).
   void relinearize_moved(SmootherUpdateStats& st) {
     relin_vars_.clear();
+    deferred_.clear();
     for (std::uint64_t v : relin_candidates_) {
       if (!var_alive(v)) continue;
       Var& var = var_at(v);
+      if (!check_all_ && node_at(var.node).serial < update_serial_) {
+        deferred_.push_back(v);  // still Var::candidate: queued once
+        continue;
+      }
       var.candidate = false;
       const double* d = delta_of(var);
       const double thr = threshold_factor_ * settings_.relinearize_threshold_of(var.key);
@@ -472,7 +492,7 @@ class IncrementalSmoother {
       for (int c = 0; c < var.dim; ++c) move |= std::abs(d[c]) > thr;
       if (move) relin_vars_.push_back(v);
     }
-    relin_candidates_.clear();
+    relin_candidates_.swap(deferred_);
     // Undo log so that a failed update leaves the smoother as it was.
     undo_theta_.clear();
     if (!relin_vars_.empty()) {
@@ -622,11 +642,14 @@ class IncrementalSmoother {
       for (std::uint64_t v : node_at(k).vars)
         if (var_alive(v)) relin_candidates_.push_back(v);
     const double saved_factor = threshold_factor_;
+    const bool saved_check = check_all_;
     threshold_factor_ = threshold_factor;
+    check_all_ = true;
     ++stamp_;
     changed_nodes_.clear();
     relinearize_moved(st);
     threshold_factor_ = saved_factor;
+    check_all_ = saved_check;
     const bool solved = !relin_vars_.empty();
     if (solved) {
       try {
@@ -1329,6 +1352,8 @@ class IncrementalSmoother {
   std::vector<RawKey> marginalized_fifo_;
   std::size_t marginalized_head_ = 0;
   std::uint64_t update_serial_ = 0;
+  std::uint64_t update_count_ = 0;  // calls of update()
+  bool check_all_ = true;           // relinearize_moved checks every candidate (relinearize_skip)
   std::vector<LinearTerm> linear_terms_;
   // per factor store: variables of each factor (arity per factor), stamps
   std::vector<GrowingArray<std::uint64_t>> fvars_;
@@ -1350,6 +1375,7 @@ class IncrementalSmoother {
   std::vector<double> undo_theta_;
   std::vector<std::uint64_t> heap_, old_cols_, attach_vars_;
   std::vector<FactorId> new_ids_;
+  std::vector<std::uint64_t> deferred_;
   std::array<double, kMax * kMax> S_{};
   std::array<double, kMax> rhs_{};
   std::uint64_t stamp_ = 0, mark_ = 0;
