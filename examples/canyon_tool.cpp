@@ -314,7 +314,7 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   opt.check_batch = sa.check_batch;
   if (sa.iterations < 1) throw Error("--smoother-iterations must be >= 1");
   opt.iterations_per_update = sa.iterations;
-  if (sa.relinearize_skip < 0) throw Error("--relin-skip must be >= 1 (0: the smoother's default)");
+  if (sa.relinearize_skip < 1) throw Error("--relin-skip must be >= 1");
   opt.relinearize_skip = sa.relinearize_skip;
   if (!(sa.threshold_scale > 0.0)) throw Error("--relin-scale must be a positive number");
   opt.position_threshold_m *= sa.threshold_scale;
@@ -531,10 +531,11 @@ int main(int argc, char** argv) {
   run->add_option("--smoother-iterations", stream.iterations,
                   "with --stream: Gauss-Newton passes per update (default " + std::to_string(stream.iterations) + ")");
   run->add_option("--relin-scale", stream.threshold_scale,
-                  "with --stream: multiply the relinearisation thresholds (0.5 m, 0.05 m/s) by this (default 1)");
+                  "with --stream: multiply the relinearisation thresholds (0.5 m, 0.05 m/s; fixed-lag: half) by this "
+                  "(default 1)");
   run->add_option("--relin-skip", stream.relinearize_skip,
-                  "with --stream: check past epochs for relinearisation every N updates (default 0: 10 for "
-                  "incremental, 1 for fixed-lag; 1 = every update)");
+                  "with --stream: check past epochs for relinearisation every N updates (default " +
+                      std::to_string(stream.relinearize_skip) + "; 1 = every update)");
 
   auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
   add_input_options(cmp, cmp_in);

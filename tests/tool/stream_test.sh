@@ -81,11 +81,11 @@ dense_urban_fixed_lag)
   le "$fr" "$er" || fail "fixed-lag filtered rmse $fr > EKF-PDR $er"
   le "$sr" "$er" || fail "fixed-lag smoothed rmse $sr > EKF-PDR $er"
   # a window longer than the scenario is the incremental smoother: same smoothed track, with the
-  # same settings (the fixed-lag default --relin-skip 1; with the incremental default, 10, the
-  # default kernel's non-convex cost ends in another optimum 10 cm away)
+  # same thresholds (the fixed-lag smoother's are half the incremental one's; with different ones
+  # the default kernel's non-convex cost can end in another optimum, 10 cm away)
   "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother fixed-lag --lag 1000 \
     --out "$out/long.csv" > /dev/null 2>&1 || fail "fixed-lag 1000 s exited non-zero"
-  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-skip 1 \
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-scale 0.5 \
     --out "$out/inc.csv" > /dev/null 2>&1 || fail "incremental exited non-zero"
   worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); if (d > m) m = d } END { printf "%.4f\n", m }')
   echo "fixed-lag (1000 s) vs incremental: max position difference $worst m"

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "canyon/factors/variables.hpp"
-#include "canyon/smoothers/fixed_lag_smoother.hpp"
+#include "canyon/smoothers/incremental_smoother.hpp"
 #include "canyon/util/error.hpp"
 
 namespace canyon::methods {
@@ -31,9 +31,11 @@ struct StreamingOptions {
   double clock_threshold_m = 0.5;
   double drift_threshold_mps = 0.05;
   int iterations_per_update = IncrementalSmootherSettings{}.iterations_per_update;  ///< Gauss-Newton passes per epoch
-  /// Past epochs are checked for relinearisation every this many updates (the newest at every
-  /// one); 0: the smoother's default (IncrementalSmootherSettings: 10, FixedLagSmootherSettings: 1).
-  int relinearize_skip = 0;
+  /// Past epochs are checked for relinearisation every this many updates (the newest at every one).
+  int relinearize_skip = IncrementalSmootherSettings{}.relinearize_skip;
+  /// The fixed-lag smoother's thresholds are the ones above times this: its priors freeze the
+  /// estimates of the variables that leave, which must be the more converged (FixedLagSmootherSettings).
+  double fixed_lag_threshold_scale = 0.5;
   /// Back-substitution stops where Δ changes by less than this (m, m/s): 1 cm instead of the
   /// library's 1 mm. The epoch just added is exact either way (it is solved first) and finish()
   /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
@@ -49,16 +51,16 @@ struct StreamingOptions {
 /// The IncrementalSmoother settings of the options (also FixedLagSmootherSettings::incremental).
 inline IncrementalSmootherSettings smoother_settings(const StreamingOptions& opt) {
   IncrementalSmootherSettings is;
-  is.set_relinearize_threshold<Position>(opt.position_threshold_m);
-  is.set_relinearize_threshold<Velocity>(opt.velocity_threshold_mps);
-  is.set_relinearize_threshold<ClockBias>(opt.clock_threshold_m);
-  is.set_relinearize_threshold<ClockDrift>(opt.drift_threshold_mps);
+  if (!(opt.fixed_lag_threshold_scale > 0.0)) throw Error("canyon: the fixed-lag threshold scale must be > 0");
+  const double scale = opt.smoother == SmootherKind::FixedLag ? opt.fixed_lag_threshold_scale : 1.0;
+  is.set_relinearize_threshold<Position>(scale * opt.position_threshold_m);
+  is.set_relinearize_threshold<Velocity>(scale * opt.velocity_threshold_mps);
+  is.set_relinearize_threshold<ClockBias>(scale * opt.clock_threshold_m);
+  is.set_relinearize_threshold<ClockDrift>(scale * opt.drift_threshold_mps);
   if (opt.iterations_per_update < 1) throw Error("canyon: iterations per update must be >= 1");
   is.iterations_per_update = opt.iterations_per_update;
-  if (opt.relinearize_skip < 0) throw Error("canyon: the relinearisation skip must be >= 1 (0: the default)");
-  is.relinearize_skip = opt.relinearize_skip > 0 ? opt.relinearize_skip
-                        : opt.smoother == SmootherKind::FixedLag ? FixedLagSmootherSettings::kRelinearizeSkip
-                                                                 : IncrementalSmootherSettings{}.relinearize_skip;
+  if (opt.relinearize_skip < 1) throw Error("canyon: the relinearisation skip must be >= 1");
+  is.relinearize_skip = opt.relinearize_skip;
   if (!(opt.wildfire_threshold >= 0.0)) throw Error("canyon: the wildfire threshold must be >= 0");
   is.wildfire_threshold = opt.wildfire_threshold;
   return is;

@@ -40,17 +40,22 @@
 namespace canyon {
 
 struct FixedLagSmootherSettings {
-  /// The engine's settings, with relinearize_skip 1 (every variable checked at every update): the
-  /// priors freeze the window's estimates as they are when variables leave, and estimates whose
-  /// relinearisation waited are less converged. On the dense-urban scenario a 200 s window ends
-  /// 3.7 mm from the whole-graph optimum with 1, 21 mm with 2 and 18 mm with 10, even when the
-  /// checks wait only until the first marginalisation (docs/smoothers.md, "Session 7").
+  /// The engine's settings. The priors freeze the window's estimates as they are when variables
+  /// leave, so how close a long window ends to the whole-graph optimum is set by how converged
+  /// those estimates were: by the relinearisation thresholds and by relinearize_skip. On the
+  /// dense-urban scenario a 200 s window ends 3.7 mm from it with the streaming thresholds (0.5 m,
+  /// 0.05 m/s) checked at every update, 13.5 mm with thresholds × 1.1, 18.1 mm with a skip of 10 —
+  /// and 3.7 mm again with the skip of 10 and thresholds × 0.5, in a fifth of the time
+  /// (docs/smoothers.md, "Session 7"). So a fixed-lag smoother wants thresholds about half those an
+  /// incremental one is given (methods::StreamingOptions::fixed_lag_threshold_scale) if it skips.
+  /// The default here checks at every update (relinearize_skip 1), which is right for any
+  /// thresholds: on the 100 s chain test a skip of 10 with the same thresholds gave 0.8-2.7 mm
+  /// instead of 0.8-2.2 mm, and 1.0-9.7 mm instead of 0.8-5.0 mm without the front relinearisation.
   IncrementalSmootherSettings incremental = [] {
     IncrementalSmootherSettings s;
-    s.relinearize_skip = kRelinearizeSkip;
+    s.relinearize_skip = 1;
     return s;
   }();
-  static constexpr int kRelinearizeSkip = 1;
   /// Window length in seconds of update time stamps (NaN: not used; then updates that add variables
   /// must carry a time stamp).
   double lag_s = std::numeric_limits<double>::quiet_NaN();
