@@ -126,33 +126,27 @@ pixel5_incremental)
   fi
   ;;
 bad_input)
-  "$canyon" run --method WLS --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --out "$out/x.csv" 2> "$out/e1.txt" &&
-    fail "--stream with WLS succeeded"
-  grep -q "factor-graph methods" "$out/e1.txt" || fail "unclear message: $(cat "$out/e1.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother bayes-tree --out "$out/x.csv" \
-    2> "$out/e2.txt" && fail "unknown smoother accepted"
-  grep -q "unknown smoother 'bayes-tree'" "$out/e2.txt" || fail "unclear message: $(cat "$out/e2.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --filtered-out "$out/f.csv" --out "$out/x.csv" \
-    2> "$out/e3.txt" && fail "--filtered-out without --stream accepted"
-  grep -q "need --stream" "$out/e3.txt" || fail "unclear message: $(cat "$out/e3.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother-iterations 0 --out "$out/x.csv" \
-    2> "$out/e4.txt" && fail "--smoother-iterations 0 accepted"
-  grep -q "smoother-iterations must be >= 1" "$out/e4.txt" || fail "unclear message: $(cat "$out/e4.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-scale -1 --out "$out/x.csv" \
-    2> "$out/e5.txt" && fail "--relin-scale -1 accepted"
-  grep -q "relin-scale must be a positive number" "$out/e5.txt" || fail "unclear message: $(cat "$out/e5.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --smoother-iterations 1 --out "$out/x.csv" \
-    2> "$out/e6.txt" && fail "--smoother-iterations without --stream accepted"
-  grep -q "need --stream" "$out/e6.txt" || fail "unclear message: $(cat "$out/e6.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-skip -2 --out "$out/x.csv" \
-    2> "$out/e8.txt" && fail "--relin-skip -2 accepted"
-  grep -q "relin-skip must be >= 1" "$out/e8.txt" || fail "unclear message: $(cat "$out/e8.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --relin-skip 5 --out "$out/x.csv" \
-    2> "$out/e9.txt" && fail "--relin-skip without --stream accepted"
-  grep -q "need --stream" "$out/e9.txt" || fail "unclear message: $(cat "$out/e9.txt")"
-  "$canyon" run --method FGO --log "$du/gnss_log.txt" --nav "$nav_sim" --truth "$data/gsdc2021-pixel5/ground_truth.csv" \
-    --out "$out/x.csv" 2> "$out/e7.txt" && fail "--truth covering no epoch accepted"
-  grep -q "covers none of the" "$out/e7.txt" || fail "unclear message: $(cat "$out/e7.txt")"
+  # refused WHAT MESSAGE RUN-ARGS...: `canyon run` with these arguments must fail, saying MESSAGE
+  n=0
+  refused() {
+    local what=$1 message=$2
+    shift 2
+    n=$((n + 1))
+    "$canyon" run "$@" --out "$out/x.csv" 2> "$out/e$n.txt" && fail "$what accepted"
+    grep -q -- "$message" "$out/e$n.txt" || fail "unclear message for $what: $(cat "$out/e$n.txt")"
+  }
+  sim=(--log "$du/gnss_log.txt" --nav "$nav_sim")
+  refused "--stream with WLS" "factor-graph methods" --method WLS "${sim[@]}" --stream
+  refused "an unknown smoother" "unknown smoother 'bayes-tree'" --method FGO "${sim[@]}" --stream --smoother bayes-tree
+  refused "--filtered-out without --stream" "need --stream" --method FGO "${sim[@]}" --filtered-out "$out/f.csv"
+  refused "--smoother-iterations 0" "smoother-iterations must be >= 1" --method FGO "${sim[@]}" --stream \
+    --smoother-iterations 0
+  refused "--relin-scale -1" "relin-scale must be a positive number" --method FGO "${sim[@]}" --stream --relin-scale -1
+  refused "--smoother-iterations without --stream" "need --stream" --method FGO "${sim[@]}" --smoother-iterations 1
+  refused "--relin-skip -2" "relin-skip must be >= 1" --method FGO "${sim[@]}" --stream --relin-skip -2
+  refused "--relin-skip without --stream" "need --stream" --method FGO "${sim[@]}" --relin-skip 5
+  refused "--truth covering no epoch" "covers none of the" --method FGO "${sim[@]}" \
+    --truth "$data/gsdc2021-pixel5/ground_truth.csv"
   [ ! -e "$out/x.csv" ] || fail "an output file was written by a failed run"
   ;;
 *) fail "unknown case $case_name" ;;
