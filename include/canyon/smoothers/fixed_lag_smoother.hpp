@@ -45,8 +45,8 @@ struct FixedLagSmootherSettings {
   /// those estimates were: by the relinearisation thresholds and by relinearize_skip. On the
   /// dense-urban scenario a 200 s window ends 3.7 mm from it with the streaming thresholds (0.5 m,
   /// 0.05 m/s) checked at every update, 13.5 mm with thresholds × 1.1, 18.1 mm with a skip of 10 —
-  /// and 3.7 mm again with the skip of 10 and thresholds × 0.5, in a fifth of the time
-  /// (docs/smoothers.md, "Session 7"). So a fixed-lag smoother that skips wants thresholds about
+  /// and 3.7 mm again with the skip of 10 and thresholds × 0.5, in a sixth of the time (54 µs
+  /// against 316 µs; docs/smoothers.md, "Session 7"). So a fixed-lag smoother that skips wants thresholds about
   /// half those an incremental one is given (the streaming methods' fixed-lag settings do that).
   /// The default here checks at every update (relinearize_skip 1), which is right for any
   /// thresholds: on the 100 s chain test a skip of 10 with the same thresholds gave 0.8-2.7 mm
