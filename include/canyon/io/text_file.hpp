@@ -9,10 +9,12 @@
 #include <canyon/util/error.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
@@ -22,17 +24,22 @@
 
 namespace canyon::io {
 
-/// Reads the whole file `path` into a string. Throws canyon::Error if it cannot be opened or read.
+/// Reads the whole file `path` into a string. Throws canyon::Error with the operating system's reason
+/// (e.g. "No such file or directory", "Permission denied", "Is a directory") if it cannot be opened
+/// or read.
 inline std::string read_text_file(const std::string& path) {
+  errno = 0;
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) throw Error(path + ": cannot open file for reading");
+  if (f == nullptr) throw Error(path + ": cannot open file for reading: " + std::strerror(errno));
   std::string text;
   char buf[1 << 16];
   std::size_t n = 0;
+  errno = 0;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const int err = errno;
   const bool failed = std::ferror(f) != 0;
   std::fclose(f);
-  if (failed) throw Error(path + ": read error");
+  if (failed) throw Error(path + ": read error: " + std::strerror(err != 0 ? err : EIO));
   return text;
 }
 
