@@ -364,7 +364,20 @@ class CsvWriter {
   }
 
   std::size_t rows_written() const noexcept { return rows_; }
-  void flush() { os_->flush(); }
+  /// Flushes; canyon::Error if a write failed (e.g. the disk is full).
+  void flush() {
+    os_->flush();
+    if (!*os_) throw Error(where() + "write error");
+  }
+  /// Flushes and, for a writer that opened a file, closes it; canyon::Error if a write failed. The
+  /// destructor closes too but cannot report a failure.
+  void close() {
+    flush();
+    if (file_) {
+      file_->close();
+      if (!*file_) throw Error(where() + "write error");
+    }
+  }
 
  private:
   void write_header() {

@@ -26,6 +26,7 @@
 /// \endcode
 
 #include <canyon/io/csv.hpp>
+#include <canyon/io/output_file.hpp>
 #include <canyon/util/error.hpp>
 
 #include <algorithm>
@@ -1130,18 +1131,14 @@ inline std::string render_html_report(const ReportData& d, const ReportOptions& 
   return h;
 }
 
-/// Reads the result directory `dir` and writes `dir/<options.output_file>` (report.html).
-/// canyon::Error naming the file when summary.csv or every track is missing, or when the page cannot
-/// be written.
+/// Reads the result directory `dir` and writes `dir/<options.output_file>` (report.html) through
+/// io::write_output (complete or not at all; a symbolic link is followed). canyon::Error naming the
+/// file when summary.csv or every track is missing, or when the page cannot be written.
 inline void write_html_report(const std::string& dir, const ReportOptions& options = {}) {
   const ReportData d = read_report_data(dir, options);
   const std::string html = render_html_report(d, options);
   const std::string path = (std::filesystem::path(dir.empty() ? "." : dir) / options.output_file).string();
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open file for writing");
-  f.write(html.data(), static_cast<std::streamsize>(html.size()));
-  f.close();
-  if (!f) throw Error(path + ": write error");
+  io::write_text_output(path, "report", html);
 }
 
 }  // namespace canyon::report

@@ -17,16 +17,20 @@
 ///   observations.rnx  RINEX 3.04 (C, D, S) when settings.output.rinex_obs
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "canyon/gnss/frames.hpp"
 #include "canyon/io/android_gnss_logger_writer.hpp"
 #include "canyon/io/csv.hpp"
+#include "canyon/io/output_file.hpp"
 #include "canyon/io/rinex_nav.hpp"
 #include "canyon/io/rinex_obs_writer.hpp"
 #include "canyon/io/truth.hpp"
@@ -127,11 +131,25 @@ inline City make_city(const ScenarioSettings& s) {
   throw Error("simulate: unknown city preset '" + c.preset + "' (campus, dense-urban, open-sky, file)");
 }
 
+/// "ephemerides from A to B" (GPST times of ephemeris of the broadcast records), or "no ephemeris".
+inline std::string ephemeris_span(const gnss::EphemerisStore& eph) {
+  std::optional<gnss::GpsTime> lo, hi;
+  auto see = [&](const gnss::GpsTime& t) {
+    if (!lo || t < *lo) lo = t;
+    if (!hi || *hi < t) hi = t;
+  };
+  for (const auto& e : eph.kepler()) see(e.toe);
+  for (const auto& e : eph.glonass()) see(e.toe);
+  if (!lo) return "no ephemeris";
+  return "ephemerides from " + lo->to_string(gnss::TimeScale::GPST, 0) + " to " + hi->to_string(gnss::TimeScale::GPST, 0);
+}
+
 /// Runs a scenario. Deterministic for the settings (seed included), on every platform with
 /// IEEE-754 doubles and the same compiler floating-point settings.
 inline SimulationResult simulate(const ScenarioSettings& s) {
   if (s.nav_path.empty()) throw Error("simulate: settings.nav_path is empty (a RINEX navigation file is required)");
-  if (!(s.duration_s > 0.0) || !(s.gnss.rate_hz > 0.0)) throw Error("simulate: duration and GNSS rate must be positive");
+  if (!(s.duration_s > 0.0) || !(s.gnss.rate_hz > 0.0) || !std::isfinite(s.duration_s) || !std::isfinite(s.gnss.rate_hz))
+    throw Error("simulate: duration and GNSS rate must be positive and finite");
   SimulationResult r;
   r.settings = s;
   r.nav_file_name = std::filesystem::path(s.nav_path).filename().string();
@@ -147,6 +165,18 @@ inline SimulationResult simulate(const ScenarioSettings& s) {
     const double t_rel = static_cast<double>(k) * dt;
     const std::size_t i = r.walk.index(t_rel);
     r.epochs.push_back(gsim.epoch(s.start + t_rel, r.walk.pos_enu_m[i], r.walk.vel_enu_mps[i], k == 0 ? 0.0 : dt));
+  }
+  if (r.signal_count() == 0) {
+    const gnss::GpsTime end = s.start + static_cast<double>(n - 1) * dt;
+    bool near = false;  // a broadcast record within 4 h of the scenario (GPS validity is +-2 h)
+    auto see = [&](const gnss::GpsTime& toe) { near = near || (toe - s.start > -4 * 3600.0 && end - toe > -4 * 3600.0); };
+    for (const auto& e : nav.ephemerides.kepler()) see(e.toe);
+    for (const auto& e : nav.ephemerides.glonass()) see(e.toe);
+    throw Error("simulate: no satellite signal in any of the " + std::to_string(r.epochs.size()) + " epochs (" +
+                s.start.to_string(gnss::TimeScale::GPST, 0) + " to " + end.to_string(gnss::TimeScale::GPST, 0) + "): " +
+                (near ? "every satellite of the navigation data (" + s.nav_path + ") is below the mask or blocked"
+                      : "the navigation data (" + s.nav_path + ": " + ephemeris_span(nav.ephemerides) +
+                            ") do not cover the scenario time"));
   }
   r.first_time_nanos = 12345000000000;   // ~3.4 h after boot
   r.start_elapsed_nanos = 12340000000000;
@@ -220,16 +250,30 @@ inline void write_android_log(const SimulationResult& r, const std::string& path
   w.close();
 }
 
-/// Writes every output file into `dir` (created if needed).
+/// The files write_outputs() writes (names inside the output directory) for these output settings.
+inline std::vector<std::string> output_file_names(const ScenarioSettings& s) {
+  std::vector<std::string> n{"gnss_log.txt", "truth.csv", "ground_truth.csv"};
+  if (s.output.signals_csv) n.emplace_back("signals.csv");
+  if (s.output.steps_csv) n.emplace_back("steps.csv");
+  n.emplace_back("buildings.txt");
+  if (s.output.rinex_obs) n.emplace_back("observations.rnx");
+  n.emplace_back("scenario.txt");
+  return n;
+}
+
+/// Writes every output file into `dir` (created if needed), each through io::write_output (complete
+/// or not at all; symbolic links followed).
 inline void write_outputs(const SimulationResult& r, const std::string& dir) {
   namespace fs = std::filesystem;
+  io::check_output_directory(dir, "simulate output directory");
   fs::create_directories(dir);
   const fs::path d(dir);
-  write_android_log(r, (d / "gnss_log.txt").string());
+  auto out = [&](const char* name, auto&& write) { io::write_output((d / name).string(), "simulate output", write); };
+  out("gnss_log.txt", [&](const std::string& p) { write_android_log(r, p); });
   const io::TruthTrack truth = r.truth();
-  io::write_canyon_truth((d / "truth.csv").string(), truth);
-  {
-    io::CsvWriter w((d / "ground_truth.csv").string(),
+  out("truth.csv", [&](const std::string& p) { io::write_canyon_truth(p, truth); });
+  out("ground_truth.csv", [&](const std::string& file) {
+    io::CsvWriter w(file,
                     {{"MessageType"}, {"Provider"}, {"LatitudeDegrees", 9}, {"LongitudeDegrees", 9}, {"AltitudeMeters", 3},
                      {"SpeedMps", 3}, {"AccuracyMeters", 2}, {"BearingDegrees", 2}, {"UnixTimeMillis"},
                      {"SpeedAccuracyMps"}, {"BearingAccuracyDegrees"}, {"elapsedRealtimeNanos"}, {"VerticalAccuracyMeters"}});
@@ -241,9 +285,10 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
       w.add(static_cast<std::int64_t>(p.time.to_unix_ms())).add_blank().add_blank().add_blank().add_blank();
       w.end_row();
     }
-  }
-  if (r.settings.output.signals_csv) {
-    io::CsvWriter w((d / "signals.csv").string(),
+    w.close();
+  });
+  if (r.settings.output.signals_csv) out("signals.csv", [&](const std::string& p) {
+    io::CsvWriter w(p,
                     {{"gps_time_s", 0}, {"sat"}, {"band"}, {"propagation"}, {"elevation_deg", 2}, {"azimuth_deg", 2},
                      {"cn0_dbhz", 2}, {"pseudorange_m", 4}, {"pseudorange_rate_mps", 4}, {"range_m", 4},
                      {"receiver_clock_m", 4}, {"satellite_clock_m", 4}, {"iono_m", 4}, {"tropo_m", 4},
@@ -259,16 +304,18 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
             .add(sg.doppler_noise_mps).add(sg.pseudorange_sigma_m).add(sg.pseudorange_rate_sigma_mps);
         w.end_row();
       }
-  }
-  if (r.settings.output.steps_csv) {
-    io::CsvWriter w((d / "steps.csv").string(),
+    w.close();
+  });
+  if (r.settings.output.steps_csv) out("steps.csv", [&](const std::string& p) {
+    io::CsvWriter w(p,
                     {{"t_s", 3}, {"gps_time_s", 3}, {"east_m", 3}, {"north_m", 3}, {"length_m", 3}, {"heading_deg", 2}});
     for (const TrueStep& st : r.walk.steps)
       w.row(st.t_s, (r.settings.start + st.t_s).to_seconds_double(), st.en_m.x(), st.en_m.y(), st.length_m,
             st.heading_rad * gnss::kRadToDeg);
-  }
+    w.close();
+  });
   {
-    std::ofstream b(d / "buildings.txt", std::ios::binary);
+    std::ostringstream b;
     b << "# " << r.city.name() << ": center_east_m center_north_m size_x_m size_y_m yaw_deg height_m (ENU about "
       << r.settings.site.lat_deg << " N " << r.settings.site.lon_deg << " E)\n";
     char buf[160];
@@ -277,19 +324,20 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
                     2 * B.half_y_m, B.yaw_rad * 180.0 / kSimPi, B.height_m);
       b << buf;
     }
+    io::write_text_output((d / "buildings.txt").string(), "simulate output", b.str());
   }
-  if (r.settings.output.rinex_obs) {
+  if (r.settings.output.rinex_obs) out("observations.rnx", [&](const std::string& p) {
     io::RinexObsWriterHeader h;
     h.marker_name = "CANYON-SIM-" + r.settings.name;
     h.comments = {"canyon simulator, seed " + std::to_string(r.settings.seed) + ", nav " + r.nav_file_name};
     h.approx_position_ecef_m = r.origin_ecef_m;
     h.interval_s = 1.0 / r.settings.gnss.rate_hz;
     h.date = "20240624 000000 UTC";  // fixed: the file must not depend on when it was made
-    io::write_rinex_obs((d / "observations.rnx").string(), r.observation_log(), h);
-  }
+    io::write_rinex_obs(p, r.observation_log(), h);
+  });
   {
     const auto& s = r.settings;
-    std::ofstream o(d / "scenario.txt", std::ios::binary);
+    std::ostringstream o;
     o.precision(10);
     o << "name " << s.name << "\nseed " << s.seed << "\nnav_file " << r.nav_file_name << "\nstart "
       << s.start.to_string(gnss::TimeScale::GPST, 3) << "\nduration_s " << s.duration_s << "\nsite " << s.site.lat_deg
@@ -299,6 +347,7 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
       << s.gnss.dual_frequency << "\nepochs " << r.epochs.size() << "\nsignals " << r.signal_count() << "\nnlos "
       << r.nlos_count() << "\ntrue_steps " << r.walk.steps.size() << "\nwalked_distance_m " << r.walk.walked_distance_m
       << "\n";
+    io::write_text_output((d / "scenario.txt").string(), "simulate output", o.str());
   }
 }
 
