@@ -6,9 +6,14 @@
 //   canyon compare [inputs as above] --truth FILE --out DIR [--methods A,B,...]
 //   canyon simulate --preset campus|dense-urban|open-sky --nav FILE --out DIR [--seed N] [--duration S]
 //   canyon report DIR
+//   canyon --version
+// Every output is checked before any input is read (io/output_file.hpp): never an input, never twice
+// the same file, never a directory; written complete or not at all.
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +28,7 @@
 #include "canyon/io/android_gnss_logger.hpp"
 #include "canyon/io/imu_csv.hpp"
 #include "canyon/io/observation_order.hpp"
+#include "canyon/io/output_file.hpp"
 #include "canyon/io/rinex_nav.hpp"
 #include "canyon/io/rinex_obs.hpp"
 #include "canyon/io/smartloc.hpp"
@@ -57,6 +63,14 @@ struct Progress {
 struct Inputs {
   std::string log, obs, imu, config, truth, smartloc;
   std::vector<std::string> nav, set;
+
+  /// Every input file with the option that named it (for the output checks).
+  std::vector<io::NamedPath> named() const {
+    std::vector<io::NamedPath> v{{"--log", log}, {"--obs", obs}, {"--smartloc", smartloc}, {"--imu", imu},
+                                 {"--config", config}, {"--truth", truth}};
+    for (const auto& n : nav) v.push_back({"--nav", n});
+    return v;
+  }
 };
 
 void add_input_options(CLI::App* app, Inputs& in) {
@@ -97,26 +111,21 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+/// Prints "canyon: KIND: MESSAGE" on stderr, the message's own leading "canyon: " dropped (library
+/// messages carry it) and its control characters escaped (a NUL or newline quoted from a file).
+void print_message(const char* kind, const std::string& message) {
+  std::string_view m = message;
+  while (m.substr(0, 8) == "canyon: ") m.remove_prefix(8);
+  std::fprintf(stderr, "canyon: %s: %s\n", kind, printable(m).c_str());
+}
+
 /// Input problems canyon worked around: always printed (stderr), so that nothing is lost silently.
-void warn(const std::string& what) { std::fprintf(stderr, "canyon: warning: %s\n", what.c_str()); }
+void warn(const std::string& what) { print_message("warning", what); }
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
-}
-
-/// "from A to B" of the broadcast records (times of ephemeris), empty store: "no ephemeris".
-std::string ephemeris_span(const gnss::EphemerisStore& eph) {
-  std::optional<gnss::GpsTime> lo, hi;
-  auto see = [&](const gnss::GpsTime& t) {
-    if (!lo || t < *lo) lo = t;
-    if (!hi || *hi < t) hi = t;
-  };
-  for (const auto& e : eph.kepler()) see(e.toe);
-  for (const auto& e : eph.glonass()) see(e.toe);
-  if (!lo) return "no ephemeris";
-  return "ephemerides from " + lo->to_string(gnss::TimeScale::GPST, 0) + " to " + hi->to_string(gnss::TimeScale::GPST, 0);
 }
 
 /// smartLoc input (io/smartloc.hpp): the prepared epochs straight from the file; no IMU in the data set.
@@ -215,7 +224,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
     implausible += static_cast<std::size_t>(e.num_implausible);
   }
   for (auto r : L.input.clock_reset) resets += r;
-  const std::string nav_files = "the navigation data (" + join(in.nav) + ": " + ephemeris_span(nav.ephemerides) + ")";
+  const std::string nav_files = "the navigation data (" + join(in.nav) + ": " + sim::ephemeris_span(nav.ephemerides) + ")";
   if (no_eph == L.epochs)
     throw Error(nav_files + " do not cover the observation period (" + obs_file + ": " + obs_span +
                 "): no satellite of any epoch has an ephemeris");
@@ -246,15 +255,52 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   return L;
 }
 
-void write_track(const std::string& path, const std::string& format, const methods::MethodResult& r, const std::string& name,
-                 const std::vector<double>* errors = nullptr) {
-  const std::string tmp = path + ".partial";
-  if (format == "csv") methods::write_solution_csv(tmp, r.solutions, errors);
-  else if (format == "pos") methods::write_solution_pos(tmp, r.solutions, "canyon " + name);
-  else if (format == "kml") methods::write_solution_kml(tmp, r.solutions, name);
-  else if (format == "geojson") methods::write_solution_geojson(tmp, r.solutions, name);
-  else throw Error("--format " + format + ": expected csv, pos, kml or geojson");
-  fs::rename(tmp, path);  // a result file appears only when complete
+/// The track formats; the format of `out` when --format is not given: from the extension (.pos, .kml,
+/// .geojson, .csv; any other: csv).
+constexpr const char* kFormats[] = {"csv", "pos", "kml", "geojson"};
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+std::string track_format(const std::string& given, const std::string& out) {
+  if (!given.empty()) {
+    for (const char* f : kFormats)
+      if (lower(given) == f) return f;
+    throw Error("--format " + given + ": expected csv, pos, kml or geojson");
+  }
+  const std::string ext = lower(fs::path(out).extension().string());
+  for (const char* f : kFormats)
+    if (ext == std::string(".") + f) return f;
+  return "csv";
+}
+
+/// Writes a track (complete or not at all) in a format checked by track_format().
+void write_track(const io::OutputTarget& out, const std::string& format, const methods::MethodResult& r,
+                 const std::string& name, const std::vector<double>* errors = nullptr) {
+  io::write_output(out, [&](const std::string& p) {
+    if (format == "csv") methods::write_solution_csv(p, r.solutions, errors);
+    else if (format == "pos") methods::write_solution_pos(p, r.solutions, "canyon " + name);
+    else if (format == "kml") methods::write_solution_kml(p, r.solutions, name);
+    else methods::write_solution_geojson(p, r.solutions, name);
+  });
+}
+
+/// The outputs of `canyon run`: checked against each other and every input before anything is read.
+struct RunOutputs {
+  io::OutputTarget out;
+  std::optional<io::OutputTarget> filtered;
+  std::string format;
+};
+RunOutputs check_run_outputs(const Inputs& in, const std::string& out, const std::string& format,
+                             const std::string* filtered_out) {
+  RunOutputs o{io::check_output(out, "--out"), std::nullopt, track_format(format, out)};
+  std::vector<io::OutputTarget> all{o.out};
+  if (filtered_out) {
+    o.filtered = io::check_output(*filtered_out, "--filtered-out");
+    all.push_back(*o.filtered);
+  }
+  io::check_not_inputs(all, in.named());
+  return o;
 }
 
 /// The ground truth must cover at least one input epoch; checked before any solve.
@@ -292,6 +338,7 @@ struct StreamArgs {
   std::string smoother = "incremental";
   double lag_s = 10.0;
   std::string filtered_out;
+  bool filtered_given = false, lag_given = false;
   bool check_batch = false;
   int iterations = methods::StreamingOptions{}.iterations_per_update;
   double threshold_scale = 1.0;
@@ -301,15 +348,18 @@ struct StreamArgs {
 /// `canyon run --stream`: one smoother update per epoch; each epoch's filtered solution is written
 /// to --filtered-out as it arrives, the smoothed track to --out at the end, and the update times
 /// are printed.
-int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::string& out, const std::string& format,
-                   const StreamArgs& sa, bool verbose) {
+int cmd_run_stream(const Inputs& in, const std::string& method_arg, const std::string& out_arg,
+                   const std::string& format_arg, const StreamArgs& sa, bool verbose) {
   const Progress prog;
-  const methods::Method m = methods::parse_method(method_name);
+  const methods::Method m = methods::parse_method(method_arg);
+  const std::string method_name = methods::method_name(m);
   if (!methods::factors_of(m).fgo)
     throw Error("--stream runs the factor-graph methods (FGO...); " + method_name + " is not one");
   methods::StreamingOptions opt;
   opt.smoother = methods::parse_smoother(sa.smoother);
-  if (!(sa.lag_s > 0.0)) throw Error("--lag must be a positive number of seconds");
+  if (sa.lag_given && opt.smoother != methods::SmootherKind::FixedLag)
+    throw Error("--lag is the window of --smoother fixed-lag; the " + sa.smoother + " smoother has none");
+  if (!(sa.lag_s > 0.0) || !std::isfinite(sa.lag_s)) throw Error("--lag must be a positive number of seconds");
   opt.lag_s = sa.lag_s;
   opt.check_batch = sa.check_batch;
   if (sa.iterations < 1) throw Error("--smoother-iterations must be >= 1");
@@ -321,12 +371,19 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   opt.velocity_threshold_mps *= sa.threshold_scale;
   opt.clock_threshold_m *= sa.threshold_scale;
   opt.drift_threshold_mps *= sa.threshold_scale;
+  const RunOutputs outs = check_run_outputs(in, out_arg, format_arg, sa.filtered_given ? &sa.filtered_out : nullptr);
   const methods::MethodConfig cfg = load_config(in);
   const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
   if (truth) require_truth_covers(*truth, in.truth, L);
+  // The filtered rows are written in place as they arrive (a reader may follow the file); the
+  // smoothed track appears only when complete.
+  std::unique_ptr<io::OutputFile> filtered_file;
   std::unique_ptr<io::CsvWriter> filtered;
-  if (!sa.filtered_out.empty()) filtered = std::make_unique<io::CsvWriter>(sa.filtered_out, methods::solution_csv_columns());
+  if (outs.filtered) {
+    filtered_file = std::make_unique<io::OutputFile>(*outs.filtered, true);
+    filtered = std::make_unique<io::CsvWriter>(filtered_file->path(), methods::solution_csv_columns());
+  }
   prog.say(std::string("streaming ") + method_name + " (" + sa.smoother + ")");
   const auto t_solve = std::chrono::steady_clock::now();
   const std::size_t n = L.input.epochs.size();
@@ -345,10 +402,14 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   if (solved == 0)
     throw Error(method_name + ": no epoch could be solved" +
                 (r.smoothed.solutions.empty() ? std::string() : " (" + r.smoothed.solutions.front().detail + ")"));
-  write_track(out, format, r.smoothed, method_name);
+  if (filtered) {
+    filtered->close();
+    filtered_file->commit();
+  }
+  write_track(outs.out, outs.format, r.smoothed, method_name);
   prog.done();
   std::fprintf(stderr, "%s (%s): %zu epochs, %zu with a solution, wrote %s%s%s\n", method_name.c_str(), sa.smoother.c_str(),
-               r.smoothed.solutions.size(), solved, out.c_str(), filtered ? " and " : "",
+               r.smoothed.solutions.size(), solved, out_arg.c_str(), filtered ? " and " : "",
                filtered ? sa.filtered_out.c_str() : "");
   std::printf("update_us %s (%zu updates)\n", methods::update_time_summary(r.update_us).c_str(), r.update_us.size());
   if (truth) {
@@ -377,10 +438,12 @@ int cmd_run_stream(const Inputs& in, const std::string& method_name, const std::
   return 0;
 }
 
-int cmd_run(const Inputs& in, const std::string& method_name, const std::string& out, const std::string& format,
+int cmd_run(const Inputs& in, const std::string& method_arg, const std::string& out_arg, const std::string& format_arg,
             bool verbose) {
   const Progress prog;
-  const methods::Method m = methods::parse_method(method_name);
+  const methods::Method m = methods::parse_method(method_arg);
+  const std::string method_name = methods::method_name(m);
+  const RunOutputs outs = check_run_outputs(in, out_arg, format_arg, nullptr);
   const methods::MethodConfig cfg = load_config(in);
   const std::optional<io::TruthTrack> truth = read_run_truth(in);
   Loaded L = load_inputs(in, cfg, methods::needs_imu(m), prog);
@@ -392,10 +455,10 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
   std::size_t solved = 0;
   for (const auto& s : r.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
   if (solved == 0) throw Error(method_name + ": no epoch could be solved (" + r.solutions.front().detail + ")");
-  write_track(out, format, r, method_name);
+  write_track(outs.out, outs.format, r, method_name);
   prog.done();
   std::fprintf(stderr, "%s: %zu epochs, %zu with a solution, wrote %s\n", method_name.c_str(), r.solutions.size(), solved,
-               out.c_str());
+               out_arg.c_str());
   std::fprintf(stderr, "timing: read %.3f s, preprocess (SPP + PDR) %.3f s, solve %.3f s\n", L.read_s, L.preprocess_s,
                solve_s);
   if (truth) print_truth_errors(*truth, in.truth, method_name, r.solutions);
@@ -403,15 +466,41 @@ int cmd_run(const Inputs& in, const std::string& method_name, const std::string&
   return 0;
 }
 
+/// The methods `compare --methods` names (any case, canonical order, each once; none given: all).
+std::vector<methods::Method> compare_methods(const std::vector<std::string>& only) {
+  std::vector<methods::Method> picked;
+  for (const auto& name : only) picked.push_back(methods::parse_method(name));
+  std::vector<methods::Method> v;
+  for (methods::Method m : methods::kAllMethods)
+    if (only.empty() || std::find(picked.begin(), picked.end(), m) != picked.end()) v.push_back(m);
+  return v;
+}
+
+/// A file compare writes into its --out directory (relative name, e.g. "tracks/FGO.csv").
+std::string compare_file(const std::string& out_dir, const std::string& name) { return (fs::path(out_dir) / name).string(); }
+constexpr const char* kCompareOutput = "--out directory file";
+
+/// Every file compare writes is checked before anything is read: none may be an input.
+void check_compare_outputs(const Inputs& in, const std::string& out_dir, const std::vector<methods::Method>& ms) {
+  io::check_output_directory(out_dir, "--out");
+  std::vector<std::string> names{"summary.csv", "truth.csv", "run.json", "report.html"};
+  for (methods::Method m : ms)
+    for (const char* sub : {"tracks/", "residuals/"}) names.push_back(sub + std::string(methods::method_name(m)) + ".csv");
+  std::vector<io::OutputTarget> all;
+  for (const auto& n : names) all.push_back(io::check_output(compare_file(out_dir, n), kCompareOutput, true));
+  io::check_not_inputs(all, in.named());
+}
+
 int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<std::string>& only) {
   const Progress prog;
+  const std::vector<methods::Method> ms = compare_methods(only);
+  check_compare_outputs(in, out_dir, ms);
   const methods::MethodConfig cfg = load_config(in);
   const io::TruthTrack truth = io::read_truth(in.truth);
   if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
   Loaded L = load_inputs(in, cfg, false, prog);
   require_truth_covers(truth, in.truth, L);
-  fs::create_directories(fs::path(out_dir) / "tracks");
-  fs::create_directories(fs::path(out_dir) / "residuals");
+  auto out = [&](const std::string& name, auto&& write) { io::write_output(compare_file(out_dir, name), kCompareOutput, write); };
   struct Row {
     std::string name;
     methods::ErrorStats st;
@@ -420,9 +509,8 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   };
   std::vector<Row> rows;
   double fgo_rmse = NAN;
-  for (methods::Method m : methods::kAllMethods) {
+  for (methods::Method m : ms) {
     const std::string name = methods::method_name(m);
-    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
     Row row{name, {}, false, ""};
     if (methods::needs_imu(m) && !L.input.has_imu()) {
       row.note = "not run: no IMU data";
@@ -434,16 +522,18 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     row.st = methods::error_stats(r.solutions, truth);
     row.run = true;
     const auto err = methods::horizontal_errors(r.solutions, truth);
-    write_track((fs::path(out_dir) / "tracks" / (name + ".csv")).string(), "csv", r, name, &err);
-    io::CsvWriter res((fs::path(out_dir) / "residuals" / (name + ".csv")).string(), {{"kind"}, {"value", 4}});
-    for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);
-    for (double v : r.residuals.doppler_mps) res.row(std::string_view("doppler_mps"), v);
+    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kCompareOutput, true), "csv", r, name, &err);
+    out("residuals/" + name + ".csv", [&](const std::string& p) {
+      io::CsvWriter res(p, {{"kind"}, {"value", 4}});
+      for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);
+      for (double v : r.residuals.doppler_mps) res.row(std::string_view("doppler_mps"), v);
+      res.close();
+    });
     if (m == methods::Method::FGO) fgo_rmse = row.st.rmse_m;
     rows.push_back(row);
   }
-  {
-    io::CsvWriter s((fs::path(out_dir) / "summary.csv").string(),
-                    {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
+  out("summary.csv", [&](const std::string& p) {
+    io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
                      {"improvement_rmse_pct", 2}});
     for (const auto& r : rows) {
       s.add(std::string_view(r.name));
@@ -455,11 +545,13 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
       }
       s.end_row();
     }
-  }
-  {
-    io::CsvWriter t((fs::path(out_dir) / "truth.csv").string(), {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
-    for (const auto& p : truth.points) t.row(p.time.tow_s(), p.lat_deg, p.lon_deg, p.height_m);
-  }
+    s.close();
+  });
+  out("truth.csv", [&](const std::string& p) {
+    io::CsvWriter t(p, {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
+    for (const auto& q : truth.points) t.row(q.time.tow_s(), q.lat_deg, q.lon_deg, q.height_m);
+    t.close();
+  });
   {
     nlohmann::json j;
     j["input"] = L.description;
@@ -468,7 +560,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     j["epochs"] = L.epochs;
     j["imu"] = L.input.has_imu();
     j["config"] = cfg.to_map();
-    std::ofstream(fs::path(out_dir) / "run.json") << j.dump(2) << "\n";
+    io::write_text_output(compare_file(out_dir, "run.json"), kCompareOutput, j.dump(2) + "\n");
   }
   prog.say("writing the report");
   report::write_html_report(out_dir);
@@ -487,11 +579,40 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   return 0;
 }
 
-int cmd_simulate(const std::string& preset, const std::string& nav, const std::string& out, std::uint64_t seed,
-                 double duration) {
+/// `--seed`: a whole number 0 .. 2^64-1 (no sign: "-1" would wrap).
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end)
+    throw Error("--seed '" + text + "': expected a whole number from 0 to 18446744073709551615");
+  return v;
+}
+
+/// `canyon simulate`: every argument and output checked before the navigation file is read.
+int cmd_simulate(const std::string& preset, const std::string& nav, const std::string& out, const std::string& seed_arg,
+                 const std::optional<std::string>& duration) {
+  constexpr double kMaxDuration_s = 86400.0;
+  const std::uint64_t seed = parse_seed(seed_arg);
   sim::ScenarioSettings s = sim::scenario_preset(preset, nav, seed);
-  if (duration > 0) s.duration_s = duration;
+  if (duration) {
+    double d = NAN;
+    if (!io::parse_double(*duration, d) || !(d > 0.0 && d <= kMaxDuration_s))
+      throw Error("--duration '" + *duration + "': expected a number of seconds > 0 and <= 86400 (one day)");
+    s.duration_s = d;
+  }
+  io::check_output_directory(out, "--out");
+  std::vector<io::OutputTarget> files;
+  for (const auto& name : sim::output_file_names(s))
+    files.push_back(io::check_output((fs::path(out) / name).string(), "--out directory file", true));
+  io::check_not_inputs(files, {{"--nav", nav}});
   const sim::SimulationResult r = sim::simulate(s);
+  std::size_t silent = 0;
+  for (const auto& e : r.epochs) silent += e.signals.empty();
+  if (silent)
+    warn(std::to_string(silent) + " of the " + std::to_string(r.epochs.size()) +
+         " simulated epochs have no satellite signal (the ephemerides of " + nav +
+         " do not cover them, or every satellite is blocked): the log has no Raw rows there");
   sim::write_outputs(r, out);
   std::fprintf(stderr, "simulated %s (%g s, seed %llu) into %s\n", preset.c_str(), s.duration_s,
                static_cast<unsigned long long>(seed), out.c_str());
@@ -504,21 +625,21 @@ int main(int argc, char** argv) {
   CLI::App app{"canyon: smartphone GNSS/PDR positioning in urban canyons (Zhong, Wen and Hsu's FGO methods)"};
   app.require_subcommand(1);
   Inputs run_in, cmp_in;
-  std::string method, out, format = "csv", out_dir, report_dir, preset = "campus", sim_nav, sim_out;
+  std::string method, out, format, out_dir, report_dir, preset = "campus", sim_nav, sim_out;
   std::vector<std::string> only;
-  std::uint64_t seed = 1;
-  double duration = 0;
+  std::string seed = "1", duration;
   bool verbose = false;
 
   auto* run = app.add_subcommand("run", "run one method on a log and write its track");
   add_input_options(run, run_in);
-  run->add_option("--method", method, "WLS, PDR, FGO, EKF-PDR, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV, FGO-PDR-CV-SMM")
+  run->add_option("--method", method, methods::method_names_list() + " (any case)")->required();
+  run->add_option("--out", out, "output file (never an input; a symbolic link is followed; devices and FIFOs are written through)")
       ->required();
-  run->add_option("--out", out, "output file")->required();
   run->add_option("--truth", run_in.truth,
                   "ground truth (as for compare): also print the track's horizontal errors (with --stream: filtered and smoothed)")
       ->check(CLI::ExistingFile);
-  run->add_option("--format", format, "csv (default), pos (RTKLIB), kml, geojson");
+  run->add_option("--format", format,
+                  "csv, pos (RTKLIB), kml, geojson (default: from the --out extension .pos/.kml/.geojson, else csv)");
   run->add_flag("--verbose", verbose, "print the solver's summary (iterations, cost, timings)");
   StreamArgs stream;
   run->add_flag("--stream", stream.on, "process the log epoch by epoch with an incremental or fixed-lag smoother");
@@ -542,18 +663,19 @@ int main(int argc, char** argv) {
   cmp->add_option("--truth", cmp_in.truth, "ground truth: GSDC ground_truth.csv or canyon truth CSV")
       ->check(CLI::ExistingFile)->required();
   cmp->add_option("--out", out_dir, "output directory")->required();
-  cmp->add_option("--methods", only, "only these methods (comma separated)")->delimiter(',');
+  cmp->add_option("--methods", only, "only these methods (comma separated, any case)")->delimiter(',');
 
   auto* simc = app.add_subcommand("simulate", "generate an urban-canyon pedestrian scenario in real log formats");
   simc->add_option("--preset", preset, "campus, dense-urban or open-sky");
   simc->add_option("--nav", sim_nav, "RINEX navigation file for the satellites")->check(CLI::ExistingFile)->required();
   simc->add_option("--out", sim_out, "output directory")->required();
-  simc->add_option("--seed", seed, "random seed");
-  simc->add_option("--duration", duration, "seconds (default: the preset's)");
+  simc->add_option("--seed", seed, "random seed (0 .. 2^64-1)");
+  simc->add_option("--duration", duration, "seconds, > 0 and <= 86400 (default: the preset's)");
 
   auto* rep = app.add_subcommand("report", "write DIR/report.html from the files of `canyon compare`");
   rep->add_option("dir", report_dir, "directory written by canyon compare")->required()->check(CLI::ExistingDirectory);
 
+  app.set_version_flag("--version", std::string("canyon ") + CANYON_VERSION);
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) {
@@ -561,18 +683,23 @@ int main(int argc, char** argv) {
                          run->count("--smoother-iterations") || run->count("--relin-scale") || run->count("--relin-skip")))
         throw Error("--smoother, --lag, --smoother-iterations, --relin-scale, --relin-skip, --filtered-out and --check-batch "
                     "need --stream");
+      stream.filtered_given = run->count("--filtered-out") > 0;
+      stream.lag_given = run->count("--lag") > 0;
       if (stream.on) return cmd_run_stream(run_in, method, out, format, stream, verbose);
       return cmd_run(run_in, method, out, format, verbose);
     }
     if (*cmp) return cmd_compare(cmp_in, out_dir, only);
-    if (*simc) return cmd_simulate(preset, sim_nav, sim_out, seed, duration);
+    if (*simc)
+      return cmd_simulate(preset, sim_nav, sim_out, seed,
+                          simc->count("--duration") ? std::optional<std::string>(duration) : std::nullopt);
     if (*rep) {
       report::write_html_report(report_dir);
       std::printf("wrote %s/report.html\n", report_dir.c_str());
       return 0;
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "\ncanyon: error: %s\n", e.what());
+    if (isatty(2)) std::fputc('\n', stderr);  // after a progress line
+    print_message("error", e.what());
     return 1;
   }
   return 0;

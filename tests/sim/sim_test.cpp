@@ -598,3 +598,47 @@ TEST(SimRinexObs, RoundTripsThroughCanyonsRinexReader) {
   EXPECT_LE(worst_d, 5e-4 + 1e-9);
   EXPECT_LE(worst_t, 5e-8 + 1e-12);  // F11.7 epoch seconds
 }
+
+// ---- bad settings and outputs -------------------------------------------------------------------------
+
+TEST(SimScenario, NavigationDataNotCoveringTheScenarioIsAnErrorNamingFileAndSpans) {
+  const std::string other = std::string(CANYON_DATA_DIR) + "/gsdc-excerpts/rinex/nav/brdc1180.21n";  // 2021-04-28
+  sim::ScenarioSettings s = sim::scenario_preset("open-sky", other, 1);
+  s.duration_s = 5;
+  try {
+    (void)sim::simulate(s);
+    FAIL() << "simulated a scenario the ephemerides do not cover";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("do not cover the scenario time"), std::string::npos) << m;
+    EXPECT_NE(m.find(other + ": ephemerides from 2021-"), std::string::npos) << m;
+    EXPECT_NE(m.find("2024-06-24T08:20:00 GPST to 2024-06-24T08:20:05 GPST"), std::string::npos) << m;
+  }
+}
+
+TEST(SimScenario, NonFiniteOrNegativeDurationIsRefused) {
+  for (double d : {-5.0, 0.0, std::nan(""), HUGE_VAL}) {
+    sim::ScenarioSettings s = sim::scenario_preset("open-sky", kNav, 1);
+    s.duration_s = d;
+    EXPECT_THROW((void)sim::simulate(s), Error) << d;
+  }
+}
+
+TEST(SimScenario, OutputsFollowASymbolicLinkAndLeaveNoTemporary) {
+  sim::ScenarioSettings s = sim::scenario_preset("open-sky", kNav, 3);
+  s.duration_s = 3;
+  const fs::path d = temp_dir("outputs_link");
+  fs::create_directories(d / "real");
+  fs::create_directories(d / "out");
+  fs::create_symlink("../real/truth_target.csv", d / "out" / "truth.csv");
+  sim::write_outputs(sim::simulate(s), (d / "out").string());
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(d / "out" / "truth.csv")));
+  EXPECT_EQ(slurp(d / "real" / "truth_target.csv").rfind("gps_time_s,lat_deg", 0), 0u);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(d / "out")) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  std::vector<std::string> expected = sim::output_file_names(s);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(names, expected);
+  EXPECT_THROW(sim::write_outputs(sim::simulate(s), (d / "out" / "gnss_log.txt").string()), Error);
+}

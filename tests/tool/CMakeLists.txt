@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # End-to-end tests of the canyon tool on the bundled data (simulated scenarios and the GSDC Pixel 5
 # drive; the Pixel 5 RINEX is decompressed at configure time, tests/CMakeLists.txt).
+# Safe output files, unreadable inputs, control characters in messages (library level).
+canyon_add_test(output_file_test output_file_test.cpp)
 if(TARGET canyon_tool)
   canyon_decompress_data(_tool_have_xz "gsdc2021-pixel5/Pixel5_GnssLog.21o.xz")
   set(_pixel5 "${CANYON_TEST_XZ_DIR}/Pixel5_GnssLog.21o")
@@ -16,6 +18,13 @@ if(TARGET canyon_tool)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stream_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${_pixel5} ${CMAKE_CURRENT_BINARY_DIR}/out_stream_${_case})
     set_tests_properties(tool.stream_${_case} PROPERTIES TIMEOUT 600 COST 50)
+  endforeach()
+  # data safety: inputs never overwritten, outputs checked first, devices/FIFOs/links, names, messages
+  foreach(_case overwrite_inputs special_outputs output_options method_names simulate_args messages stream_lag)
+    add_test(NAME tool.safety_${_case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/safety_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_safety_${_case})
+    set_tests_properties(tool.safety_${_case} PROPERTIES TIMEOUT 300)
   endforeach()
   # ctest -j2 starts the costliest tests first; without this a fresh build (no cost data yet) could
   # start the longest test, the Pixel 5 streaming run, last and leave one core idle while it runs.

@@ -3,6 +3,7 @@
 /// \file method.hpp
 /// The methods of the paper (Section IV.B) and the two baselines, with exactly the paper's names.
 
+#include <algorithm>
 #include <array>
 #include <string>
 
@@ -44,12 +45,24 @@ inline const char* method_name(Method m) {
   return "?";
 }
 
-inline Method parse_method(const std::string& name) {
-  for (Method m : kAllMethods)
-    if (name == method_name(m)) return m;
+/// The method names, comma separated ("WLS, PDR, FGO, ...").
+inline std::string method_names_list() {
   std::string list;
   for (Method m : kAllMethods) list += std::string(list.empty() ? "" : ", ") + method_name(m);
-  throw Error("canyon: unknown method '" + name + "' (one of " + list + ")");
+  return list;
+}
+
+/// The method called `name`, ignoring case ("fgo-cv" is FGO-CV); canyon::Error listing the valid
+/// names otherwise.
+inline Method parse_method(const std::string& name) {
+  auto upper = [](char c) { return c >= 'a' && c <= 'z' ? static_cast<char>(c - 'a' + 'A') : c; };
+  for (Method m : kAllMethods) {
+    const std::string canonical = method_name(m);
+    if (canonical.size() == name.size() &&
+        std::equal(name.begin(), name.end(), canonical.begin(), [&](char a, char b) { return upper(a) == b; }))
+      return m;
+  }
+  throw Error("unknown method '" + name + "' (one of " + method_names_list() + "; case does not matter)");
 }
 
 /// Which factors a method's graph holds.
