@@ -476,9 +476,10 @@ std::vector<methods::Method> compare_methods(const std::vector<std::string>& onl
   return v;
 }
 
-/// A file compare writes into its --out directory (relative name, e.g. "tracks/FGO.csv").
+/// A file compare writes into its --out directory (relative name, e.g. "tracks/FGO.csv"); how the
+/// messages call a file compare or simulate writes into --out.
 std::string compare_file(const std::string& out_dir, const std::string& name) { return (fs::path(out_dir) / name).string(); }
-constexpr const char* kCompareOutput = "--out directory file";
+constexpr const char* kOutDirFile = "--out directory file";
 
 /// Every file compare writes is checked before anything is read: none may be an input.
 void check_compare_outputs(const Inputs& in, const std::string& out_dir, const std::vector<methods::Method>& ms) {
@@ -487,7 +488,7 @@ void check_compare_outputs(const Inputs& in, const std::string& out_dir, const s
   for (methods::Method m : ms)
     for (const char* sub : {"tracks/", "residuals/"}) names.push_back(sub + std::string(methods::method_name(m)) + ".csv");
   std::vector<io::OutputTarget> all;
-  for (const auto& n : names) all.push_back(io::check_output(compare_file(out_dir, n), kCompareOutput, true));
+  for (const auto& n : names) all.push_back(io::check_output(compare_file(out_dir, n), kOutDirFile, true));
   io::check_not_inputs(all, in.named());
 }
 
@@ -500,7 +501,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
   Loaded L = load_inputs(in, cfg, false, prog);
   require_truth_covers(truth, in.truth, L);
-  auto out = [&](const std::string& name, auto&& write) { io::write_output(compare_file(out_dir, name), kCompareOutput, write); };
+  auto out = [&](const std::string& name, auto&& write) { io::write_output(compare_file(out_dir, name), kOutDirFile, write); };
   struct Row {
     std::string name;
     methods::ErrorStats st;
@@ -522,7 +523,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     row.st = methods::error_stats(r.solutions, truth);
     row.run = true;
     const auto err = methods::horizontal_errors(r.solutions, truth);
-    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kCompareOutput, true), "csv", r, name, &err);
+    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kOutDirFile, true), "csv", r, name, &err);
     out("residuals/" + name + ".csv", [&](const std::string& p) {
       io::CsvWriter res(p, {{"kind"}, {"value", 4}});
       for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);
@@ -560,7 +561,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     j["epochs"] = L.epochs;
     j["imu"] = L.input.has_imu();
     j["config"] = cfg.to_map();
-    io::write_text_output(compare_file(out_dir, "run.json"), kCompareOutput, j.dump(2) + "\n");
+    io::write_text_output(compare_file(out_dir, "run.json"), kOutDirFile, j.dump(2) + "\n");
   }
   prog.say("writing the report");
   report::write_html_report(out_dir);
@@ -604,7 +605,7 @@ int cmd_simulate(const std::string& preset, const std::string& nav, const std::s
   io::check_output_directory(out, "--out");
   std::vector<io::OutputTarget> files;
   for (const auto& name : sim::output_file_names(s))
-    files.push_back(io::check_output((fs::path(out) / name).string(), "--out directory file", true));
+    files.push_back(io::check_output((fs::path(out) / name).string(), kOutDirFile, true));
   io::check_not_inputs(files, {{"--nav", nav}});
   const sim::SimulationResult r = sim::simulate(s);
   std::size_t silent = 0;

@@ -178,6 +178,11 @@ method_names)
   rm "$out/c2/report.html"
   accepted report "$out/c2"
   [ -s "$out/c2/report.html" ] || fail "canyon report wrote no report.html"
+  # report.html a symbolic link to a file the report reads: refused, the file kept
+  cp "$out/c2/summary.csv" "$out/summary.orig"
+  rm "$out/c2/report.html"; ln -s summary.csv "$out/c2/report.html"
+  refused "is the input of the report '$out/c2/summary.csv'" report "$out/c2"
+  same "$out/c2/summary.csv" "$out/summary.orig"
   ;;
 simulate_args)
   refused "--duration '-5': expected a number of seconds > 0" simulate --nav "$nav" --out "$out/s1" --duration -5

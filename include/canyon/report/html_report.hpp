@@ -1134,11 +1134,22 @@ inline std::string render_html_report(const ReportData& d, const ReportOptions& 
 /// Reads the result directory `dir` and writes `dir/<options.output_file>` (report.html) through
 /// io::write_output (complete or not at all; a symbolic link is followed). canyon::Error naming the
 /// file when summary.csv or every track is missing, or when the page cannot be written.
+/// The page may not be (e.g. through a symbolic link) a file the report reads.
 inline void write_html_report(const std::string& dir, const ReportOptions& options = {}) {
+  namespace fs = std::filesystem;
   const ReportData d = read_report_data(dir, options);
-  const std::string html = render_html_report(d, options);
-  const std::string path = (std::filesystem::path(dir.empty() ? "." : dir) / options.output_file).string();
-  io::write_text_output(path, "report", html);
+  const fs::path base(dir.empty() ? "." : dir);
+  const std::string path = (base / options.output_file).string();
+  std::vector<io::NamedPath> read;
+  for (const char* f : {"summary.csv", "truth.csv", "run.json"}) read.push_back({"of the report", (base / f).string()});
+  for (const char* sub : {"tracks", "residuals"}) {
+    std::error_code ec;
+    for (fs::directory_iterator it(base / sub, ec), end; !ec && it != end; it.increment(ec))
+      read.push_back({"of the report", it->path().string()});
+  }
+  const io::OutputTarget out = io::check_output(path, "report");
+  io::check_not_inputs({out}, read);
+  io::write_text_output(path, "report", render_html_report(d, options));
 }
 
 }  // namespace canyon::report
