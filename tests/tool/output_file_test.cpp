@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "canyon/io/csv.hpp"
 #include "canyon/io/output_file.hpp"
@@ -21,8 +22,6 @@
 
 namespace fs = std::filesystem;
 using namespace canyon;
-
-namespace {
 
 /// A fresh directory per test, removed afterwards.
 class OutputFileTest : public ::testing::Test {
@@ -56,8 +55,6 @@ class OutputFileTest : public ::testing::Test {
   fs::path dir_;
 };
 
-}  // namespace
-
 TEST(Printable, ControlCharactersAreEscapedOtherBytesKept) {
   const std::string in = std::string("a\0b", 3) + "\n\x1b[31m\x7f" + "\xc3\xa9";
   EXPECT_EQ(printable(in), "a\\x00b\\x0a\\x1b[31m\\x7f\xc3\xa9");
@@ -71,6 +68,9 @@ TEST(Printable, ParseErrorQuotingANulKeepsTheRestOfTheMessage) {
 TEST_F(OutputFileTest, UnreadableInputGivesTheOperatingSystemsReason) {
   EXPECT_NE(error_of([&] { io::read_text_file(at("missing.txt")); }).find("No such file or directory"), std::string::npos);
   EXPECT_NE(error_of([&] { io::read_text_file(dir_.string()); }).find("Is a directory"), std::string::npos);
+}
+
+TEST_F(OutputFileTest, FileOfMode000GivesPermissionDenied) {
   if (::geteuid() == 0) GTEST_SKIP() << "root reads a file of mode 000 (tests/tool/safety_test.sh checks it as nobody)";
   put(at("locked.txt"), "x");
   ::chmod(at("locked.txt").c_str(), 0);
@@ -157,7 +157,9 @@ TEST_F(OutputFileTest, AnOutputThatIsAnInputIsRefusedWhateverItsSpelling) {
   fs::create_hard_link(dir_ / "log.txt", dir_ / "hard.txt");
   fs::create_symlink("log.txt", dir_ / "soft.txt");
   const std::vector<io::NamedPath> inputs{{"--log", at("log.txt")}, {"--imu", ""}};
-  for (const std::string out : {at("log.txt"), at("sub/../log.txt"), at("hard.txt"), at("soft.txt"), at("./log.txt")}) {
+  const std::vector<std::string> spellings{at("log.txt"), at("sub/../log.txt"), at("hard.txt"), at("soft.txt"),
+                                           at("./log.txt")};
+  for (const std::string& out : spellings) {
     fs::create_directories(dir_ / "sub");
     const std::string msg = error_of([&] { io::check_not_inputs({io::check_output(out, "--out")}, inputs); });
     EXPECT_NE(msg.find("is the input --log"), std::string::npos) << out << ": " << msg;
