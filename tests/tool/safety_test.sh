@@ -79,11 +79,14 @@ special_outputs)
   L=(run --method WLS --log "$log" --nav "$nav")
   rows=302  # header + one row per epoch
   # a character device is written through, not replaced by a regular file. As root the test makes its
-  # own null device (a regression must not replace the system's /dev/null).
+  # own null device first (a regression must not replace the system's /dev/null).
   null=/dev/null
   [ "$(id -u)" -eq 0 ] && mknod -m 666 "$out/null" c 1 3 && null="$out/null"
   accepted "${L[@]}" --out "$null"
   [ -c "$null" ] || fail "$null is no longer a character device"
+  # then the system's (written through both as a character device and as a path under /dev)
+  accepted "${L[@]}" --out /dev/null
+  [ -c /dev/null ] || fail "/dev/null is no longer a character device"
   # a FIFO: written through (read by cat), still a FIFO
   mkfifo "$out/fifo"
   cat "$out/fifo" > "$out/from_fifo.csv" & reader=$!
