@@ -23,8 +23,10 @@
 /// s_c = min(1, 2Φ/(Φ + χ²)); its parameter Φ is given as k² (so k is in σ like the others).
 /// Its ρ is the integral of that weight, so cost and weights agree.
 
+#include <charconv>
 #include <cmath>
 #include <string>
+#include <system_error>
 
 #include "canyon/util/error.hpp"
 
@@ -61,19 +63,21 @@ class RobustKernel {
   /// Dynamic covariance scaling with Φ = k².
   static RobustKernel dcs(double k) { return {KernelKind::DCS, k}; }
 
-  /// Parses "none", "huber:1.345", "cauchy:2", ... (default parameters when none is given).
+  /// Parses "none", "huber:1.345", "cauchy:2", ... (default parameters when none is given). A given
+  /// parameter must be a positive finite number ("C" locale); "none" takes none.
   static RobustKernel parse(const std::string& text) {
     const auto colon = text.find(':');
     const std::string name = text.substr(0, colon);
     double k = -1.0;
     if (colon != std::string::npos) {
-      try {
-        std::size_t used = 0;
-        k = std::stod(text.substr(colon + 1), &used);
-        if (used != text.size() - colon - 1) throw std::invalid_argument("trailing");
-      } catch (const std::exception&) {
-        throw Error("canyon::RobustKernel: bad parameter in '" + text + "'");
-      }
+      const char* b = text.data() + colon + 1;
+      const char* e = text.data() + text.size();
+      const auto r = std::from_chars(b, e, k);
+      if (r.ec != std::errc() || r.ptr != e || b == e)
+        throw Error("canyon::RobustKernel: bad parameter in '" + text + "' (expected a number > 0)");
+      if (!(k > 0.0) || !std::isfinite(k))
+        throw Error("canyon::RobustKernel: parameter in '" + text + "' must be positive and finite");
+      if (name == "none") throw Error("canyon::RobustKernel: 'none' takes no parameter ('" + text + "')");
     }
     if (name == "none") return none();
     if (name == "huber") return huber(k > 0 ? k : 1.345);

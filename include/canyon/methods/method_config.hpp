@@ -5,8 +5,12 @@
 /// tool reads overrides from a JSON config file and from `--set key=value`; both go through
 /// MethodConfig::set, so a key means the same everywhere (docs/methods.md lists them).
 
+#include <charconv>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
+#include <system_error>
+#include <type_traits>
 #include <map>
 #include <string>
 
@@ -48,9 +52,16 @@ struct MethodConfig {
   double ekf_drift_process_sigma_mps = 0.5;    ///< per second
   double ekf_innovation_gate_sigma = 0.0;      ///< 0: no gating (a plain EKF, as the paper's baseline)
 
+  // --- integrity (methods/integrity.hpp): a fix failing one of these is `suspect`, not `ok` ---
+  double integrity_min_height_m = -500.0;  ///< lowest plausible height above the ellipsoid
+  double integrity_max_height_m = 9000.0;  ///< highest plausible height above the ellipsoid
+  double integrity_max_speed_mps = 100.0;  ///< fastest plausible motion (pedestrian or road vehicle)
+  double integrity_chi2_alpha = 1e-3;      ///< false-alarm probability of the residual test; 0: off
+
   RobustKernel robust_kernel() const { return RobustKernel::parse(kernel); }
 
-  /// Sets one parameter by its name; throws naming the key and the accepted keys.
+  /// Sets one parameter by its name; throws naming the key and the accepted keys, or the key and
+  /// its accepted range. Numbers are read in the "C" locale (std::from_chars).
   void set(const std::string& key, const std::string& value) {
     auto& table = setters();
     const auto it = table.find(key);
@@ -60,27 +71,56 @@ struct MethodConfig {
       throw Error("canyon: unknown configuration key '" + key + "' (keys: " + keys + ")");
     }
     try {
-      it->second(*this, value);
-    } catch (const Error&) {
-      throw;
+      it->second.set(*this, value);
+    } catch (const Error& e) {
+      throw Error("canyon: configuration key '" + key + "': bad value '" + value + "': " + e.what());
     } catch (const std::exception&) {
-      throw Error("canyon: configuration key '" + key + "': bad value '" + value + "'");
+      throw Error("canyon: configuration key '" + key + "': bad value '" + value + "' (expected " +
+                  it->second.accepted + ")");
     }
   }
-  /// All keys with their current values (for the run log and the report).
+  /// Checks what no single key can: integrity_min_height_m below integrity_max_height_m. The
+  /// methods call it before they run (methods/integrity.hpp); throws naming both keys.
+  void validate() const {
+    if (!(integrity_min_height_m < integrity_max_height_m))
+      throw Error("canyon: configuration keys integrity_min_height_m (" + format_double(integrity_min_height_m) +
+                  ") and integrity_max_height_m (" + format_double(integrity_max_height_m) +
+                  "): the minimum must be below the maximum");
+  }
+  /// All keys with their current values (for the run log and the report); doubles in the shortest
+  /// form that reads back to the same value (std::to_chars).
   std::map<std::string, std::string> to_map() const {
     std::map<std::string, std::string> m;
-    for (const auto& kv : getters()) m[kv.first] = kv.second(*this);
+    for (const auto& kv : setters()) m[kv.first] = kv.second.get(*this);
     return m;
+  }
+  /// What `key` accepts ("a number in [0, 90]"); throws for an unknown key.
+  static std::string accepted_values(const std::string& key) {
+    const auto it = setters().find(key);
+    if (it == setters().end()) throw Error("canyon: unknown configuration key '" + key + "'");
+    return it->second.accepted;
+  }
+  /// Shortest round-trip text of a double ("1e-07", "0.5").
+  static std::string format_double(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
   }
 
  private:
-  using Setter = std::function<void(MethodConfig&, const std::string&)>;
-  using Getter = std::function<std::string(const MethodConfig&)>;
+  struct Entry {
+    std::function<void(MethodConfig&, const std::string&)> set;
+    std::function<std::string(const MethodConfig&)> get;
+    std::string accepted;  ///< for messages
+  };
+  /// A finite number, the whole text ("C" locale; a leading '+' is accepted).
   static double number(const std::string& v) {
-    std::size_t used = 0;
-    const double d = std::stod(v, &used);
-    if (used != v.size() || !std::isfinite(d)) throw std::invalid_argument(v);
+    const char* b = v.data();
+    const char* e = b + v.size();
+    if (b != e && *b == '+') ++b;
+    double d = 0.0;
+    const auto r = std::from_chars(b, e, d);
+    if (r.ec != std::errc() || r.ptr != e || b == e || !std::isfinite(d)) throw std::invalid_argument(v);
     return d;
   }
   /// An integral number within int (a cast of a larger double is undefined behaviour).
@@ -94,61 +134,91 @@ struct MethodConfig {
     if (v == "false" || v == "0") return false;
     throw std::invalid_argument(v);
   }
+  /// The accepted range of a numeric key: lo/hi with open (strict) or closed ends.
+  struct Range {
+    double lo = -HUGE_VAL, hi = HUGE_VAL;
+    bool lo_open = false, hi_open = false;
+    bool contains(double d) const {
+      return (lo_open ? d > lo : d >= lo) && (hi_open ? d < hi : d <= hi);
+    }
+    std::string text(const char* what) const {
+      if (hi == HUGE_VAL) return std::string(what) + (lo_open ? " > " : " >= ") + format_double(lo);
+      if (lo == -HUGE_VAL) return std::string(what) + (hi_open ? " < " : " <= ") + format_double(hi);
+      return std::string(what) + " in " + (lo_open ? "(" : "[") + format_double(lo) + ", " + format_double(hi) +
+             (hi_open ? ")" : "]");
+    }
+  };
+  static Range positive() { return {0.0, HUGE_VAL, true, false}; }
+  static Range non_negative() { return {0.0, HUGE_VAL, false, false}; }
+  static Range any() { return {}; }
   template <class T>
-  static void add(std::map<std::string, Setter>& s, std::map<std::string, Getter>& g, const char* name, T MethodConfig::*field) {
+  static void add(std::map<std::string, Entry>& t, const char* name, T MethodConfig::*field, Range range = any()) {
+    Entry& e = t[name];
     if constexpr (std::is_same_v<T, double>) {
-      s[name] = [field](MethodConfig& c, const std::string& v) { c.*field = number(v); };
-      g[name] = [field](const MethodConfig& c) { return std::to_string(c.*field); };
+      e.accepted = range.text("a finite number");
+      e.set = [field, range, acc = e.accepted](MethodConfig& c, const std::string& v) {
+        const double d = number(v);
+        if (!range.contains(d)) throw Error("out of range (expected " + acc + ")");
+        c.*field = d;
+      };
+      e.get = [field](const MethodConfig& c) { return format_double(c.*field); };
     } else if constexpr (std::is_same_v<T, int>) {
-      s[name] = [field](MethodConfig& c, const std::string& v) { c.*field = integer(v); };
-      g[name] = [field](const MethodConfig& c) { return std::to_string(c.*field); };
+      e.accepted = range.text("an integer");
+      e.set = [field, range, acc = e.accepted](MethodConfig& c, const std::string& v) {
+        const int d = integer(v);
+        if (!range.contains(d)) throw Error("out of range (expected " + acc + ")");
+        c.*field = d;
+      };
+      e.get = [field](const MethodConfig& c) { return std::to_string(c.*field); };
     } else if constexpr (std::is_same_v<T, bool>) {
-      s[name] = [field](MethodConfig& c, const std::string& v) { c.*field = boolean(v); };
-      g[name] = [field](const MethodConfig& c) { return std::string(c.*field ? "true" : "false"); };
+      e.accepted = "true, false, 1 or 0";
+      e.set = [field](MethodConfig& c, const std::string& v) { c.*field = boolean(v); };
+      e.get = [field](const MethodConfig& c) { return std::string(c.*field ? "true" : "false"); };
     } else {
-      s[name] = [field](MethodConfig& c, const std::string& v) {
+      e.accepted = "a robust kernel: none | huber[:k] | cauchy[:k] | geman-mcclure[:k] | tukey[:k] | dcs[:k], k > 0";
+      e.set = [field](MethodConfig& c, const std::string& v) {
         (void)RobustKernel::parse(v);  // validate now
         c.*field = v;
       };
-      g[name] = [field](const MethodConfig& c) { return c.*field; };
+      e.get = [field](const MethodConfig& c) { return c.*field; };
     }
   }
-  static void build(std::map<std::string, Setter>& s, std::map<std::string, Getter>& g) {
-    add(s, g, "elevation_mask_deg", &MethodConfig::elevation_mask_deg);
-    add(s, g, "cn0_mask_dbhz", &MethodConfig::cn0_mask_dbhz);
-    add(s, g, "kernel", &MethodConfig::kernel);
-    add(s, g, "pseudorange_sigma_scale", &MethodConfig::pseudorange_sigma_scale);
-    add(s, g, "doppler_weight_factor", &MethodConfig::doppler_weight_factor);
-    add(s, g, "doppler_sigma_mps", &MethodConfig::doppler_sigma_mps);
-    add(s, g, "use_doppler", &MethodConfig::use_doppler);
-    add(s, g, "pdr_sigma2_m2", &MethodConfig::pdr_sigma2_m2);
-    add(s, g, "pdr_use_pipeline_covariance", &MethodConfig::pdr_use_pipeline_covariance);
-    add(s, g, "cv_sigma_mps", &MethodConfig::cv_sigma_mps);
-    add(s, g, "smm_sigma_mps2", &MethodConfig::smm_sigma_mps2);
-    add(s, g, "smm_vertical_sigma_mps2", &MethodConfig::smm_vertical_sigma_mps2);
-    add(s, g, "clock_bias_sigma_m", &MethodConfig::clock_bias_sigma_m);
-    add(s, g, "clock_drift_sigma_mps", &MethodConfig::clock_drift_sigma_mps);
-    add(s, g, "max_gap_s", &MethodConfig::max_gap_s);
-    add(s, g, "max_iterations", &MethodConfig::max_iterations);
-    add(s, g, "relative_cost_tolerance", &MethodConfig::relative_cost_tolerance);
-    add(s, g, "ekf_position_process_sigma_m", &MethodConfig::ekf_position_process_sigma_m);
-    add(s, g, "ekf_velocity_process_sigma_mps", &MethodConfig::ekf_velocity_process_sigma_mps);
-    add(s, g, "ekf_clock_process_sigma_m", &MethodConfig::ekf_clock_process_sigma_m);
-    add(s, g, "ekf_drift_process_sigma_mps", &MethodConfig::ekf_drift_process_sigma_mps);
-    add(s, g, "ekf_innovation_gate_sigma", &MethodConfig::ekf_innovation_gate_sigma);
+  static void build(std::map<std::string, Entry>& t) {
+    const Range degrees{0.0, 90.0}, dbhz{0.0, 100.0};
+    add(t, "elevation_mask_deg", &MethodConfig::elevation_mask_deg, degrees);
+    add(t, "cn0_mask_dbhz", &MethodConfig::cn0_mask_dbhz, dbhz);
+    add(t, "kernel", &MethodConfig::kernel);
+    add(t, "pseudorange_sigma_scale", &MethodConfig::pseudorange_sigma_scale, positive());
+    add(t, "doppler_weight_factor", &MethodConfig::doppler_weight_factor, positive());
+    add(t, "doppler_sigma_mps", &MethodConfig::doppler_sigma_mps, positive());
+    add(t, "use_doppler", &MethodConfig::use_doppler);
+    add(t, "pdr_sigma2_m2", &MethodConfig::pdr_sigma2_m2, positive());
+    add(t, "pdr_use_pipeline_covariance", &MethodConfig::pdr_use_pipeline_covariance);
+    add(t, "cv_sigma_mps", &MethodConfig::cv_sigma_mps, positive());
+    add(t, "smm_sigma_mps2", &MethodConfig::smm_sigma_mps2, positive());
+    add(t, "smm_vertical_sigma_mps2", &MethodConfig::smm_vertical_sigma_mps2, positive());
+    add(t, "clock_bias_sigma_m", &MethodConfig::clock_bias_sigma_m, positive());
+    add(t, "clock_drift_sigma_mps", &MethodConfig::clock_drift_sigma_mps, positive());
+    add(t, "max_gap_s", &MethodConfig::max_gap_s, positive());
+    add(t, "max_iterations", &MethodConfig::max_iterations, Range{1.0, HUGE_VAL});
+    add(t, "relative_cost_tolerance", &MethodConfig::relative_cost_tolerance, non_negative());
+    add(t, "ekf_position_process_sigma_m", &MethodConfig::ekf_position_process_sigma_m, positive());
+    add(t, "ekf_velocity_process_sigma_mps", &MethodConfig::ekf_velocity_process_sigma_mps, positive());
+    add(t, "ekf_clock_process_sigma_m", &MethodConfig::ekf_clock_process_sigma_m, positive());
+    add(t, "ekf_drift_process_sigma_mps", &MethodConfig::ekf_drift_process_sigma_mps, positive());
+    add(t, "ekf_innovation_gate_sigma", &MethodConfig::ekf_innovation_gate_sigma, non_negative());
+    add(t, "integrity_min_height_m", &MethodConfig::integrity_min_height_m);
+    add(t, "integrity_max_height_m", &MethodConfig::integrity_max_height_m);
+    add(t, "integrity_max_speed_mps", &MethodConfig::integrity_max_speed_mps, positive());
+    add(t, "integrity_chi2_alpha", &MethodConfig::integrity_chi2_alpha, Range{0.0, 1.0, false, true});
   }
-  static const std::map<std::string, Setter>& setters() {
-    static const auto tables = make_tables();
-    return tables.first;
-  }
-  static const std::map<std::string, Getter>& getters() {
-    static const auto tables = make_tables();
-    return tables.second;
-  }
-  static std::pair<std::map<std::string, Setter>, std::map<std::string, Getter>> make_tables() {
-    std::pair<std::map<std::string, Setter>, std::map<std::string, Getter>> t;
-    build(t.first, t.second);
-    return t;
+  static const std::map<std::string, Entry>& setters() {
+    static const auto table = [] {
+      std::map<std::string, Entry> t;
+      build(t);
+      return t;
+    }();
+    return table;
   }
 };
 

@@ -8,6 +8,7 @@
 /// Unlike the core headers this one needs nlohmann-json; only programs that read config files (the
 /// tool, the config fuzzer) include it.
 
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -19,11 +20,21 @@
 namespace canyon::methods {
 
 /// Applies the JSON object `text` to `cfg`; `name` (the file) prefixes every error. Throws
-/// canyon::Error if the text is not JSON, not an object, or names an unknown key or a bad value.
+/// canyon::Error if the text is not JSON, not an object, gives a key twice, or names an unknown key
+/// or a bad value.
 inline void apply_config_json(MethodConfig& cfg, std::string_view text, const std::string& name) {
   nlohmann::json j;
+  // a key given twice in the object would be applied once, silently: refuse it
+  std::set<std::string> seen;
+  const auto no_duplicates = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::key && depth == 1 && !seen.insert(parsed.get<std::string>()).second)
+      throw Error(name + ": configuration key '" + parsed.get<std::string>() + "' is given more than once");
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(text.begin(), text.end());
+    j = nlohmann::json::parse(text.begin(), text.end(), no_duplicates);
+  } catch (const Error&) {
+    throw;
   } catch (const std::exception& e) {
     throw Error(name + ": not valid JSON: " + e.what());
   }
