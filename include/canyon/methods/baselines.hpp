@@ -2,16 +2,19 @@
 #pragma once
 /// \file baselines.hpp
 /// The two baselines: WLS (the single-point solution of every epoch, gnss/spp.hpp) and PDR (dead
-/// reckoning from the first single-point fix, with the PDR displacements alone).
+/// reckoning from the first single-point fix, with the PDR displacements alone). Both apply the
+/// integrity checks of `cfg` (integrity.hpp) to their rows.
 
 #include <string>
 
 #include "canyon/gnss/frames.hpp"
 #include "canyon/methods/epoch_solution.hpp"
+#include "canyon/methods/integrity.hpp"
+#include "canyon/methods/method_config.hpp"
 
 namespace canyon::methods {
 
-inline MethodResult run_wls(const MethodInput& in) {
+inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = MethodConfig()) {
   MethodResult r;
   r.solutions.resize(in.epochs.size());
   for (std::size_t t = 0; t < in.epochs.size(); ++t) {
@@ -36,10 +39,11 @@ inline MethodResult run_wls(const MethodInput& in) {
                                                    [](double v) { return !std::isfinite(v); }),
                                     r.residuals.pseudorange_m.end());
   }
+  check_integrity(r, in, cfg, IntegrityMeasurements::SinglePoint);
   return r;
 }
 
-inline MethodResult run_pdr_only(const MethodInput& in) {
+inline MethodResult run_pdr_only(const MethodInput& in, const MethodConfig& cfg = MethodConfig()) {
   if (!in.has_imu()) throw Error("canyon: PDR needs IMU data (--imu or a log with accelerometer records)");
   MethodResult r;
   r.solutions.resize(in.epochs.size());
@@ -70,6 +74,7 @@ inline MethodResult run_pdr_only(const MethodInput& in) {
     const Eigen::Matrix3d C = R * cov * R.transpose();
     s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
   }
+  check_integrity(r, in, cfg, IntegrityMeasurements::Selected);
   return r;
 }
 

@@ -57,6 +57,7 @@
 #include "canyon/gnss/spp.hpp"
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/gnss_models.hpp"
+#include "canyon/methods/integrity.hpp"
 #include "canyon/methods/method_config.hpp"
 #include "canyon/util/error.hpp"
 
@@ -520,6 +521,7 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
                 "range rates (gate %.1f sigma); clock jumps %d",
                 n, n_ok, n_motion, n_none, resets, gated_pr, gated_rr, gate, jumps);
   result.summary = buf;
+  check_integrity(result, input, config, IntegrityMeasurements::Selected);
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }

@@ -30,11 +30,6 @@ namespace canyon::methods {
 
 namespace detail {
 
-/// Receiver clock index of a constellation: QZSS shares the GPS clock (same time system).
-inline int clock_index(gnss::System s) {
-  return s == gnss::System::QZSS ? static_cast<int>(gnss::System::GPS) : static_cast<int>(s);
-}
-
 inline Eigen::Matrix3d enu_rotation_at(const Eigen::Vector3d& ecef) {
   const gnss::Geodetic g = gnss::ecef_to_geodetic(ecef);
   return gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);

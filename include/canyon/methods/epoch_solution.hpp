@@ -4,7 +4,9 @@
 /// What every method returns: one row per input epoch, with a status where it had no solution,
 /// and the inputs all methods share (the prepared GNSS epochs and the PDR displacements).
 
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -21,12 +23,18 @@ enum class SolutionStatus {
   Ok,            ///< estimated with GNSS measurements at this epoch
   MotionOnly,    ///< no usable GNSS at this epoch: carried by the motion/PDR factors or the filter
   NoSolution,    ///< nothing determines the state (reported, never dropped)
+  /// A position was estimated but fails an integrity check (methods/integrity.hpp): height outside
+  /// the plausible band, a speed no phone moves at, or post-fit pseudorange residuals failing the
+  /// chi-square test. Its position is still written (nothing is lost) and `detail` names the check;
+  /// it is not counted as available (evaluation.hpp).
+  Suspect,
 };
 inline const char* to_string(SolutionStatus s) {
   switch (s) {
     case SolutionStatus::Ok: return "ok";
     case SolutionStatus::MotionOnly: return "motion_only";
     case SolutionStatus::NoSolution: return "no_solution";
+    case SolutionStatus::Suspect: return "suspect";
   }
   return "?";
 }
@@ -72,11 +80,43 @@ struct Residuals {
   std::vector<double> doppler_mps;
 };
 
+/// What the integrity checks (methods/integrity.hpp) found in one method's rows, with the bounds
+/// they applied. A row failing several checks counts once in `suspect` and once per check.
+struct IntegrityCounts {
+  int checked = 0;    ///< rows with a position that were checked
+  int suspect = 0;    ///< rows called suspect
+  int height = 0;     ///< ... with a height outside [min_height_m, max_height_m]
+  int speed = 0;      ///< ... with a speed above max_speed_mps
+  int residuals = 0;  ///< ... whose pseudorange residuals failed the chi-square test
+  double min_height_m = NAN, max_height_m = NAN, max_speed_mps = NAN, chi2_alpha = NAN;
+};
+
+/// One line for a warning, empty when no row is suspect: "3 of 120 positioned epochs suspect
+/// (height outside [-500, 9000] m: 3, speed above 100 m/s: 1, residual chi-square at 0.001: 0)".
+inline std::string integrity_summary(const IntegrityCounts& c) {
+  if (c.suspect == 0) return {};
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "%d of %d positioned epochs suspect (height outside [%g, %g] m: %d, speed above %g m/s: %d, "
+                "residual chi-square at %g: %d)",
+                c.suspect, c.checked, c.min_height_m, c.max_height_m, c.height, c.max_speed_mps, c.speed, c.chi2_alpha,
+                c.residuals);
+  return buf;
+}
+
 struct MethodResult {
   std::vector<EpochSolution> solutions;  ///< one per input epoch, same order
   Residuals residuals;
   std::string summary;  ///< solver summary or filter statistics
   double solve_s = 0;
+  IntegrityCounts integrity;  ///< what methods/integrity.hpp called suspect in `solutions`
 };
+
+/// Rows of a track with status `s`.
+inline int count_status(const std::vector<EpochSolution>& sol, SolutionStatus s) {
+  int n = 0;
+  for (const auto& e : sol) n += e.status == s;
+  return n;
+}
 
 }  // namespace canyon::methods

@@ -3,6 +3,11 @@
 /// \file evaluation.hpp
 /// Horizontal error against ground truth in local East-North-Up at the truth position, and the
 /// statistics of the paper's Tables 2-5 (RMSE, MEAN, STD, MAX) with availability.
+///
+/// Suspect rows (SolutionStatus::Suspect, integrity.hpp): they are NOT available — availability
+/// counts `ok` and `motion_only` rows only — and are counted apart (epochs_suspect). Their errors
+/// ARE in RMSE/MEAN/STD/MAX, as every positioned row's is: calling a fix suspect must not make a
+/// method's accuracy look better than the positions it wrote (the CSV and .pos still hold them).
 
 #include <cmath>
 #include <optional>
@@ -16,8 +21,11 @@ namespace canyon::methods {
 
 struct ErrorStats {
   double rmse_m = NAN, mean_m = NAN, std_m = NAN, max_m = NAN;
-  double availability = NAN;  ///< epochs with a solution / epochs with truth
-  int epochs_with_truth = 0, epochs_solved = 0;
+  double availability = NAN;  ///< epochs_available / epochs_with_truth
+  int epochs_with_truth = 0;
+  int epochs_solved = 0;     ///< epochs with truth and a position (any status but no_solution): the error statistics
+  int epochs_available = 0;  ///< ... of them ok or motion_only
+  int epochs_suspect = 0;    ///< ... of them suspect (not available)
 };
 
 /// Horizontal error per epoch (NaN where there is no solution or no truth).
@@ -48,11 +56,13 @@ inline ErrorStats error_stats(const std::vector<EpochSolution>& sol, const io::T
     ++s.epochs_with_truth;
     if (!std::isfinite(err[i])) continue;
     ++s.epochs_solved;
+    if (sol[i].status == SolutionStatus::Suspect) ++s.epochs_suspect;
+    else ++s.epochs_available;
     sum += err[i];
     sum2 += err[i] * err[i];
     mx = std::max(mx, err[i]);
   }
-  if (s.epochs_with_truth > 0) s.availability = static_cast<double>(s.epochs_solved) / s.epochs_with_truth;
+  if (s.epochs_with_truth > 0) s.availability = static_cast<double>(s.epochs_available) / s.epochs_with_truth;
   if (s.epochs_solved > 0) {
     const double k = s.epochs_solved;
     s.mean_m = sum / k;

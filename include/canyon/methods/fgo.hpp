@@ -34,6 +34,7 @@
 #include "canyon/gnss/frames.hpp"
 #include "canyon/methods/epoch_factors.hpp"
 #include "canyon/methods/epoch_solution.hpp"
+#include "canyon/methods/integrity.hpp"
 #include "canyon/methods/method.hpp"
 #include "canyon/methods/method_config.hpp"
 #include "canyon/solvers/marginals.hpp"
@@ -280,6 +281,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
       }
     }
+    check_integrity(res, in, cfg, IntegrityMeasurements::Selected);
     // Residuals of the GNSS factors at the solution (Fig. 14).
     if (const auto* pr = graph.factors<PseudorangeFactor>())
       for (std::size_t i = 0; i < pr->capacity(); ++i)

@@ -28,6 +28,13 @@
 
 namespace canyon::methods {
 
+namespace detail {
+/// Receiver clock index of a constellation: QZSS shares the GPS clock (same time system).
+inline int clock_index(gnss::System s) {
+  return s == gnss::System::QZSS ? static_cast<int>(gnss::System::GPS) : static_cast<int>(s);
+}
+}  // namespace detail
+
 /// ω_E / c of the range model (s⁻¹ · s/m = 1/m).
 inline constexpr double kSagnacRate_per_m = gnss::kGpsOmegaE_radps / gnss::kSpeedOfLight_mps;
 

@@ -50,12 +50,27 @@ inline void write_solution_csv(const std::string& path, const std::vector<EpochS
   for (std::size_t i = 0; i < sol.size(); ++i) write_solution_row(w, sol[i], errors ? &(*errors)[i] : nullptr);
 }
 
-/// RTKLIB solution format (lat/lon/height in degrees, GPST week/tow), readable by rtkplot.
+/// The RTKLIB quality flag Q of a row (rtklib.h: SOLQ_NONE 0, FIX 1, FLOAT 2, SBAS 3, DGPS 4,
+/// SINGLE 5, PPP 6, DR 7): ok → 5 (single: code-based), motion_only → 7 (dead reckoning: carried by
+/// the motion/PDR factors or the filter's prediction alone), suspect → 0 (no valid quality; the row
+/// is still written so nothing is lost), no_solution → 0 (not written).
+inline int pos_quality(SolutionStatus s) {
+  switch (s) {
+    case SolutionStatus::Ok: return 5;
+    case SolutionStatus::MotionOnly: return 7;
+    case SolutionStatus::Suspect: return 0;
+    case SolutionStatus::NoSolution: return 0;
+  }
+  return 0;
+}
+
+/// RTKLIB solution format (lat/lon/height in degrees, GPST week/tow), readable by rtkplot. Q follows
+/// the status (pos_quality); every row with a position is written, suspect ones with Q = 0.
 inline void write_solution_pos(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& program) {
   std::ofstream f(path);
   if (!f) throw Error(path + ": cannot open file for writing");
   f << "% program   : " << program << "\n% pos mode  : single\n% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,"
-       "3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)\n"
+       "3:sbas,4:dgps,5:single,6:ppp,7:dr,0:suspect,ns=# of satellites)\n"
     << "%  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  "
        "sdeu(m)  sdun(m) age(s)  ratio\n";
   char line[256];
@@ -64,8 +79,8 @@ inline void write_solution_pos(const std::string& path, const std::vector<EpochS
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
     const double sd = std::isfinite(s.sigma_h_m) ? s.sigma_h_m / std::sqrt(2.0) : 0.0;
     std::snprintf(line, sizeof line, "%4d %10.3f   %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
-                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / M_PI, g.lon_rad * 180.0 / M_PI, g.height_m, 5,
-                  s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / M_PI, g.lon_rad * 180.0 / M_PI, g.height_m,
+                  pos_quality(s.status), s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     f << line;
   }
 }

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "canyon/methods/fgo.hpp"
+#include "canyon/methods/integrity.hpp"
 #include "canyon/methods/streaming_options.hpp"
 #include "canyon/smoothers/fixed_lag_smoother.hpp"
 #include "canyon/smoothers/incremental_smoother.hpp"
@@ -102,6 +103,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   }
 
   const RobustKernel kernel = cfg.robust_kernel();
+  IntegrityChecker filtered_check(cfg, IntegrityMeasurements::Selected);  // each filtered row as it comes out
   const bool link_pos = mf.pdr || mf.cv;
   const bool link_vel = mf.cv || mf.smm;
   std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
@@ -250,6 +252,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     out.num_sats = gnss_count[t];
     out.status = gnss_count[t] > 0 ? SolutionStatus::Ok : SolutionStatus::MotionOnly;
     out.sigma_h_m = detail::horizontal_sigma(out.position_ecef_m, sm->marginal_covariance(position_key(t)));
+    filtered_check.check(out, &ep);
     if (on_filtered) on_filtered(t, out);
   }
 
@@ -280,6 +283,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       else if (fl) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, fl->marginal_covariance(position_key(t)));
     }
   }
+  check_integrity(res.smoothed, in, cfg, IntegrityMeasurements::Selected);
   // residuals of the GNSS factors at the smoothed solution (incremental: the whole graph)
   if (!fl && !est.empty()) {
     if (const auto* pr = sm->factors().factors<PseudorangeFactor>())

@@ -5,7 +5,8 @@
 /// saturated) into a clean, uniformly sampled series the PDR filters can run on, and counts every
 /// repair it makes.
 ///
-/// 1. `sanitize`: stable sort by time; samples with a non-finite time or value dropped; samples with
+/// 1. `sanitize`: stable sort by time; samples with a non-finite time or value dropped, and those
+///    above an absurd magnitude when one is set (SanitizeSettings::max_abs_value); samples with
 ///    the same timestamp as the previous one dropped (the first is kept); saturated samples flagged.
 /// 2. `resample_uniform`: onto a grid of `rate_hz`. A grid point takes the mean of the raw samples
 ///    within +-dt/2 (a box anti-alias filter when the input is faster than the grid), or the linear
@@ -33,6 +34,7 @@ struct SanitizeReport {
   std::size_t out_of_order = 0; ///< samples whose time was earlier than the previous sample's
   std::size_t duplicates = 0;   ///< samples dropped for repeating the previous timestamp
   std::size_t non_finite = 0;   ///< samples dropped for a NaN/inf time or value
+  std::size_t absurd = 0;       ///< samples dropped for a magnitude above SanitizeSettings::max_abs_value
   std::size_t saturated = 0;    ///< samples kept but flagged as clipped (see SanitizeSettings)
   std::size_t gaps = 0;         ///< intervals between kept samples longer than the gap threshold
   double max_gap_s = 0.0;       ///< longest interval between kept samples
@@ -51,6 +53,10 @@ struct SanitizeSettings {
   double min_saturation_level = 19.0;
   int saturation_run = 3;
   double saturation_tolerance = 1e-6;
+  /// Samples whose (bias-corrected) magnitude is above this are dropped as absurd (counted in
+  /// SanitizeReport::absurd); 0: no limit. The PDR pipeline sets it for the accelerometer
+  /// (ImuPlausibilitySettings::max_accel_mps2).
+  double max_abs_value = 0.0;
 };
 
 /// A clean series after `sanitize`: sorted, unique times, finite values, saturation flags.
@@ -76,6 +82,10 @@ inline CleanSeries sanitize(const ImuSeries& in, SanitizeReport& report, const S
     const Eigen::Vector3d v = in.calibrated(i);
     if (!std::isfinite(in.t_s[i]) || !v.allFinite()) {
       ++report.non_finite;
+      continue;
+    }
+    if (s.max_abs_value > 0.0 && v.norm() > s.max_abs_value) {
+      ++report.absurd;
       continue;
     }
     if (in.t_s[i] < prev) ++report.out_of_order;

@@ -13,6 +13,11 @@
 ///   auto d = r.track.displacement_ecef(t_prev_epoch, t_epoch, p_ref_ecef);  // PDR factor, eq. (11)
 /// \endcode
 ///
+/// Plausibility (imu_plausibility.hpp): accelerometer samples above 16 g are dropped; a series
+/// slower than 20 Hz, without gravity (median |a| outside 9.81 ± 2 m/s²) or without two distinct
+/// time stamps is refused whole: the track is empty and PdrReport::plausibility says why
+/// (imu_summary for the warning, require_usable to make it an error).
+///
 /// Declination: `Settings::declination_rad` if given, else WMM2025 at `Settings::position_ecef_m` if
 /// given, else none (headings to magnetic north).
 ///
@@ -43,6 +48,7 @@
 #include <Eigen/Core>
 
 #include "canyon/pdr/heading.hpp"
+#include "canyon/pdr/imu_plausibility.hpp"
 #include "canyon/pdr/imu_preprocess.hpp"
 #include "canyon/pdr/imu_sample.hpp"
 #include "canyon/pdr/low_pass.hpp"
@@ -68,6 +74,9 @@ struct PdrReport {
   std::optional<double> declination_rad;     ///< the declination applied (user's or WMM2025's)
   std::size_t pca_headings = 0, flipped_headings = 0, fallback_headings = 0;
   std::size_t saturated_steps = 0;
+  /// The accelerometer's plausibility (imu_plausibility.hpp): what was dropped, or why the whole
+  /// series was refused (then the track is empty). imu_summary(plausibility) is the warning line.
+  ImuPlausibility plausibility;
 };
 
 /// Intermediate signals on the processing grid (for diagnostics, plots and tests).
@@ -94,6 +103,7 @@ class PdrPipeline {
   struct Settings {
     double processing_rate_hz = 100.0;     ///< internal grid (inputs of 20-500 Hz are resampled to it)
     SanitizeSettings sanitize{};           ///< includes max_gap_s (0.25 s): longer holes are gaps
+    ImuPlausibilitySettings plausibility{};  ///< rate, gravity and absurd-value checks of the accelerometer
     ExponentialLowPass::Settings accel_filter = ExponentialLowPass::accelerometer();  ///< eq. (8)
     ExponentialLowPass::Settings mag_filter = ExponentialLowPass::magnetometer();     ///< eq. (9)
     double gravity_time_constant_s = 1.0;  ///< gravity estimate for the orientation (see above)
@@ -124,9 +134,12 @@ class PdrPipeline {
   PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr) const {
     PdrResult res;
     PdrReport& rep = res.report;
-    const CleanSeries acc = sanitize(accel, rep.accel, s_.sanitize);
+    SanitizeSettings accel_sanitize = s_.sanitize;
+    accel_sanitize.max_abs_value = s_.plausibility.max_accel_mps2;
+    const CleanSeries acc = sanitize(accel, rep.accel, accel_sanitize);
     rep.processing_rate_hz = s_.processing_rate_hz;
-    if (acc.size() < 2) {
+    rep.plausibility = assess_accelerometer(rep.accel, acc, s_.plausibility);
+    if (acc.size() < 2 || !rep.plausibility.usable) {
       res.track = PdrTrack({}, HeadingReference::device, s_.track);
       return res;
     }

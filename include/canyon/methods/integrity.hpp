@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file integrity.hpp
+/// The integrity checks every method applies to its rows before it returns them: a row that has a
+/// position (`ok` or `motion_only`) becomes `suspect` (SolutionStatus::Suspect, detail naming the
+/// check) when
+///  - its height above the ellipsoid is outside [integrity_min_height_m, integrity_max_height_m]
+///    (defaults −500 … 9 000 m: a phone is on or near the ground, not 1 000 km up);
+///  - its speed is above integrity_max_speed_mps (default 100 m/s, 360 km/h: above any pedestrian
+///    and any road vehicle of the bundled drives, GSDC's Pixel 5 on a highway is at most ~35 m/s).
+///    The speed is the row's velocity estimate; where the method has none, the displacement from
+///    the previous positioned row that is not suspect, over their time difference (only within
+///    max_gap_s);
+///  - (rows with GNSS, `ok` only) its post-fit pseudorange residuals fail a chi-square test at
+///    false-alarm probability integrity_chi2_alpha (default 1e-3; 0 switches the test off).
+///
+/// The residual test. At the row's position p, for each pseudorange the method uses (WLS: the
+/// single-point solution's own set after its outlier exclusion; the other methods: the selection of
+/// gnss_models.hpp, the σ of pseudorange_sigma_m), r_i = ρ_i − h_i(p); the receiver clock of each
+/// constellation is re-estimated at p (iteratively re-weighted mean), e_i = (r_i − b_c)/σ_i, and
+///     T = Σ w(e_i²) e_i²,  dof = n − 3 − (number of clocks)
+/// with w the IRLS weight of the configured robust kernel (WLS: w = 1, no kernel). The row fails when
+/// T > χ²_dof(1 − α) (gnss::chi2_quantile). Why this is fair:
+///  - under the measurement model (Gaussian errors of the modelled σ) Σ e_i² at the epoch's own
+///    least-squares position is χ²(dof); w ≤ 1, so T ≤ Σ e_i² and the false-alarm rate on rows
+///    that fit the model is at most α — the weighted test never flags more than the plain one;
+///  - the robust kernel bounds what one down-weighted outlier contributes (Cauchy: < k² each), so a
+///    fix the robust estimator got right despite an NLOS measurement is not called suspect, while a
+///    fix that no consistent majority of the measurements supports (every residual large) is;
+///  - at a position held by motion factors (not the epoch's own optimum) T can only grow, which is
+///    the point: such a row is tested against its own measurements.
+/// On the bundled data the checks flag: see tests/methods/integrity_test.cpp (the measured fractions
+/// are asserted there).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "canyon/gnss/frames.hpp"
+#include "canyon/gnss/spp.hpp"
+#include "canyon/methods/epoch_solution.hpp"
+#include "canyon/methods/gnss_models.hpp"
+#include "canyon/methods/method_config.hpp"
+
+namespace canyon::methods {
+
+/// Which pseudoranges the residual test uses for a row.
+enum class IntegrityMeasurements {
+  SinglePoint,  ///< those the single-point solution used (WLS), plain σ, no kernel
+  Selected,     ///< the method's selection (gnss_models.hpp), σ × scale, the configured kernel
+};
+
+namespace detail {
+
+/// Chi-square statistic of one row's pseudoranges at `p` (see the file comment); dof ≤ 0: no test.
+struct ResidualTest {
+  double statistic = 0.0;
+  int dof = 0;
+};
+
+inline ResidualTest residual_test(const gnss::SppEpochResult& ep, const Eigen::Vector3d& p, const MethodConfig& cfg,
+                                  IntegrityMeasurements which, const RobustKernel& kernel) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto take = [&](const gnss::PreparedMeasurement& m, double& r, double& s) {
+    if (which == IntegrityMeasurements::SinglePoint) {
+      if (!m.used || !std::isfinite(m.corrected_pseudorange_m) || !(m.sigma_m > 0.0)) return false;
+      s = m.sigma_m;
+    } else {
+      if (!pseudorange_selected(m, cfg, nan)) return false;
+      s = pseudorange_sigma_m(m, cfg);
+    }
+    r = m.corrected_pseudorange_m - modelled_range_m(m.satellite.position_m, p);
+    return std::isfinite(r) && s > 0.0 && std::isfinite(s);
+  };
+  std::array<double, gnss::kNumSystems> bias{};
+  std::array<int, gnss::kNumSystems> count{};
+  int n = 0;
+  // clock per constellation: weighted mean, then re-weighted with the kernel (IRLS)
+  for (int iter = 0; iter < 6; ++iter) {
+    std::array<double, gnss::kNumSystems> sw{}, swr{};
+    count.fill(0);
+    n = 0;
+    for (const auto& m : ep.measurements) {
+      double r = 0, s = 0;
+      if (!take(m, r, s)) continue;
+      const int c = clock_index(m.sat.system);
+      const double e = iter == 0 ? 0.0 : (r - bias[c]) / s;
+      const double w = (which == IntegrityMeasurements::Selected ? kernel.weight(e * e) : 1.0) / (s * s);
+      sw[c] += w;
+      swr[c] += w * r;
+      ++count[c];
+      ++n;
+    }
+    for (int c = 0; c < gnss::kNumSystems; ++c)
+      if (sw[c] > 0.0) bias[c] = swr[c] / sw[c];
+    if (which == IntegrityMeasurements::SinglePoint) break;  // no kernel: the mean is the estimate
+  }
+  ResidualTest t;
+  int clocks = 0;
+  for (int c : count) clocks += c > 0;
+  t.dof = n - 3 - clocks;
+  for (const auto& m : ep.measurements) {
+    double r = 0, s = 0;
+    if (!take(m, r, s)) continue;
+    const double e = (r - bias[clock_index(m.sat.system)]) / s;
+    t.statistic += (which == IntegrityMeasurements::Selected ? kernel.weight(e * e) : 1.0) * e * e;
+  }
+  return t;
+}
+
+inline void mark_suspect(EpochSolution& s, const std::string& why) {
+  if (s.status != SolutionStatus::Suspect) {
+    s.detail = "suspect: " + why + (s.detail.empty() ? std::string() : " (" + s.detail + ")");
+    s.status = SolutionStatus::Suspect;
+  } else {
+    s.detail.insert(std::string("suspect: ").size(), why + "; ");
+  }
+}
+
+inline std::string format_number(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+}  // namespace detail
+
+/// The checks of this file, one row at a time in time order (a filter's rows as they come out): the
+/// speed fallback needs the previous positioned row that is not suspect. Allocates nothing per row
+/// beyond the detail text of a suspect row.
+class IntegrityChecker {
+ public:
+  IntegrityChecker(const MethodConfig& cfg, IntegrityMeasurements which)
+      : cfg_(cfg), which_(which), kernel_(cfg.robust_kernel()) {
+    cfg.validate();
+    counts_.min_height_m = cfg.integrity_min_height_m;
+    counts_.max_height_m = cfg.integrity_max_height_m;
+    counts_.max_speed_mps = cfg.integrity_max_speed_mps;
+    counts_.chi2_alpha = cfg.integrity_chi2_alpha;
+  }
+
+  /// Checks row `s` of epoch `ep` (nullptr: no measurements to test); rows already `no_solution` or
+  /// `suspect` are left as they are.
+  void check(EpochSolution& s, const gnss::SppEpochResult* ep) {
+    if (s.status == SolutionStatus::Suspect) ++counts_.suspect, ++counts_.checked;
+    if (s.status != SolutionStatus::Ok && s.status != SolutionStatus::MotionOnly) return;
+    if (!s.position_ecef_m.allFinite()) return;
+    ++counts_.checked;
+    const double h = gnss::ecef_to_geodetic(s.position_ecef_m).height_m;
+    if (!(h >= cfg_.integrity_min_height_m && h <= cfg_.integrity_max_height_m)) {
+      ++counts_.height;
+      detail::mark_suspect(s, "height " + detail::format_number("%.0f", h) + " m outside [" +
+                                  detail::format_number("%g", cfg_.integrity_min_height_m) + ", " +
+                                  detail::format_number("%g", cfg_.integrity_max_height_m) + "] m");
+    }
+    double speed = std::numeric_limits<double>::quiet_NaN();
+    if (s.velocity_ecef_mps.allFinite()) {
+      speed = s.velocity_ecef_mps.norm();
+    } else if (have_prev_) {
+      const double dt = s.time - prev_time_;
+      if (dt > 0.0 && dt <= cfg_.max_gap_s) speed = (s.position_ecef_m - prev_position_).norm() / dt;
+    }
+    if (std::isfinite(speed) && speed > cfg_.integrity_max_speed_mps) {
+      ++counts_.speed;
+      detail::mark_suspect(s, "speed " + detail::format_number("%.1f", speed) + " m/s above " +
+                                  detail::format_number("%g", cfg_.integrity_max_speed_mps) + " m/s");
+    }
+    if (s.status == SolutionStatus::Ok && cfg_.integrity_chi2_alpha > 0.0 && ep) {
+      const detail::ResidualTest rt = detail::residual_test(*ep, s.position_ecef_m, cfg_, which_, kernel_);
+      if (rt.dof > 0) {
+        const double limit = gnss::chi2_quantile(rt.dof, cfg_.integrity_chi2_alpha);
+        if (rt.statistic > limit) {
+          ++counts_.residuals;
+          detail::mark_suspect(s, "pseudorange residuals fail the chi-square test (" +
+                                      detail::format_number("%.1f", rt.statistic) + " > " +
+                                      detail::format_number("%.1f", limit) + ", dof " + std::to_string(rt.dof) + ")");
+        }
+      }
+    }
+    if (s.status == SolutionStatus::Suspect) {
+      ++counts_.suspect;
+    } else {
+      have_prev_ = true;
+      prev_time_ = s.time;
+      prev_position_ = s.position_ecef_m;
+    }
+  }
+  const IntegrityCounts& counts() const noexcept { return counts_; }
+
+ private:
+  const MethodConfig& cfg_;
+  IntegrityMeasurements which_;
+  RobustKernel kernel_;
+  IntegrityCounts counts_;
+  bool have_prev_ = false;
+  gnss::GpsTime prev_time_;
+  Eigen::Vector3d prev_position_ = Eigen::Vector3d::Zero();
+};
+
+/// Applies the checks of this file to `sol` (one row per epoch of `in`, as a method returns them)
+/// and returns the counts.
+inline IntegrityCounts check_integrity(std::vector<EpochSolution>& sol, const MethodInput& in, const MethodConfig& cfg,
+                                       IntegrityMeasurements which) {
+  IntegrityChecker checker(cfg, which);
+  for (std::size_t t = 0; t < sol.size(); ++t) checker.check(sol[t], t < in.epochs.size() ? &in.epochs[t] : nullptr);
+  return checker.counts();
+}
+
+/// check_integrity on a method's rows; the counts are kept in the result.
+inline void check_integrity(MethodResult& r, const MethodInput& in, const MethodConfig& cfg, IntegrityMeasurements which) {
+  r.integrity = check_integrity(r.solutions, in, cfg, which);
+}
+
+}  // namespace canyon::methods
