@@ -1,3 +1,4 @@
 # SPDX-License-Identifier: MIT
-# EKF-PDR baseline (include/canyon/methods/ekf_pdr.hpp) on synthetic inputs; the streaming options.
-canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp)
+# EKF-PDR baseline (include/canyon/methods/ekf_pdr.hpp) on synthetic inputs; the streaming options;
+# the method configuration and its JSON file; the integrity checks and the .pos quality flag.
+canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp)
