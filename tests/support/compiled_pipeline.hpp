@@ -15,6 +15,7 @@
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/method.hpp"
 #include "canyon/methods/method_config.hpp"
+#include "canyon/methods/streaming_options.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
 
 namespace canyon::test {
@@ -25,6 +26,13 @@ methods::MethodResult run_method(methods::Method m, const methods::MethodInput& 
 methods::MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::EphemerisStore& eph,
                                    const gnss::SppSettings& spp, const pdr::PdrTrack* track,
                                    const pdr::ImuSeries* accel = nullptr);
+/// methods::run_streaming (without the per-epoch callback): the filtered rows and the smoothed track.
+struct StreamingRows {
+  std::vector<methods::EpochSolution> filtered;
+  methods::MethodResult smoothed;
+};
+StreamingRows run_streaming(const methods::MethodInput& in, methods::Method m, const methods::MethodConfig& cfg,
+                            const methods::StreamingOptions& opt);
 /// pdr::PdrPipeline().run(log): the PDR track of an IMU log with the default settings.
 pdr::PdrResult run_pdr(const pdr::ImuLog& log);
 

@@ -10,7 +10,10 @@
 ///  - Position/clocks exist when the epoch has enough measurements of its own (≥ 3 + number of
 ///    constellations), or when a motion factor links it to the previous epoch (PDR displacement
 ///    with FGO-PDR*, constant velocity with FGO-*CV*): the motion factors carry the track through
-///    outages (status motion_only).
+///    outages (status motion_only). The epochs at the start of a segment before its first
+///    single-point fix (with those motion factors) are held and added with that fix in one update,
+///    started from its values as the batch builder back-fills them: the smoothed track has them as
+///    batch does, their filtered rows stay no_solution.
 ///  - A constellation's clock bias exists where it has measurements, and is carried through epochs
 ///    without them by the clock model (epoch_factors.hpp) where the positions are linked.
 ///  - No factor spans more than max_gap_s; the clock factors are cut at a receiver clock restart.
@@ -108,6 +111,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const bool link_vel = mf.cv || mf.smm;
   std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
   std::vector<ClockSet> has_clk(n);
+  for (auto& c : has_clk) c.fill(0);
   std::vector<int> gnss_count(n, 0), range_rates(n, 0);
   // fixed-lag: the smoothed solution of an epoch is its estimate when it leaves the window
   if (fl)
@@ -122,74 +126,75 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       }
     });
 
-  for (std::size_t t = 0; t < n; ++t) {
-    has_clk[t].fill(0);
-    const gnss::SppEpochResult& ep = in.epochs[t];
-    EpochSolution& out = res.filtered[t];
-    // usable measurements (epoch_factors.hpp, as the batch builder)
-    const EpochSelection sel = select_measurements(ep.measurements, cfg);
-    range_rates[t] = sel.range_rates;
-    const bool own = sel.own_fix();
-    const double dt = t > 0 ? ep.time - in.epochs[t - 1].time : 0.0;
-    const bool prev_ok = t > 0 && has_pos[t - 1] && dt > 0.0 && dt <= cfg.max_gap_s;
-    const bool clock_link = prev_ok && !in.clock_reset_at(t);
-    const bool pdr_link = mf.pdr && prev_ok && in.pdr[t].valid;
-    const bool cv_link = mf.cv && prev_ok && has_vel[t - 1];
-    has_pos[t] = own || (link_pos && (pdr_link || cv_link));
-    if (!has_pos[t]) {
-      out.status = SolutionStatus::NoSolution;
-      out.detail = sel.measurements.empty() ? "no usable measurements and no motion factor to the previous epoch"
-                                : "too few measurements for this method and no motion factor to the previous epoch";
-      res.smoothed.solutions[t].status = SolutionStatus::NoSolution;
-      res.smoothed.solutions[t].detail = out.detail;
-      if (on_filtered) on_filtered(t, out);
-      continue;
+  // Epochs at the start of a segment before its first single-point fix (FGO-PDR*/FGO-*CV*: linked
+  // by motion factors to what follows) are held: they enter the smoother together with that fix,
+  // in one update, started from its values as the batch builder back-fills them (fgo.hpp). Their
+  // filtered rows stay no_solution (a filter cannot know them yet); the smoothed track has them.
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::size_t held_from = kNone;  // first held epoch, kNone: nothing held
+  const char* const kHeldDetail = "held until the first single-point fix of its segment (the smoothed track has it)";
+  auto release_held = [&](std::size_t end, const std::string& why) {  // the held epochs [held_from, end) get no position
+    for (std::size_t j = held_from; j < end; ++j) {
+      has_pos[j] = 0;
+      res.smoothed.solutions[j].status = SolutionStatus::NoSolution;
+      res.smoothed.solutions[j].detail = why;
     }
-    has_vel[t] = sel.range_rates >= 4 || (link_vel && prev_ok && has_vel[t - 1]);
-    for (int s = 0; s < gnss::kNumSystems; ++s)
-      has_clk[t][s] = sel.per_clock[s] > 0 || (link_pos && clock_link && has_clk[t - 1][s]);
+    held_from = kNone;
+  };
+  // The motion links of epoch t to epoch t − 1 (as the batch builder's, from the flags of t − 1).
+  struct Links {
+    double dt = 0.0;
+    bool prev_ok = false, clock = false, pdr = false, cv = false;
+    bool motion() const { return pdr || cv; }
+  };
+  auto links_of = [&](std::size_t t) {
+    Links l;
+    l.dt = t > 0 ? in.epochs[t].time - in.epochs[t - 1].time : 0.0;
+    l.prev_ok = t > 0 && has_pos[t - 1] && l.dt > 0.0 && l.dt <= cfg.max_gap_s;
+    l.clock = l.prev_ok && !in.clock_reset_at(t);
+    l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid;
+    l.cv = mf.cv && l.prev_ok && has_vel[t - 1];
+    return l;
+  };
+  // The previous epoch's estimate: from the values of this update (held epochs), else the smoother.
+  auto have_prev = [&](const Values& nv, auto key) { return nv.exists(key) || sm->exists(key); };
+  auto prev_value = [&](const Values& nv, auto key) { return nv.exists(key) ? nv.get(key) : sm->estimate(key); };
+  std::vector<EpochSelection> sel(n);
 
-    // ---- initial values: SPP where it solved, else the previous estimate propagated ----
-    Eigen::Vector3d p0, v0 = Eigen::Vector3d::Zero();
-    double d0 = 0.0;
+  // Variables and factors of epoch t into (nv, nf); `seed`: the epoch whose single-point fix starts
+  // the held epochs before it (nullptr: none held).
+  auto build_epoch = [&](std::size_t t, Values& nv, FactorGraph& nf, const gnss::SppEpochResult* seed) {
+    const gnss::SppEpochResult& ep = in.epochs[t];
+    const Links l = links_of(t);
+    const bool prev_est = t > 0 && has_pos[t - 1] && have_prev(nv, position_key(t - 1));
+    Eigen::Vector3d p0, v0 = Eigen::Vector3d::Zero(), pp = Eigen::Vector3d::Zero(), vp = Eigen::Vector3d::Zero();
+    double d0 = 0.0, dp = 0.0;
     std::array<double, gnss::kNumSystems> b0;
     b0.fill(NAN);
-    const bool prev_est = t > 0 && has_pos[t - 1] && sm->exists(position_key(t - 1));
-    Eigen::Vector3d pp = Eigen::Vector3d::Zero(), vp = Eigen::Vector3d::Zero();
-    double dp = 0.0;
     if (prev_est) {
-      pp = sm->estimate(position_key(t - 1));
-      if (sm->exists(velocity_key(t - 1))) vp = sm->estimate(velocity_key(t - 1));
-      dp = sm->estimate(clock_drift_key(t - 1))[0];
+      pp = prev_value(nv, position_key(t - 1));
+      if (have_prev(nv, velocity_key(t - 1))) vp = prev_value(nv, velocity_key(t - 1));
+      dp = prev_value(nv, clock_drift_key(t - 1))[0];
     }
-    if (ep.has_position()) {
-      p0 = ep.position_ecef_m;
-      b0 = ep.clock_bias_m;
-      if (ep.has_velocity) v0 = ep.velocity_ecef_mps;
-      else v0 = vp;
-      d0 = std::isfinite(ep.clock_drift_mps) ? ep.clock_drift_mps : dp;
-    } else if (prev_est) {
-      p0 = pdr_link ? Eigen::Vector3d(pp + in.pdr[t].delta_ecef_m) : Eigen::Vector3d(pp + vp * dt);
+    const gnss::SppEpochResult* fix = ep.has_position() ? &ep : (prev_est ? nullptr : seed);
+    if (fix) {
+      p0 = fix->position_ecef_m;
+      b0 = fix->clock_bias_m;
+      v0 = fix->has_velocity ? fix->velocity_ecef_mps : vp;
+      d0 = std::isfinite(fix->clock_drift_mps) ? fix->clock_drift_mps : dp;
+    } else {
+      p0 = l.pdr ? Eigen::Vector3d(pp + in.pdr[t].delta_ecef_m) : Eigen::Vector3d(pp + vp * l.dt);
       v0 = vp;
       d0 = dp;
-    } else {
-      // own measurements but no SPP fix: start from the measurements' satellites' centroid is useless;
-      // report instead of guessing
-      has_pos[t] = 0;
-      out.status = SolutionStatus::NoSolution;
-      out.detail = "no single-point fix to start from";
-      res.smoothed.solutions[t] = out;
-      if (on_filtered) on_filtered(t, out);
-      continue;
     }
     for (int s = 0; s < gnss::kNumSystems; ++s) {
       if (!has_clk[t][s] || std::isfinite(b0[s])) continue;
-      if (prev_est && sm->exists(clock_bias_key(t - 1, s))) {
-        b0[s] = sm->estimate(clock_bias_key(t - 1, s))[0] + d0 * dt;
+      if (prev_est && have_prev(nv, clock_bias_key(t - 1, s))) {
+        b0[s] = prev_value(nv, clock_bias_key(t - 1, s))[0] + d0 * l.dt;
       } else {  // the mean pseudorange residual of that constellation at p0
         double sum = 0.0;
         int cnt = 0;
-        for (std::size_t k : sel.measurements) {
+        for (std::size_t k : sel[t].measurements) {
           const auto& m = ep.measurements[k];
           if (detail::clock_index(m.sat.system) != s) continue;
           sum += m.corrected_pseudorange_m - (m.satellite.position_m - p0).norm();
@@ -198,30 +203,82 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
         b0[s] = cnt ? sum / cnt : 0.0;
       }
     }
-
-    // ---- variables and factors of epoch t ----
-    Values nv;
-    FactorGraph nf;
     nv.insert(position_key(t), p0);
     if (has_vel[t]) nv.insert(velocity_key(t), v0);
     nv.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0));
     for (int s = 0; s < gnss::kNumSystems; ++s)
       if (has_clk[t][s]) nv.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[s]));
-    const GnssFactorCounts c = add_gnss_factors(nf, t, ep.measurements, sel, has_clk[t], has_vel[t], cfg, kernel);
+    const GnssFactorCounts c = add_gnss_factors(nf, t, ep.measurements, sel[t], has_clk[t], has_vel[t], cfg, kernel);
     gnss_count[t] = c.pseudoranges;
     bool drift_touched = c.dopplers > 0;
-    if (clock_link) {
-      add_clock_link(nf, t, dt, has_clk[t - 1], has_clk[t], cfg);
+    if (l.clock) {
+      add_clock_link(nf, t, l.dt, has_clk[t - 1], has_clk[t], cfg);
       drift_touched = true;
     }
-    if (prev_ok) {
-      if (pdr_link) add_pdr_factor(nf, t, in.pdr[t], cfg);
-      if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, dt, cfg);
+    if (l.prev_ok) {
+      if (l.pdr) add_pdr_factor(nf, t, in.pdr[t], cfg);
+      if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, l.dt, cfg);
       // as fgo.hpp: CV alone leaves the velocity of an epoch with < 4 range rates (either side) free
       const bool smm_tie = mf.cv && !mf.smm && (range_rates[t] < 4 || range_rates[t - 1] < 4);
-      if ((mf.smm || smm_tie) && has_vel[t] && has_vel[t - 1]) add_smm_factor(nf, t, dt, p0, cfg);
+      if ((mf.smm || smm_tie) && has_vel[t] && has_vel[t - 1]) add_smm_factor(nf, t, l.dt, p0, cfg);
     }
     if (!drift_touched) add_drift_anchor(nf, t, d0);
+  };
+
+  for (std::size_t t = 0; t < n; ++t) {
+    has_clk[t].fill(0);
+    const gnss::SppEpochResult& ep = in.epochs[t];
+    EpochSolution& out = res.filtered[t];
+    // usable measurements (epoch_factors.hpp, as the batch builder)
+    sel[t] = select_measurements(ep.measurements, cfg);
+    range_rates[t] = sel[t].range_rates;
+    const bool own = sel[t].own_fix();
+    Links l = links_of(t);
+    if (held_from != kNone && !l.motion()) {  // the held run ends without a fix
+      release_held(t, "segment without a single-point fix");
+      l = links_of(t);
+    }
+    has_pos[t] = own || (link_pos && l.motion());
+    // a segment's first epoch that has no single-point fix to start from is held (see above)
+    const bool starts_held = held_from == kNone && link_pos && !ep.has_position() &&
+                             !(l.prev_ok && sm->exists(position_key(t - 1)));
+    if (starts_held) has_pos[t] = 1;
+    if (!has_pos[t]) {
+      out.status = SolutionStatus::NoSolution;
+      out.detail = sel[t].measurements.empty() ? "no usable measurements and no motion factor to the previous epoch"
+                                : "too few measurements for this method and no motion factor to the previous epoch";
+      res.smoothed.solutions[t].status = SolutionStatus::NoSolution;
+      res.smoothed.solutions[t].detail = out.detail;
+      if (on_filtered) on_filtered(t, out);
+      continue;
+    }
+    has_vel[t] = sel[t].range_rates >= 4 || (link_vel && ((l.prev_ok && has_vel[t - 1]) || starts_held));
+    for (int s = 0; s < gnss::kNumSystems; ++s)
+      has_clk[t][s] = sel[t].per_clock[s] > 0 || (link_pos && l.clock && has_clk[t - 1][s]);
+    if (starts_held) held_from = t;
+    const bool prev_est = l.prev_ok && (held_from != kNone || sm->exists(position_key(t - 1)));
+    if (!ep.has_position() && !prev_est && held_from == kNone) {
+      // own measurements but no single-point fix and nothing before it (plain FGO): report
+      has_pos[t] = 0;
+      out.status = SolutionStatus::NoSolution;
+      out.detail = "no single-point fix to start from";
+      res.smoothed.solutions[t] = out;
+      if (on_filtered) on_filtered(t, out);
+      continue;
+    }
+    if (held_from != kNone && !ep.has_position()) {
+      out.status = SolutionStatus::NoSolution;
+      out.detail = kHeldDetail;
+      if (on_filtered) on_filtered(t, out);
+      continue;
+    }
+
+    // ---- variables and factors of epoch t (and of the held epochs before it) ----
+    Values nv;
+    FactorGraph nf;
+    const std::size_t first = held_from != kNone ? held_from : t;
+    for (std::size_t j = first; j <= t; ++j) build_epoch(j, nv, nf, held_from != kNone ? &ep : nullptr);
+    held_from = kNone;
 
     // ---- update ----
     const auto t0 = clock::now();
@@ -235,12 +292,12 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       res.totals.nodes_back_substituted += st.nodes_back_substituted;
       res.totals.variables_marginalized += st.variables_marginalized;
     } catch (const IndeterminateSystemError& e) {
-      // the smoother is unchanged; this epoch has no solution
+      // the smoother is unchanged; this epoch (and the held ones) have no solution
       res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
-      has_pos[t] = 0;
       out.status = SolutionStatus::NoSolution;
       out.detail = std::string("not determined by the graph: ") + e.what();
-      res.smoothed.solutions[t] = out;
+      held_from = first;
+      release_held(t + 1, out.detail);
       if (on_filtered) on_filtered(t, out);
       continue;
     }
@@ -255,6 +312,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     filtered_check.check(out, &ep);
     if (on_filtered) on_filtered(t, out);
   }
+
+  if (held_from != kNone) release_held(n, "segment without a single-point fix");
 
   // ---- the smoothed track ----
   if (sm->num_variables() > 0) res.finish_rounds = sm->finish(opt.finish_max_rounds, opt.finish_threshold_factor);
