@@ -154,22 +154,15 @@ struct MethodConfig {
   template <class T>
   static void add(std::map<std::string, Entry>& t, const char* name, T MethodConfig::*field, Range range = any()) {
     Entry& e = t[name];
-    if constexpr (std::is_same_v<T, double>) {
-      e.accepted = range.text("a finite number");
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+      constexpr bool real = std::is_same_v<T, double>;
+      e.accepted = range.text(real ? "a finite number" : "an integer");
       e.set = [field, range, acc = e.accepted](MethodConfig& c, const std::string& v) {
-        const double d = number(v);
+        const T d = static_cast<T>(real ? number(v) : integer(v));
         if (!range.contains(d)) throw Error("out of range (expected " + acc + ")");
         c.*field = d;
       };
-      e.get = [field](const MethodConfig& c) { return format_double(c.*field); };
-    } else if constexpr (std::is_same_v<T, int>) {
-      e.accepted = range.text("an integer");
-      e.set = [field, range, acc = e.accepted](MethodConfig& c, const std::string& v) {
-        const int d = integer(v);
-        if (!range.contains(d)) throw Error("out of range (expected " + acc + ")");
-        c.*field = d;
-      };
-      e.get = [field](const MethodConfig& c) { return std::to_string(c.*field); };
+      e.get = [field](const MethodConfig& c) { return real ? format_double(c.*field) : std::to_string(c.*field); };
     } else if constexpr (std::is_same_v<T, bool>) {
       e.accepted = "true, false, 1 or 0";
       e.set = [field](MethodConfig& c, const std::string& v) { c.*field = boolean(v); };
