@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <fstream>
 #include <functional>
@@ -21,6 +23,7 @@
 #include "canyon/io/imu_csv.hpp"
 #include "canyon/io/observation_order.hpp"
 #include "canyon/io/rinex_nav.hpp"
+#include "canyon/io/rinex_obs.hpp"
 #include "canyon/io/text_file.hpp"
 #include "canyon/io/truth.hpp"
 #include "canyon/methods/evaluation.hpp"
@@ -501,3 +504,169 @@ TEST(DegenerateImuStream, ImuOnAnotherClockCoversNothingAndIsCounted) {
 }
 
 }  // namespace
+
+// ---- integrity: never call an impossible fix ok -------------------------------------------------
+
+/// Rows with a position that are ok or motion_only are plausible: height in [-500, 9000] m, speed at
+/// most 100 m/s (the defaults); a suspect row says which check it failed.
+void expect_plausible_or_suspect(const methods::MethodResult& r, Method m) {
+  SCOPED_TRACE(methods::method_name(m));
+  for (std::size_t t = 0; t < r.solutions.size(); ++t) {
+    const auto& s = r.solutions[t];
+    if (s.status == SolutionStatus::Suspect) {
+      EXPECT_EQ(s.detail.rfind("suspect: ", 0), 0u) << "epoch " << t << ": " << s.detail;
+      continue;
+    }
+    if (s.status == SolutionStatus::NoSolution) continue;
+    const double h = gnss::ecef_to_geodetic(s.position_ecef_m).height_m;
+    EXPECT_TRUE(h >= -500.0 && h <= 9000.0) << "epoch " << t << " " << to_string(s.status) << " at height " << h;
+    if (s.velocity_ecef_mps.allFinite()) {
+      EXPECT_LE(s.velocity_ecef_mps.norm(), 100.0) << "epoch " << t;
+    }
+  }
+  EXPECT_EQ(r.integrity.suspect, methods::count_status(r.solutions, SolutionStatus::Suspect));
+}
+
+/// The first 120 epochs of the GSDC Pixel 5 drive (RINEX, decompressed at configure time) with
+/// every time tag one hour late, as a receiver with a wrong clock writes them: the single-point
+/// solution converges ~1 100 km up for most epochs, FGO-CV to a track hundreds of km up at hundreds
+/// of m/s. None of those rows may be ok.
+TEST(DegenerateIntegrity, TimeTagsOneHourOffAreSuspectNotOk) {
+#ifndef CANYON_PIXEL5_OBS
+  GTEST_SKIP() << "the Pixel 5 RINEX was not decompressed (xz missing at configure time)";
+#else
+  const std::string full = io::read_text_file(CANYON_PIXEL5_OBS);
+  std::size_t cut = 0;
+  for (int epochs = 0; epochs <= 120 && cut != std::string::npos;)
+    if ((cut = full.find("\n>", cut + 1)) != std::string::npos) ++epochs;
+  ASSERT_NE(cut, std::string::npos);
+  io::RinexObsFile obs = io::parse_rinex_obs(full.substr(0, cut + 1), "Pixel5_GnssLog.21o");
+  ASSERT_EQ(obs.log.epochs.size(), 120u);
+  for (auto& e : obs.log.epochs) e.time = e.time + 3600.0;
+  const io::RinexNavData nav = io::read_rinex_nav(kData + "/gsdc-excerpts/rinex/nav/brdc1180.21n");
+  const methods::MethodConfig cfg;
+  const methods::MethodInput in =
+      test::prepare_input(obs.log, nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono), nullptr);
+  for (Method m : {Method::WLS, Method::FGO, Method::FGO_CV, Method::FGO_CV_SMM}) {
+    const methods::MethodResult r = test::run_method(m, in, cfg);
+    expect_rows(in, r, m);
+    expect_plausible_or_suspect(r, m);
+    std::printf("[integrity] 1 h time shift, %s: %d of %zu rows suspect (height %d, speed %d, residuals %d), %d ok\n",
+                methods::method_name(m), r.integrity.suspect, r.solutions.size(), r.integrity.height, r.integrity.speed,
+                r.integrity.residuals, methods::count_status(r.solutions, SolutionStatus::Ok));
+    // most epochs are positioned, and every positioned one is far from the ground
+    EXPECT_GE(r.integrity.suspect, 70) << methods::method_name(m);
+    EXPECT_EQ(r.integrity.height, r.integrity.suspect) << methods::method_name(m);
+  }
+#endif
+}
+
+/// On the unmodified bundled simulated walks (campus, dense urban: real NLOS geometry) the checks
+/// call few rows suspect: the fractions are printed and bounded here.
+TEST(DegenerateIntegrity, HealthyRunsAreRarelySuspect) {
+  for (const char* scene : {"campus", "dense-urban"}) {
+    SCOPED_TRACE(scene);
+    io::AndroidLogOptions opt;
+    opt.skip_malformed_rows = true;
+    io::AndroidLog log =
+        io::parse_android_gnss_log(io::read_text_file(kData + "/sim/" + scene + "/gnss_log.txt"), "gnss_log.txt", opt);
+    io::sort_and_merge_epochs(log.log);
+    const pdr::PdrResult pr = test::run_pdr(log.imu_uncalibrated);
+    const methods::MethodConfig cfg;
+    const methods::MethodInput in = test::prepare_input(log.log, base_nav().ephemerides,
+                                                        methods::spp_settings(cfg, base_nav().header.gps_iono), &pr.track,
+                                                        &log.imu_uncalibrated.accel_mps2);
+    const io::TruthTrack scene_truth = io::read_truth(kData + "/sim/" + scene + "/truth.csv");
+    for (Method m : methods::kAllMethods) {
+      const methods::MethodResult r = test::run_method(m, in, cfg);
+      const double frac = r.integrity.checked ? static_cast<double>(r.integrity.suspect) / r.integrity.checked : 0.0;
+      // the horizontal error of the suspect rows against the others: the test picks the worse fixes
+      const std::vector<double> err = methods::horizontal_errors(r.solutions, scene_truth);
+      double e_s = 0, e_o = 0;
+      int n_s = 0, n_o = 0;
+      for (std::size_t t = 0; t < err.size(); ++t) {
+        if (!std::isfinite(err[t])) continue;
+        if (r.solutions[t].status == SolutionStatus::Suspect) {
+          e_s += err[t];
+          ++n_s;
+        } else {
+          e_o += err[t];
+          ++n_o;
+        }
+      }
+      std::printf("[integrity] %s %s: %d of %d positioned rows suspect (%.2f %%; height %d, speed %d, residuals %d); "
+                  "mean horizontal error suspect %.1f m, others %.1f m\n",
+                  scene, methods::method_name(m), r.integrity.suspect, r.integrity.checked, 100.0 * frac,
+                  r.integrity.height, r.integrity.speed, r.integrity.residuals, n_s ? e_s / n_s : NAN, n_o ? e_o / n_o : NAN);
+      EXPECT_EQ(r.integrity.height + r.integrity.speed, 0);
+      // EKF-PDR is a plain EKF (no robust kernel, no gate by default): in the dense-urban canyon its
+      // NLOS-pulled fixes are the ones the residual test calls suspect (measured 14 of 301)
+      EXPECT_LE(frac, m == Method::EKF_PDR ? 0.06 : 0.02) << methods::method_name(m);
+      if (n_s > 0) {
+        EXPECT_GT(e_s / n_s, e_o / n_o) << methods::method_name(m) << ": the suspect rows are not the worse ones";
+      }
+    }
+  }
+}
+
+/// Availability counts ok and motion_only rows; suspect ones are counted apart, their errors kept.
+TEST(DegenerateIntegrity, SuspectRowsAreNotAvailable) {
+  const Prepared p = prepare(campus(60));
+  const methods::MethodConfig cfg;
+  methods::MethodResult r = test::run_method(Method::FGO_PDR_CV_SMM, p.input, cfg);
+  const methods::ErrorStats before = methods::error_stats(r.solutions, truth());
+  ASSERT_EQ(before.epochs_suspect, 0);
+  for (std::size_t t = 10; t < 15; ++t) r.solutions[t].status = SolutionStatus::Suspect;
+  const methods::ErrorStats after = methods::error_stats(r.solutions, truth());
+  EXPECT_EQ(after.epochs_suspect, 5);
+  EXPECT_EQ(after.epochs_available, before.epochs_available - 5);
+  EXPECT_DOUBLE_EQ(after.availability, static_cast<double>(before.epochs_available - 5) / before.epochs_with_truth);
+  EXPECT_EQ(after.epochs_solved, before.epochs_solved);  // errors still over every positioned row
+  EXPECT_DOUBLE_EQ(after.rmse_m, before.rmse_m);
+}
+
+// ---- streaming: the first epochs before the first fix -------------------------------------------
+
+/// The first 10 epochs of the campus minute keep K = 0-3 usable records: the smoothed track of the
+/// streaming methods gives them what the batch solve gives (motion_only / ok, the same positions),
+/// the filtered rows say they were held.
+TEST(DegenerateStreaming, FirstEpochsWithoutAFixMatchBatch) {
+  for (int k : {0, 3}) {
+    SCOPED_TRACE("K = " + std::to_string(k));
+    const std::string text = edit_raw(campus(60), [&](std::vector<std::string>& f, int e, int row) {
+      if (e < 10 && row >= k) f[13] = "0";
+      return true;
+    });
+    const Prepared p = prepare(text);
+    const methods::MethodConfig cfg;
+    for (Method m : {Method::FGO, Method::FGO_CV, Method::FGO_PDR, Method::FGO_PDR_CV_SMM}) {
+      SCOPED_TRACE(methods::method_name(m));
+      const methods::MethodResult batch = test::run_method(m, p.input, cfg);
+      for (methods::SmootherKind kind : {methods::SmootherKind::Incremental, methods::SmootherKind::FixedLag}) {
+        methods::StreamingOptions opt;
+        opt.smoother = kind;
+        const test::StreamingRows s = test::run_streaming(p.input, m, cfg, opt);
+        double worst = 0.0;
+        for (std::size_t t = 0; t < p.input.epochs.size(); ++t) {
+          const auto& b = batch.solutions[t];
+          const auto& st = s.smoothed.solutions[t];
+          EXPECT_EQ(to_string(st.status), std::string(to_string(b.status))) << "epoch " << t << ": " << st.detail;
+          if (b.status != SolutionStatus::NoSolution && st.position_ecef_m.allFinite())
+            worst = std::max(worst, (st.position_ecef_m - b.position_ecef_m).norm());
+          if (t < 10 && m != Method::FGO) {
+            EXPECT_EQ(s.filtered[t].status, SolutionStatus::NoSolution) << "epoch " << t;
+            EXPECT_NE(s.filtered[t].detail.find("held until the first single-point fix"), std::string::npos)
+                << s.filtered[t].detail;
+          }
+        }
+        std::printf("[streaming] K=%d %s %s: largest smoothed-vs-batch position difference %.3f m\n", k,
+                    methods::method_name(m), kind == methods::SmootherKind::FixedLag ? "fixed-lag" : "incremental", worst);
+        // incremental: the batch optimum of the same graph (measured <= 0.036 m); fixed-lag: each epoch
+        // as it left the 10 s window (metres from batch on every epoch, not only the first ten)
+        if (kind == methods::SmootherKind::Incremental) {
+          EXPECT_LT(worst, 0.1);
+        }
+      }
+    }
+  }
+}

@@ -2,11 +2,12 @@
 # SPDX-License-Identifier: MIT
 # Degenerate inputs end to end through `canyon run` (docs/reliability.md, "Degenerate inputs").
 # Inputs: the first minute of data/sim/campus/gnss_log.txt with one small transformation each (awk).
-# Every run must write one CSV row per input epoch with a status, no ok/motion_only row without a
-# position, and print the warning the user must read.
-# Usage: degenerate_tool.sh CASE CANYON DATA_DIR OUT_DIR
+# Every run must write one CSV row per input epoch with a status (ok, motion_only, suspect or
+# no_solution), no ok/motion_only row without a position, and print the warning the user must read.
+# Usage: degenerate_tool.sh CASE CANYON DATA_DIR OUT_DIR [PIXEL5_RINEX]
+# (time_shift: the decompressed GSDC Pixel 5 RINEX, tests/CMakeLists.txt)
 set -uo pipefail
-case_name=$1 canyon=$2 data=$3 out=$4
+case_name=$1 canyon=$2 data=$3 out=$4 pixel5=${5:-}
 rm -rf "$out"; mkdir -p "$out"
 fail() { echo "FAIL: $*"; exit 1; }
 nav="$data/nagoya-septentrio-static/base.nav"
@@ -26,7 +27,7 @@ check_rows() {
   [ "$(rows "$1")" -eq "$2" ] || fail "$1: $(rows "$1") rows, expected one per input epoch ($2)"
   bad=$(awk -F, 'NR>1 && ($15=="ok" || $15=="motion_only") && ($7=="" || $7=="nan" || $8=="" || $9=="")' "$1" | wc -l)
   [ "$bad" -eq 0 ] || fail "$1: $bad ok/motion_only rows without a position"
-  nostat=$(awk -F, 'NR>1 && $15!="ok" && $15!="motion_only" && $15!="no_solution"' "$1" | wc -l)
+  nostat=$(awk -F, 'NR>1 && $15!="ok" && $15!="motion_only" && $15!="no_solution" && $15!="suspect"' "$1" | wc -l)
   [ "$nostat" -eq 0 ] || fail "$1: $nostat rows without a status"
 }
 # all_methods LOG EPOCHS: every method writes one row per epoch
@@ -148,6 +149,58 @@ imu_clock)
   all_methods "$out/imu_gap.txt" 61
   expect_msg "$out/FGO-PDR.csv.err" "leave 20 of the 60 GNSS epoch intervals"
   [ "$(status "$out/FGO-PDR.csv" no_solution)" -eq 0 ] || fail "FGO-PDR lost epochs in the IMU gap"
+  ;;
+integrity_config)
+  excerpt 30 > "$out/base.txt"
+  # refused MESSAGE ARGS...: a configuration value out of range stops the run, naming the key and range
+  refused() {
+    local msg=$1; shift
+    if "$canyon" run --method FGO --log "$out/base.txt" --nav "$nav" --out "$out/r.csv" "$@" 2> "$out/r.err"; then
+      fail "accepted $*"
+    fi
+    [ ! -e "$out/r.csv" ] || fail "an output file was left for $*"
+    expect_msg "$out/r.err" "$msg"
+  }
+  refused "configuration key 'max_iterations': bad value '0': out of range (expected an integer >= 1)" --set max_iterations=0
+  refused "configuration key 'cv_sigma_mps': bad value '0': out of range (expected a finite number > 0)" --set cv_sigma_mps=0
+  refused "configuration key 'kernel': bad value 'cauchy:-1'" --set kernel=cauchy:-1
+  refused "configuration key 'elevation_mask_deg': bad value '200': out of range (expected a finite number in [0, 90])" \
+    --set elevation_mask_deg=200
+  refused "configuration key 'relative_cost_tolerance': bad value '-1'" --set relative_cost_tolerance=-1
+  printf '{"cv_sigma_mps": 0.4, "cv_sigma_mps": 0.6}\n' > "$out/dup.json"
+  refused "dup.json: configuration key 'cv_sigma_mps' is given more than once" --config "$out/dup.json"
+  # .pos quality flag: ok -> 5 (single), motion_only -> 7 (dead reckoning): epochs 20-29 without satellites
+  excerpt 60 > "$out/b60.txt"
+  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9); if(e>=20&&e<30) $14=0} {print}' "$out/b60.txt" > "$out/k0.txt"
+  run FGO-PDR "$out/k0.txt" "$out/k0.pos" --format pos || fail "FGO-PDR --format pos: $(cat "$out/k0.pos.err")"
+  q7=$(awk '!/^%/ && $6==7' "$out/k0.pos" | wc -l); q5=$(awk '!/^%/ && $6==5' "$out/k0.pos" | wc -l)
+  [ "$q7" -eq 10 ] && [ "$q5" -eq 51 ] || fail "Q flags: $q5 rows Q=5 (expected 51), $q7 rows Q=7 (expected 10)"
+  expect_msg "$out/k0.pos" "7:dr,0:suspect"
+  ;;
+time_shift)
+  [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: '$pixel5'"
+  navp="$data/gsdc-excerpts/rinex/nav/brdc1180.21n"
+  # the first 120 epochs of the drive with every time tag one hour late (22:19 -> 23:19, same day)
+  awk '/^>/{n++; if(n>120) exit; $0=substr($0,1,13) sprintf("%02d", substr($0,14,2)+1) substr($0,16)} {print}' \
+    "$pixel5" > "$out/shift.21o"
+  for m in WLS FGO-CV; do
+    "$canyon" run --method $m --obs "$out/shift.21o" --nav "$navp" --out "$out/$m.csv" 2> "$out/$m.csv.err" ||
+      fail "$m exited non-zero on the shifted drive: $(cat "$out/$m.csv.err")"
+    check_rows "$out/$m.csv" 120
+    # no ok or motion_only row off the ground (height_m, column 6) or faster than 100 m/s
+    bad=$(awk -F, 'NR>1 && ($15=="ok" || $15=="motion_only") && ($6 < -500 || $6 > 9000 || $10^2+$11^2+$12^2 > 1e4)' \
+      "$out/$m.csv" | wc -l)
+    [ "$bad" -eq 0 ] || fail "$m: $bad ok/motion_only rows off the ground or too fast"
+  done
+  # measured: WLS 74 suspect (the other 46 no_solution), FGO-CV all 120 (955 km up, 800 m/s before)
+  [ "$(status "$out/WLS.csv" suspect)" -ge 70 ] || fail "WLS: $(status "$out/WLS.csv" suspect) suspect rows, expected >= 70"
+  [ "$(status "$out/FGO-CV.csv" suspect)" -eq 120 ] || fail "FGO-CV: $(status "$out/FGO-CV.csv" suspect) suspect rows, expected 120"
+  # .pos: the suspect rows are still written, with Q = 0
+  "$canyon" run --method FGO-CV --obs "$out/shift.21o" --nav "$navp" --out "$out/FGO-CV.pos" --format pos 2> /dev/null ||
+    fail "FGO-CV --format pos on the shifted drive"
+  q0=$(awk '!/^%/ && $6==0' "$out/FGO-CV.pos" | wc -l)
+  [ "$q0" -eq 120 ] || fail "FGO-CV .pos: $q0 rows with Q=0, expected the 120 suspect ones"
+  echo "ok: WLS $(status "$out/WLS.csv" suspect) and FGO-CV $(status "$out/FGO-CV.csv" suspect) of 120 rows suspect"
   ;;
 *) fail "unknown case $case_name" ;;
 esac

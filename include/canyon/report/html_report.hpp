@@ -8,7 +8,8 @@
 ///   - `DIR/summary.csv` (required): `method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct`
 ///   - `DIR/tracks/<METHOD>.csv` (at least one): `gps_week,gps_tow,lat_deg,lon_deg,num_sats,status`
 ///     are read (other columns of the layout are allowed and ignored), `error_h_m` used when present;
-///     `status` is `ok`, `motion_only` or `no_solution`.
+///     `status` is `ok`, `motion_only`, `suspect` (a position failing an integrity check,
+///     methods/integrity.hpp; drawn like the others) or `no_solution`.
 ///   - `DIR/truth.csv` (optional): `gps_tow,lat_deg,lon_deg,height_m`
 ///   - `DIR/residuals/<METHOD>.csv` (optional): `kind,value`, kind `pseudorange_m` or `doppler_mps`
 ///   - `DIR/run.json` (optional): shown verbatim (HTML-escaped) in a details section.
@@ -92,7 +93,7 @@ inline std::string method_colour(std::string_view method) {
 }
 
 /// Solution status of one epoch of a track.
-enum class EpochStatus { ok, motion_only, no_solution };
+enum class EpochStatus { ok, motion_only, no_solution, suspect };
 
 /// One epoch of a method's track (what the page uses of it).
 struct TrackEpoch {
@@ -334,7 +335,8 @@ inline MethodTrack read_track(const std::string& path, const std::string& method
     if (st == "ok") e.status = EpochStatus::ok;
     else if (st == "motion_only") e.status = EpochStatus::motion_only;
     else if (st == "no_solution") e.status = EpochStatus::no_solution;
-    else csv.bad(c_status, "status must be ok, motion_only or no_solution");
+    else if (st == "suspect") e.status = EpochStatus::suspect;
+    else csv.bad(c_status, "status must be ok, motion_only, suspect or no_solution");
     if (e.status != EpochStatus::no_solution && !csv.blank(c_lat) && !csv.blank(c_lon)) {
       e.lat_deg = csv.number(c_lat);
       e.lon_deg = csv.number(c_lon);
