@@ -37,7 +37,7 @@ all_methods() {
     check_rows "$out/$m.csv" "$2"
   done
 }
-expect_msg() { grep -q -- "$2" "$1" || fail "$1 lacks '$2': $(cat "$1")"; echo "ok: $2"; }
+expect_msg() { grep -qF -- "$2" "$1" || fail "$1 lacks '$2': $(cat "$1")"; echo "ok: $2"; }
 
 case $case_name in
 few_satellites)
