@@ -599,14 +599,35 @@ TEST(DegenerateIntegrity, HealthyRunsAreRarelySuspect) {
                   scene, methods::method_name(m), r.integrity.suspect, r.integrity.checked, 100.0 * frac,
                   r.integrity.height, r.integrity.speed, r.integrity.residuals, n_s ? e_s / n_s : NAN, n_o ? e_o / n_o : NAN);
       EXPECT_EQ(r.integrity.height + r.integrity.speed, 0);
-      // EKF-PDR is a plain EKF (no robust kernel, no gate by default): in the dense-urban canyon its
-      // NLOS-pulled fixes are the ones the residual test calls suspect (measured 14 of 301)
-      EXPECT_LE(frac, m == Method::EKF_PDR ? 0.06 : 0.02) << methods::method_name(m);
+      // measured: 0 of 301 for every method and scene (at integrity_chi2_alpha 1e-3 EKF-PDR, a plain
+      // EKF, has 14 of 301 in dense urban, mean error 34.5 m against 10.3 m)
+      EXPECT_LE(frac, 0.01) << methods::method_name(m);
       if (n_s > 0) {
         EXPECT_GT(e_s / n_s, e_o / n_o) << methods::method_name(m) << ": the suspect rows are not the worse ones";
       }
     }
   }
+}
+
+/// The whole GSDC Pixel 5 drive (a car, 1 985 epochs): measured WLS 1 suspect row, FGO and FGO-CV none.
+TEST(DegenerateIntegrity, HealthyRealDriveIsRarelySuspect) {
+#ifndef CANYON_PIXEL5_OBS
+  GTEST_SKIP() << "the Pixel 5 RINEX was not decompressed (xz missing at configure time)";
+#else
+  const io::RinexObsFile obs = io::read_rinex_obs(CANYON_PIXEL5_OBS);
+  const io::RinexNavData nav = io::read_rinex_nav(kData + "/gsdc-excerpts/rinex/nav/brdc1180.21n");
+  const methods::MethodConfig cfg;
+  const methods::MethodInput in =
+      test::prepare_input(obs.log, nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono), nullptr);
+  for (Method m : {Method::WLS, Method::FGO, Method::FGO_CV}) {
+    const methods::MethodResult r = test::run_method(m, in, cfg);
+    std::printf("[integrity] Pixel 5 drive %s: %d of %d positioned rows suspect (height %d, speed %d, residuals %d)\n",
+                methods::method_name(m), r.integrity.suspect, r.integrity.checked, r.integrity.height, r.integrity.speed,
+                r.integrity.residuals);
+    EXPECT_GT(r.integrity.checked, 1900);
+    EXPECT_LE(r.integrity.suspect, r.integrity.checked / 200) << methods::method_name(m);  // 0.5 %
+  }
+#endif
 }
 
 /// Availability counts ok and motion_only rows; suspect ones are counted apart, their errors kept.

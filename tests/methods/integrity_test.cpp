@@ -117,15 +117,30 @@ TEST(Integrity, ImpossibleSpeedFromTheVelocityOrFromTheTrack) {
   EXPECT_EQ(again[0].status, SolutionStatus::Ok);
 }
 
+TEST(Integrity, FixesTensOfMetresApartAtFiveHertzAreNotASpeed) {
+  methods::MethodInput in;
+  std::vector<EpochSolution> sol;
+  for (int k = 0; k < 20; ++k) {  // 5 Hz, ±20 m of scatter: 200 m/s between neighbours, < 50 m/s over 1 s
+    sol.push_back(ok_row(kReceiver + Eigen::Vector3d((k % 2 ? 20.0 : -20.0), 0.0, 0.0), 0.2 * k));
+  }
+  sol.push_back(ok_row(kReceiver + Eigen::Vector3d(0.0, 2000.0, 0.0), 4.2));  // 2 km in a second
+  const auto c = methods::check_integrity(sol, in, methods::MethodConfig(), IntegrityMeasurements::SinglePoint);
+  EXPECT_EQ(c.speed, 1);
+  EXPECT_EQ(sol.back().status, SolutionStatus::Suspect);
+  EXPECT_NE(sol.back().detail.find("m/s above 100 m/s"), std::string::npos) << sol.back().detail;
+}
+
 TEST(Integrity, ResidualsThatNoPositionExplainsFailTheChiSquareTest) {
   const methods::MethodInput in = one_epoch_input(synthetic_epoch());
   // 1 km east of the true position: every residual hundreds of metres, no consistent subset
   const gnss::Geodetic g = gnss::ecef_to_geodetic(kReceiver);
   const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
   const Eigen::Vector3d off = kReceiver + R.transpose() * Eigen::Vector3d(1000.0, 0.0, 0.0);
+  methods::MethodConfig cfg;
+  cfg.set("integrity_chi2_alpha", "1e-3");  // 8 satellites, dof 4: each kernel-bounded residual adds < 4
   for (auto which : {IntegrityMeasurements::SinglePoint, IntegrityMeasurements::Selected}) {
     std::vector<EpochSolution> sol{ok_row(off)};
-    const auto c = methods::check_integrity(sol, in, methods::MethodConfig(), which);
+    const auto c = methods::check_integrity(sol, in, cfg, which);
     EXPECT_EQ(sol[0].status, SolutionStatus::Suspect);
     EXPECT_NE(sol[0].detail.find("chi-square test"), std::string::npos) << sol[0].detail;
     EXPECT_NE(sol[0].detail.find("dof 4"), std::string::npos) << sol[0].detail;  // 8 - 3 - 1 clock
@@ -138,10 +153,12 @@ TEST(Integrity, OneOutlierTheKernelDownWeightsDoesNotMakeAFixSuspect) {
   ep.measurements[2].corrected_pseudorange_m += 150.0;  // NLOS-like
   const methods::MethodInput in = one_epoch_input(ep);
   std::vector<EpochSolution> robust{ok_row(kReceiver)}, plain{ok_row(kReceiver)};
-  methods::check_integrity(robust, in, methods::MethodConfig(), IntegrityMeasurements::Selected);
+  methods::MethodConfig cfg;
+  cfg.set("integrity_chi2_alpha", "1e-3");
+  methods::check_integrity(robust, in, cfg, IntegrityMeasurements::Selected);
   EXPECT_EQ(robust[0].status, SolutionStatus::Ok) << robust[0].detail;
   // without a kernel the same residuals fail: the kernel is what makes the difference
-  methods::MethodConfig none;
+  methods::MethodConfig none = cfg;
   none.set("kernel", "none");
   methods::check_integrity(plain, in, none, IntegrityMeasurements::Selected);
   EXPECT_EQ(plain[0].status, SolutionStatus::Suspect) << plain[0].detail;

@@ -41,10 +41,8 @@ pixel5_real_drive)
     le "$r" "$wls" || fail "$m rmse $r does not beat WLS $wls"
     le "$x" "$wlsmax" || fail "$m max $x does not beat WLS max $wlsmax"
   done
-  # every epoch of the drive has usable measurements: the motion factors give a solution everywhere;
-  # availability counts ok + motion_only, and the residual test (false alarms 1e-3) calls 2 of the
-  # 1985 healthy epochs suspect (methods/integrity.hpp)
-  a=$(metric "$out" FGO-CV availability); le 0.998 "$a" || fail "FGO-CV availability $a < 0.998"
+  # every epoch of the drive has usable measurements: the motion factors give a solution everywhere
+  a=$(metric "$out" FGO-CV availability); le 1 "$a" || fail "FGO-CV availability $a < 1"
   ;;
 run_outputs)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"

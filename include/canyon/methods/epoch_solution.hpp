@@ -92,7 +92,7 @@ struct IntegrityCounts {
 };
 
 /// One line for a warning, empty when no row is suspect: "3 of 120 positioned epochs suspect
-/// (height outside [-500, 9000] m: 3, speed above 100 m/s: 1, residual chi-square at 0.001: 0)".
+/// (height outside [-500, 9000] m: 3, speed above 100 m/s: 1, residual chi-square at 1e-06: 0)".
 inline std::string integrity_summary(const IntegrityCounts& c) {
   if (c.suspect == 0) return {};
   char buf[320];

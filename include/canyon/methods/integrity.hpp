@@ -9,10 +9,12 @@
 ///  - its speed is above integrity_max_speed_mps (default 100 m/s, 360 km/h: above any pedestrian
 ///    and any road vehicle of the bundled drives, GSDC's Pixel 5 on a highway is at most ~35 m/s).
 ///    The speed is the row's velocity estimate; where the method has none, the displacement from
-///    the previous positioned row that is not suspect, over their time difference (only within
-///    max_gap_s);
+///    the latest earlier row that is not suspect and at least 1 s older (kSpeedBaseline_s; within
+///    max_gap_s), over their time difference: at 5 Hz, single-point fixes tens of metres apart
+///    (urban multipath) are not a speed, a kilometre in a second is;
 ///  - (rows with GNSS, `ok` only) its post-fit pseudorange residuals fail a chi-square test at
-///    false-alarm probability integrity_chi2_alpha (default 1e-3; 0 switches the test off).
+///    false-alarm probability integrity_chi2_alpha (default 1e-6, see method_config.hpp; 0 switches
+///    the test off).
 ///
 /// The residual test. At the row's position p, for each pseudorange the method uses (WLS: the
 /// single-point solution's own set after its outlier exclusion; the other methods: the selection of
@@ -22,15 +24,24 @@
 /// with w the IRLS weight of the configured robust kernel (WLS: w = 1, no kernel). The row fails when
 /// T > χ²_dof(1 − α) (gnss::chi2_quantile). Why this is fair:
 ///  - under the measurement model (Gaussian errors of the modelled σ) Σ e_i² at the epoch's own
-///    least-squares position is χ²(dof); w ≤ 1, so T ≤ Σ e_i² and the false-alarm rate on rows
-///    that fit the model is at most α — the weighted test never flags more than the plain one;
+///    least-squares solution is χ²(dof); w ≤ 1, so T ≤ Σ e_i² and on rows that fit the model the
+///    false-alarm rate is about α or less — the weighted test flags no more than the plain one;
 ///  - the robust kernel bounds what one down-weighted outlier contributes (Cauchy: < k² each), so a
 ///    fix the robust estimator got right despite an NLOS measurement is not called suspect, while a
-///    fix that no consistent majority of the measurements supports (every residual large) is;
+///    fix that no consistent majority of the measurements supports (every residual large) is, given
+///    the redundancy: with Cauchy k = 2 a far-off residual adds < 4, so at α = 1e-3 it takes 5 of 8
+///    satellites (dof 4), 10 of 20; at the default 1e-6, 12 of 12, 15 of 20 (8 satellites: never).
+///    The default is therefore a test for gross inconsistency with the kernel; WLS (no kernel) and
+///    kernel "none" get the full test;
 ///  - at a position held by motion factors (not the epoch's own optimum) T can only grow, which is
 ///    the point: such a row is tested against its own measurements.
-/// On the bundled data the checks flag: see tests/methods/integrity_test.cpp (the measured fractions
-/// are asserted there).
+/// Measured on the bundled data (rows suspect of those positioned), default levels: simulated campus
+/// and dense-urban walks, every method 0 of 301; GSDC Pixel 5 drive (car, 1 985 epochs) WLS 1, FGO,
+/// FGO-CV(-SMM) 0; smartLoc Berlin drive (car, 1 372 epochs) FGO, FGO-CV(-SMM) 0, WLS 50 (3.6 %:
+/// single-point fixes more than 100 m/s apart over >= 1 s, mean error 37 m against 28 m). At
+/// integrity_chi2_alpha 1e-3: Berlin WLS 51, FGO 142, FGO-CV 545 (40 %); Pixel 5 WLS 19, FGO-CV 2;
+/// dense-urban EKF-PDR 14 of 301. tests/degenerate/degenerate_test.cpp asserts the simulated and
+/// Pixel 5 fractions.
 
 #include <algorithm>
 #include <array>
@@ -133,6 +144,9 @@ inline std::string format_number(const char* fmt, double v) {
 /// beyond the detail text of a suspect row.
 class IntegrityChecker {
  public:
+  /// Shortest time over which a speed is taken from two positions (see the file comment).
+  static constexpr double kSpeedBaseline_s = 1.0;
+
   IntegrityChecker(const MethodConfig& cfg, IntegrityMeasurements which)
       : cfg_(cfg), which_(which), kernel_(cfg.robust_kernel()) {
     cfg.validate();
@@ -159,9 +173,14 @@ class IntegrityChecker {
     double speed = std::numeric_limits<double>::quiet_NaN();
     if (s.velocity_ecef_mps.allFinite()) {
       speed = s.velocity_ecef_mps.norm();
-    } else if (have_prev_) {
-      const double dt = s.time - prev_time_;
-      if (dt > 0.0 && dt <= cfg_.max_gap_s) speed = (s.position_ecef_m - prev_position_).norm() / dt;
+    } else {
+      for (std::size_t k = 0; k < std::min(past_count_, kPast); ++k) {  // newest first
+        const Past& q = past_[(past_count_ - 1 - k) % kPast];
+        const double dt = s.time - q.time;
+        if (!(dt >= kSpeedBaseline_s)) continue;
+        if (dt <= cfg_.max_gap_s) speed = (s.position_ecef_m - q.position_ecef_m).norm() / dt;
+        break;
+      }
     }
     if (std::isfinite(speed) && speed > cfg_.integrity_max_speed_mps) {
       ++counts_.speed;
@@ -183,9 +202,8 @@ class IntegrityChecker {
     if (s.status == SolutionStatus::Suspect) {
       ++counts_.suspect;
     } else {
-      have_prev_ = true;
-      prev_time_ = s.time;
-      prev_position_ = s.position_ecef_m;
+      past_[past_count_ % kPast] = {s.time, s.position_ecef_m};
+      ++past_count_;
     }
   }
   const IntegrityCounts& counts() const noexcept { return counts_; }
@@ -195,9 +213,14 @@ class IntegrityChecker {
   IntegrityMeasurements which_;
   RobustKernel kernel_;
   IntegrityCounts counts_;
-  bool have_prev_ = false;
-  gnss::GpsTime prev_time_;
-  Eigen::Vector3d prev_position_ = Eigen::Vector3d::Zero();
+  /// The recent rows that were not suspect (a ring), for the speed without a velocity estimate.
+  struct Past {
+    gnss::GpsTime time;
+    Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Zero();
+  };
+  static constexpr std::size_t kPast = 64;
+  std::array<Past, kPast> past_{};
+  std::size_t past_count_ = 0;  // rows pushed so far (the ring holds the last kPast)
 };
 
 /// Applies the checks of this file to `sol` (one row per epoch of `in`, as a method returns them)
