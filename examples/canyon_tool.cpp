@@ -98,6 +98,7 @@ methods::MethodConfig load_config(const Inputs& in) {
     if (eq == std::string::npos) throw Error("--set " + kv + ": expected key=value");
     cfg.set(kv.substr(0, eq), kv.substr(eq + 1));
   }
+  cfg.validate();  // relations between keys (a height band whose minimum is not below its maximum)
   return cfg;
 }
 
@@ -121,6 +122,12 @@ void print_message(const char* kind, const std::string& message) {
 
 /// Input problems canyon worked around: always printed (stderr), so that nothing is lost silently.
 void warn(const std::string& what) { print_message("warning", what); }
+
+/// The integrity checks' verdict on a method's rows (methods/integrity.hpp), once per track.
+void warn_suspect(const std::string& label, const methods::IntegrityCounts& c) {
+  if (const std::string s = methods::integrity_summary(c); !s.empty())
+    warn(label + ": " + s + "; status 'suspect' in the output (docs/methods.md, integrity_* keys)");
+}
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -211,6 +218,14 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
     prog.say("pedestrian dead reckoning");
     pdr::PdrPipeline pipeline;
     pdr_result = pipeline.run(imu);
+    const std::string imu_file = in.imu.empty() ? in.log : in.imu;
+    const pdr::ImuPlausibility& plaus = pdr_result->report.plausibility;
+    if (need_imu) pdr::require_usable(plaus, imu_file);
+    if (const std::string s = pdr::imu_summary(plaus); !s.empty()) warn(imu_file + ": " + s);
+    if (!plaus.usable) {  // a refused series has an empty track: no PDR at all, never a stand-still
+      pdr_result.reset();
+      have_imu = false;
+    }
   }
   L.input = methods::prepare_input(log, nav.ephemerides, spp, pdr_result ? &pdr_result->track : nullptr,
                                    have_imu ? &imu.accel_mps2 : nullptr);
@@ -397,6 +412,10 @@ int cmd_run_stream(const Inputs& in, const std::string& method_arg, const std::s
           prog.say("streaming " + method_name + ": epoch " + std::to_string(k + 1) + " of " + std::to_string(n));
       });
   const double solve_s = since(t_solve);
+  warn_suspect(method_name + " (smoothed)", r.smoothed.integrity);
+  if (const int f = methods::count_status(r.filtered, methods::SolutionStatus::Suspect))
+    warn(method_name + " (filtered): " + std::to_string(f) + " of " + std::to_string(r.filtered.size()) +
+         " epochs suspect; status 'suspect' in the output");
   std::size_t solved = 0;
   for (const auto& s : r.smoothed.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
   if (solved == 0)
@@ -452,6 +471,7 @@ int cmd_run(const Inputs& in, const std::string& method_arg, const std::string& 
   const auto t_solve = std::chrono::steady_clock::now();
   const methods::MethodResult r = methods::run_method(m, L.input, cfg);
   const double solve_s = since(t_solve);
+  warn_suspect(method_name, r.integrity);
   std::size_t solved = 0;
   for (const auto& s : r.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
   if (solved == 0) throw Error(method_name + ": no epoch could be solved (" + r.solutions.front().detail + ")");
@@ -520,6 +540,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     }
     prog.say("solving " + name);
     const methods::MethodResult r = methods::run_method(m, L.input, cfg);
+    warn_suspect(name, r.integrity);
     row.st = methods::error_stats(r.solutions, truth);
     row.run = true;
     const auto err = methods::horizontal_errors(r.solutions, truth);
@@ -535,14 +556,16 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   }
   out("summary.csv", [&](const std::string& p) {
     io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
-                     {"improvement_rmse_pct", 2}});
+                     {"improvement_rmse_pct", 2}, {"epochs_suspect"}});
     for (const auto& r : rows) {
       s.add(std::string_view(r.name));
       if (r.run) {
         s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
         s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
+        s.add(r.st.epochs_suspect);
       } else {
         for (int k = 0; k < 6; ++k) s.add(NAN);
+        s.add(std::string_view(""));
       }
       s.end_row();
     }

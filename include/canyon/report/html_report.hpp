@@ -6,6 +6,7 @@
 ///
 /// Layout read (exactly):
 ///   - `DIR/summary.csv` (required): `method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct`
+///     (further columns, such as `epochs_suspect`, are ignored)
 ///   - `DIR/tracks/<METHOD>.csv` (at least one): `gps_week,gps_tow,lat_deg,lon_deg,num_sats,status`
 ///     are read (other columns of the layout are allowed and ignored), `error_h_m` used when present;
 ///     `status` is `ok`, `motion_only`, `suspect` (a position failing an integrity check,
