@@ -200,7 +200,35 @@ time_shift)
     fail "FGO-CV --format pos on the shifted drive"
   q0=$(awk '!/^%/ && $6==0' "$out/FGO-CV.pos" | wc -l)
   [ "$q0" -eq 120 ] || fail "FGO-CV .pos: $q0 rows with Q=0, expected the 120 suspect ones"
+  # the user is told once per track, with the count
+  expect_msg "$out/FGO-CV.csv.err" "FGO-CV: 120 of 120 positioned epochs suspect"
+  [ "$(grep -c "suspect" "$out/FGO-CV.csv.err")" -eq 1 ] || fail "FGO-CV: the suspect warning should come once: $(cat "$out/FGO-CV.csv.err")"
   echo "ok: WLS $(status "$out/WLS.csv" suspect) and FGO-CV $(status "$out/FGO-CV.csv" suspect) of 120 rows suspect"
+  ;;
+imu_plausibility)
+  excerpt 60 > "$out/base.txt"
+  grep -v "^UncalAccel\|^UncalMag" "$out/base.txt" > "$out/gnss_only.txt"
+  # an accelerometer that reads all zeros (no gravity): no PDR is possible
+  awk -F, 'BEGIN{print "t_s,ax_mps2,ay_mps2,az_mps2"} $1=="UncalAccel"{printf "%.3f,0,0,0\n", $2/1000-315964800+18}' \
+    "$out/base.txt" > "$out/imu_zero.csv"
+  if run FGO-PDR "$out/gnss_only.txt" "$out/zero.csv" --imu "$out/imu_zero.csv"; then fail "FGO-PDR accepted an all-zero IMU"; fi
+  [ ! -e "$out/zero.csv" ] || fail "an output file was left for a failed run"
+  expect_msg "$out/zero.csv.err" "accelerometer refused (no PDR possible): median |a| 0 m/s^2"
+  # a method without PDR runs, and says the IMU was not used
+  run FGO-CV "$out/gnss_only.txt" "$out/zero_cv.csv" --imu "$out/imu_zero.csv" || fail "FGO-CV with an all-zero IMU: $(cat "$out/zero_cv.csv.err")"
+  check_rows "$out/zero_cv.csv" 61
+  expect_msg "$out/zero_cv.csv.err" "accelerometer refused (no PDR)"
+  # compare: the PDR methods are listed as not run, never solved with a stand-still PDR
+  "$canyon" compare --log "$out/gnss_only.txt" --nav "$nav" --imu "$out/imu_zero.csv" --truth "$data/sim/campus/truth.csv" \
+    --methods FGO-CV,FGO-PDR --out "$out/cmp" > "$out/cmp.out" 2> "$out/cmp.err" || fail "compare: $(cat "$out/cmp.err")"
+  grep -q "FGO-PDR .*not run: no IMU data" "$out/cmp.out" || fail "compare ran FGO-PDR on a refused IMU: $(cat "$out/cmp.out")"
+  [ ! -e "$out/cmp/tracks/FGO-PDR.csv" ] || fail "compare wrote a FGO-PDR track from a refused IMU"
+  # one absurd sample (1e30) is dropped and counted; the PDR still runs
+  awk -F, 'BEGIN{print "t_s,ax_mps2,ay_mps2,az_mps2"} $1=="UncalAccel"{n++; printf "%.3f,%s,%s,%s\n", $2/1000-315964800+18, (n==500 ? "1e30" : $4), $5, $6}' \
+    "$out/base.txt" > "$out/imu_spike.csv"
+  run FGO-PDR "$out/gnss_only.txt" "$out/spike.csv" --imu "$out/imu_spike.csv" || fail "FGO-PDR with one absurd sample: $(cat "$out/spike.csv.err")"
+  check_rows "$out/spike.csv" 61
+  expect_msg "$out/spike.csv.err" "accelerometer: 1 of"
   ;;
 *) fail "unknown case $case_name" ;;
 esac
