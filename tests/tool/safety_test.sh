@@ -114,6 +114,11 @@ special_outputs)
   [ -L "$out/link.csv" ] && [ "$(wc -l < "$out/real/t.csv")" -eq $rows ] || fail "stream --out through a link"
   # no temporary left anywhere
   ls -a "$out" "$out/real" | grep -q partial && fail "a .partial file was left"
+  # a full disk (/dev/full: every write fails with ENOSPC) is an error in every track format, not a
+  # truncated track reported as written
+  if [ -c /dev/full ]; then
+    for f in csv pos kml geojson; do refused "write error" "${L[@]}" --out /dev/full --format $f; done
+  fi
   # a directory as --out: refused up front
   refused "is a directory" "${L[@]}" --out "$out/real"
   refused "exists and is not a directory" compare --log "$log" --nav "$nav" --truth "$truth" --out "$out/real/t.csv"

@@ -16,6 +16,16 @@
 
 namespace canyon::methods {
 
+namespace detail {
+/// Flushes and closes a track file, so that a full disk or a broken pipe is an error rather than a
+/// truncated track that looks complete.
+inline void finish_track_file(std::ofstream& f, const std::string& path) {
+  f.flush();
+  f.close();
+  if (f.fail()) throw Error(path + ": write error (disk full, or the file became unwritable)");
+}
+}  // namespace detail
+
 /// The columns of canyon's solution CSV:
 /// `gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status`
 /// plus `error_h_m` with `with_errors` (horizontal error against truth, empty where unknown).
@@ -48,6 +58,7 @@ inline void write_solution_csv(const std::string& path, const std::vector<EpochS
                                const std::vector<double>* errors = nullptr) {
   io::CsvWriter w(path, solution_csv_columns(errors != nullptr));
   for (std::size_t i = 0; i < sol.size(); ++i) write_solution_row(w, sol[i], errors ? &(*errors)[i] : nullptr);
+  w.close();  // reports a write error (a full disk) instead of leaving a truncated track
 }
 
 /// The RTKLIB quality flag Q of a row (rtklib.h: SOLQ_NONE 0, FIX 1, FLOAT 2, SBAS 3, DGPS 4,
@@ -83,6 +94,7 @@ inline void write_solution_pos(const std::string& path, const std::vector<EpochS
                   pos_quality(s.status), s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     f << line;
   }
+  detail::finish_track_file(f, path);
 }
 
 inline void write_solution_kml(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
@@ -98,6 +110,7 @@ inline void write_solution_kml(const std::string& path, const std::vector<EpochS
     f << line;
   }
   f << "</coordinates></LineString></Placemark></Document></kml>\n";
+  detail::finish_track_file(f, path);
 }
 
 inline void write_solution_geojson(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
@@ -116,6 +129,7 @@ inline void write_solution_geojson(const std::string& path, const std::vector<Ep
     first = false;
   }
   f << "]}}]}\n";
+  detail::finish_track_file(f, path);
 }
 
 }  // namespace canyon::methods
