@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "canyon/io/rinex_nav.hpp"
 #include "gnss_test_util.hpp"
@@ -216,10 +217,18 @@ TEST(RinexNav, ErrorsNameFileLineAndField) {
     EXPECT_EQ(e.line(), 5u);
     EXPECT_EQ(e.field(), "sqrt(A)");
   }
-  // Truncated record (3 orbit lines of a GPS record).
+  // A record of 3 orbit lines followed by another record: malformed, not a cut file.
   std::string truncated = kGoodV3;
   truncated = truncated.substr(0, truncated.find("     9.897955881821e-01"));
-  EXPECT_THROW((void)parse_rinex_nav(truncated, "t.rnx"), canyon::ParseError);
+  EXPECT_THROW((void)parse_rinex_nav(truncated + std::string(kGoodV3).substr(std::string(kGoodV3).find("G01")), "t.rnx"),
+               canyon::ParseError);
+  // The same record at the end of the file: the file was cut; the record is dropped and reported.
+  const auto cut = parse_rinex_nav(truncated, "t.rnx");
+  EXPECT_EQ(cut.total_records(), 0u);
+  ASSERT_TRUE(cut.truncation.has_value());
+  EXPECT_EQ(cut.truncation->line, 3u);
+  EXPECT_NE(cut.truncation->message.find("t.rnx:3: file ends inside the record at line 3 (G01 2023 03 14 00 00 00): 3 of 7 orbit lines; that record dropped"),
+            std::string::npos) << cut.truncation->message;
   // RINEX 4 and observation files are refused.
   EXPECT_THROW((void)parse_rinex_nav("     4.00           N: GNSS NAV DATA    M: MIXED            RINEX VERSION / TYPE\n", "v4"),
                canyon::ParseError);
@@ -237,4 +246,170 @@ TEST(RinexNav, MergeFiles) {
   EXPECT_EQ(a.record_count(System::GLONASS), 4u);
   EXPECT_EQ(a.ephemerides.glonass().size(), 4u);
   EXPECT_TRUE(a.ephemerides.find({System::GLONASS, 1}, b.ephemerides.glonass()[0].toe));
+}
+
+namespace {
+// Byte offset of the start of each line of `text`.
+std::vector<std::size_t> line_starts(const std::string& text) {
+  std::vector<std::size_t> v{0};
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '\n' && i + 1 < text.size()) v.push_back(i + 1);
+  return v;
+}
+
+std::string read_file(const std::string& path) { return canyon::io::read_text_file(path); }
+
+// The nav files bundled under data/ (uncompressed).
+const char* const kNavFiles[] = {
+    "gsdc-excerpts/rinex/nav/BRDC00WRD_S_20230730000_01D_MN.rnx", "gsdc-excerpts/rinex/nav/BRDM00DLR_R_20130010000_01D_MN.rnx",
+    "gsdc-excerpts/rinex/nav/BRDM00DLR_S_20230730000_01D_MN.rnx", "gsdc-excerpts/rinex/nav/GOLD00USA_R_20201370000_01D_EN.rnx",
+    "gsdc-excerpts/rinex/nav/VOIM00MDG_R_20140010000_01D_MN.rnx", "gsdc-excerpts/rinex/nav/WTZS00DEU_R_20230800000_01D_MN.rnx",
+    "gsdc-excerpts/rinex/nav/ZIM200CHE_R_20201390000_01D_GN.rnx", "gsdc-excerpts/rinex/nav/ZIM200CHE_R_20201390000_01D_RN.rnx",
+    "gsdc-excerpts/rinex/nav/brdc0730.17n",  "gsdc-excerpts/rinex/nav/brdc1180.21n",
+    "gsdc-excerpts/rinex/nav/brdc1360.20n",  "gsdc-excerpts/rinex/nav/brdc1370.20g",
+    "gsdc-excerpts/rinex/nav/brdc1370.20n",  "gsdc-excerpts/rinex/nav/zim21380.20g",
+    "gsdc-excerpts/rinex/nav/zim21380.20n",  "polyu-ublox-static/COM6___9600_250916_020025_blockz.nav",
+    "nagoya-septentrio-static/base.nav",     "rtklib-testdata/07590920.05n",
+};
+}  // namespace
+
+// A nav file cut anywhere inside its last record keeps exactly the records before it: the result
+// equals the parse of the file cut just before that record, plus a truncation notice naming the
+// record's line. Cuts are made inside a number (the value left would be wrong) and at the start of
+// each line the record still needs (a GLONASS record needs 3 orbit lines, the others 7).
+TEST(RinexNav, FileCutInsideItsLastRecordKeepsEveryCompleteRecord) {
+  for (const char* rel : kNavFiles) {
+    const std::string text = read_file(data_path(rel));
+    const auto starts = line_starts(text);
+    // The last record's first line: after END OF HEADER, the last line starting a record
+    // (RINEX 3: a system letter in column 1; RINEX 2: a PRN in columns 1-2).
+    const bool v3 = text.compare(5, 1, "3") == 0;
+    std::size_t header_end = 0, last = 0;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const std::string l = text.substr(starts[i], text.find('\n', starts[i]) - starts[i]);
+      if (l.find("END OF HEADER") != std::string::npos) header_end = i;
+      if (header_end && i > header_end && !l.empty() && (l[0] != ' ' || (!v3 && l.size() > 1 && l[1] != ' '))) last = i;
+    }
+    ASSERT_GT(last, header_end) << rel;
+    const std::size_t rec_begin = starts[last];
+    const bool glonass = v3 ? text[rec_begin] == 'R' : text.compare(20, 1, "G") == 0;
+    const std::size_t needed_lines = glonass ? 4 : 8;
+    const std::size_t rec_end = last + needed_lines < starts.size() ? starts[last + needed_lines] : text.size();
+    const auto before = parse_rinex_nav(text.substr(0, rec_begin), rel);
+    const auto full = parse_rinex_nav(text, rel);
+    ASSERT_EQ(full.total_records(), before.total_records() + 1) << rel;  // the last record is a stored one
+    EXPECT_FALSE(full.truncation.has_value()) << rel;
+    std::size_t cuts = 0;
+    for (std::size_t p = rec_begin + 1; p < rec_end; ++p) {
+      const bool line_start = text[p - 1] == '\n';
+      // Inside a number: between two characters of one field (values are 19 columns from column
+      // 23 (RINEX 2: 22) of the record's first line, column 4 (3) of the others).
+      const std::size_t ls = text.rfind('\n', p - 1) + 1, col0 = ls == rec_begin ? (v3 ? 23 : 22) : (v3 ? 4 : 3);
+      const bool inside_number = text[p - 1] != ' ' && text[p - 1] != '\n' && text[p] != ' ' && text[p] != '\n' &&
+                                 (p - ls < col0 || (p - ls - col0) % 19 != 0);
+      if (!line_start && !inside_number) continue;
+      if (!line_start && p % 7 != 0 && cuts > 40) continue;  // every line start, a sample of the other cuts
+      ++cuts;
+      const std::string cut = text.substr(0, p);
+      canyon::io::RinexNavData d;
+      try {
+        d = parse_rinex_nav(cut, rel);
+      } catch (const canyon::Error& e) {
+        ADD_FAILURE() << rel << " cut at byte " << p << ": " << e.what();
+        continue;
+      }
+      ASSERT_TRUE(d.truncation.has_value()) << rel << " cut at byte " << p;
+      EXPECT_EQ(d.truncation->line, last + 1) << rel << " cut at byte " << p;
+      EXPECT_EQ(d.truncation->message.rfind(std::string(rel) + ":" + std::to_string(last + 1) + ": file ends inside the record", 0), 0u)
+          << d.truncation->message;
+      EXPECT_NE(d.truncation->message.find("that record dropped"), std::string::npos) << d.truncation->message;
+      EXPECT_EQ(d.records, before.records) << rel << " cut at byte " << p;
+      ASSERT_EQ(d.ephemerides.kepler().size(), before.ephemerides.kepler().size()) << rel;
+      for (std::size_t i = 0; i < d.ephemerides.kepler().size(); ++i) {
+        EXPECT_EQ(d.ephemerides.kepler()[i].sat, before.ephemerides.kepler()[i].sat);
+        EXPECT_EQ(d.ephemerides.kepler()[i].toe, before.ephemerides.kepler()[i].toe);
+        EXPECT_EQ(d.ephemerides.kepler()[i].sqrt_a, before.ephemerides.kepler()[i].sqrt_a);
+      }
+      ASSERT_EQ(d.ephemerides.glonass().size(), before.ephemerides.glonass().size()) << rel;
+      for (std::size_t i = 0; i < d.ephemerides.glonass().size(); ++i) {
+        EXPECT_EQ(d.ephemerides.glonass()[i].sat, before.ephemerides.glonass()[i].sat);
+        EXPECT_EQ(d.ephemerides.glonass()[i].toe, before.ephemerides.glonass()[i].toe);
+      }
+    }
+    EXPECT_GT(cuts, 10u) << rel;
+    // Only the line terminator removed: the record is complete and kept.
+    const auto no_newline = parse_rinex_nav(text.substr(0, text.size() - 1), rel);
+    EXPECT_EQ(no_newline.total_records(), full.total_records()) << rel;
+    EXPECT_FALSE(no_newline.truncation.has_value()) << rel;
+  }
+}
+
+// A nav file cut inside its header: an error saying so (not a file without ephemerides).
+TEST(RinexNav, FileCutInsideItsHeaderSaysSo) {
+  for (const char* rel : kNavFiles) {
+    const std::string text = read_file(data_path(rel));
+    const std::size_t eoh = text.find("END OF HEADER");
+    ASSERT_NE(eoh, std::string::npos);
+    for (std::size_t p : {std::size_t{90}, eoh / 2, eoh - 61, eoh + 5}) {
+      try {
+        (void)parse_rinex_nav(text.substr(0, p), rel);
+        ADD_FAILURE() << rel << " cut at " << p << ": no error";
+      } catch (const canyon::ParseError& e) {
+        EXPECT_EQ(e.field(), "END OF HEADER") << e.what();
+        EXPECT_NE(std::string(e.what()).find("file ends inside the header (no END OF HEADER)"), std::string::npos) << e.what();
+        EXPECT_EQ(e.file(), rel);
+      }
+    }
+  }
+}
+
+// Non-finite ephemeris values ("nan", "inf", an overflowing exponent) are a ParseError naming the
+// file, the line, the field and the satellite, like an impossible sqrt(A): they must not reach the
+// orbit arithmetic (sqrt(A) = NaN) or the measurement model (TGD = NaN).
+TEST(RinexNav, NonFiniteEphemerisValuesNameFileLineSatelliteAndField) {
+  struct Case {
+    const char* value;   // text replaced (19 columns)
+    const char* with;
+    std::size_t line;
+    const char* field;
+  };
+  const Case cases[] = {
+      {" 5.153655818939e+03", "                nan", 5, "sqrt(A)"},
+      {" 5.153655818939e+03", "                NaN", 5, "sqrt(A)"},
+      {" 4.656612873077e-09", "                nan", 9, "TGD/BGD"},
+      {" 4.656612873077e-09", "               -inf", 9, "TGD/BGD"},
+      {" 2.030883915722e-04", " 2.030883915722D+99", 3, ""},  // finite: accepted
+      {" 2.030883915722e-04", " 2.03088391572e+999", 3, "af0"},
+      {" 2.407791404577e+00", "           infinity", 4, "M0"},
+  };
+  for (const Case& c : cases) {
+    std::string text = kGoodV3;
+    const std::size_t at = text.find(c.value);
+    ASSERT_NE(at, std::string::npos) << c.value;
+    text.replace(at, 19, c.with);
+    if (*c.field == 0) {
+      EXPECT_NO_THROW((void)parse_rinex_nav(text, "nan.rnx")) << c.with;
+      continue;
+    }
+    try {
+      (void)parse_rinex_nav(text, "nan.rnx");
+      ADD_FAILURE() << c.with << ": no error";
+    } catch (const canyon::ParseError& e) {
+      EXPECT_EQ(e.file(), "nan.rnx");
+      EXPECT_EQ(e.line(), c.line) << e.what();
+      EXPECT_EQ(e.field(), c.field) << e.what();
+      EXPECT_NE(std::string(e.what()).find("value of G01 is not finite"), std::string::npos) << e.what();
+    }
+  }
+  // In a header coefficient: named too.
+  std::string h = "     3.04           N: GNSS NAV DATA    M: MIXED            RINEX VERSION / TYPE\n"
+                  "GPSA   nan         2.2352E-08 -5.9605E-08 -1.1921E-07       IONOSPHERIC CORR\n"
+                  "                                                            END OF HEADER\n";
+  try {
+    (void)parse_rinex_nav(h, "iono.rnx");
+    ADD_FAILURE() << "no error";
+  } catch (const canyon::ParseError& e) {
+    EXPECT_EQ(e.line(), 2u);
+    EXPECT_EQ(e.field(), "IONOSPHERIC CORR");
+  }
 }

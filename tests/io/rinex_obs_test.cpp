@@ -418,8 +418,10 @@ TEST(RinexObs, MalformedInputNamesFileLineAndField) {
   };
   // Bad number in a value: names the observation code and satellite.
   expect_error(h + "> 2020 01 01 00 00  0.0000000  0  1\nG01  2000x000.123\n", hl + 2, "C1C of G01");
-  // Truncated: epoch announces 2 satellites, file ends after 1.
-  expect_error(h + "> 2020 01 01 00 00  0.0000000  0  2\nG01  20000000.123\n", hl + 1, "satellite records");
+  // Epoch announces 2 satellites, the next epoch follows after 1 (the end of the file, where this is
+  // a cut and not an error, is tested in rinex_obs_cut_test.cpp).
+  expect_error(h + "> 2020 01 01 00 00  0.0000000  0  2\nG01  20000000.123\n> 2020 01 01 00 00  1.0000000  0  1\nG01  20000000.123\n",
+               hl + 3, "satellite records");
   // Next epoch starts too early.
   expect_error(h + "> 2020 01 01 00 00  0.0000000  0  2\nG01  20000000.123\n> 2020 01 01 00 00  1.0000000  0  1\n",
                hl + 3, "satellite records");

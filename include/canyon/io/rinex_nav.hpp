@@ -24,6 +24,7 @@
 #include "canyon/gnss/kepler_ephemeris.hpp"
 #include "canyon/gnss/satellite.hpp"
 #include "canyon/gnss/time.hpp"
+#include "canyon/io/read_report.hpp"
 #include "canyon/io/text_file.hpp"
 #include "canyon/util/error.hpp"
 
@@ -54,6 +55,9 @@ struct RinexNavData {
   std::array<std::size_t, gnss::kNumSystems> skipped{};  ///< records of a known but unsupported system (SBAS)
   std::size_t skipped_unknown_system = 0;                ///< records whose system letter is unknown
   std::size_t skipped_invalid_satellite = 0;             ///< satellite number out of range
+  /// Set when the file ends inside its last record (fewer orbit lines than the record has, or a last
+  /// line cut inside a value): that record is dropped, every record before it kept.
+  std::optional<Truncation> truncation;
 
   std::size_t record_count(gnss::System s) const noexcept { return records[static_cast<int>(s)]; }
   std::size_t total_records() const noexcept {
@@ -72,6 +76,7 @@ struct RinexNavData {
     }
     skipped_unknown_system += o.skipped_unknown_system;
     skipped_invalid_satellite += o.skipped_invalid_satellite;
+    if (!truncation) truncation = o.truncation;
     if (!header.gps_iono.valid()) header.gps_iono = o.header.gps_iono;
     if (!header.bds_iono.valid()) header.bds_iono = o.header.bds_iono;
     if (!header.qzss_iono.valid()) header.qzss_iono = o.header.qzss_iono;
@@ -81,11 +86,34 @@ struct RinexNavData {
   }
 };
 
+/// One line: "records G 120, R 45; skipped SBAS 3" plus "; last record dropped (file cut at line N)".
+inline std::string summary(const RinexNavData& d) {
+  std::string s = "records";
+  bool first = true;
+  for (int i = 0; i < gnss::kNumSystems; ++i) {
+    if (!d.records[static_cast<std::size_t>(i)]) continue;
+    s += std::string(first ? " " : ", ") + gnss::system_char(static_cast<gnss::System>(i)) + " " +
+         std::to_string(d.records[static_cast<std::size_t>(i)]);
+    first = false;
+  }
+  if (first) s += " 0";
+  for (int i = 0; i < gnss::kNumSystems; ++i)
+    if (d.skipped[static_cast<std::size_t>(i)])
+      s += std::string("; skipped ") + gnss::system_char(static_cast<gnss::System>(i)) + " " +
+           std::to_string(d.skipped[static_cast<std::size_t>(i)]);
+  if (d.skipped_unknown_system) s += "; skipped unknown system " + std::to_string(d.skipped_unknown_system);
+  if (d.skipped_invalid_satellite) s += "; skipped invalid satellite " + std::to_string(d.skipped_invalid_satellite);
+  if (d.truncation) s += "; last record dropped (file cut at line " + std::to_string(d.truncation->line) + ")";
+  return s;
+}
+
 namespace detail {
 
-/// A fixed-column RINEX number: 'D'/'d' exponents accepted, blank -> 0 (unknown per RINEX).
+/// A fixed-column RINEX number: 'D'/'d' exponents accepted, blank -> 0 (unknown per RINEX). A value
+/// that is not finite ("nan", "inf", an exponent out of range) is a ParseError too, naming `sat` when
+/// the value belongs to a satellite's record.
 inline double rinex_number(std::string_view line, std::size_t pos, std::size_t len, const std::string& file,
-                           std::size_t line_no, const char* field) {
+                           std::size_t line_no, const char* field, const gnss::SatId* sat = nullptr) {
   std::string_view s = trim(column_slice(line, pos, len));
   if (s.empty()) return 0.0;
   char buf[48];
@@ -96,6 +124,9 @@ inline double rinex_number(std::string_view line, std::size_t pos, std::size_t l
     // "-.123D-05" style (no leading digit) is valid Fortran; from_chars handles ".5" but not "+.5".
     throw ParseError(file, line_no, field, "not a number: '" + std::string(s) + "'");
   }
+  if (!std::isfinite(v))
+    throw ParseError(file, line_no, field,
+                     (sat ? "value of " + sat->to_string() + " " : std::string("value ")) + "is not finite: '" + std::string(s) + "'");
   return v;
 }
 
@@ -152,7 +183,7 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
   RinexNavHeader& h = out.header;
   LineReader reader(text);
   TextLine line;
-  bool have_version = false;
+  bool have_version = false, end_of_header = false;
   // ---- header ----
   while (reader.next(line)) {
     const std::string_view l = line.text;
@@ -213,10 +244,14 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
     } else if (label == "LEAP SECONDS") {
       h.leap_seconds = detail::rinex_int(l, 0, 6, name, line.number, "LEAP SECONDS");
     } else if (label == "END OF HEADER") {
+      end_of_header = true;
       break;
     }
   }
   if (!have_version) throw ParseError(name, 1, "RINEX VERSION / TYPE", "missing header line");
+  if (!end_of_header)
+    throw ParseError(name, std::max<std::size_t>(reader.line_number(), 1), "END OF HEADER",
+                     "file ends inside the header (no END OF HEADER)");
   const bool v3 = h.version >= 3.0;
   const std::size_t first_col = v3 ? 23 : 22;  // first value on the epoch line
   const std::size_t cont_col = v3 ? 4 : 3;     // first value on a continuation line
@@ -228,6 +263,7 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
   };
 
   // ---- records ----
+  const bool terminated = ends_with_line_terminator(text);
   TextLine first;
   bool pending = reader.next(first);
   while (pending) {
@@ -252,166 +288,204 @@ inline RinexNavData parse_rinex_nav(std::string_view text, const std::string& na
     }
     const std::string_view l0 = rec.lines[0].text;
     const std::size_t n0 = rec.lines[0].number;
-    // System and satellite number.
-    System sys;
-    int prn = 0;
-    if (v3) {
-      const auto s = system_from_char(l0[0]);
-      if (!s) {
-        ++out.skipped_unknown_system;
+    // The file's last record may be cut: fewer orbit lines than a complete record has, or a last
+    // line without terminator that ends inside a value (values are 19 columns wide). Such a record
+    // is dropped and reported; an incomplete record before the end of the file stays an error.
+    const bool last_record = !pending;
+    const TextLine& last_line = rec.lines[rec.count - 1];
+    const bool last_line_cut_possible = last_record && !terminated && last_line.number == reader.line_number();
+    auto drop_last_record = [&](const std::string& what) {
+      out.truncation = make_truncation(name, n0,
+                                       "file ends inside the record at line " + std::to_string(n0) + " (" +
+                                           std::string(trim(column_slice(l0, 0, v3 ? 23 : 22))) + "): " + what +
+                                           "; that record dropped");
+    };
+    if (last_line_cut_possible) {
+      std::size_t n = last_line.text.size();
+      while (n > 0 && last_line.text[n - 1] == ' ') --n;
+      const std::size_t col0 = rec.count == 1 ? first_col : cont_col;
+      if (n <= col0 || (n - col0) % 19 != 0) {
+        drop_last_record("its last line " + std::to_string(last_line.number) + " is cut short");
+        break;
+      }
+    }
+    try {
+      // System and satellite number.
+      System sys;
+      int prn = 0;
+      if (v3) {
+        const auto s = system_from_char(l0[0]);
+        if (!s) {
+          ++out.skipped_unknown_system;
+          continue;
+        }
+        sys = *s;
+        prn = detail::rinex_int(l0, 1, 2, name, n0, "satellite number");
+      } else {
+        sys = h.system == 'R' ? System::GLONASS : (h.system == 'S' ? System::SBAS : (h.system == 'E' ? System::Galileo : System::GPS));
+        prn = detail::rinex_int(l0, 0, 2, name, n0, "PRN");
+      }
+      if (sys == System::SBAS) {
+        ++out.skipped[static_cast<int>(sys)];
         continue;
       }
-      sys = *s;
-      prn = detail::rinex_int(l0, 1, 2, name, n0, "satellite number");
-    } else {
-      sys = h.system == 'R' ? System::GLONASS : (h.system == 'S' ? System::SBAS : (h.system == 'E' ? System::Galileo : System::GPS));
-      prn = detail::rinex_int(l0, 0, 2, name, n0, "PRN");
-    }
-    if (sys == System::SBAS) {
-      ++out.skipped[static_cast<int>(sys)];
-      continue;
-    }
-    const auto sat = sat_from_svid(sys, prn);
-    if (!sat) {
-      ++out.skipped_invalid_satellite;
-      continue;
-    }
-    // Epoch (toc / toe of GLONASS).
-    int year, mon, day, hour, min;
-    double sec;
-    if (v3) {
-      year = detail::rinex_int(l0, 4, 4, name, n0, "epoch year");
-      mon = detail::rinex_int(l0, 9, 2, name, n0, "epoch month");
-      day = detail::rinex_int(l0, 12, 2, name, n0, "epoch day");
-      hour = detail::rinex_int(l0, 15, 2, name, n0, "epoch hour");
-      min = detail::rinex_int(l0, 18, 2, name, n0, "epoch minute");
-      sec = detail::rinex_number(l0, 21, 2, name, n0, "epoch second");
-    } else {
-      year = detail::rinex_int(l0, 3, 2, name, n0, "epoch year");
-      year += year < 80 ? 2000 : 1900;
-      mon = detail::rinex_int(l0, 6, 2, name, n0, "epoch month");
-      day = detail::rinex_int(l0, 9, 2, name, n0, "epoch day");
-      hour = detail::rinex_int(l0, 12, 2, name, n0, "epoch hour");
-      min = detail::rinex_int(l0, 15, 2, name, n0, "epoch minute");
-      sec = detail::rinex_number(l0, 17, 5, name, n0, "epoch second");
-    }
-    if (mon < 1 || mon > 12 || day < 1 || day > 31 || hour < 0 || hour > 24 || min < 0 || min > 59 ||
-        !(sec >= 0.0 && sec < 61.0)) {
-      throw ParseError(name, n0, "epoch", "invalid date");
-    }
-    // All values, in order, with their line numbers.
-    const bool glo = sys == System::GLONASS;
-    double v[40] = {};
-    std::size_t vline[40] = {};
-    std::size_t nv = 0;
-    auto field_name = [&](std::size_t i) { return glo ? detail::glonass_field_name(i) : detail::kepler_field_name(i); };
-    for (int k = 0; k < 3; ++k, ++nv) {
-      v[nv] = detail::rinex_number(l0, first_col + 19 * k, 19, name, n0, field_name(nv));
-      vline[nv] = n0;
-    }
-    for (std::size_t li = 1; li < rec.count; ++li) {
-      for (int k = 0; k < 4 && nv < 40; ++k, ++nv) {
-        v[nv] = detail::rinex_number(rec.lines[li].text, cont_col + 19 * k, 19, name, rec.lines[li].number, field_name(nv));
-        vline[nv] = rec.lines[li].number;
+      const auto sat = sat_from_svid(sys, prn);
+      if (!sat) {
+        ++out.skipped_invalid_satellite;
+        continue;
       }
-    }
-    // Values used as integers (IODE, week, health, ...) or as times must be in range: a cast of an
-    // out-of-range double is undefined behaviour, a non-finite time cannot be placed.
-    auto int_value = [&](std::size_t i) {
-      if (!(std::fabs(v[i]) < 2147483647.0))
-        throw ParseError(name, vline[i] > 0 ? vline[i] : n0, field_name(i), "integer value out of range: " + std::to_string(v[i]));
-      return static_cast<int>(v[i]);
-    };
-    auto time_value = [&](std::size_t i) {
-      if (!(std::fabs(v[i]) < 1.0e7))
-        throw ParseError(name, vline[i] > 0 ? vline[i] : n0, field_name(i), "time of week/day out of range: " + std::to_string(v[i]));
-      return v[i];
-    };
-    const std::size_t orbit_lines = rec.count - 1;
-    if (glo) {
-      if (orbit_lines < 3) throw ParseError(name, n0, "record", "GLONASS record needs 3 orbit lines, found " + std::to_string(orbit_lines));
-      GlonassEphemeris e;
+      // Epoch (toc / toe of GLONASS).
+      int year, mon, day, hour, min;
+      double sec;
+      if (v3) {
+        year = detail::rinex_int(l0, 4, 4, name, n0, "epoch year");
+        mon = detail::rinex_int(l0, 9, 2, name, n0, "epoch month");
+        day = detail::rinex_int(l0, 12, 2, name, n0, "epoch day");
+        hour = detail::rinex_int(l0, 15, 2, name, n0, "epoch hour");
+        min = detail::rinex_int(l0, 18, 2, name, n0, "epoch minute");
+        sec = detail::rinex_number(l0, 21, 2, name, n0, "epoch second");
+      } else {
+        year = detail::rinex_int(l0, 3, 2, name, n0, "epoch year");
+        year += year < 80 ? 2000 : 1900;
+        mon = detail::rinex_int(l0, 6, 2, name, n0, "epoch month");
+        day = detail::rinex_int(l0, 9, 2, name, n0, "epoch day");
+        hour = detail::rinex_int(l0, 12, 2, name, n0, "epoch hour");
+        min = detail::rinex_int(l0, 15, 2, name, n0, "epoch minute");
+        sec = detail::rinex_number(l0, 17, 5, name, n0, "epoch second");
+      }
+      if (mon < 1 || mon > 12 || day < 1 || day > 31 || hour < 0 || hour > 24 || min < 0 || min > 59 ||
+          !(sec >= 0.0 && sec < 61.0)) {
+        throw ParseError(name, n0, "epoch", "invalid date");
+      }
+      // All values, in order, with their line numbers.
+      const bool glo = sys == System::GLONASS;
+      double v[40] = {};
+      std::size_t vline[40] = {};
+      std::size_t nv = 0;
+      auto field_name = [&](std::size_t i) { return glo ? detail::glonass_field_name(i) : detail::kepler_field_name(i); };
+      for (int k = 0; k < 3; ++k, ++nv) {
+        v[nv] = detail::rinex_number(l0, first_col + 19 * k, 19, name, n0, field_name(nv), &*sat);
+        vline[nv] = n0;
+      }
+      for (std::size_t li = 1; li < rec.count; ++li) {
+        for (int k = 0; k < 4 && nv < 40; ++k, ++nv) {
+          v[nv] = detail::rinex_number(rec.lines[li].text, cont_col + 19 * k, 19, name, rec.lines[li].number, field_name(nv),
+                                       &*sat);
+          vline[nv] = rec.lines[li].number;
+        }
+      }
+      // Values used as integers (IODE, week, health, ...) or as times must be in range: a cast of an
+      // out-of-range double is undefined behaviour, a non-finite time cannot be placed.
+      auto int_value = [&](std::size_t i) {
+        if (!(std::fabs(v[i]) < 2147483647.0))
+          throw ParseError(name, vline[i] > 0 ? vline[i] : n0, field_name(i), "integer value out of range: " + std::to_string(v[i]));
+        return static_cast<int>(v[i]);
+      };
+      auto time_value = [&](std::size_t i) {
+        if (!(std::fabs(v[i]) < 1.0e7))
+          throw ParseError(name, vline[i] > 0 ? vline[i] : n0, field_name(i), "time of week/day out of range: " + std::to_string(v[i]));
+        return v[i];
+      };
+      const std::size_t orbit_lines = rec.count - 1;
+      if (glo) {
+        if (last_record && orbit_lines < 3) {
+          drop_last_record(std::to_string(orbit_lines) + " of 3 orbit lines");
+          break;
+        }
+        if (orbit_lines < 3) throw ParseError(name, n0, "record", "GLONASS record needs 3 orbit lines, found " + std::to_string(orbit_lines));
+        GlonassEphemeris e;
+        e.sat = *sat;
+        e.toe = GpsTime::from_calendar(year, mon, day, hour, min, sec, TimeScale::UTC);
+        e.tau_n_s = -v[0];
+        e.gamma_n = v[1];
+        // Message frame time: seconds of the UTC day (v2) or UTC week (v3); anchor on toe's UTC day.
+        {
+          const double tk_day = std::fmod(time_value(2), 86400.0);
+          const GpsTime day0 = GpsTime::from_calendar(year, mon, day, 0, 0, 0.0, TimeScale::UTC);
+          GpsTime tof = day0 + tk_day;
+          if (tof - e.toe > 43200.0) tof -= 86400.0;
+          if (tof - e.toe < -43200.0) tof += 86400.0;
+          e.tof = tof;
+        }
+        e.position_m = Eigen::Vector3d(v[3], v[7], v[11]) * 1e3;
+        e.velocity_mps = Eigen::Vector3d(v[4], v[8], v[12]) * 1e3;
+        e.acceleration_mps2 = Eigen::Vector3d(v[5], v[9], v[13]) * 1e3;
+        e.health = int_value(6);
+        (void)int_value(10);  // range check before the rounding cast
+        e.frequency_channel = static_cast<int>(std::lround(v[10]));
+        e.age_days = int_value(14);
+        if (orbit_lines >= 4 && v3) e.dtau_s = v[16];
+        if (e.frequency_channel < -7 || e.frequency_channel > 13) {
+          throw ParseError(name, rec.lines[2].number, "frequency number", "out of range: " + std::to_string(e.frequency_channel));
+        }
+        out.ephemerides.add(e);
+        ++out.records[static_cast<int>(sys)];
+        continue;
+      }
+      if (last_record && orbit_lines < 7) {
+        drop_last_record(std::to_string(orbit_lines) + " of 7 orbit lines");
+        break;
+      }
+      if (orbit_lines < 6) {
+        throw ParseError(name, n0, "record", "broadcast orbit record needs at least 6 orbit lines, found " + std::to_string(orbit_lines));
+      }
+      KeplerEphemeris e;
       e.sat = *sat;
-      e.toe = GpsTime::from_calendar(year, mon, day, hour, min, sec, TimeScale::UTC);
-      e.tau_n_s = -v[0];
-      e.gamma_n = v[1];
-      // Message frame time: seconds of the UTC day (v2) or UTC week (v3); anchor on toe's UTC day.
-      {
-        const double tk_day = std::fmod(time_value(2), 86400.0);
-        const GpsTime day0 = GpsTime::from_calendar(year, mon, day, 0, 0, 0.0, TimeScale::UTC);
-        GpsTime tof = day0 + tk_day;
-        if (tof - e.toe > 43200.0) tof -= 86400.0;
-        if (tof - e.toe < -43200.0) tof += 86400.0;
-        e.tof = tof;
+      const bool bds = sys == System::BeiDou;
+      // BDT weeks start 14 s after GPS weeks (the 1356-week offset does not matter modulo a week).
+      const std::int64_t week_start_offset_s = bds ? kGpsMinusBdtS : 0;
+      e.toc = GpsTime::from_calendar(year, mon, day, hour, min, sec, bds ? TimeScale::BDT : TimeScale::GPST);
+      e.af0_s = v[0];
+      e.af1_sps = v[1];
+      e.af2_sps2 = v[2];
+      e.iode = int_value(3);
+      e.crs_m = v[4];
+      e.delta_n_radps = v[5];
+      e.m0_rad = v[6];
+      e.cuc_rad = v[7];
+      e.e = v[8];
+      e.cus_rad = v[9];
+      e.sqrt_a = v[10];
+      e.toe_sow = time_value(11);
+      e.cic_rad = v[12];
+      e.omega0_rad = v[13];
+      e.cis_rad = v[14];
+      e.i0_rad = v[15];
+      e.crc_m = v[16];
+      e.omega_rad = v[17];
+      e.omega_dot_radps = v[18];
+      e.idot_radps = v[19];
+      e.week = int_value(21);
+      e.ura_m = v[23];
+      e.health = int_value(24);
+      e.tgd_s[0] = v[25];
+      if (sys == System::Galileo) {
+        e.data_source = static_cast<std::uint32_t>(int_value(20));
+        e.tgd_s[1] = v[26];
+      } else if (bds) {
+        e.tgd_s[1] = v[26];
+        e.iodc = int_value(28);  // AODC
+      } else {
+        e.iodc = int_value(26);
+        if (sys == System::GPS || sys == System::QZSS) e.fit_interval_h = v[28];
       }
-      e.position_m = Eigen::Vector3d(v[3], v[7], v[11]) * 1e3;
-      e.velocity_mps = Eigen::Vector3d(v[4], v[8], v[12]) * 1e3;
-      e.acceleration_mps2 = Eigen::Vector3d(v[5], v[9], v[13]) * 1e3;
-      e.health = int_value(6);
-      (void)int_value(10);  // range check before the rounding cast
-      e.frequency_channel = static_cast<int>(std::lround(v[10]));
-      e.age_days = int_value(14);
-      if (orbit_lines >= 4 && v3) e.dtau_s = v[16];
-      if (e.frequency_channel < -7 || e.frequency_channel > 13) {
-        throw ParseError(name, rec.lines[2].number, "frequency number", "out of range: " + std::to_string(e.frequency_channel));
+      if (e.sqrt_a < 1000.0 || e.e < 0.0 || e.e >= 1.0) {
+        throw ParseError(name, rec.lines[2].number, "sqrt(A)/e",
+                         "implausible orbit of " + sat->to_string() + " (sqrt(A) = " + std::to_string(e.sqrt_a) + ")");
+      }
+      // toe from its seconds of week, in the week nearest toc (robust to week-number conventions).
+      e.toe = detail::nearest_week_time(e.toc, e.toe_sow, week_start_offset_s);
+      if (orbit_lines >= 7 && std::fabs(v[27]) < 1e8) {
+        e.ttr = detail::nearest_week_time(e.toc, v[27], week_start_offset_s);
       }
       out.ephemerides.add(e);
       ++out.records[static_cast<int>(sys)];
-      continue;
+    } catch (const ParseError& e) {
+      if (!(last_line_cut_possible && e.line() == last_line.number)) throw;
+      drop_last_record("its last line " + std::to_string(last_line.number) + " is cut short (" +
+                         without_location(e.what(), name, e.line()) + ")");
+      break;
     }
-    if (orbit_lines < 6) {
-      throw ParseError(name, n0, "record", "broadcast orbit record needs at least 6 orbit lines, found " + std::to_string(orbit_lines));
-    }
-    KeplerEphemeris e;
-    e.sat = *sat;
-    const bool bds = sys == System::BeiDou;
-    // BDT weeks start 14 s after GPS weeks (the 1356-week offset does not matter modulo a week).
-    const std::int64_t week_start_offset_s = bds ? kGpsMinusBdtS : 0;
-    e.toc = GpsTime::from_calendar(year, mon, day, hour, min, sec, bds ? TimeScale::BDT : TimeScale::GPST);
-    e.af0_s = v[0];
-    e.af1_sps = v[1];
-    e.af2_sps2 = v[2];
-    e.iode = int_value(3);
-    e.crs_m = v[4];
-    e.delta_n_radps = v[5];
-    e.m0_rad = v[6];
-    e.cuc_rad = v[7];
-    e.e = v[8];
-    e.cus_rad = v[9];
-    e.sqrt_a = v[10];
-    e.toe_sow = time_value(11);
-    e.cic_rad = v[12];
-    e.omega0_rad = v[13];
-    e.cis_rad = v[14];
-    e.i0_rad = v[15];
-    e.crc_m = v[16];
-    e.omega_rad = v[17];
-    e.omega_dot_radps = v[18];
-    e.idot_radps = v[19];
-    e.week = int_value(21);
-    e.ura_m = v[23];
-    e.health = int_value(24);
-    e.tgd_s[0] = v[25];
-    if (sys == System::Galileo) {
-      e.data_source = static_cast<std::uint32_t>(int_value(20));
-      e.tgd_s[1] = v[26];
-    } else if (bds) {
-      e.tgd_s[1] = v[26];
-      e.iodc = int_value(28);  // AODC
-    } else {
-      e.iodc = int_value(26);
-      if (sys == System::GPS || sys == System::QZSS) e.fit_interval_h = v[28];
-    }
-    if (e.sqrt_a < 1000.0 || e.e < 0.0 || e.e >= 1.0) {
-      throw ParseError(name, rec.lines[2].number, "sqrt(A)/e", "implausible orbit (sqrt(A) = " + std::to_string(e.sqrt_a) + ")");
-    }
-    // toe from its seconds of week, in the week nearest toc (robust to week-number conventions).
-    e.toe = detail::nearest_week_time(e.toc, e.toe_sow, week_start_offset_s);
-    if (orbit_lines >= 7 && std::fabs(v[27]) < 1e8) {
-      e.ttr = detail::nearest_week_time(e.toc, v[27], week_start_offset_s);
-    }
-    out.ephemerides.add(e);
-    ++out.records[static_cast<int>(sys)];
   }
   out.ephemerides.build();
   return out;

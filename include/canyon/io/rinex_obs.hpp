@@ -26,6 +26,7 @@
 #include <canyon/gnss/observation.hpp>
 #include <canyon/gnss/satellite.hpp>
 #include <canyon/gnss/time.hpp>
+#include <canyon/io/read_report.hpp>
 #include <canyon/io/text_file.hpp>
 #include <canyon/util/error.hpp>
 
@@ -95,7 +96,34 @@ struct RinexObsCounts {
   std::size_t unsupported_values = 0;         ///< non-blank X/I (or unknown) observation values not stored
   std::size_t empty_satellite_records = 0;    ///< records with every value blank
   std::size_t unknown_header_labels = 0;      ///< header lines with labels this reader does not use
+  /// Values written as "nan"/"inf" (or overflowing) per observable kind; not stored (as if blank).
+  NonFiniteCount non_finite_pseudorange, non_finite_phase, non_finite_doppler, non_finite_cn0;
+  /// Set when the file ends inside its last epoch (or event): that epoch is dropped, every epoch
+  /// before it kept. A record malformed before the end of the file is still a ParseError.
+  std::optional<Truncation> truncation;
 };
+
+/// One line: "epochs 2880, measurements 74112, satellite records 30121" and every non-zero count of
+/// what was skipped, e.g. "; non-finite pseudoranges 3 (first at line 120)"; "; last epoch dropped
+/// (file cut at line 3385)" when the file was cut.
+inline std::string summary(const RinexObsCounts& n) {
+  std::string s = "epochs " + std::to_string(n.epochs) + ", measurements " + std::to_string(n.measurements) +
+                  ", satellite records " + std::to_string(n.satellite_records);
+  auto add = [&](std::size_t v, const char* label) {
+    if (v) s += std::string("; ") + label + " " + std::to_string(v);
+  };
+  add(n.skipped_unknown_system, "skipped records of unknown systems");
+  add(n.skipped_invalid_satellite, "skipped records of invalid satellites");
+  add(n.skipped_system_without_types, "skipped records of systems without observation types");
+  add(n.unsupported_values, "unsupported values");
+  add(n.empty_satellite_records, "empty satellite records");
+  n.non_finite_pseudorange.append_to(s, "non-finite pseudoranges");
+  n.non_finite_phase.append_to(s, "non-finite carrier phases");
+  n.non_finite_doppler.append_to(s, "non-finite Dopplers");
+  n.non_finite_cn0.append_to(s, "non-finite signal strengths");
+  if (n.truncation) s += "; last epoch dropped (file cut at line " + std::to_string(n.truncation->line) + ")";
+  return s;
+}
 
 /// A RINEX observation file read whole.
 struct RinexObsFile {
@@ -522,6 +550,15 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         ++N.unsupported_values;
         continue;
       }
+      if (!std::isfinite(v / L.type_scale[i])) {
+        switch (L.type_slot[i]) {
+          case 0: N.non_finite_pseudorange.add(lno); break;
+          case 1: N.non_finite_phase.add(lno); break;
+          case 2: N.non_finite_doppler.add(lno); break;
+          default: N.non_finite_cn0.add(lno); break;
+        }
+        continue;
+      }
       vals[i] = v / L.type_scale[i];
       llis[i] = lli;
       ssis[i] = ssi;
@@ -562,10 +599,49 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
   };
 
   std::vector<std::string_view> obs_lines;
+  // The file ends inside the current epoch or event (thrown by the body, caught below).
+  struct CutShort {
+    std::string what;
+  };
+  const bool terminated = ends_with_line_terminator(text);
+  // A line is cut short if it is the file's last, has no terminator and ends inside a field:
+  // observation values are 16 columns (F14.3, LLI, SSI) after the satellite (RINEX 3: 3 columns).
+  auto rtrimmed_size = [](std::string_view t) {
+    std::size_t n = t.size();
+    while (n > 0 && (t[n - 1] == ' ' || t[n - 1] == '\r')) --n;
+    return n;
+  };
+  auto is_cut_line = [&](std::size_t number) {
+    return !terminated && number == lines.line_number() && lines.position() >= lines.text().size();
+  };
+  auto record_line_cut_short = [&](std::string_view t) {
+    const std::size_t n = rtrimmed_size(t), off = v3 ? 3 : 0;
+    if (n <= off) return true;
+    const std::size_t r = (n - off) % 16;
+    return !(r == 0 || r == 14 || r == 15);
+  };
   while (lines.next(ln)) {
     std::string_view l = ln.text;
     if (is_blank(l)) continue;  // tolerated (some writers end with blank lines)
     const std::size_t eline = ln.number;
+    // Everything this epoch adds is undone if the file ends inside it.
+    const std::size_t epochs_before = out.log.epochs.size(), signals_before = out.log.signals.size(),
+                      events_before = out.log.events.size();
+    const RinexObsCounts counts_before = N;
+    const std::string_view epoch_time_text = trim(v3 ? column_slice(l, 2, 27) : column_slice(l, 0, 26));
+    bool is_event = false;
+    bool last_is_record = false;  // the last line read is an observation record line
+    auto drop_epoch = [&](const std::string& what) {
+      out.log.epochs.resize(epochs_before);
+      out.log.signals.resize(signals_before);
+      out.log.events.resize(events_before);
+      N = counts_before;
+      N.truncation = make_truncation(
+          name, eline,
+          std::string("file ends inside the ") + (is_event ? "event" : "epoch") + " at line " + std::to_string(eline) +
+              " (" + std::string(epoch_time_text) + "): " + what + "; that " + (is_event ? "event" : "epoch") + " dropped");
+    };
+    try {
     int flag = 0, nsat = 0;
     std::optional<GpsTime> t;
     double clk = std::numeric_limits<double>::quiet_NaN();
@@ -610,6 +686,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
     ++N.epoch_flags[flag];
 
     if (flag >= 2 && flag <= 5) {
+      is_event = true;
       // Event: nsat special records follow.
       gnss::ObsEvent ev;
       ev.time = t;
@@ -617,7 +694,8 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       ev.source_line = eline;
       bool header_changed = false;
       for (int i = 0; i < nsat; ++i) {
-        if (!lines.next(ln)) fail(eline, "event records", "file ends inside an event's " + std::to_string(nsat) + " records");
+        if (!lines.next(ln))
+          throw CutShort{std::to_string(i) + " of " + std::to_string(nsat) + " event records"};
         ev.records.emplace_back(ln.text);
         if (flag == 4 || flag == 3) {
           const std::string_view label = trim(column_slice(ln.text, 60, 20));
@@ -640,7 +718,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
       std::string_view cur = l;
       for (int i = 0; i < nsat; ++i) {
         if (i > 0 && i % 12 == 0) {
-          if (!lines.next(ln)) fail(eline, "satellite list", "file ends inside the satellite list");
+          if (!lines.next(ln)) throw CutShort{"the satellite list ends after " + std::to_string(i) + " of " + std::to_string(nsat) + " satellites"};
           cur = ln.text;
         }
         std::string_view s = column_slice(cur, 32 + 3 * (i % 12), 3);
@@ -650,6 +728,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
     }
 
     if (flag == 6) {
+      is_event = true;
       // Cycle-slip records: same layout as observations; kept verbatim, not used as measurements.
       gnss::ObsEvent ev;
       ev.time = t;
@@ -664,7 +743,7 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
           nl = static_cast<int>(std::max<std::size_t>(1, (nt + 4) / 5));
         }
         for (int k = 0; k < nl; ++k) {
-          if (!lines.next(ln)) fail(eline, "cycle slip records", "file ends inside a flag-6 epoch");
+          if (!lines.next(ln)) throw CutShort{std::to_string(i) + " of " + std::to_string(nsat) + " cycle-slip records"};
           ev.records.emplace_back(ln.text);
         }
       }
@@ -682,11 +761,11 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
     for (int i = 0; i < nsat; ++i) {
       obs_lines.clear();
       if (v3) {
-        if (!lines.next(ln))
-          fail(eline, "satellite records", "file ends after " + std::to_string(i) + " of " + std::to_string(nsat) + " satellite records");
+        if (!lines.next(ln)) throw CutShort{std::to_string(i) + " of " + std::to_string(nsat) + " satellite records"};
         if (!ln.text.empty() && ln.text[0] == '>')
           fail(ln.number, "satellite records", "epoch announced " + std::to_string(nsat) + " satellites, found " + std::to_string(i));
         obs_lines.push_back(ln.text);
+        last_is_record = true;
         emit_satellite(column_slice(ln.text, 0, 3), ln.number, obs_lines);
       } else {
         const std::size_t nt = H.rinex2_obs_types.size();
@@ -694,12 +773,31 @@ inline RinexObsFile parse_rinex_obs(std::string_view text, const std::string& na
         std::size_t first_line = 0;
         for (int k = 0; k < nl; ++k) {
           if (!lines.next(ln))
-            fail(eline, "observation records", "file ends inside the records of " + std::string(satlist[i]));
+            throw CutShort{std::to_string(i) + " of " + std::to_string(nsat) + " satellite records (" + std::string(trim(satlist[i])) +
+                           ": " + std::to_string(k) + " of " + std::to_string(nl) + " lines)"};
           if (k == 0) first_line = ln.number;
           obs_lines.push_back(ln.text);
+          last_is_record = true;
         }
         emit_satellite(satlist[i], first_line, obs_lines);
       }
+    }
+      // A last line without terminator that ends inside a value (or an epoch line cut before its
+      // satellite count) is a cut, not a short record: its values would be wrong.
+      if (is_cut_line(ln.number)) {
+        if (last_is_record && record_line_cut_short(ln.text))
+          throw CutShort{"its last line " + std::to_string(ln.number) + " is cut short"};
+        if (!last_is_record && !is_event && rtrimmed_size(ln.text) < (v3 ? 35u : 32u))
+          throw CutShort{"the epoch line is cut short"};
+      }
+    } catch (const CutShort& c) {
+      drop_epoch(c.what);
+      break;
+    } catch (const ParseError& e) {
+      if (!is_cut_line(e.line())) throw;
+      drop_epoch("its last line " + std::to_string(e.line()) + " is cut short (" +
+                 without_location(e.what(), name, e.line()) + ")");
+      break;
     }
   }
   return out;
