@@ -37,11 +37,16 @@
 ///
 /// Bad input (unknown record type, a field that is not a number, a wrong field count, an unknown
 /// system, an invalid satellite number, a non-finite or non-positive variance, time going backwards)
-/// is a ParseError naming file, line and field.
+/// is a ParseError naming file, line and field. A pseudorange3 record whose pseudorange, elevation or
+/// C/N0 is written "nan"/"inf" is not stored and is counted per field in `SmartLocInput::report`
+/// (with the first line). A file whose last line has no terminator and is cut short (or does not
+/// parse) was cut while being written: that record and the other pseudorange3 records of its epoch
+/// are dropped and reported in `report.truncation`; every epoch before it is kept.
 
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,6 +56,7 @@
 #include "canyon/gnss/satellite.hpp"
 #include "canyon/gnss/spp.hpp"
 #include "canyon/gnss/time.hpp"
+#include "canyon/io/read_report.hpp"
 #include "canyon/io/text_file.hpp"
 #include "canyon/io/truth.hpp"
 #include "canyon/util/error.hpp"
@@ -84,12 +90,40 @@ struct SmartLocEpoch {
   std::size_t line = 0;  ///< line of its first record
 };
 
+/// What the reader skipped: nothing is dropped without being counted here.
+struct SmartLocReport {
+  std::size_t pseudorange_records = 0;  ///< pseudorange3 lines read (stored or skipped)
+  std::size_t odometry_records = 0;     ///< odom3 lines read
+  /// pseudorange3 records not stored because a value is not finite, per field (a record with two
+  /// such fields is counted in both).
+  NonFiniteCount non_finite_pseudorange, non_finite_elevation, non_finite_cn0;
+  std::size_t skipped_non_finite_records = 0;  ///< pseudorange3 records not stored for that reason
+  /// Set when the file was cut inside its last line: the records dropped.
+  std::optional<Truncation> truncation;
+};
+
+/// One line: "pseudorange3 10480 (stored 10478), odom3 1500; non-finite pseudoranges 2 (first at
+/// line 20)" plus "; last epoch's pseudoranges dropped (file cut at line N)" when it was cut.
+inline std::string summary(const SmartLocReport& r, std::size_t stored_pseudoranges) {
+  std::string s = "pseudorange3 " + std::to_string(r.pseudorange_records) + " (stored " + std::to_string(stored_pseudoranges) +
+                  "), odom3 " + std::to_string(r.odometry_records);
+  r.non_finite_pseudorange.append_to(s, "non-finite pseudoranges");
+  r.non_finite_elevation.append_to(s, "non-finite elevations");
+  r.non_finite_cn0.append_to(s, "non-finite C/N0");
+  if (r.truncation) s += "; last record dropped (file cut at line " + std::to_string(r.truncation->line) + ")";
+  return s;
+}
+
 struct SmartLocInput {
   std::string source;
   std::vector<SmartLocEpoch> epochs;
   std::vector<SmartLocPseudorange> pseudoranges;
   std::vector<SmartLocOdometry> odometry;
+  SmartLocReport report;
 };
+
+/// summary(report) with the number of pseudoranges stored.
+inline std::string summary(const SmartLocInput& in) { return summary(in.report, in.pseudoranges.size()); }
 
 namespace detail_smartloc {
 
@@ -112,6 +146,16 @@ inline double number(std::string_view tok, const std::string& file, std::size_t 
   double v = 0;
   if (!parse_double(tok, v) || !std::isfinite(v))
     throw ParseError(file, line, field, "not a finite number: '" + std::string(tok) + "'");
+  return v;
+}
+
+/// A number that may be written "nan"/"inf" (then counted in `count` and returned as is); any other
+/// text that is not a number is a ParseError.
+inline double number_or_count(std::string_view tok, const std::string& file, std::size_t line, const char* field,
+                              NonFiniteCount& count) {
+  double v = 0;
+  if (!parse_double(tok, v)) throw ParseError(file, line, field, "not a number: '" + std::string(tok) + "'");
+  if (!std::isfinite(v)) count.add(line);
   return v;
 }
 
@@ -142,6 +186,9 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
   LineReader lines(text);
   TextLine l;
   std::array<std::string_view, 16> tok;
+  SmartLocReport& rep = in.report;
+  const bool terminated = ends_with_line_terminator(text);
+  std::string_view last_epoch_time_token;  // the time as written in the last stored epoch's records
   // The epoch of a pseudorange3 time stamp (a new one unless it is the last epoch's).
   auto open_epoch = [&](const gnss::GpsTime& time, std::size_t line) {
     if (!in.epochs.empty() && in.epochs.back().time == time) return;
@@ -157,7 +204,27 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
     const std::string_view s = trim(l.text);
     if (s.empty() || s.front() == '#') continue;
     const std::size_t n = detail_smartloc::tokens(s, tok);
+    if (!terminated && lines.position() >= lines.text().size()) {
+      // The last line has no terminator: the file was cut while this line was written, and what is
+      // left of its last value would be read as a wrong number. Dropped with the rest of its epoch.
+      std::string what = "the file's last line has no line terminator (cut): that record";
+      // It may belong to the last epoch if it is (the start of) a pseudorange3 record whose time is
+      // that epoch's (or the start of it, when the line ends inside the time).
+      auto starts = [](std::string_view a, std::string_view prefix) { return a.substr(0, prefix.size()) == prefix; };
+      const bool of_last_epoch = !in.epochs.empty() && starts("pseudorange3", tok[0]) &&
+                                 (n < 2 || (n == 2 ? starts(last_epoch_time_token, tok[1]) : tok[1] == last_epoch_time_token));
+      if (of_last_epoch) {
+        const std::size_t k = in.epochs.back().count;
+        in.pseudoranges.resize(in.epochs.back().first);
+        in.epochs.pop_back();
+        what += " and the " + std::to_string(k) + " other pseudorange3 records of its epoch (t = " +
+                std::string(last_epoch_time_token) + " s)";
+      }
+      rep.truncation = make_truncation(name, l.number, what + " dropped");
+      break;
+    }
     if (tok[0] == "pseudorange3") {
+      ++rep.pseudorange_records;
       if (n != 11)
         throw ParseError(name, l.number, n < 11 ? std::string("") : std::string("cn0"),
                          "pseudorange3 needs 11 fields (t, pseudorange, variance, x, y, z, id, system, elevation, C/N0), found " +
@@ -165,7 +232,9 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
       const double t = number(tok[1], name, l.number, "time");
       SmartLocPseudorange p;
       p.line = l.number;
-      p.pseudorange_m = number(tok[2], name, l.number, "pseudorange");
+      bool finite = true;
+      p.pseudorange_m = detail_smartloc::number_or_count(tok[2], name, l.number, "pseudorange", rep.non_finite_pseudorange);
+      finite = finite && std::isfinite(p.pseudorange_m);
       p.variance_m2 = number(tok[3], name, l.number, "variance");
       if (!(p.variance_m2 > 0.0)) throw ParseError(name, l.number, "variance", "must be positive");
       p.satellite_ecef_m = Eigen::Vector3d(number(tok[4], name, l.number, "satellite x"),
@@ -185,14 +254,23 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
       if (!p.sat.valid())
         throw ParseError(name, l.number, "satellite id",
                          "satellite number " + std::to_string(id) + " is not valid for " + std::string(1, gnss::system_char(p.sat.system)));
-      p.elevation_deg = number(tok[9], name, l.number, "elevation");
-      if (!(std::fabs(p.elevation_deg) <= 90.0)) throw ParseError(name, l.number, "elevation", "outside [-90, 90] deg");
-      p.cn0_dbhz = number(tok[10], name, l.number, "cn0");
-      if (!(p.cn0_dbhz >= 0.0 && p.cn0_dbhz < 100.0)) throw ParseError(name, l.number, "cn0", "outside [0, 100) dB-Hz");
+      p.elevation_deg = detail_smartloc::number_or_count(tok[9], name, l.number, "elevation", rep.non_finite_elevation);
+      if (std::isfinite(p.elevation_deg) && !(std::fabs(p.elevation_deg) <= 90.0))
+        throw ParseError(name, l.number, "elevation", "outside [-90, 90] deg");
+      p.cn0_dbhz = detail_smartloc::number_or_count(tok[10], name, l.number, "cn0", rep.non_finite_cn0);
+      if (std::isfinite(p.cn0_dbhz) && !(p.cn0_dbhz >= 0.0 && p.cn0_dbhz < 100.0))
+        throw ParseError(name, l.number, "cn0", "outside [0, 100) dB-Hz");
+      finite = finite && std::isfinite(p.elevation_deg) && std::isfinite(p.cn0_dbhz);
       open_epoch(smartloc_time(t, name, l.number), l.number);
+      last_epoch_time_token = tok[1];
+      if (!finite) {
+        ++rep.skipped_non_finite_records;  // the epoch stays (with its other records)
+        continue;
+      }
       in.pseudoranges.push_back(p);
       ++in.epochs.back().count;
     } else if (tok[0] == "odom3") {
+      ++rep.odometry_records;
       if (n != 14)
         throw ParseError(name, l.number, "", "odom3 needs 14 fields (t, velocity x/y/z, turn rate x/y/z, 6 variances), found " +
                                                  (n > 16 ? std::string("more than 16") : std::to_string(n)));
