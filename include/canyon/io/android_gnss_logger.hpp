@@ -18,7 +18,11 @@
 /// MSEC_AMBIGUOUS) and it is plausible; otherwise it is NaN with kObsPseudorangeRejected, and the
 /// reason is counted per epoch (`AndroidRawReport`). Doppler, C/N0 and carrier phase are kept either way.
 /// Epoch time = receiver GPS time TimeNanos - (FullBiasNanos + BiasNanos) (the receiver's own clock
-/// estimate applied, as in Google's RINEX files).
+/// estimate applied, as in Google's RINEX files). An epoch whose FullBiasNanos is blank or "NaN" is
+/// kept without measurements, timed with the bias of the nearest epoch of the same clock
+/// (HardwareClockDiscontinuityCount), so that it is reported downstream; it is dropped, and counted,
+/// only when no epoch of that clock has a bias. A blank or non-finite Cn0DbHz gives no pseudorange
+/// (AndroidReject::kNoCn0), ConstellationType 0 / blank / unknown and invalid Svids are counted.
 ///
 /// Other records: Accel/Gyro/Mag -> `imu` (pdr::ImuLog), UncalAccel/UncalGyro/UncalMag ->
 /// `imu_uncalibrated` (with the sensor's bias estimate), Fix, OrientationDeg and Status -> structs.
@@ -91,13 +95,17 @@ enum class AndroidReject : std::uint8_t {
   kNoReceiverClock,        ///< FullBiasNanos blank: no GPS time for the epoch (measurement not stored)
   kUnknownConstellation,   ///< ConstellationType 0 or unknown (not stored)
   kUnknownSatellite,       ///< Svid invalid for the system, e.g. GLONASS FCN-only svid 93-106 (not stored)
+  /// Cn0DbHz blank or not finite: the measurement is stored (NaN C/N0) without a pseudorange. A C/N0
+  /// the phone always reports is missing, so the row is damaged; downstream a missing C/N0 would pass
+  /// the C/N0 mask and be weighted as a strong signal (gnss::SppSettings::cn0_when_unknown_dbhz).
+  kNoCn0,
   kCount
 };
 
 inline const char* to_string(AndroidReject r) {
   static const char* const names[] = {"no code lock",        "time of week unknown", "millisecond ambiguous",
                                       "sv time uncertainty", "implausible range",    "no receiver clock",
-                                      "unknown constellation", "unknown satellite"};
+                                      "unknown constellation", "unknown satellite",  "no C/N0"};
   return names[static_cast<int>(r)];
 }
 
@@ -110,7 +118,14 @@ struct AndroidRawReport {
   std::size_t raw_rows = 0;           ///< Raw records read
   std::size_t measurements = 0;       ///< stored in log.signals
   std::size_t with_pseudorange = 0;   ///< of which have a pseudorange
-  std::size_t epochs_without_clock = 0;  ///< epochs dropped: FullBiasNanos blank
+  /// Epochs whose FullBiasNanos is blank or not finite. Each is kept without measurements (a
+  /// pseudorange needs the epoch's own clock bias), timed with TimeNanos and the FullBiasNanos +
+  /// BiasNanos of the nearest epoch of the same HardwareClockDiscontinuityCount
+  /// (`epochs_without_clock_timed`), or dropped when no epoch of that clock has one
+  /// (`epochs_without_clock_dropped`). Their Raw rows are counted as kNoReceiverClock.
+  std::size_t epochs_without_clock = 0;
+  std::size_t epochs_without_clock_timed = 0;    ///< of which kept, timed from a neighbouring epoch
+  std::size_t epochs_without_clock_dropped = 0;  ///< of which dropped: no epoch of their clock has a bias
   std::size_t clock_discontinuities = 0;  ///< changes of HardwareClockDiscontinuityCount
   /// MSEC_AMBIGUOUS pseudoranges fixed with another signal of the same satellite (no longer counted
   /// as rejected; flagged kObsAmbiguityResolved).
@@ -122,7 +137,9 @@ inline std::string summary(const AndroidRawReport& r) {
   std::string s = "raw " + std::to_string(r.raw_rows) + ", stored " + std::to_string(r.measurements) +
                   ", with pseudorange " + std::to_string(r.with_pseudorange);
   if (r.msec_ambiguities_resolved) s += ", ms ambiguities resolved " + std::to_string(r.msec_ambiguities_resolved);
-  if (r.epochs_without_clock) s += ", epochs without clock " + std::to_string(r.epochs_without_clock);
+  if (r.epochs_without_clock)
+    s += ", epochs without clock " + std::to_string(r.epochs_without_clock) + " (kept without measurements " +
+         std::to_string(r.epochs_without_clock_timed) + ", dropped as untimeable " + std::to_string(r.epochs_without_clock_dropped) + ")";
   if (r.clock_discontinuities) s += ", clock discontinuities " + std::to_string(r.clock_discontinuities);
   for (int i = 0; i < kNumAndroidRejects; ++i)
     if (r.total[static_cast<std::size_t>(i)])
@@ -449,7 +466,7 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
   std::int32_t last_disc = -1;
   std::array<std::uint16_t, kNumAndroidRejects>* epoch_rej = nullptr;
   std::array<std::uint16_t, kNumAndroidRejects> orphan_rej{};  // for rows of dropped epochs
-  bool epoch_dropped = false;
+  bool epoch_dropped = false;  // the current epoch has no clock: its rows are counted, not stored
 
   struct MsecCandidate {
     std::size_t signal;  // index in out.log.signals
@@ -457,6 +474,31 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     std::size_t epoch;
   };
   std::vector<MsecCandidate> msec_candidates;
+
+  // Epochs without FullBiasNanos, timed at the end of the file from the nearest epoch (in TimeNanos)
+  // of the same HardwareClockDiscontinuityCount that has one.
+  struct ClockFix {
+    std::int64_t time_nanos = 0, full_bias_nanos = 0;
+    double bias_nanos = 0.0;
+  };
+  struct UntimedEpoch {
+    std::size_t epoch;  // index in out.log.epochs
+    std::int64_t time_nanos;
+    std::int32_t disc;
+    std::optional<ClockFix> before, after;
+  };
+  std::vector<UntimedEpoch> untimed;
+  std::map<std::int32_t, ClockFix> last_clock_of;              // per discontinuity count
+  std::map<std::int32_t, std::vector<std::size_t>> awaiting;   // untimed epochs waiting for a later clock
+  // Receiver GPS time TimeNanos - (FullBiasNanos + BiasNanos): integer ns exact, sub-ns from BiasNanos.
+  auto receiver_time = [](std::int64_t time_nanos, std::int64_t full_bias_nanos, double bias_ns) -> std::optional<GpsTime> {
+    std::int64_t whole_ns = 0;
+    if (__builtin_sub_overflow(time_nanos, full_bias_nanos, &whole_ns) || !plausible_timestamp_ns(whole_ns)) return std::nullopt;
+    const double bfloor = std::floor(bias_ns);
+    const std::int64_t t_ns = whole_ns - static_cast<std::int64_t>(bfloor);
+    const double sub_ns = -(bias_ns - bfloor);  // in (-1, 0]
+    return GpsTime::from_gps_nanos(t_ns) + sub_ns * 1e-9;
+  };
 
   auto reject = [&](AndroidReject r) {
     ++out.raw_report.total[static_cast<int>(r)];
@@ -505,27 +547,45 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
       raw_schema_for = cur_cols;
     }
     const std::int64_t time_nanos = *i64(rc.time_nanos, true);
-    const auto full_bias = i64(rc.full_bias, false);
+    // FullBiasNanos written "NaN" (or another non-finite value) is as blank: no clock for the epoch.
+    double full_bias_value = 0.0;
+    const bool full_bias_non_finite = rc.full_bias >= 0 && parse_double(f[rc.full_bias], full_bias_value) &&
+                                      !std::isfinite(full_bias_value);
+    std::int64_t full_bias_ns = 0;
+    bool have_full_bias = false;
+    if (!full_bias_non_finite) {
+      const auto fbn = i64(rc.full_bias, false);
+      have_full_bias = fbn.has_value();
+      full_bias_ns = fbn.value_or(0);
+    }
     // New epoch? Everything is parsed and checked before the epoch is committed, so that a row
     // rejected here (skip_malformed_rows) leaves no half-made epoch behind.
     if (!cur_epoch_time_nanos || *cur_epoch_time_nanos != time_nanos) {
-      if (!full_bias) {
+      if (!have_full_bias) {
+        // Kept without measurements (timed at the end of the file), so that it is reported.
+        const auto d = i64(rc.hw_disc, false);
+        const std::int32_t disc = d ? static_cast<std::int32_t>(*d) : -1;
+        gnss::ObsEpoch e;
+        e.source_line = cur_line;
+        e.clock_discontinuity_count = disc;
         cur_epoch_time_nanos = time_nanos;
         epoch_dropped = true;
         ++out.raw_report.epochs_without_clock;
-        epoch_rej = nullptr;
+        UntimedEpoch u{out.log.size(), time_nanos, disc, std::nullopt, std::nullopt};
+        if (auto it = last_clock_of.find(disc); it != last_clock_of.end()) u.before = it->second;
+        awaiting[disc].push_back(untimed.size());
+        untimed.push_back(u);
+        out.log.begin_epoch(e);
+        out.raw_report.per_epoch.emplace_back();
+        out.raw_report.per_epoch.back().fill(0);
+        epoch_rej = &out.raw_report.per_epoch.back();
       } else {
         const double bias_ns = rc.bias >= 0 && !f[rc.bias].empty() ? num(rc.bias) : 0.0;
         if (!(std::fabs(bias_ns) < 1.0e9)) throw ParseError(name, cur_line, "BiasNanos", "outside (-1e9, 1e9) ns");
-        // Receiver GPS time: integer ns part exact, sub-ns part from BiasNanos.
-        std::int64_t whole_ns = 0;
-        if (__builtin_sub_overflow(time_nanos, *full_bias, &whole_ns) || !plausible_timestamp_ns(whole_ns))
-          throw ParseError(name, cur_line, "FullBiasNanos", "TimeNanos - FullBiasNanos is not a GPS time");
-        const double bfloor = std::floor(bias_ns);
-        const std::int64_t t_ns = whole_ns - static_cast<std::int64_t>(bfloor);
-        const double sub_ns = -(bias_ns - bfloor);  // in (-1, 0]
+        const std::optional<GpsTime> t = receiver_time(time_nanos, full_bias_ns, bias_ns);
+        if (!t) throw ParseError(name, cur_line, "FullBiasNanos", "TimeNanos - FullBiasNanos is not a GPS time");
         gnss::ObsEpoch e;
-        e.time = GpsTime::from_gps_nanos(t_ns) + sub_ns * 1e-9;
+        e.time = *t;
         e.source_line = cur_line;
         e.receiver_clock_drift = num(rc.drift) * 1e-9;
         e.receiver_clock_drift_sigma = num(rc.drift_unc) * 1e-9;
@@ -536,6 +596,12 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
           if (last_disc >= 0 && *d != last_disc) ++out.raw_report.clock_discontinuities;
           last_disc = static_cast<std::int32_t>(*d);
         }
+        const ClockFix clock{time_nanos, full_bias_ns, bias_ns};
+        last_clock_of[e.clock_discontinuity_count] = clock;
+        if (auto it = awaiting.find(e.clock_discontinuity_count); it != awaiting.end()) {
+          for (std::size_t k : it->second) untimed[k].after = clock;
+          awaiting.erase(it);
+        }
         cur_epoch_time_nanos = time_nanos;
         epoch_dropped = false;
         out.log.begin_epoch(e);
@@ -544,11 +610,12 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
         epoch_rej = &out.raw_report.per_epoch.back();
       }
     }
-    if (epoch_dropped) {
+    if (epoch_dropped || !have_full_bias) {  // a row without FullBiasNanos inside a timed epoch too
       reject(AndroidReject::kNoReceiverClock);
       return;
     }
-    const auto sys = detail::android_system(rc.constellation >= 0 ? i64(rc.constellation, false).value_or(1) : 1);
+    // No ConstellationType column (GnssLogger 1.4): GPS only. A blank one is unknown, like 0.
+    const auto sys = detail::android_system(rc.constellation >= 0 ? i64(rc.constellation, false).value_or(0) : 1);
     if (!sys) {
       reject(AndroidReject::kUnknownConstellation);
       return;
@@ -627,15 +694,16 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
     x.received_sv_time_ns = rx_sv_ns;
     x.time_nanos = time_nanos;
     std::optional<double> msec_candidate;
-    const AndroidPseudorange apr = android_pseudorange(*sys, state, time_nanos, *full_bias, bias_ns, time_offset_ns,
+    const AndroidPseudorange apr = android_pseudorange(*sys, state, time_nanos, full_bias_ns, bias_ns, time_offset_ns,
                                                        rx_sv_ns, sv_unc_ns, opt);
     std::optional<AndroidReject> why = apr.rejected;
+    if (!why && rc.cn0 >= 0 && !std::isfinite(o.cn0_dbhz)) why = AndroidReject::kNoCn0;
     if (!why) o.pseudorange_m = apr.pseudorange_m;
     if (why && *why == AndroidReject::kMsecAmbiguous && opt.resolve_msec_ambiguity) {
       // Keep the value with the ambiguity ignored; resolved against another signal of the same
       // satellite once the epoch is complete (see below).
       const AndroidPseudorange cand =
-          android_pseudorange(*sys, state & ~android_state::kMsecAmbiguous, time_nanos, *full_bias, bias_ns, time_offset_ns,
+          android_pseudorange(*sys, state & ~android_state::kMsecAmbiguous, time_nanos, full_bias_ns, bias_ns, time_offset_ns,
                               rx_sv_ns, sv_unc_ns, opt);
       if (!cand.rejected) msec_candidate = cand.pseudorange_m;
     }
@@ -901,6 +969,35 @@ inline AndroidLog parse_android_gnss_log(std::string_view text, const std::strin
       ++out.raw_report.msec_ambiguities_resolved;
       ++out.raw_report.with_pseudorange;
     }
+  }
+
+  // ---- epochs without FullBiasNanos: timed from the nearest epoch of their clock, else dropped ------
+  if (!untimed.empty()) {
+    std::vector<bool> drop(out.log.size(), false);
+    for (const UntimedEpoch& u : untimed) {
+      const ClockFix* c = nullptr;
+      auto dist = [&](const ClockFix& k) { return k.time_nanos > u.time_nanos ? k.time_nanos - u.time_nanos : u.time_nanos - k.time_nanos; };
+      if (u.before) c = &*u.before;
+      if (u.after && (!c || dist(*u.after) < dist(*c))) c = &*u.after;
+      const std::optional<GpsTime> t = c ? receiver_time(u.time_nanos, c->full_bias_nanos, c->bias_nanos) : std::nullopt;
+      if (t) {
+        out.log.epochs[u.epoch].time = *t;
+        ++out.raw_report.epochs_without_clock_timed;
+      } else {
+        drop[u.epoch] = true;
+        ++out.raw_report.epochs_without_clock_dropped;
+      }
+    }
+    // Dropped epochs hold no measurement: removing them leaves every other epoch's signals in place.
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < out.log.size(); ++i) {
+      if (drop[i]) continue;
+      out.log.epochs[k] = out.log.epochs[i];
+      out.raw_report.per_epoch[k] = out.raw_report.per_epoch[i];
+      ++k;
+    }
+    out.log.epochs.resize(k);
+    out.raw_report.per_epoch.resize(k);
   }
 
   // ---- IMU series: time from elapsedRealtimeNanos mapped to GPS time -----------------------------
