@@ -92,7 +92,7 @@ enum class AndroidReject : std::uint8_t {
   kMsecAmbiguous,          ///< STATE_MSEC_AMBIGUOUS set
   kSvTimeUncertainty,      ///< ReceivedSvTimeUncertaintyNanos above the option's limit
   kImplausibleRange,       ///< pseudorange outside [min, max] of the options
-  kNoReceiverClock,        ///< FullBiasNanos blank: no GPS time for the epoch (measurement not stored)
+  kNoReceiverClock,        ///< FullBiasNanos blank or NaN: no clock bias for the epoch (measurement not stored)
   kUnknownConstellation,   ///< ConstellationType 0 or unknown (not stored)
   kUnknownSatellite,       ///< Svid invalid for the system, e.g. GLONASS FCN-only svid 93-106 (not stored)
   /// Cn0DbHz blank or not finite: the measurement is stored (NaN C/N0) without a pseudorange. A C/N0

@@ -6,8 +6,12 @@
 /// Fills a gnss::EphemerisStore and the header's ionosphere coefficients (ION ALPHA/BETA,
 /// IONOSPHERIC CORR GPSA/GPSB/GAL/BDSA/BDSB/QZSA/QZSB/IRNA/IRNB), time-system corrections and leap
 /// seconds. Fortran 'D' exponents and blank (missing) fields are accepted (blank = 0, as the RINEX
-/// specification says for unknown values); a malformed number throws canyon::ParseError naming the
-/// file, the 1-based line and the field. SBAS records and unknown systems are skipped and counted.
+/// specification says for unknown values); a malformed or non-finite number ("nan", "inf", an
+/// exponent out of range) throws canyon::ParseError naming the file, the 1-based line, the field and
+/// the satellite; so does a file that ends inside its header. A file that ends inside its last record
+/// (fewer orbit lines than a complete record, or a last line without terminator cut inside a value)
+/// keeps every record before it and reports the dropped one in `RinexNavData::truncation`.
+/// SBAS records and unknown systems are skipped and counted.
 /// RINEX 4 files (record type lines "> EPH") are rejected with a ParseError.
 
 #include <array>

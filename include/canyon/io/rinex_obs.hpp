@@ -16,8 +16,12 @@
 /// Epoch times are converted to GPST from the file's time system (TIME OF FIRST OBS; GLO = UTC,
 /// GAL = GST, BDT = BeiDou time). Satellites of unknown systems or with invalid numbers and the
 /// values of observation kinds canyon does not model (X channel numbers, I ionosphere) are skipped
-/// and counted in `RinexObsCounts`, never fatal. Malformed input (bad number, truncated epoch,
-/// missing END OF HEADER, unsupported version) throws ParseError naming file, line and field.
+/// and counted in `RinexObsCounts`, never fatal; so are values written "nan"/"inf" (not stored,
+/// counted per kind with their first line). Malformed input (bad number, an epoch with fewer records
+/// than announced before the end of the file, missing END OF HEADER, unsupported version) throws
+/// ParseError naming file, line and field. A file that ends inside its last epoch or event (fewer
+/// records than announced, or a last line without terminator cut inside a value) keeps every epoch
+/// before it: the incomplete one is dropped and reported in `RinexObsCounts::truncation`.
 ///
 /// RINEX 2 observation types are mapped to RINEX 3 signal codes as RTKLIB does (C1 -> 1C,
 /// P1 -> GPS 1W / GLONASS 1P, L1/D1/S1 -> 1C, P2 and L2 -> GPS 2W / GLONASS 2P, C2 -> GPS 2X
