@@ -323,6 +323,8 @@ TEST(RinexNav, FileCutInsideItsLastRecordKeepsEveryCompleteRecord) {
       EXPECT_EQ(d.truncation->message.rfind(std::string(rel) + ":" + std::to_string(last + 1) + ": file ends inside the record", 0), 0u)
           << d.truncation->message;
       EXPECT_NE(d.truncation->message.find("that record dropped"), std::string::npos) << d.truncation->message;
+      EXPECT_NE(summary(d).find("; last record dropped (file cut at line " + std::to_string(last + 1) + ")"), std::string::npos)
+          << summary(d);
       EXPECT_EQ(d.records, before.records) << rel << " cut at byte " << p;
       ASSERT_EQ(d.ephemerides.kepler().size(), before.ephemerides.kepler().size()) << rel;
       for (std::size_t i = 0; i < d.ephemerides.kepler().size(); ++i) {
