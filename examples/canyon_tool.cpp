@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <initializer_list>
 #include <optional>
 #include <sstream>
 
@@ -123,6 +124,18 @@ void print_message(const char* kind, const std::string& message) {
 /// Input problems canyon worked around: always printed (stderr), so that nothing is lost silently.
 void warn(const std::string& what) { print_message("warning", what); }
 
+/// The readers' counts of values that were not finite numbers (io/read_report.hpp), one warning per file.
+void warn_non_finite(const std::string& file,
+                     std::initializer_list<std::pair<const io::NonFiniteCount*, const char*>> counts) {
+  std::string s;
+  for (const auto& [count, label] : counts) count->append_to(s, label);
+  if (!s.empty()) warn(file + ": values that are not finite numbers, not used" + s);
+}
+/// A file that ends inside its last record: every complete one was kept, the cut one is named.
+void warn_truncation(const std::optional<io::Truncation>& t) {
+  if (t) warn(t->message);
+}
+
 /// The integrity checks' verdict on a method's rows (methods/integrity.hpp), once per track.
 void warn_suspect(const std::string& label, const methods::IntegrityCounts& c) {
   if (const std::string s = methods::integrity_summary(c); !s.empty())
@@ -144,6 +157,13 @@ Loaded load_smartloc(const Inputs& in, const methods::MethodConfig& cfg, bool ne
   const auto t_read = std::chrono::steady_clock::now();
   prog.say("reading smartLoc measurements");
   const io::SmartLocInput s = io::read_smartloc_input(in.smartloc);
+  warn_truncation(s.report.truncation);
+  warn_non_finite(in.smartloc, {{&s.report.non_finite_pseudorange, "pseudoranges"},
+                                {&s.report.non_finite_elevation, "elevations"},
+                                {&s.report.non_finite_cn0, "C/N0"}});
+  if (s.report.skipped_non_finite_records)
+    warn(in.smartloc + ": " + std::to_string(s.report.skipped_non_finite_records) +
+         " pseudorange3 record(s) with such values not used (their epochs kept)");
   if (s.epochs.empty()) throw Error(in.smartloc + ": no pseudorange3 records (empty time range)");
   L.read_s = since(t_read);
   const auto t_prep = std::chrono::steady_clock::now();
@@ -164,6 +184,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   io::RinexNavData nav;
   for (std::size_t i = 0; i < in.nav.size(); ++i) {
     io::RinexNavData n = io::read_rinex_nav(in.nav[i]);
+    warn_truncation(n.truncation);
     if (i == 0) nav = std::move(n);
     else nav.merge(n);
   }
@@ -180,10 +201,23 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
            a.malformed_rows.front().what() +
            (a.malformed_rows.size() > 1 ? std::string("; last: ") + a.malformed_rows.back().what() : std::string()));
     const io::AndroidRawReport& rr = a.raw_report;
-    if (rr.epochs_without_clock)
-      warn(in.log + ": " + std::to_string(rr.epochs_without_clock) + " Raw epoch(s) without FullBiasNanos (no GPS time) skipped");
-    if (const std::size_t bad = rr.total[static_cast<int>(io::AndroidReject::kImplausibleRange)])
+    if (rr.epochs_without_clock_timed)
+      warn(in.log + ": " + std::to_string(rr.epochs_without_clock_timed) +
+           " Raw epoch(s) without FullBiasNanos kept without measurements (timed from the nearest epoch of the same "
+           "clock; no pseudorange without the epoch's own bias): status in the output");
+    if (rr.epochs_without_clock_dropped)
+      warn(in.log + ": " + std::to_string(rr.epochs_without_clock_dropped) +
+           " Raw epoch(s) without FullBiasNanos dropped: no epoch of their clock (HardwareClockDiscontinuityCount) has one "
+           "to time them by");
+    const auto rejected = [&](io::AndroidReject why) { return rr.total[static_cast<std::size_t>(why)]; };
+    if (const std::size_t bad = rejected(io::AndroidReject::kImplausibleRange))
       warn(in.log + ": " + std::to_string(bad) + " pseudorange(s) outside the plausible range rejected");
+    if (const std::size_t bad = rejected(io::AndroidReject::kNoCn0))
+      warn(in.log + ": " + std::to_string(bad) + " measurement(s) without a finite Cn0DbHz: no pseudorange formed");
+    if (const std::size_t c = rejected(io::AndroidReject::kUnknownConstellation), v = rejected(io::AndroidReject::kUnknownSatellite);
+        c + v)
+      warn(in.log + ": " + std::to_string(c) + " Raw row(s) of an unknown ConstellationType and " + std::to_string(v) +
+           " of an invalid Svid not used");
     log = std::move(a.log);
     if (!a.imu_uncalibrated.accel_mps2.t_s.empty()) {
       imu = std::move(a.imu_uncalibrated);
@@ -194,7 +228,13 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
     }
     L.description = in.log;
   } else {
-    log = std::move(io::read_rinex_obs(in.obs).log);
+    io::RinexObsFile r = io::read_rinex_obs(in.obs);
+    warn_truncation(r.counts.truncation);
+    warn_non_finite(in.obs, {{&r.counts.non_finite_pseudorange, "pseudoranges"},
+                             {&r.counts.non_finite_phase, "carrier phases"},
+                             {&r.counts.non_finite_doppler, "Dopplers"},
+                             {&r.counts.non_finite_cn0, "signal strengths"}});
+    log = std::move(r.log);
     L.description = in.obs;
   }
   const std::string obs_file = in.log.empty() ? in.obs : in.log;

@@ -10,7 +10,7 @@ if(_degenerate_have_xz)
 endif()
 if(TARGET canyon_tool)
   foreach(_case few_satellites clock_reset gaps_duplicates_order cut_and_absurd nav_coverage imu_clock integrity_config
-          time_shift imu_plausibility)
+          time_shift imu_plausibility reader_integrity)
     add_test(NAME degenerate.tool.${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/degenerate_tool.sh ${_case} $<TARGET_FILE:canyon_tool>
                      ${CANYON_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_${_case} ${CANYON_TEST_XZ_DIR}/Pixel5_GnssLog.21o)

@@ -205,6 +205,61 @@ time_shift)
   [ "$(grep -c "suspect" "$out/FGO-CV.csv.err")" -eq 1 ] || fail "FGO-CV: the suspect warning should come once: $(cat "$out/FGO-CV.csv.err")"
   echo "ok: WLS $(status "$out/WLS.csv" suspect) and FGO-CV $(status "$out/FGO-CV.csv" suspect) of 120 rows suspect"
   ;;
+reader_integrity)
+  excerpt 60 > "$out/base.txt"
+  # FullBiasNanos NaN in every Raw row of epochs 20-29: those epochs keep their rows (no measurement
+  # can be formed without the epoch's own bias), and availability counts them
+  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if(e>=20&&e<30) $6="NaN"} {print}' "$out/base.txt" > "$out/nobias.txt"
+  for m in WLS FGO-CV; do
+    run $m "$out/nobias.txt" "$out/nobias_$m.csv" || fail "$m on NaN FullBiasNanos: $(cat "$out/nobias_$m.csv.err")"
+    check_rows "$out/nobias_$m.csv" 61
+  done
+  [ "$(status "$out/nobias_WLS.csv" no_solution)" -eq 10 ] || fail "WLS: the 10 epochs without a bias should be no_solution"
+  [ "$(status "$out/nobias_FGO-CV.csv" motion_only)" -eq 10 ] || fail "FGO-CV: the 10 epochs without a bias should be motion_only"
+  expect_msg "$out/nobias_WLS.csv.err" "10 Raw epoch(s) without FullBiasNanos kept without measurements"
+  "$canyon" compare --log "$out/nobias.txt" --nav "$nav" --truth "$data/sim/campus/truth.csv" --methods WLS --out "$out/cmp" \
+    > /dev/null 2>&1 || fail "compare on NaN FullBiasNanos"
+  a=$(awk -F, '$1=="WLS"{print $6}' "$out/cmp/summary.csv")
+  awk -v a="$a" 'BEGIN{exit !(a > 0.83 && a < 0.84)}' || fail "WLS availability $a, expected 51/61 = 0.836"
+  # NaN C/N0 in 12 Raw rows: counted, never taken as a strong signal
+  awk -F, -v OFS=, '$1=="Raw"{n++; if(n%50==0 && k<12){$17="NaN"; k++}} {print}' "$out/base.txt" > "$out/nocn0.txt"
+  run WLS "$out/nocn0.txt" "$out/nocn0.csv" || fail "WLS on NaN C/N0: $(cat "$out/nocn0.csv.err")"
+  check_rows "$out/nocn0.csv" 61
+  expect_msg "$out/nocn0.csv.err" "12 measurement(s) without a finite Cn0DbHz"
+  # unknown ConstellationType (0, 9) and Svid 0: counted
+  awk -F, -v OFS=, '$1=="Raw"{n++; if(n==100) $29=0; if(n==200) $29=9; if(n==300) $12=0} {print}' "$out/base.txt" > "$out/badsys.txt"
+  run WLS "$out/badsys.txt" "$out/badsys.csv" || fail "WLS on unknown constellations: $(cat "$out/badsys.csv.err")"
+  check_rows "$out/badsys.csv" 61
+  expect_msg "$out/badsys.csv.err" "2 Raw row(s) of an unknown ConstellationType and 1 of an invalid Svid not used"
+  if [ -f "$pixel5" ]; then
+    navp="$data/gsdc-excerpts/rinex/nav/brdc1180.21n"
+    # a RINEX file cut inside its 21st epoch (the first satellite line of it kept): the 20 complete epochs
+    awk '/^>/{n++} n==21{if(++k>2) exit} {print}' "$pixel5" > "$out/cut.21o"
+    run_obs() { "$canyon" run --method "$1" --obs "$2" --nav "$3" --out "$4" 2> "$4.err"; }
+    run_obs WLS "$out/cut.21o" "$navp" "$out/cut.csv" || fail "WLS on a cut RINEX: $(cat "$out/cut.csv.err")"
+    check_rows "$out/cut.csv" 20
+    expect_msg "$out/cut.csv.err" "file ends inside the epoch at line"
+    # a NaN pseudorange in the first epoch: counted with its line
+    awk '/^>/{n++} n==1 && /^G/ && !d{$0=substr($0,1,3) sprintf("%14s", "NaN") substr($0,18); d=1} {print}' "$out/cut.21o" > "$out/nan.21o"
+    run_obs WLS "$out/nan.21o" "$navp" "$out/nan.csv" || fail "WLS on a NaN pseudorange: $(cat "$out/nan.csv.err")"
+    check_rows "$out/nan.csv" 20
+    expect_msg "$out/nan.csv.err" "values that are not finite numbers, not used; pseudoranges 1 (first at line"
+    # navigation data: TGD (broadcast orbit 6, third value) NaN in the first record is an error
+    # naming file, line, satellite and field; a file cut inside its header or its last record
+    awk 'h{n++; if(n==7) $0=substr($0,1,41) sprintf("%19s", "NaN") substr($0,61)} /END OF HEADER/{h=1} {print}' "$navp" > "$out/tgd.21n"
+    if run_obs WLS "$out/cut.21o" "$out/tgd.21n" "$out/tgd.csv"; then fail "a NaN TGD was accepted"; fi
+    expect_msg "$out/tgd.csv.err" "tgd.21n:"
+    expect_msg "$out/tgd.csv.err" "is not finite: 'NaN'"
+    grep -q "G[0-9][0-9]" "$out/tgd.csv.err" || fail "the NaN TGD message names no satellite: $(cat "$out/tgd.csv.err")"
+    head -n 5 "$navp" > "$out/header_cut.21n"
+    if run_obs WLS "$out/cut.21o" "$out/header_cut.21n" "$out/hc.csv"; then fail "a nav file cut in its header was accepted"; fi
+    expect_msg "$out/hc.csv.err" "file ends inside the header (no END OF HEADER)"
+    head -n -3 "$navp" > "$out/record_cut.21n"
+    run_obs WLS "$out/cut.21o" "$out/record_cut.21n" "$out/rc.csv" || fail "WLS with a nav file cut in its last record: $(cat "$out/rc.csv.err")"
+    check_rows "$out/rc.csv" 20
+    expect_msg "$out/rc.csv.err" "file ends inside the record at line"
+  fi
+  ;;
 imu_plausibility)
   excerpt 60 > "$out/base.txt"
   grep -v "^UncalAccel\|^UncalMag" "$out/base.txt" > "$out/gnss_only.txt"
