@@ -35,13 +35,8 @@
 ///    kernel "none" get the full test;
 ///  - at a position held by motion factors (not the epoch's own optimum) T can only grow, which is
 ///    the point: such a row is tested against its own measurements.
-/// Measured on the bundled data (rows suspect of those positioned), default levels: simulated campus
-/// and dense-urban walks, every method 0 of 301; GSDC Pixel 5 drive (car, 1 985 epochs) WLS 1, FGO,
-/// FGO-CV(-SMM) 0; smartLoc Berlin drive (car, 1 372 epochs) FGO, FGO-CV(-SMM) 0, WLS 50 (3.6 %:
-/// single-point fixes more than 100 m/s apart over >= 1 s, mean error 37 m against 28 m). At
-/// integrity_chi2_alpha 1e-3: Berlin WLS 51, FGO 142, FGO-CV 545 (40 %); Pixel 5 WLS 19, FGO-CV 2;
-/// dense-urban EKF-PDR 14 of 301. tests/degenerate/degenerate_test.cpp asserts the simulated and
-/// Pixel 5 fractions.
+/// The fractions of healthy rows called suspect on the bundled recordings are in docs/reliability.md
+/// ("What is called `ok`"); tests/degenerate/degenerate_test.cpp asserts them.
 
 #include <algorithm>
 #include <array>

@@ -57,10 +57,9 @@ struct MethodConfig {
   double integrity_max_height_m = 9000.0;  ///< highest plausible height above the ellipsoid
   double integrity_max_speed_mps = 100.0;  ///< fastest plausible motion (pedestrian or road vehicle)
   /// False-alarm probability of the residual test (0: off). 1e-6, not 1e-3: real urban drives have
-  /// NLOS errors the σ model does not describe, and at 1e-3 the test calls 40 % of FGO-CV's rows of
-  /// the smartLoc Berlin drive suspect (mean error 23 m against 17 m: worse, not impossible); at
-  /// 1e-6 none, while a well-observed fix that no consistent subset of the measurements explains
-  /// still fails (methods/integrity.hpp).
+  /// NLOS errors the σ model does not describe, so at 1e-3 the test flags many rows that are worse
+  /// but not impossible, while at 1e-6 a fix that no consistent subset of the measurements explains
+  /// still fails (methods/integrity.hpp; the fractions flagged are in docs/reliability.md).
   double integrity_chi2_alpha = 1e-6;
 
   RobustKernel robust_kernel() const { return RobustKernel::parse(kernel); }
