@@ -10,7 +10,7 @@
 /// Eq. (6) as printed (and RTKLIB's resdop) has the four products with the opposite sign; canyon
 /// uses the derivative of its own range model, so that pseudorange and Doppler factors agree, and
 /// tests it against a numerical derivative of the range (tests/factors) and against real static
-/// Doppler data (tests/methods). The term is a few cm/s. ỹ is the measured pseudorange rate in m/s (λ·d in eq. (5)
+/// Doppler data (tests/methods). The term is a few mm/s (at most ω_E/c·|v^s|·|p_r| < 6 mm/s). ỹ is the measured pseudorange rate in m/s (λ·d in eq. (5)
 /// with d the Doppler shift in the sign convention of a pseudorange *rate*: Android's
 /// PseudorangeRateMetersPerSecond, or −λ·D for a RINEX Doppler D in Hz), with the satellite clock
 /// drift c·ḋt^s added back by the front end. The second term is the time derivative of the

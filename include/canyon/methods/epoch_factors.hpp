@@ -9,7 +9,7 @@
 ///
 ///  - measurement selection and σ: gnss_models.hpp (pseudorange_selected, range_rate_selected,
 ///    pseudorange_sigma_m, range_rate_sigma_mps), as the EKF-PDR baseline uses them;
-///  - pseudorange (eqs. (3)-(4)) and Doppler (eqs. (5)-(7)) factors, robust kernel of eq. (19);
+///  - pseudorange (eqs. (3)-(4)) and Doppler (eqs. (5)-(7)) factors, with the robust kernel canyon adds (eq. (19) has none);
 ///  - receiver clock model: bias integrates the drift, drift a random walk (σ × √dt);
 ///  - PDR relative motion (eq. (13)), constant velocity (eq. (15)), smoothness-driven motion
 ///    model (eq. (18), σ horizontal / vertical in the local ENU frame).
