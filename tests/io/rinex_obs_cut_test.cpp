@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // RINEX observation files cut inside their last epoch (a recording that stopped abruptly, a file
-// still being written): every bundled RINEX 2 and 3 file, cut at many byte positions inside its last
-// epoch, keeps exactly the epochs before it (the parse of the file cut just before that epoch) and
-// reports the cut with the file, the line and what was dropped. Also: values written "nan"/"inf"
+// still being written): the first epochs of every bundled RINEX 2 and 3 file, cut at many byte
+// positions inside the last of them, keep exactly the epochs before it (the parse of the file cut
+// just before that epoch), and the cut is reported with the file, the line and what was dropped. Also: values written "nan"/"inf"
 // are counted per kind with their first line, never stored, never silently absorbed.
 
 #include <canyon/io/rinex_obs.hpp>
@@ -41,6 +41,9 @@ std::vector<ObsFile> bundled_obs_files() {
   return v;
 }
 
+// Epochs kept of each bundled file before its last one is cut.
+constexpr std::size_t kPrefixEpochs = 12;
+
 // Byte offset where 1-based line `line` starts.
 std::size_t offset_of_line(const std::string& text, std::size_t line) {
   std::size_t p = 0;
@@ -74,7 +77,15 @@ void expect_same_epochs(const RinexObsFile& a, const RinexObsFile& b, const std:
 TEST(RinexObsCut, FileCutInsideItsLastEpochKeepsEveryCompleteEpoch) {
   using namespace rinex_obs_cut_test;
   for (const ObsFile& f : bundled_obs_files()) {
-    const std::string text = canyon::io::read_text_file(f.path);
+    // The file up to its kPrefixEpochs-th epoch: to the reader that is a whole file, and each cut
+    // parses only it (the full 24-hour files would make every one of the hundreds of cuts a parse of
+    // thousands of epochs).
+    std::string text = canyon::io::read_text_file(f.path);
+    {
+      const RinexObsFile whole = parse_rinex_obs(text, f.name);
+      if (whole.log.epochs.size() > kPrefixEpochs)
+        text.resize(offset_of_line(text, whole.log.epochs[kPrefixEpochs].source_line));
+    }
     const RinexObsFile full = parse_rinex_obs(text, f.name);
     ASSERT_GE(full.log.epochs.size(), 2u) << f.name;
     EXPECT_FALSE(full.counts.truncation.has_value()) << f.name;
