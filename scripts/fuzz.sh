@@ -31,7 +31,7 @@ TIMEOUT=${TIMEOUT:-10}
 case $BUDGET in wall|cpu) ;; *) echo "fuzz.sh: BUDGET must be wall or cpu, not '$BUDGET'" >&2; exit 2 ;; esac
 # With the kernel's autogroup scheduling (sched_autogroup_enabled = 1, the default on Debian) a nice
 # value only ranks processes inside their own session: fuzzers started with setsid still took a third
-# of a 2-core machine from a build at nice 0 (session 3). The session's own autogroup nice fixes that;
+# of a 2-core machine from a build at nice 0. The session's own autogroup nice fixes that;
 # it is set only when this script leads its own session (started with setsid), so that it never
 # lowers the priority of the shell it was called from.
 if [ "$NICE" -gt 0 ] && [ -w /proc/self/autogroup ] && [ "$(ps -o sid= -p $$ | tr -d ' ')" = "$$" ]; then

@@ -8,8 +8,8 @@
 # executables, e.g. "core_test solver_test", which then run directly with the fuzz replays),
 # FUZZ_SECONDS (per target, default 0: no fuzzing), FUZZ_BUILD (default build-fuzz).
 # clang by default: the same sanitized -O1 -g1 translation unit costs about 0.6 times the CPU under
-# clang 14 that it does under GCC 12 (tests/methods/ekf_test.cpp: 33.1 s against 52.5 s, measured in
-# session 3 with each build's compile command), which is what keeps the whole suite inside CI's
+# clang 14 that it does under GCC 12 (tests/methods/ekf_test.cpp: 33.1 s against 52.5 s, measured
+# with each build's compile command), which is what keeps the whole suite inside CI's
 # budget. -O1 -g1 (line tables): enough for the reports' stack traces; -O3 compiles much longer for
 # little gain in run time. No -Werror here (warnings are judged in the normal build, scripts/test.sh):
 # with -fsanitize, GCC 12 gives false maybe-uninitialized warnings on std::optional<Eigen::Vector3d>.
@@ -43,7 +43,7 @@ fi
 echo "sanitize: build $((SECONDS - start)) s"
 start=$SECONDS
 # detect_stack_use_after_return is off by default: it makes the tests 1.5 times slower (tool.run_outputs
-# 15.7 s with it, 10.1 s without, same load, session 3), which CI's budget cannot spare. Use after scope
+# 15.7 s with it, 10.1 s without, same load), which CI's budget cannot spare. Use after scope
 # (clang's default) stays on; ASAN_OPTIONS=...:detect_stack_use_after_return=1 adds the check locally.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}

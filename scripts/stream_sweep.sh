@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Accuracy and update time of `canyon run --stream` (incremental smoother) against its Gauss-Newton
 # passes per update and the scale of its relinearisation thresholds, on the bundled logs with ground
-# truth (docs/smoothers.md, "Session 6" and "Session 7"). Usage:
+# truth (docs/smoothers.md). Usage:
 #   scripts/stream_sweep.sh [BUILD] ["ITERATIONS"] ["SCALES"] ["SKIPS"]
 # (defaults: build, "2 1", "1 2 4", "0": --relin-skip, 0 = the smoother's default). One line per run: filtered and smoothed horizontal RMSE (m, the
 # tool's --truth statistics) and the update_us line. Pin it (taskset -c 1) for comparable times.

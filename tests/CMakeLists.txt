@@ -6,7 +6,7 @@ include(GoogleTest)
 # Tests find bundled data through CANYON_DATA_DIR and shared test helpers under tests/support.
 # The sources of one executable are compiled as one translation unit (a unity build): canyon is
 # header-only, so every test file that runs the optimizer, a reader or a method compiles that code
-# again; one unit per executable compiles it once. Measured in session 3 (clang 14, -O1 -g1, ASan +
+# again; one unit per executable compiles it once. Measured with clang 14, -O1 -g1, ASan +
 # UBSan, CPU seconds of the compiler): core_test 73.6 s as 3 units -> 40.0 s as one, smoother_test
 # 168.9 s as 2 units -> 70.8 s as one. Test files must therefore not define the same helper twice.
 # Test code is compiled at -O2 where the build type asks for -O3 (Release): the same code paths and

@@ -3,7 +3,7 @@
 # End-to-end check of `canyon compare --smartloc` on the bundled smartLoc Berlin Potsdamer Platz drive
 # (1372 epochs, GPS + GLONASS, a car in a dense urban canyon; no IMU).
 #   berlin_tool_test.sh CANYON INPUT.txt GT.txt OUT_DIR
-# Asserts the acceptance on this drive: FGO and FGO-CV beat WLS in horizontal RMSE and MAX,
+# Asserts on this drive: FGO and FGO-CV beat WLS in horizontal RMSE and MAX,
 # with a solution at every epoch (every epoch of the drive has usable pseudoranges). The ceilings are
 # the figures measured at commit time (docs/results.md, "smartLoc Berlin") plus 10 %: the solutions
 # move by centimetres with the order of floating-point sums and the LM stopping tolerance, so only

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Solver safety (issue #8, part 4): the optimiser never writes NaN or infinity into the Values.
+// Solver safety: the optimiser never writes NaN or infinity into the Values.
 // A factor undefined in part of the space is stepped around, a factor that cannot be evaluated
 // stops the solve with Termination::NonFinite naming it, and a problem without a minimum stops
 // with Termination::Diverged naming the variable that runs away, each with the last finite estimate.

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The PDR on a real walk: data/walk-imu-rtk (hand-held device, accelerometer ~166 Hz in g, no
 // magnetometer; RTKLIB RTK track at 4 Hz as truth). Prints the figures recorded in
-// docs/results.md ("[walk]" lines): run `build-pdr/pdr/pdr_walk_test` to reproduce.
+// docs/results.md ("[walk]" lines): run `build/tests/pdr/pdr_test --gtest_filter='Walk.*'` to reproduce.
 //
 // How the references are obtained (nothing here is tuned to them):
 // * Time alignment: the IMU clock is the device's own (ms, arbitrary origin). The lag between IMU

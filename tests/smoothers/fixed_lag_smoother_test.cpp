@@ -69,7 +69,7 @@ TEST(FixedLagSmoother, LinearChainWindowEqualsFullBatchExactly) {
 }
 
 // A long window (100 s) on the nonlinear robust chain, against batch LM of the whole graph, over the
-// window, for eight seeds of the chain: within the 1 cm. The factors that leave the window
+// window, for eight seeds of the chain: within 1 cm. The factors that leave the window
 // are frozen into the prior, so it is linearised at the estimate (marginalization_threshold_factor,
 // default 0.02) with the older half of the window relinearised live once (front_relinearization_fraction,
 // default 0.5): 0.8-2.2 mm on the eight seeds; at the estimate alone (fraction 0) 0.8-5.0 mm. At the linearisation point fluid

@@ -39,7 +39,7 @@ struct StreamingOptions {
   /// Back-substitution stops where Δ changes by less than this (m, m/s): 1 cm instead of the
   /// library's 1 mm. The epoch just added is exact either way (it is solved first) and finish()
   /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
-  /// RMSE unchanged to 10 µm (docs/smoothers.md, "Session 5").
+  /// RMSE unchanged to 10 µm (docs/smoothers.md).
   double wildfire_threshold = 0.01;
   double finish_threshold_factor = 0.001;  ///< thresholds × this in the final relinearisation
   int finish_max_rounds = 200;

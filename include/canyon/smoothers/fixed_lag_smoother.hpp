@@ -46,7 +46,7 @@ struct FixedLagSmootherSettings {
   /// dense-urban scenario a 200 s window ends 3.7 mm from it with the streaming thresholds (0.5 m,
   /// 0.05 m/s) checked at every update, 13.5 mm with thresholds × 1.1, 18.1 mm with a skip of 10 —
   /// and 3.7 mm again with the skip of 10 and thresholds × 0.5, in a sixth of the time (54 µs
-  /// against 316 µs; docs/smoothers.md, "Session 7"). So a fixed-lag smoother that skips wants thresholds about
+  /// against 316 µs; docs/smoothers.md). So a fixed-lag smoother that skips wants thresholds about
   /// half those an incremental one is given (the streaming methods' fixed-lag settings do that).
   /// The default here checks at every update (relinearize_skip 1), which is right for any
   /// thresholds: on the 100 s chain test a skip of 10 with the same thresholds gave 0.8-2.7 mm
@@ -73,7 +73,7 @@ struct FixedLagSmootherSettings {
   /// updates in the window (at least 1): every K updates, the separator and the nodes that leave in
   /// the next K updates. That recomputes the window's rows of L after them and solves again, which
   /// makes the estimates the priors are linearised at one Gauss-Newton step better. 0: never (the
-  /// prior at the estimate of the moment alone). docs/smoothers.md, "Session 6", has the trade-off.
+  /// prior at the estimate of the moment alone). docs/smoothers.md has the trade-off.
   double front_relinearization_fraction = 0.5;
 };
 
