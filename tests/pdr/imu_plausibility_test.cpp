@@ -69,6 +69,15 @@ TEST(ImuPlausibility, AllZerosHaveNoGravityAndAreRefused) {
   }
 }
 
+// A refused series' track is marked unusable, so that no caller (methods::prepare_input) reads its
+// empty step list as a walker standing still; the bundled walk's track is usable.
+TEST(ImuPlausibility, ARefusedSeriesTrackIsUnusableNotAStandStill) {
+  pdr::ImuLog log = bundled_walk_imu();
+  EXPECT_TRUE(pdr::PdrPipeline().run(log).track.usable());
+  for (auto& v : log.accel_mps2.value) v.setZero();
+  EXPECT_FALSE(pdr::PdrPipeline().run(log).track.usable());
+}
+
 TEST(ImuPlausibility, OneHertzIsTooSlowForStepDetection) {
   const pdr::ImuSeries& a = bundled_walk_imu().accel_mps2;
   pdr::ImuLog log;

@@ -102,7 +102,7 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
     }
     in.clock_reset[t] = reset ? 1 : 0;
   }
-  if (track) {
+  if (track && track->usable()) {  // a refused IMU series gives no PDR at all (methods needing it refuse)
     std::vector<double> accel_t;  // sorted sample times (a log's records may be out of order)
     if (accel) {
       accel_t = accel->t_s;

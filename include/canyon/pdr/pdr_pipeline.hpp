@@ -15,7 +15,7 @@
 ///
 /// Plausibility (imu_plausibility.hpp): accelerometer samples above 16 g are dropped; a series
 /// slower than 20 Hz, without gravity (median |a| outside 9.81 ± 2 m/s²) or without two distinct
-/// time stamps is refused whole: the track is empty and PdrReport::plausibility says why
+/// time stamps is refused whole: the track is PdrTrack::unusable() and PdrReport::plausibility says why
 /// (imu_summary for the warning, require_usable to make it an error).
 ///
 /// Declination: `Settings::declination_rad` if given, else WMM2025 at `Settings::position_ecef_m` if
@@ -140,7 +140,7 @@ class PdrPipeline {
     rep.processing_rate_hz = s_.processing_rate_hz;
     rep.plausibility = assess_accelerometer(rep.accel, acc, s_.plausibility);
     if (acc.size() < 2 || !rep.plausibility.usable) {
-      res.track = PdrTrack({}, HeadingReference::device, s_.track);
+      res.track = PdrTrack::unusable(s_.track);  // never read as a stand-still
       return res;
     }
     UniformSeries a_raw = resample_uniform(acc, s_.processing_rate_hz, s_.sanitize.max_gap_s);

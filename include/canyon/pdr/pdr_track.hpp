@@ -82,6 +82,16 @@ class PdrTrack {
     std::sort(steps_.begin(), steps_.end(), [](const Step& a, const Step& b) { return a.t < b.t; });
   }
 
+  /// The track of an IMU series the pipeline refused (imu_plausibility.hpp): it has no steps and
+  /// says nothing about the motion, so it must not give "no step, no motion" displacements.
+  static PdrTrack unusable(Settings s) {
+    PdrTrack t({}, HeadingReference::device, s);
+    t.usable_ = false;
+    return t;
+  }
+  /// False for a refused series' track: no displacement may be taken from it.
+  bool usable() const noexcept { return usable_; }
+
   const std::vector<Step>& steps() const noexcept { return steps_; }
   HeadingReference heading_reference() const noexcept { return ref_; }
   const Settings& settings() const noexcept { return s_; }
@@ -158,6 +168,7 @@ class PdrTrack {
  private:
   std::vector<Step> steps_;
   HeadingReference ref_ = HeadingReference::device;
+  bool usable_ = true;
   Settings s_{};
 };
 
