@@ -99,6 +99,12 @@ TEST(Stride, WeinbergLengthOfTheSyntheticSteps) {
   for (const auto& s : r.track.steps()) l.push_back(s.length_m);
   EXPECT_NEAR(median(l), expected, 0.015 * expected);
   EXPECT_NEAR(r.track.total_distance_m(), w.true_steps() * expected, 0.015 * w.true_steps() * expected);
+  // Each step carries its feature: K x feature is its length (no clamp is reached here), and
+  // calibrating on the walked distance the steps add up to gives the K they were made with.
+  const double k = PdrPipeline::Settings{}.stride.k;
+  for (const auto& s : r.track.steps()) EXPECT_NEAR(k * s.feature, s.length_m, 1e-12);
+  EXPECT_NEAR(WeinbergStrideLength::calibrate(r.track.features(), r.track.total_distance_m()), k, 1e-12);
+  EXPECT_NEAR(WeinbergStrideLength::calibrate(r.track.features(), 1.1 * r.track.total_distance_m()), 1.1 * k, 1e-12);
 }
 
 // A straight walk's heading, magnetometer on, for several walking directions and ways of holding

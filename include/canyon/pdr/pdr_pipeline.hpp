@@ -95,6 +95,9 @@ struct PdrResult {
   PdrReport report;
   std::vector<DetectedStep> detections;  ///< times relative to signals.origin
   std::vector<StepHeading> headings;     ///< one per detection
+  /// Candidate steps the pipeline did not count (e.g. while the phone was still): not in `track`,
+  /// listed so that a user can see what was rejected and why.
+  std::vector<Step> suppressed_steps;
   PdrSignals signals;
 };
 
@@ -128,10 +131,14 @@ class PdrPipeline {
   const Settings& settings() const noexcept { return s_; }
   Settings& settings() noexcept { return s_; }
 
-  PdrResult run(const ImuLog& log) const { return run(log.accel_mps2, s_.use_magnetometer ? &log.mag_ut : nullptr); }
+  PdrResult run(const ImuLog& log) const {
+    return run(log.accel_mps2, s_.use_magnetometer ? &log.mag_ut : nullptr, &log.gyro_radps);
+  }
 
-  /// Runs on an accelerometer series and, optionally, a magnetometer series (any origins).
-  PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr) const {
+  /// Runs on an accelerometer series and, optionally, magnetometer and gyroscope series (any
+  /// origins; an empty series is the same as none).
+  PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr, const ImuSeries* gyro = nullptr) const {
+    (void)gyro;
     PdrResult res;
     PdrReport& rep = res.report;
     SanitizeSettings accel_sanitize = s_.sanitize;
@@ -258,6 +265,7 @@ class PdrPipeline {
       st.t = sig.origin + d.t_s;
       st.t_begin = sig.origin + d.t_begin_s;
       st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);  // eq. (10)
+      st.feature = WeinbergStrideLength::feature(d.a_max_mps2, d.a_min_mps2);
       st.length_sigma_m = s_.stride_sigma_rel * st.length_m + s_.stride_sigma_abs_m;
       st.heading_rad = h.heading_rad;
       st.heading_sigma_rad = h.sigma_rad;

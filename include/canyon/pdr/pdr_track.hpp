@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -51,6 +52,9 @@ struct Step {
   double quality = 1.0;            ///< in [0, 1]; see PdrPipeline
   HeadingSource heading_source = HeadingSource::pca;
   bool saturated = false;
+  /// Weinberg's feature (a_V,max - a_V,min)^(1/4) of the step, a_V in m/s^2 (stride_length.hpp):
+  /// length_m = K x feature before clamping, so WeinbergStrideLength::calibrate takes these.
+  double feature = std::numeric_limits<double>::quiet_NaN();
   /// The step's ENU displacement l (sin h, cos h, 0).
   Eigen::Vector3d enu_m() const { return length_m * Eigen::Vector3d(std::sin(heading_rad), std::cos(heading_rad), 0.0); }
 };
@@ -105,6 +109,13 @@ class PdrTrack {
   }
   /// Path length walked in [t0, t1] (partial steps interpolated).
   double distance_m(const gnss::GpsTime& t0, const gnss::GpsTime& t1) const { return displacement(t0, t1).distance_m; }
+  /// Every step's Weinberg feature, in step order (input of WeinbergStrideLength::calibrate).
+  std::vector<double> features() const {
+    std::vector<double> f;
+    f.reserve(steps_.size());
+    for (const Step& st : steps_) f.push_back(st.feature);
+    return f;
+  }
   /// Total length of all steps.
   double total_distance_m() const {
     double d = 0.0;
