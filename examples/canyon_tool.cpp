@@ -93,12 +93,29 @@ void add_input_options(CLI::App* app, Inputs& in) {
 
 methods::MethodConfig load_config(const Inputs& in) {
   methods::MethodConfig cfg;
-  if (!in.config.empty()) methods::apply_config_json(cfg, io::read_text_file(in.config), in.config);
+  std::vector<std::pair<std::string, std::string>> file, sets;
+  if (!in.config.empty()) file = methods::read_config_json(io::read_text_file(in.config), in.config);
   for (const auto& kv : in.set) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw Error("--set " + kv + ": expected key=value");
-    cfg.set(kv.substr(0, eq), kv.substr(eq + 1));
+    sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
+  // `profile` resets every key, so it goes first: --set's over the file's; then the file's keys, then --set's
+  const auto set_from = [&](const std::pair<std::string, std::string>& kv, bool from_file) {
+    try {
+      cfg.set(kv.first, kv.second);
+    } catch (const Error& e) {
+      if (!from_file) throw;
+      throw Error(in.config + ": " + e.what());
+    }
+  };
+  const auto is_profile = [](const auto& kv) { return kv.first == "profile"; };
+  if (auto it = std::find_if(sets.rbegin(), sets.rend(), is_profile); it != sets.rend()) set_from(*it, false);
+  else if (auto jt = std::find_if(file.rbegin(), file.rend(), is_profile); jt != file.rend()) set_from(*jt, true);
+  for (const auto& kv : file)
+    if (!is_profile(kv)) set_from(kv, true);
+  for (const auto& kv : sets)
+    if (!is_profile(kv)) set_from(kv, false);
   cfg.validate();  // relations between keys (a height band whose minimum is not below its maximum)
   return cfg;
 }

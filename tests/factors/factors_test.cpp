@@ -77,6 +77,14 @@ TEST(PaperFactors, MotionFactorJacobians) {
   EXPECT_TRUE(jacobians_match(cv, {p0, p1, v0, v1}, kEcef));
   const SmoothnessFactor smm(velocity_key(0), velocity_key(1), 0.8, NoiseModel<3>::diagonal(Eigen::Vector3d(0.3, 0.3, 0.1)));
   EXPECT_TRUE(jacobians_match(smm, {v0, v1}));
+  // the paper's plain FGO (ref. [16]): Doppler velocity between consecutive positions
+  const DopplerVelocityFactor dv(position_key(0), position_key(1), Eigen::Vector3d(1.1, 0.2, -0.3), 0.9,
+                                 NoiseModel<3>::isotropic(0.6), RobustKernel::huber(1.0));
+  EXPECT_TRUE(jacobians_match(dv, {p0, p1}, kEcef));
+  const double* px[] = {p0.data(), p1.data()};
+  EXPECT_TRUE(dv.unwhitened_error(px).isApprox((p1 - p0) / 0.9 - Eigen::Vector3d(1.1, 0.2, -0.3)));
+  EXPECT_THROW(DopplerVelocityFactor(position_key(0), position_key(1), Eigen::Vector3d(1, 0, 0), 0.0,
+                                     NoiseModel<3>::isotropic(0.6)), Error);
   const ClockBiasFactor clk(clock_bias_key(0, 0), clock_bias_key(1, 0), clock_drift_key(0), clock_drift_key(1), 1.0, 0.5);
   using S = Eigen::Matrix<double, 1, 1>;
   EXPECT_TRUE(jacobians_match(clk, {S(100.0), S(103.0), S(2.9), S(3.1)}));

@@ -2,3 +2,6 @@
 # EKF-PDR baseline (include/canyon/methods/ekf_pdr.hpp) on synthetic inputs; the streaming options;
 # the method configuration and its JSON file; the integrity checks and the .pos quality flag.
 canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp)
+# The paper profile's factor set per method, on the bundled simulated campus walk.
+canyon_add_test(paper_profile_test paper_profile_test.cpp)
+target_link_libraries(paper_profile_test PRIVATE canyon_test_pipeline)

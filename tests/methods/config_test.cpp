@@ -107,9 +107,9 @@ TEST(MethodConfig, NumbersRoundTripAndIgnoreTheLocale) {
   const auto m = cfg.to_map();
   EXPECT_EQ(m.at("relative_cost_tolerance"), "1e-07");
   EXPECT_EQ(m.at("cv_sigma_mps"), "0.1");
-  // every double key reads back to the same value
+  // every double key reads back to the same value (apply: `profile`, which resets the others, first)
   MethodConfig back;
-  for (const auto& [k, v] : m) back.set(k, v);
+  back.apply({m.begin(), m.end()});
   EXPECT_EQ(back.to_map(), m);
   EXPECT_EQ(back.relative_cost_tolerance, 1e-7);
   EXPECT_EQ(back.max_gap_s, 12345.678901234567);

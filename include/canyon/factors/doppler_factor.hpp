@@ -76,4 +76,37 @@ class DopplerFactor final : public Factor<DopplerFactor, 1, Position, Velocity, 
   Eigen::Vector3d sat_p_, sat_v_;
 };
 
+/// Doppler velocity between consecutive positions, the Doppler factor of the paper's plain FGO (its
+/// ref. [16], GraphGNSSLib's pseudorange/Doppler fusion): the receiver velocity v_D estimated from one
+/// epoch's Doppler measurements alone (the single-point velocity solution) constrains the mean
+/// velocity between that epoch and the next,
+///
+///   e = (p_{t+1} − p_t) / Δt − v_D,t,
+///
+/// 3-D, ECEF, m/s. Unlike DopplerFactor it has no velocity or drift variable: the Doppler is loosely
+/// coupled (first solved per epoch, then used), which is why the paper calls only its methods 3-8
+/// tightly coupled.
+class DopplerVelocityFactor final : public Factor<DopplerVelocityFactor, 3, Position, Position> {
+ public:
+  DopplerVelocityFactor(Key<Position> p0, Key<Position> p1, const Eigen::Vector3d& doppler_velocity_ecef_mps, double dt_s,
+                        const NoiseModel<3>& noise, RobustKernel kernel = {})
+      : Factor(p0, p1, noise, kernel), v_(doppler_velocity_ecef_mps), dt_(dt_s) {
+    require_finite(doppler_velocity_ecef_mps, "Doppler velocity");
+    if (!(dt_s > 0.0) || !std::isfinite(dt_s))
+      throw Error("canyon: DopplerVelocityFactor needs a positive time step, got " + std::to_string(dt_s));
+  }
+  Residual evaluate_error(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, Eigen::Matrix3d* H0,
+                          Eigen::Matrix3d* H1) const {
+    if (H0) *H0 = -Eigen::Matrix3d::Identity() / dt_;
+    if (H1) *H1 = Eigen::Matrix3d::Identity() / dt_;
+    return (p1 - p0) / dt_ - v_;
+  }
+  const Eigen::Vector3d& velocity() const noexcept { return v_; }
+  double dt() const noexcept { return dt_; }
+
+ private:
+  Eigen::Vector3d v_;
+  double dt_;
+};
+
 }  // namespace canyon

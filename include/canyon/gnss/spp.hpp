@@ -197,6 +197,10 @@ struct PreparedMeasurement {
   double elevation_rad = kNaN, azimuth_rad = kNaN;  ///< at the receiver position used
   double cn0_dbhz = kNaN;                 ///< as measured (NaN if not given)
   double sigma_m = kNaN;                  ///< 1-sigma of corrected_pseudorange_m
+  /// The weighting model's part of sigma_m alone (goGPS: sigma0 sqrt(q), paper eq. (4)), without the
+  /// broadcast-model terms that SppSettings::add_model_variance adds.
+  double receiver_sigma_m = kNaN;
+  double cofactor = kNaN;                 ///< q of the weighting model (goGPS: weighting.hpp), >= 1
 
   double range_rate_mps = kNaN;           ///< measured pseudorange rate (NaN if none)
   double corrected_range_rate_mps = kNaN; ///< range_rate + c ddt^s
@@ -397,6 +401,8 @@ inline void update_corrections(std::vector<PreparedMeasurement>& meas, const Gps
       case SppWeighting::Equal: q = 1.0; break;
     }
     double var = s0 * s0 * q;
+    m.cofactor = q;
+    m.receiver_sigma_m = std::sqrt(var);
     if (s.add_model_variance) {
       const double ti = s.tropo_error_m / std::sin(el);
       const double ii = s.iono_error_fraction * m.iono_m;

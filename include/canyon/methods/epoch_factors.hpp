@@ -10,7 +10,10 @@
 ///  - measurement selection and σ: gnss_models.hpp (pseudorange_selected, range_rate_selected,
 ///    pseudorange_sigma_m, range_rate_sigma_mps), as the EKF-PDR baseline uses them;
 ///  - pseudorange (eqs. (3)-(4)) and Doppler (eqs. (5)-(7)) factors, with the robust kernel canyon adds (eq. (19) has none);
-///  - receiver clock model: bias integrates the drift, drift a random walk (σ × √dt);
+///  - receiver clock model (clock_model = drift; eq. (19) has none): bias integrates the drift, drift
+///    a random walk (σ × √dt);
+///  - plain FGO as ref. [16] (fgo_doppler = velocity_between_positions): the Doppler velocity between
+///    consecutive positions;
 ///  - PDR relative motion (eq. (13)), constant velocity (eq. (15)), smoothness-driven motion
 ///    model (eq. (18), σ horizontal / vertical in the local ENU frame).
 
@@ -18,6 +21,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "canyon/factors.hpp"
@@ -116,6 +121,15 @@ inline int add_clock_link(FactorGraph& g, std::uint64_t t, double dt, const Cloc
   return n;
 }
 
+/// Plain FGO as the paper's ref. [16]: the Doppler velocity of epoch t − 1 (its single-point
+/// velocity solution) between Position(t − 1) and Position(t), σ fgo_doppler_velocity_sigma_mps per
+/// axis, with the given kernel ([16]: Huber k = 1).
+inline void add_doppler_velocity_factor(FactorGraph& g, std::uint64_t t, double dt, const Eigen::Vector3d& v_doppler,
+                                        const MethodConfig& cfg, const RobustKernel& kernel) {
+  g.add(DopplerVelocityFactor(position_key(t - 1), position_key(t), v_doppler, dt,
+                              NoiseModel<3>::isotropic(cfg.fgo_doppler_velocity_sigma_mps), kernel));
+}
+
 /// PDR relative-motion factor (eq. (13)) from Position(t − 1) to Position(t): the pipeline's own
 /// covariance, or the paper's isotropic σ² (pdr_sigma2_m2).
 inline void add_pdr_factor(FactorGraph& g, std::uint64_t t, const PdrDisplacement& pdr, const MethodConfig& cfg) {
@@ -145,6 +159,25 @@ inline void add_smm_factor(FactorGraph& g, std::uint64_t t, double dt, const Eig
 /// so that it stays determined: its value is whatever it starts from (the SPP drift).
 inline void add_drift_anchor(FactorGraph& g, std::uint64_t t, double drift_mps) {
   g.add(PriorFactor<ClockDrift>(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(drift_mps), NoiseModel<1>::isotropic(100.0)));
+}
+
+/// The factors of `g` by kind (MethodResult::factor_counts): the paper's factors and canyon's
+/// additions, named as docs/methods.md names them; kinds the graph does not hold are left out.
+inline std::map<std::string, std::size_t> count_factors(const FactorGraph& g) {
+  std::map<std::string, std::size_t> n;
+  const auto add = [&](const char* name, const auto* store) {
+    if (store != nullptr && store->alive_count() > 0) n[name] = store->alive_count();
+  };
+  add("pseudorange", g.factors<PseudorangeFactor>());                   // eqs. (3)-(4)
+  add("doppler", g.factors<DopplerFactor>());                           // eqs. (5)-(7)
+  add("doppler_velocity", g.factors<DopplerVelocityFactor>());          // ref. [16]
+  add("pdr", g.factors<PdrFactor>());                                   // eq. (13)
+  add("cv", g.factors<ConstantVelocityFactor>());                       // eq. (15)
+  add("smm", g.factors<SmoothnessFactor>());                            // eq. (18)
+  add("clock_bias", g.factors<ClockBiasFactor>());                      // clock model (canyon)
+  add("clock_drift", g.factors<BetweenFactor<ClockDrift>>());           // clock model (canyon)
+  add("drift_anchor", g.factors<PriorFactor<ClockDrift>>());            // weak prior, see add_drift_anchor
+  return n;
 }
 
 }  // namespace canyon::methods

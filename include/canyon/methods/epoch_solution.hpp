@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,9 @@ struct MethodResult {
   std::string summary;  ///< solver summary or filter statistics
   double solve_s = 0;
   IntegrityCounts integrity;  ///< what methods/integrity.hpp called suspect in `solutions`
+  /// Factor-graph methods: the factors of the solved graph by kind (methods/epoch_factors.hpp,
+  /// count_factors: "pseudorange", "doppler", "clock_bias", ...); kinds absent are not listed.
+  std::map<std::string, std::size_t> factor_counts;
 };
 
 /// Rows of a track with status `s`.

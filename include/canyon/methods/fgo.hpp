@@ -6,12 +6,15 @@
 ///
 /// Graph per epoch t: Position, Velocity, ClockDrift, one ClockBias per constellation seen;
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
-/// measurements that pass the masks; between epochs the receiver clock model (bias integrates the
-/// drift, drift a random walk) in every method, and per method the PDR (eq. (13)), CV (eq. (15))
-/// and SMM (eq. (18)) factors (the factors themselves, their σ and the measurement selection are
-/// those of epoch_factors.hpp, shared with the streaming builder, streaming.hpp). Plain FGO links
-/// consecutive epochs only through the clock, so an epoch without enough satellites of its own has
-/// no solution there; the motion factors carry the track through outages (status motion_only). A variable the graph cannot determine is reported
+/// measurements that pass the masks; between epochs the receiver clock model (clock_model = drift,
+/// canyon's addition: bias integrates the drift, drift a random walk; none: eq. (19) exactly), and
+/// per method the PDR (eq. (13)), CV (eq. (15)) and SMM (eq. (18)) factors (the factors themselves,
+/// their σ and the measurement selection are those of epoch_factors.hpp, shared with the streaming
+/// builder, streaming.hpp). Plain FGO is either tightly coupled like the others (fgo_doppler = tight:
+/// its epochs are linked only through the clock model, so an epoch without enough satellites of its
+/// own has no solution there) or the paper's ref. [16] (velocity_between_positions: no velocity or
+/// drift variable; the Doppler velocity of each epoch ties it to the next, fgo_kernel on its
+/// factors). The motion factors carry the track through outages (status motion_only). A variable the graph cannot determine is reported
 /// (IndeterminateSystemError names it) and its epoch is dropped from the graph and reported as
 /// no_solution, never silently lost.
 ///
@@ -42,10 +45,17 @@
 
 namespace canyon::methods {
 
-inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& cfg) {
+inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& config) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const MethodFactors mf = factors_of(method);
+  // plain FGO may have its own kernel (fgo_kernel; the paper's FGO, ref. [16], uses Huber k = 1)
+  const MethodConfig cfg = method == Method::FGO ? config.for_plain_fgo() : config;
+  // plain FGO as ref. [16]: no velocity, the Doppler velocity between consecutive positions
+  const bool doppler_between_positions = method == Method::FGO && cfg.fgo_doppler_between_positions();
+  const bool clock_model = cfg.clock_model_drift();
+  // a drift variable per epoch for the Doppler factors or the clock model ([16] alone has neither)
+  const bool with_drift = !doppler_between_positions || clock_model;
   if (!mf.fgo) throw Error(std::string("canyon: ") + method_name(method) + " is not a factor-graph method");
   if (mf.pdr && !in.has_imu())
     throw Error(std::string("canyon: ") + method_name(method) + " needs IMU data (--imu or a log with accelerometer records)");
@@ -55,7 +65,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
   for (std::size_t t = 0; t < n; ++t) res.solutions[t].time = in.epochs[t].time;
   if (n == 0) return res;
   const RobustKernel kernel = cfg.robust_kernel();
-  const bool link_pos = mf.pdr || mf.cv;
+  const bool link_pos = mf.pdr || mf.cv || doppler_between_positions;
   const bool link_vel = mf.cv || mf.smm;
 
   // Usable measurements per epoch and receiver clock (epoch_factors.hpp).
@@ -96,9 +106,10 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       if (seg_of[t] < 0) continue;
       has_pos[t] = link_pos ? (seg_pr[seg_of[t]] >= 4) : sel[t].own_fix();
       if (!has_pos[t]) continue;
-      has_vel[t] = !no_velocity[t] && (link_vel || mf.cv || sel[t].range_rates >= 4);
+      has_vel[t] = !doppler_between_positions && !no_velocity[t] && (link_vel || mf.cv || sel[t].range_rates >= 4);
+      // a clock without measurements of its own exists only where the clock model carries it
       for (int s = 0; s < gnss::kNumSystems; ++s)
-        has_clk[t][s] = link_pos ? seg_sys[seg_of[t]][s] > 0 : sel[t].per_clock[s] > 0;
+        has_clk[t][s] = link_pos && clock_model ? seg_sys[seg_of[t]][s] > 0 : sel[t].per_clock[s] > 0;
     }
     // A clock chain only links epochs that both have a position (plain FGO: isolated epochs).
     auto linked = [&](std::size_t t) {
@@ -165,7 +176,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       if (!has_pos[t]) continue;
       values.insert(position_key(t), p0[t]);
       if (has_vel[t]) values.insert(velocity_key(t), v0[t]);
-      values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]));
+      if (with_drift) values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]));
       for (int s = 0; s < gnss::kNumSystems; ++s)
         if (has_clk[t][s]) values.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[t][s]));
     }
@@ -184,9 +195,13 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     for (std::size_t t = 1; t < n; ++t) {
       if (!linked(t)) continue;
       const double dt = in.epochs[t].time - in.epochs[t - 1].time;
-      if (clock_linked(t)) {
+      if (clock_model && clock_linked(t)) {
         add_clock_link(graph, t, dt, has_clk[t - 1], has_clk[t], cfg);
         drift_touched[t] = drift_touched[t - 1] = 1;
+      }
+      if (doppler_between_positions && in.epochs[t - 1].has_velocity && in.epochs[t - 1].velocity_ecef_mps.allFinite()) {
+        add_doppler_velocity_factor(graph, t, dt, in.epochs[t - 1].velocity_ecef_mps, cfg, kernel);
+        ++pos_factors[t - 1], ++pos_factors[t];
       }
       if (mf.pdr && in.pdr[t].valid) {
         add_pdr_factor(graph, t, in.pdr[t], cfg);
@@ -212,7 +227,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     if (dropped) continue;
     // An isolated epoch (plain FGO) whose drift has no Doppler: tie it weakly to its SPP value.
     for (std::size_t t = 0; t < n; ++t)
-      if (has_pos[t] && !drift_touched[t]) add_drift_anchor(graph, t, d0[t]);
+      if (has_pos[t] && !drift_touched[t] && with_drift) add_drift_anchor(graph, t, d0[t]);
     if (values.empty()) {
       for (auto& s : res.solutions) s.detail = "no epoch has enough measurements for this method";
       res.summary = "empty graph";
@@ -289,6 +304,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     if (const auto* dp = graph.factors<DopplerFactor>())
       for (std::size_t i = 0; i < dp->capacity(); ++i)
         if (dp->alive(i)) res.residuals.doppler_mps.push_back((*dp)[i].error(values)[0]);
+    res.factor_counts = count_factors(graph);
     res.summary = sum.report() + "marginal covariances and results: " +
                   std::to_string(std::chrono::duration<double>(clock::now() - t_marg).count() * 1e3) + " ms\n";
     res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();

@@ -95,17 +95,24 @@ inline bool range_rate_selected(const gnss::PreparedMeasurement& m, const Method
          m.satellite.velocity_mps.allFinite();
 }
 
-/// σ of the corrected pseudorange: the front end's goGPS σ × pseudorange_sigma_scale (eq. (4)).
+/// σ of the corrected pseudorange (eq. (4)) × pseudorange_sigma_scale: the front end's σ with the
+/// broadcast-model terms (pseudorange_model_variance, canyon's default) or its goGPS σ alone (paper).
 inline double pseudorange_sigma_m(const gnss::PreparedMeasurement& m, const MethodConfig& c) noexcept {
-  return m.sigma_m * c.pseudorange_sigma_scale;
+  const double s = !c.pseudorange_model_variance && std::isfinite(m.receiver_sigma_m) ? m.receiver_sigma_m : m.sigma_m;
+  return s * c.pseudorange_sigma_scale;
 }
 
-/// σ of the corrected range rate: the front end's σ (the source's own, or elevation/C/N0-scaled like the
-/// pseudorange), `doppler_sigma_mps` when it has none, divided by √doppler_weight_factor (paper §III-B:
-/// "Σ^D is multiplied by a fixed coefficient valued at 10, which means larger weightings": information ×10).
+/// σ of the corrected range rate (eq. (7)) by doppler_sigma_source: `reported`, the source's own σ
+/// (Android), else as `gogps`; `gogps`, doppler_sigma_mps · √q with q the goGPS cofactor of the
+/// measurement (weighting.hpp; q = 1 when the front end has none); `fixed`, doppler_sigma_mps. Then
+/// divided by √doppler_weight_factor (paper §III-B: "Σ^D is multiplied by a fixed coefficient valued
+/// at 10, which means larger weightings": information × 10).
 inline double range_rate_sigma_mps(const gnss::PreparedMeasurement& m, const MethodConfig& c) noexcept {
-  const double s = (std::isfinite(m.range_rate_sigma_mps) && m.range_rate_sigma_mps > 0.0) ? m.range_rate_sigma_mps
-                                                                                           : c.doppler_sigma_mps;
+  const double q = std::isfinite(m.cofactor) && m.cofactor > 0.0 ? m.cofactor : 1.0;
+  double s = c.doppler_sigma_mps * std::sqrt(q);
+  if (c.doppler_sigma_source == "fixed") s = c.doppler_sigma_mps;
+  else if (c.doppler_sigma_source == "reported" && std::isfinite(m.reported_rate_sigma_mps) && m.reported_rate_sigma_mps > 0.0)
+    s = m.reported_rate_sigma_mps;
   const double f = c.doppler_weight_factor > 0.0 ? c.doppler_weight_factor : 1.0;
   return s / std::sqrt(f);
 }

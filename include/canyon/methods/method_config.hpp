@@ -13,6 +13,8 @@
 #include <type_traits>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "canyon/core/robust_kernel.hpp"
 #include "canyon/util/error.hpp"
@@ -26,11 +28,30 @@ struct MethodConfig {
   // --- GNSS factors (eqs. (3)-(7)) ---
   std::string kernel = "cauchy:2";   ///< robust kernel on pseudorange and Doppler factors (canyon's choice; the
                                      ///< paper names none): none | huber:k | cauchy:k | geman-mcclure:k | tukey:k | dcs:k
-  double pseudorange_sigma_scale = 1.0;  ///< multiplies the goGPS σ of the pseudoranges
+  double pseudorange_sigma_scale = 1.0;  ///< multiplies the pseudorange σ (see pseudorange_model_variance)
+  /// Pseudorange σ: true (canyon): the goGPS σ of eq. (4) plus the broadcast-model terms (URA²,
+  /// (0.5 · iono)², (0.3 m / sin E)², gnss/spp.hpp); false (paper): the goGPS elevation/C/N0 σ alone.
+  bool pseudorange_model_variance = true;
   double doppler_weight_factor = 10.0;   ///< paper: "Σ^D is multiplied by a fixed coefficient valued at 10" (info ×10)
-  double doppler_sigma_mps = 0.5;        ///< σ of a pseudorange rate before the factor, scaled by elevation/C/N0 like
-                                         ///< the pseudorange (goGPS model, normalised)
+  /// Where the σ of a pseudorange rate comes from, before doppler_weight_factor:
+  /// reported (canyon): the source's own (Android PseudorangeRateUncertaintyMetersPerSecond), else gogps;
+  /// gogps (paper, eq. (7) "calculated based on the ELE and SNR [41]"): doppler_sigma_mps · √q, q the
+  /// goGPS cofactor of the same measurement's pseudorange; fixed: doppler_sigma_mps for every rate.
+  std::string doppler_sigma_source = "reported";
+  double doppler_sigma_mps = 0.1;        ///< σ0 of the rate models above (0.1 m/s ≈ 0.5 Hz of L1 Doppler)
   bool use_doppler = true;
+  /// Receiver clock between epochs: drift (canyon): the bias integrates the drift (σ clock_bias_sigma_m
+  /// per √s), the drift is a random walk (clock_drift_sigma_mps per √s); none (paper, eq. (19) has no
+  /// clock factor): one free bias per epoch and constellation, one free drift per epoch.
+  std::string clock_model = "drift";
+  /// Plain FGO's Doppler: tight (canyon): the Doppler factor of eqs. (5)-(7) on the epoch's velocity
+  /// and drift, as in the other FGO methods; velocity_between_positions (paper, its FGO is ref. [16],
+  /// GraphGNSSLib): the epoch's Doppler velocity (the single-point velocity solution) as a factor
+  /// (p_{t} − p_{t−1}) / Δt = v_{t−1} between consecutive positions, σ fgo_doppler_velocity_sigma_mps.
+  std::string fgo_doppler = "tight";
+  double fgo_doppler_velocity_sigma_mps = 0.6;  ///< [16]'s fixed σ of the Doppler velocity, per axis
+  /// Robust kernel of plain FGO's factors: "same" (the `kernel` key) or a kernel ([16] uses huber:1).
+  std::string fgo_kernel = "same";
   // --- motion factors ---
   double pdr_sigma2_m2 = 0.1;      ///< Σ^PDR = 0.1 I (eq. (13), "experimentally determined as 0.1"), m² per axis
   bool pdr_use_pipeline_covariance = false;  ///< use the PDR pipeline's own covariance instead of the fixed Σ
@@ -62,7 +83,47 @@ struct MethodConfig {
   /// still fails (methods/integrity.hpp; the fractions flagged are in docs/reliability.md).
   double integrity_chi2_alpha = 1e-6;
 
+  /// Which set of defaults the other keys start from: canyon (the defaults above) or paper (the
+  /// paper's configuration exactly: paper()). Setting `profile` resets every key to that profile,
+  /// so it comes first: apply() and the tool apply it before any other key, wherever it is given.
+  std::string profile = "canyon";
+
   RobustKernel robust_kernel() const { return RobustKernel::parse(kernel); }
+
+  /// The paper's configuration (docs/methods.md, "Profiles"): no robust kernel where eq. (19) has
+  /// none, no receiver clock model, the goGPS σ alone for pseudoranges and Doppler, and plain FGO as
+  /// its ref. [16] (Doppler velocity between consecutive positions, Huber k = 1 on its factors).
+  static MethodConfig paper() {
+    MethodConfig c;
+    c.profile = "paper";
+    c.kernel = "none";
+    c.pseudorange_model_variance = false;
+    c.doppler_sigma_source = "gogps";
+    c.clock_model = "none";
+    c.fgo_doppler = "velocity_between_positions";
+    c.fgo_kernel = "huber:1";
+    return c;
+  }
+  /// The configuration plain FGO runs with: `kernel` replaced by fgo_kernel unless that is "same".
+  MethodConfig for_plain_fgo() const {
+    MethodConfig c = *this;
+    if (fgo_kernel != "same") c.kernel = fgo_kernel;
+    return c;
+  }
+  bool clock_model_drift() const noexcept { return clock_model == "drift"; }
+  bool fgo_doppler_between_positions() const noexcept { return fgo_doppler == "velocity_between_positions"; }
+
+  /// Applies key=value pairs in order, except that the last `profile` among them is applied first
+  /// (it resets every key); throws as set() does.
+  void apply(const std::vector<std::pair<std::string, std::string>>& pairs) {
+    for (auto it = pairs.rbegin(); it != pairs.rend(); ++it)
+      if (it->first == "profile") {
+        set(it->first, it->second);
+        break;
+      }
+    for (const auto& kv : pairs)
+      if (kv.first != "profile") set(kv.first, kv.second);
+  }
 
   /// Sets one parameter by its name; throws naming the key and the accepted keys, or the key and
   /// its accepted range. Numbers are read in the "C" locale (std::from_chars).
@@ -156,7 +217,8 @@ struct MethodConfig {
   static Range non_negative() { return {0.0, HUGE_VAL, false, false}; }
   static Range any() { return {}; }
   template <class T>
-  static void add(std::map<std::string, Entry>& t, const char* name, T MethodConfig::*field, Range range = any()) {
+  static void add(std::map<std::string, Entry>& t, const char* name, T MethodConfig::*field, Range range = any(),
+                  const char* const* choices = nullptr, bool same_allowed = false) {
     Entry& e = t[name];
     if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
       constexpr bool real = std::is_same_v<T, double>;
@@ -171,10 +233,24 @@ struct MethodConfig {
       e.accepted = "true, false, 1 or 0";
       e.set = [field](MethodConfig& c, const std::string& v) { c.*field = boolean(v); };
       e.get = [field](const MethodConfig& c) { return std::string(c.*field ? "true" : "false"); };
+    } else if (choices != nullptr) {
+      std::string acc;
+      for (const char* const* c = choices; *c != nullptr; ++c) acc += std::string(acc.empty() ? "" : " | ") + *c;
+      e.accepted = "one of " + acc;
+      e.set = [field, choices, acc](MethodConfig& c, const std::string& v) {
+        for (const char* const* k = choices; *k != nullptr; ++k)
+          if (v == *k) {
+            c.*field = v;
+            return;
+          }
+        throw Error("expected one of " + acc);
+      };
+      e.get = [field](const MethodConfig& c) { return c.*field; };
     } else {
-      e.accepted = "a robust kernel: none | huber[:k] | cauchy[:k] | geman-mcclure[:k] | tukey[:k] | dcs[:k], k > 0";
-      e.set = [field](MethodConfig& c, const std::string& v) {
-        (void)RobustKernel::parse(v);  // validate now
+      e.accepted = std::string(same_allowed ? "same | " : "") +
+                   "a robust kernel: none | huber[:k] | cauchy[:k] | geman-mcclure[:k] | tukey[:k] | dcs[:k], k > 0";
+      e.set = [field, same_allowed](MethodConfig& c, const std::string& v) {
+        if (!(same_allowed && v == "same")) (void)RobustKernel::parse(v);  // validate now
         c.*field = v;
       };
       e.get = [field](const MethodConfig& c) { return c.*field; };
@@ -184,7 +260,23 @@ struct MethodConfig {
     const Range degrees{0.0, 90.0}, dbhz{0.0, 100.0};
     add(t, "elevation_mask_deg", &MethodConfig::elevation_mask_deg, degrees);
     add(t, "cn0_mask_dbhz", &MethodConfig::cn0_mask_dbhz, dbhz);
+    static const char* const rate_sources[] = {"reported", "gogps", "fixed", nullptr};
+    static const char* const clock_models[] = {"drift", "none", nullptr};
+    static const char* const fgo_dopplers[] = {"tight", "velocity_between_positions", nullptr};
+    t["profile"].accepted = "canyon | paper";
+    t["profile"].set = [](MethodConfig& c, const std::string& v) {
+      if (v == "canyon") c = MethodConfig{};
+      else if (v == "paper") c = MethodConfig::paper();
+      else throw Error("expected one of canyon | paper");
+    };
+    t["profile"].get = [](const MethodConfig& c) { return c.profile; };
     add(t, "kernel", &MethodConfig::kernel);
+    add(t, "fgo_kernel", &MethodConfig::fgo_kernel, any(), nullptr, true);
+    add(t, "pseudorange_model_variance", &MethodConfig::pseudorange_model_variance);
+    add(t, "doppler_sigma_source", &MethodConfig::doppler_sigma_source, any(), rate_sources);
+    add(t, "clock_model", &MethodConfig::clock_model, any(), clock_models);
+    add(t, "fgo_doppler", &MethodConfig::fgo_doppler, any(), fgo_dopplers);
+    add(t, "fgo_doppler_velocity_sigma_mps", &MethodConfig::fgo_doppler_velocity_sigma_mps, positive());
     add(t, "pseudorange_sigma_scale", &MethodConfig::pseudorange_sigma_scale, positive());
     add(t, "doppler_weight_factor", &MethodConfig::doppler_weight_factor, positive());
     add(t, "doppler_sigma_mps", &MethodConfig::doppler_sigma_mps, positive());

@@ -15,7 +15,9 @@
 ///    started from its values as the batch builder back-fills them: the smoothed track has them as
 ///    batch does, their filtered rows stay no_solution.
 ///  - A constellation's clock bias exists where it has measurements, and is carried through epochs
-///    without them by the clock model (epoch_factors.hpp) where the positions are linked.
+///    without them by the clock model (epoch_factors.hpp; clock_model = drift) where the positions
+///    are linked. Plain FGO as ref. [16] (fgo_doppler = velocity_between_positions) links positions
+///    by the previous epoch's Doppler velocity, as in fgo.hpp.
 ///  - No factor spans more than max_gap_s; the clock factors are cut at a receiver clock restart.
 ///  - Velocity exists with ≥ 4 range rates, or where CV/SMM links it to the previous epoch; with CV
 ///    and without SMM a link where either epoch has < 4 range rates gets the SMM tie (eq. (18)) as
@@ -75,11 +77,16 @@ inline double horizontal_sigma(const Eigen::Vector3d& p, const Eigen::Matrix3d& 
 
 /// Runs an FGO-family method epoch by epoch. `on_filtered(k, solution)` is called after epoch k's
 /// update (every input epoch, in order, with its status).
-inline StreamingResult run_streaming(const MethodInput& in, Method method, const MethodConfig& cfg,
+inline StreamingResult run_streaming(const MethodInput& in, Method method, const MethodConfig& config,
                                      const StreamingOptions& opt,
                                      const std::function<void(std::size_t, const EpochSolution&)>& on_filtered = {}) {
   using clock = std::chrono::steady_clock;
   const MethodFactors mf = factors_of(method);
+  // as run_fgo (fgo.hpp): plain FGO's own kernel, [16]'s Doppler velocity between positions, clock model
+  const MethodConfig cfg = method == Method::FGO ? config.for_plain_fgo() : config;
+  const bool doppler_between_positions = method == Method::FGO && cfg.fgo_doppler_between_positions();
+  const bool clock_model = cfg.clock_model_drift();
+  const bool with_drift = !doppler_between_positions || clock_model;  // as fgo.hpp
   if (!mf.fgo) throw Error(std::string("canyon: ") + method_name(method) + " is not a factor-graph method; --stream runs FGO methods");
   if (mf.pdr && !in.has_imu())
     throw Error(std::string("canyon: ") + method_name(method) + " needs IMU data (--imu or a log with accelerometer records)");
@@ -107,7 +114,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
 
   const RobustKernel kernel = cfg.robust_kernel();
   IntegrityChecker filtered_check(cfg, IntegrityMeasurements::Selected);  // each filtered row as it comes out
-  const bool link_pos = mf.pdr || mf.cv;
+  const bool link_pos = mf.pdr || mf.cv || doppler_between_positions;
   const bool link_vel = mf.cv || mf.smm;
   std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
   std::vector<ClockSet> has_clk(n);
@@ -144,8 +151,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   // The motion links of epoch t to epoch t − 1 (as the batch builder's, from the flags of t − 1).
   struct Links {
     double dt = 0.0;
-    bool prev_ok = false, clock = false, pdr = false, cv = false;
-    bool motion() const { return pdr || cv; }
+    bool prev_ok = false, clock = false, pdr = false, cv = false, doppler_velocity = false;
+    bool motion() const { return pdr || cv || doppler_velocity; }
   };
   auto links_of = [&](std::size_t t) {
     Links l;
@@ -154,6 +161,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     l.clock = l.prev_ok && !in.clock_reset_at(t);
     l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid;
     l.cv = mf.cv && l.prev_ok && has_vel[t - 1];
+    l.doppler_velocity = doppler_between_positions && l.prev_ok && in.epochs[t - 1].has_velocity &&
+                         in.epochs[t - 1].velocity_ecef_mps.allFinite();
     return l;
   };
   // The previous epoch's estimate: from the values of this update (held epochs), else the smoother.
@@ -174,7 +183,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     if (prev_est) {
       pp = prev_value(nv, position_key(t - 1));
       if (have_prev(nv, velocity_key(t - 1))) vp = prev_value(nv, velocity_key(t - 1));
-      dp = prev_value(nv, clock_drift_key(t - 1))[0];
+      else if (l.doppler_velocity) vp = in.epochs[t - 1].velocity_ecef_mps;
+      if (have_prev(nv, clock_drift_key(t - 1))) dp = prev_value(nv, clock_drift_key(t - 1))[0];
     }
     const gnss::SppEpochResult* fix = ep.has_position() ? &ep : (prev_est ? nullptr : seed);
     if (fix) {
@@ -205,18 +215,19 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     }
     nv.insert(position_key(t), p0);
     if (has_vel[t]) nv.insert(velocity_key(t), v0);
-    nv.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0));
+    if (with_drift) nv.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0));
     for (int s = 0; s < gnss::kNumSystems; ++s)
       if (has_clk[t][s]) nv.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[s]));
     const GnssFactorCounts c = add_gnss_factors(nf, t, ep.measurements, sel[t], has_clk[t], has_vel[t], cfg, kernel);
     gnss_count[t] = c.pseudoranges;
-    bool drift_touched = c.dopplers > 0;
-    if (l.clock) {
+    bool drift_touched = c.dopplers > 0 || !with_drift;  // [16] alone: no drift variable
+    if (l.clock && clock_model) {
       add_clock_link(nf, t, l.dt, has_clk[t - 1], has_clk[t], cfg);
       drift_touched = true;
     }
     if (l.prev_ok) {
       if (l.pdr) add_pdr_factor(nf, t, in.pdr[t], cfg);
+      if (l.doppler_velocity) add_doppler_velocity_factor(nf, t, l.dt, in.epochs[t - 1].velocity_ecef_mps, cfg, kernel);
       if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, l.dt, cfg);
       // as fgo.hpp: CV alone leaves the velocity of an epoch with < 4 range rates (either side) free
       const bool smm_tie = mf.cv && !mf.smm && (range_rates[t] < 4 || range_rates[t - 1] < 4);
@@ -252,9 +263,10 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       if (on_filtered) on_filtered(t, out);
       continue;
     }
-    has_vel[t] = sel[t].range_rates >= 4 || (link_vel && ((l.prev_ok && has_vel[t - 1]) || starts_held));
+    has_vel[t] = !doppler_between_positions &&
+                 (sel[t].range_rates >= 4 || (link_vel && ((l.prev_ok && has_vel[t - 1]) || starts_held)));
     for (int s = 0; s < gnss::kNumSystems; ++s)
-      has_clk[t][s] = sel[t].per_clock[s] > 0 || (link_pos && l.clock && has_clk[t - 1][s]);
+      has_clk[t][s] = sel[t].per_clock[s] > 0 || (link_pos && clock_model && l.clock && has_clk[t - 1][s]);
     if (starts_held) held_from = t;
     const bool prev_est = l.prev_ok && (held_from != kNone || sm->exists(position_key(t - 1)));
     if (!ep.has_position() && !prev_est && held_from == kNone) {
