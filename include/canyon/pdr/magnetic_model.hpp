@@ -18,8 +18,11 @@
 /// Declination D = atan2(Y, X), inclination I = atan2(Z, H). Not valid within ~0.01 degree of the
 /// geographic poles (sec phi'); outside 2025.0-2030.0 the secular variation is extrapolated.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -157,5 +160,66 @@ class WorldMagneticModel {
     return kCof[n * (n + 1) / 2 - 1 + m];
   }
 };
+
+}  // namespace canyon::pdr
+
+namespace canyon::pdr {
+
+/// What the magnetometer should read where the recording is: total field strength and dip. From
+/// WMM2025 (`from_model`) when the position is known, else from the recording itself
+/// (`from_recording`: the median strength and dip, i.e. the field most of the samples saw).
+struct ExpectedField {
+  double total_ut = 0.0;  ///< |B|, microtesla
+  double dip_rad = 0.0;   ///< inclination, positive down
+
+  static ExpectedField from_model(const GeomagneticField& f) { return {1e-3 * f.total_nt, f.inclination_rad}; }
+
+  /// Median strength and median dip of the samples (`up_device[i]`: Up in the device frame at sample
+  /// i). Empty input gives total_ut = 0 (then every weight is 0).
+  static ExpectedField from_recording(const std::vector<Eigen::Vector3d>& field_ut,
+                                      const std::vector<Eigen::Vector3d>& up_device) {
+    std::vector<double> b, dip;
+    const std::size_t n = std::min(field_ut.size(), up_device.size());
+    b.reserve(n);
+    dip.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double bn = field_ut[i].norm(), un = up_device[i].norm();
+      if (!(bn > 0.0) || !(un > 0.0)) continue;
+      b.push_back(bn);
+      dip.push_back(std::asin(std::clamp(-field_ut[i].dot(up_device[i]) / (bn * un), -1.0, 1.0)));
+    }
+    if (b.empty()) return {};
+    auto median = [](std::vector<double>& v) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    return {median(b), median(dip)};
+  }
+};
+
+/// Tolerances of the disturbance test (see `magnetic_field_weight`).
+struct MagneticDisturbanceSettings {
+  /// Relative strength error |(|B| - B_ref) / B_ref| below which the field is trusted fully; the weight
+  /// falls linearly to 0 at twice this. WMM2025's own error is ~1 % of the total field; phone
+  /// magnetometers after hard-iron calibration read within ~5 %; steel frames change it by 10-50 %.
+  double strength_tolerance = 0.10;
+  /// Dip error below which the field is trusted fully (weight 0 at twice this). The WMM dip is good
+  /// to ~0.2 deg; a phone's tilt from gravity while walking is good to ~2-3 deg.
+  double dip_tolerance_rad = 5.0 * M_PI / 180.0;
+};
+
+/// Weight in [0, 1] of one magnetometer sample for the heading: 1 when its strength and its dip
+/// (angle below the horizontal, from `up_device`, the Up direction in the device frame) match
+/// `expected`, falling linearly to 0 at twice the tolerances. Steel structures, cars and lifts bend
+/// and scale the field; a sample they touched carries a wrong azimuth.
+inline double magnetic_field_weight(const Eigen::Vector3d& field_ut, const Eigen::Vector3d& up_device,
+                                    const ExpectedField& expected, const MagneticDisturbanceSettings& s = {}) {
+  const double b = field_ut.norm();
+  if (!(b > 0.0) || !(expected.total_ut > 0.0)) return 0.0;
+  const double dip = std::asin(std::clamp(-field_ut.dot(up_device) / (b * up_device.norm()), -1.0, 1.0));
+  auto ramp = [](double err, double tol) { return std::clamp(2.0 - err / tol, 0.0, 1.0); };
+  return ramp(std::abs(b - expected.total_ut) / expected.total_ut, s.strength_tolerance) *
+         ramp(std::abs(dip - expected.dip_rad), s.dip_tolerance_rad);
+}
 
 }  // namespace canyon::pdr
