@@ -103,6 +103,7 @@ TEST(ImuPlausibility, DuplicatedTimeStampsAreDroppedAndCounted) {
     log.accel_mps2.push_back(a.t_s[i], a.value[i]);
     log.accel_mps2.push_back(a.t_s[i], a.value[i] * 1.01);
   }
+  log.gyro_radps = bundled_walk_imu().gyro_radps;  // the same orientation as the bundled walk's
   const pdr::PdrResult r = pdr::PdrPipeline().run(log);
   const pdr::ImuPlausibility& p = r.report.plausibility;
   EXPECT_TRUE(p.usable) << p.reason;

@@ -123,6 +123,7 @@ TEST_P(StraightWalkHeading, RecoveredWithinThreeDegrees) {
   w.declination_rad = c.declination_deg * kDeg;
   PdrPipeline::Settings s;
   s.declination_rad = w.declination_rad;
+  s.heading.use_pca = true;
   const auto r = PdrPipeline(s).run(w.make());
   ASSERT_EQ(r.track.heading_reference(), HeadingReference::true_north);
   ASSERT_EQ(static_cast<int>(r.track.steps().size()), w.true_steps());
@@ -206,7 +207,9 @@ TEST(Heading, StandingStepsFallBackToTheMagnetometer) {
   w.a_forward_mps2 = 0.0;
   w.a_lateral_mps2 = 0.0;
   w.heading_rad = 40 * kDeg;
-  const auto r = PdrPipeline().run(w.make());
+  PdrPipeline::Settings s;
+  s.heading.use_pca = true;
+  const auto r = PdrPipeline(s).run(w.make());
   ASSERT_GT(r.track.steps().size(), 50u);
   for (const auto& st : r.track.steps()) {
     EXPECT_EQ(st.heading_source, HeadingSource::device_only);

@@ -154,6 +154,18 @@ double reference_step_period_s(const Walk& w) {
   return periods[periods.size() / 2];
 }
 
+/// The walk through the paper's PCA headings in the gravity-only frame (no gyroscope): what the two
+/// PCA tests below measure (the default headings are measured in heading_real_test.cpp).
+const pdr::PdrTrack& gravity_frame_pca_track(const Walk& w) {
+  static const pdr::PdrTrack t = [&] {
+    pdr::PdrPipeline::Settings s;
+    s.use_gyroscope = false;
+    s.heading.use_pca = true;
+    return pdr::PdrPipeline(s).run(w.imu.log).track;
+  }();
+  return t;
+}
+
 }  // namespace
 
 TEST(Walk, InputIsReadAndCounted) {
@@ -285,9 +297,10 @@ TEST(Walk, HeadingWithoutMagnetometerIsDeviceRelativeAndStable) {
   // The device is carried pointing the way the walker goes, so its device-relative walking
   // direction should stay near one value; a forward/backward error would show as +-180 deg.
   const Walk& w = walk();
+  const pdr::PdrTrack& track = gravity_frame_pca_track(w);
   std::vector<double> h;
   std::size_t pca = 0;
-  for (const auto& st : w.pdr.track.steps())
+  for (const auto& st : track.steps())
     if (st.heading_source == pdr::HeadingSource::pca || st.heading_source == pdr::HeadingSource::pca_flipped) {
       h.push_back(st.heading_rad);
       ++pca;
@@ -307,9 +320,13 @@ TEST(Walk, HeadingWithoutMagnetometerIsDeviceRelativeAndStable) {
   }
   std::printf("[walk] heading (device frame): %zu of %zu steps from PCA (%zu flipped by consensus); circular mean %.0f deg; "
               "%.0f%% within 45 deg of it, %.0f%% reversed (> 135 deg)\n",
-              pca, w.pdr.track.steps().size(), w.pdr.report.flipped_headings, mean * 180 / M_PI,
+              pca, track.steps().size(),
+              static_cast<std::size_t>(std::count_if(track.steps().begin(), track.steps().end(), [](const pdr::Step& st) {
+                return st.heading_source == pdr::HeadingSource::pca_flipped;
+              })),
+              mean * 180 / M_PI,
               100.0 * within45 / h.size(), 100.0 * reversed / h.size());
-  EXPECT_GT(pca, w.pdr.track.steps().size() / 3);
+  EXPECT_GT(pca, track.steps().size() / 3);
 }
 
 TEST(Walk, HeadingCheckedAgainstTheRtkCourseThroughTheGyro) {
@@ -358,7 +375,7 @@ TEST(Walk, HeadingCheckedAgainstTheRtkCourseThroughTheGyro) {
   std::size_t used = 0;
   for (double scale : {1.0, 180.0 / M_PI}) {  // deg/s as read; rad/s if the file was in rad/s
     std::vector<double> off;
-    for (const auto& st : w.pdr.track.steps()) {
+    for (const auto& st : gravity_frame_pca_track(w).steps()) {
       if (st.heading_source != pdr::HeadingSource::pca && st.heading_source != pdr::HeadingSource::pca_flipped) continue;
       const double t = rtk_rel_of_step(w, st.t);
       if (t < w.walk_begin_s + 1 || t > w.walk_end_s - 1) continue;

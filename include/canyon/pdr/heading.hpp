@@ -3,6 +3,14 @@
 /// \file heading.hpp
 /// Walking direction of each step (paper Section III.C.1(c)).
 ///
+/// Default (`use_pca = false`): heading = device azimuth + device-to-walking offset. The device
+/// azimuth is the yaw of the device's reference axis (attitude_filter.hpp with a gyroscope,
+/// getRotationMatrix without, see orientation.hpp); the offset is learned from the PCA steps nearby
+/// (steps 1-2 below) where they agree on one offset (`learn_axis_offset`, off by default), else
+/// the configured `device_axis_offset_rad`. The step's sigma combines `sigma_fallback_rad` (the hand's swing about
+/// the offset) with the azimuth's own sigma (gyro drift since the last magnetometer fix).
+/// With `use_pca = true`, the paper's method per step:
+///
 /// 1. Principal-component analysis (PCA) of the horizontal acceleration: the East and North
 ///    components of the low-passed acceleration in the ENU frame are smoothed by a centred moving
 ///    average (`moving_average_s`), and in a window of `window_s` centred on the step the 2x2
@@ -18,12 +26,12 @@
 /// 3. Fallback where PCA is ill-conditioned (standing, turning, a window with a gap): the ratio of
 ///    the eigenvalues is below `min_eigen_ratio`, the largest below `min_variance_mps4`, or the
 ///    device turned by more than `max_turn_rad` within the window. Then heading = device azimuth
-///    (the heading of the device's reference axis, from the magnetometer via getRotationMatrix, see
-///    orientation.hpp) + the offset between walking direction and device learned from the nearest
+///    (the heading of the device's reference axis) + the offset between walking direction and device learned from the nearest
 ///    steps where PCA was good (0 if there are none: the device's axis is assumed to point forward).
 ///
 /// Angles are azimuths: radians clockwise from the frame's North (true north with declination
-/// applied, magnetic north without, the device's reference axis when there is no magnetometer).
+/// applied, magnetic north without, the device's initial reference-axis direction when there is no
+/// magnetometer).
 
 #include <algorithm>
 #include <cmath>
@@ -69,8 +77,9 @@ struct HeadingSignals {
   std::vector<Eigen::Vector2d> horizontal_mps2;  ///< (East, North) acceleration, eq. (8)-filtered
   std::vector<double> vertical_mps2;             ///< a_V (for reference only; not required)
   std::vector<double> device_azimuth_rad;        ///< azimuth of the device's reference axis
+  std::vector<double> device_azimuth_sigma_rad;  ///< its 1-sigma (attitude filter); empty = 0
   std::vector<std::uint8_t> valid;               ///< empty = all valid
-  bool device_azimuth_tracks_rotation = true;    ///< false without magnetometer (azimuth constant)
+  bool device_azimuth_tracks_rotation = true;    ///< false without magnetometer and gyroscope (azimuth constant)
 };
 
 class PcaHeadingEstimator {
@@ -85,11 +94,24 @@ class PcaHeadingEstimator {
     double sigma_pca_rad = 0.10;     ///< heading 1-sigma of a well-conditioned PCA step (~6 deg)
     double sigma_fallback_rad = 0.25;  ///< device azimuth + learned offset (~14 deg)
     double sigma_unknown_rad = M_PI / 2.0;  ///< device azimuth without any learned offset
-    /// false: skip PCA, every step's heading is the device azimuth + `device_axis_offset_rad` (a
-    /// phone held in front, pointing the way the walker goes). On the hand-held walk-imu-rtk
-    /// recording this followed the RTK course far better than PCA did (docs/parts/results-pdr.md).
-    bool use_pca = true;
+    /// false (default): every step's heading is the device azimuth + `device_axis_offset_rad` (a
+    /// phone held in front, pointing the way the walker goes), or + an offset learned from PCA
+    /// (`learn_axis_offset`). On the hand-held walk-imu-rtk recording this follows the RTK course
+    /// (circular std 15 deg with the attitude filter's yaw) where per-step PCA does not (99 deg;
+    /// docs/pdr.md).
+    /// true: the paper's per-step PCA with the forward test, the device azimuth as fallback.
+    bool use_pca = false;
     double device_axis_offset_rad = 0.0;
+    /// With use_pca == false: learn the offset as the circular mean of (PCA heading - device
+    /// azimuth) over the well-conditioned PCA steps within `offset_window_steps` on each side, if
+    /// there are at least `min_offset_steps` of them and their mean resultant length reaches
+    /// `min_offset_resultant` (0.8: circular std < 38 deg, the offsets agree on one way of holding
+    /// the device). Off by default: on the hand-held walk the PCA steps passed this test in places
+    /// and the learned offset was worse than the fixed one (circular std 22 deg against 15 deg).
+    bool learn_axis_offset = false;
+    int offset_window_steps = 20;
+    int min_offset_steps = 6;
+    double min_offset_resultant = 0.8;
   };
 
   PcaHeadingEstimator() = default;
@@ -111,16 +133,35 @@ class PcaHeadingEstimator {
     auto device_az = [&](std::size_t i) {
       return i < sig.device_azimuth_rad.size() ? sig.device_azimuth_rad[i] : 0.0;
     };
+    // A heading built on the device azimuth carries its uncertainty too (gyro drift since the last fix).
+    auto with_az_sigma = [&](double sigma, std::size_t i) {
+      return i < sig.device_azimuth_sigma_rad.size() ? std::hypot(sigma, sig.device_azimuth_sigma_rad[i]) : sigma;
+    };
 
     std::vector<StepHeading> out(steps.size());
-    if (!s_.use_pca) {
+    auto device_axis_headings = [&](const std::vector<char>* good, const std::vector<double>* offset) {
       for (std::size_t k = 0; k < steps.size(); ++k) {
-        out[k].heading_rad = wrap_pi(device_az(std::min(steps[k].index, n ? n - 1 : 0)) + s_.device_axis_offset_rad);
-        out[k].sigma_rad = s_.sigma_fallback_rad;
-        out[k].source = HeadingSource::device_axis;
+        const std::size_t c = std::min(steps[k].index, n ? n - 1 : 0);
+        StepHeading& h = out[k];
+        h.heading_rad = wrap_pi(device_az(c) + s_.device_axis_offset_rad);
+        h.sigma_rad = with_az_sigma(s_.sigma_fallback_rad, c);
+        h.source = HeadingSource::device_axis;
+        if (good == nullptr) continue;
+        Eigen::Vector2d r = Eigen::Vector2d::Zero();
+        int m = 0;
+        const std::size_t w = static_cast<std::size_t>(std::max(0, s_.offset_window_steps));
+        for (std::size_t j = k > w ? k - w : 0; j <= std::min(steps.size() - 1, k + w); ++j) {
+          if (!(*good)[j]) continue;
+          r += Eigen::Vector2d(std::sin((*offset)[j]), std::cos((*offset)[j]));
+          ++m;
+        }
+        if (m < std::max(1, s_.min_offset_steps) || r.norm() / m < s_.min_offset_resultant) continue;
+        h.heading_rad = wrap_pi(device_az(c) + std::atan2(r.x(), r.y()));
+        h.source = HeadingSource::device_offset;
       }
       return out;
-    }
+    };
+    if (!s_.use_pca && !s_.learn_axis_offset) return device_axis_headings(nullptr, nullptr);
     std::vector<char> good(steps.size(), 0);
     const std::size_t hw = static_cast<std::size_t>(std::lround(0.5 * s_.window_s / sig.dt_s));
     for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -200,12 +241,14 @@ class PcaHeadingEstimator {
       }
       offset = flipped;
     }
+    if (!s_.use_pca) return device_axis_headings(&good, &offset);
 
     // Fallback for the ill-conditioned steps: offset from the nearest good steps (up to 3 each side).
     for (std::size_t k = 0; k < steps.size(); ++k) {
       if (good[k]) continue;
       StepHeading& h = out[k];
-      const double dev = device_az(std::min(steps[k].index, n ? n - 1 : 0));
+      const std::size_t c = std::min(steps[k].index, n ? n - 1 : 0);
+      const double dev = device_az(c);
       Eigen::Vector2d r = Eigen::Vector2d::Zero();
       int found = 0;
       for (int side : {-1, 1}) {
@@ -220,11 +263,11 @@ class PcaHeadingEstimator {
       if (found > 0) {
         h.heading_rad = wrap_pi(dev + std::atan2(r.x(), r.y()));
         h.source = HeadingSource::device_offset;
-        h.sigma_rad = s_.sigma_fallback_rad;
+        h.sigma_rad = with_az_sigma(s_.sigma_fallback_rad, c);
       } else {
         h.heading_rad = wrap_pi(dev);
         h.source = HeadingSource::device_only;
-        h.sigma_rad = s_.sigma_unknown_rad;
+        h.sigma_rad = with_az_sigma(s_.sigma_unknown_rad, c);
       }
     }
     return out;

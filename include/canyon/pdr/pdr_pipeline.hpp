@@ -47,6 +47,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/pdr/attitude_filter.hpp"
 #include "canyon/pdr/heading.hpp"
 #include "canyon/pdr/imu_plausibility.hpp"
 #include "canyon/pdr/imu_preprocess.hpp"
@@ -67,9 +68,16 @@ struct PdrReport {
   double processing_rate_hz = 0.0;
   std::size_t grid_samples = 0;
   std::size_t invalid_grid_samples = 0;      ///< grid points inside accelerometer gaps
-  std::size_t magnetic_frame_samples = 0;    ///< grid points oriented with getRotationMatrix
-  std::size_t gravity_frame_samples = 0;     ///< grid points oriented from gravity alone
+  /// Grid points whose yaw the magnetometer fixed: getRotationMatrix, or with a gyroscope the
+  /// attitude filter with a magnetometer weight >= 0.5.
+  std::size_t magnetic_frame_samples = 0;
+  std::size_t gravity_frame_samples = 0;     ///< grid points without such a fix (gravity or gyroscope only)
   std::size_t rotation_failures = 0;         ///< getRotationMatrix rejections with a magnetometer sample present
+  SanitizeReport gyro;
+  std::size_t attitude_filter_samples = 0;   ///< grid points oriented by the attitude filter (gyroscope)
+  std::size_t still_samples = 0;             ///< of these, at rest (zero-rate gyro bias update)
+  std::size_t disturbed_mag_samples = 0;     ///< magnetometer samples the attitude filter judged disturbed
+  Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();  ///< initial gyro bias (mean of the still samples)
   HeadingReference heading_reference = HeadingReference::device;
   std::optional<double> declination_rad;     ///< the declination applied (user's or WMM2025's)
   std::size_t pca_headings = 0, flipped_headings = 0, fallback_headings = 0;
@@ -86,6 +94,7 @@ struct PdrSignals {
   std::vector<Eigen::Vector3d> accel_enu_mps2;  ///< eq. (8)-filtered acceleration in ENU
   std::vector<double> vertical_mps2;            ///< its Up component, a_V
   std::vector<double> device_azimuth_rad;
+  std::vector<double> device_azimuth_sigma_rad;  ///< attitude filter's yaw 1-sigma (empty without gyroscope)
   std::vector<std::uint8_t> valid;
   double t_s(std::size_t i) const noexcept { return t0_s + static_cast<double>(i) * dt_s; }
 };
@@ -111,6 +120,11 @@ class PdrPipeline {
     ExponentialLowPass::Settings mag_filter = ExponentialLowPass::magnetometer();     ///< eq. (9)
     double gravity_time_constant_s = 1.0;  ///< gravity estimate for the orientation (see above)
     bool use_magnetometer = true;
+    /// Orient with the attitude filter (attitude_filter.hpp) when a gyroscope series is given; false:
+    /// getRotationMatrix per sample as without a gyroscope.
+    bool use_gyroscope = true;
+    AttitudeFilter::Settings attitude{};
+    StillnessSettings stillness{};
     /// Magnetic declination (positive east), if known: headings then refer to true north.
     std::optional<double> declination_rad;
     /// Where the walk is (ECEF, m; a rough position is enough: the declination changes by well under
@@ -138,7 +152,6 @@ class PdrPipeline {
   /// Runs on an accelerometer series and, optionally, magnetometer and gyroscope series (any
   /// origins; an empty series is the same as none).
   PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr, const ImuSeries* gyro = nullptr) const {
-    (void)gyro;
     PdrResult res;
     PdrReport& rep = res.report;
     SanitizeSettings accel_sanitize = s_.sanitize;
@@ -155,22 +168,27 @@ class PdrPipeline {
     rep.grid_samples = n;
     for (std::size_t i = 0; i < n; ++i) rep.invalid_grid_samples += a_raw.valid[i] ? 0 : 1;
 
-    // Magnetometer on the accelerometer's grid.
+    // Magnetometer and gyroscope on the accelerometer's grid; false if the series has < 2 samples.
+    auto to_grid = [&](const ImuSeries& in, SanitizeReport& report, double max_gap_s, UniformSeries& out) {
+      CleanSeries c = sanitize(in, report, s_.sanitize);
+      const double shift = c.origin - acc.origin;
+      for (double& t : c.t_s) t += shift;
+      c.origin = acc.origin;
+      out = resample_uniform(c, s_.processing_rate_hz, max_gap_s, a_raw.t0_s, a_raw.t_s(n - 1));
+      out.valid.resize(n, 0);
+      out.value.resize(n, Eigen::Vector3d::Zero());
+      return c.size() >= 2;
+    };
     UniformSeries m_f;
     bool have_mag = false;
     if (mag != nullptr && !mag->empty()) {
-      CleanSeries mc = sanitize(*mag, rep.mag, s_.sanitize);
-      const double shift = mc.origin - acc.origin;
-      for (double& t : mc.t_s) t += shift;
-      mc.origin = acc.origin;
       // Magnetometers run slower (often 50 Hz or less): allow a wider hole before calling it a gap.
-      m_f = resample_uniform(mc, s_.processing_rate_hz, std::max(s_.sanitize.max_gap_s, 0.5), a_raw.t0_s,
-                             a_raw.t_s(n - 1));
-      m_f.valid.resize(n, 0);
-      m_f.value.resize(n, Eigen::Vector3d::Zero());
+      have_mag = to_grid(*mag, rep.mag, std::max(s_.sanitize.max_gap_s, 0.5), m_f);
       ExponentialLowPass(s_.mag_filter).apply(m_f);  // eq. (9)
-      have_mag = mc.size() >= 2;
     }
+    UniformSeries g_u;
+    const bool have_gyro = s_.use_gyroscope && gyro != nullptr && !gyro->empty() &&
+                           to_grid(*gyro, rep.gyro, s_.sanitize.max_gap_s, g_u);
 
     // Gravity: zero-phase first-order low-pass of the raw acceleration.
     std::vector<Eigen::Vector3d> grav = a_raw.value;
@@ -214,8 +232,41 @@ class PdrPipeline {
       declination = WorldMagneticModel::declination_rad(*s_.position_ecef_m, a_raw.origin + a_raw.t0_s);
     rep.declination_rad = declination;
     std::optional<Eigen::Matrix3d> last_yaw;  // R_mag * R_grav^T at the last good magnetic sample
+    std::optional<AttitudeTrack> att;
+    if (have_gyro) {
+      AttitudeInputs ai;
+      ai.dt_s = a_raw.dt_s;
+      ai.accel_mps2 = &a_raw.value;
+      ai.accel_valid = &a_raw.valid;
+      ai.gyro_radps = &g_u.value;
+      ai.gyro_valid = &g_u.valid;
+      if (have_mag) {
+        ai.mag_ut = &m_f.value;
+        ai.mag_valid = &m_f.valid;
+      }
+      ai.declination_rad = declination.value_or(0.0);
+      if (s_.position_ecef_m)
+        ai.expected_field = ExpectedField::from_model(
+            WorldMagneticModel::field(gnss::ecef_to_geodetic(*s_.position_ecef_m), a_raw.origin + a_raw.t0_s));
+      ai.reference_axis = ref_axis;
+      att = estimate_attitude(ai, s_.attitude, s_.stillness);
+      rep.still_samples = att->still_samples;
+      rep.disturbed_mag_samples = att->disturbed_samples;
+      rep.gyro_bias_radps = att->initial_gyro_bias_radps;
+      sig.device_azimuth_sigma_rad.assign(n, 0.0);
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (!a_raw.valid[i]) continue;
+      if (att) {  // attitude filter: gyro-propagated, gravity- and magnetometer-corrected
+        const Eigen::Matrix3d r = att->device_to_enu[i].toRotationMatrix();
+        sig.accel_enu_mps2[i] = r * a_f.value[i];
+        sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
+        sig.device_azimuth_rad[i] = att->yaw_rad[i];
+        sig.device_azimuth_sigma_rad[i] = att->yaw_sigma_rad[i];
+        ++rep.attitude_filter_samples;
+        ++(att->mag_weight[i] >= 0.5 ? rep.magnetic_frame_samples : rep.gravity_frame_samples);
+        continue;
+      }
       const std::optional<Eigen::Matrix3d> rg = gravity_only_rotation(grav[i], ref_axis);
       std::optional<Eigen::Matrix3d> r;
       if (have_mag && m_f.valid[i]) {
@@ -238,7 +289,8 @@ class PdrPipeline {
       const Eigen::Vector3d ax = *r * ref_axis;
       sig.device_azimuth_rad[i] = std::atan2(ax.x(), ax.y());
     }
-    const bool magnetic = rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
+    const bool magnetic = att ? att->absolute
+                              : rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
     rep.heading_reference = !magnetic ? HeadingReference::device
                             : declination ? HeadingReference::true_north
                                                  : HeadingReference::magnetic_north;
@@ -251,8 +303,9 @@ class PdrPipeline {
     hs.horizontal_mps2.resize(n);
     for (std::size_t i = 0; i < n; ++i) hs.horizontal_mps2[i] = sig.accel_enu_mps2[i].head<2>();
     hs.device_azimuth_rad = sig.device_azimuth_rad;
+    hs.device_azimuth_sigma_rad = sig.device_azimuth_sigma_rad;
     hs.valid = sig.valid;
-    hs.device_azimuth_tracks_rotation = magnetic;
+    hs.device_azimuth_tracks_rotation = magnetic || att.has_value();
     res.headings = PcaHeadingEstimator(s_.heading).estimate(res.detections, hs);
 
     const WeinbergStrideLength stride(s_.stride);
