@@ -13,12 +13,15 @@
 ///   sample at that time):
 ///       t_s, ax_mps2, ay_mps2, az_mps2 [, mx_ut, my_ut, mz_ut] [, gx_radps, gy_radps, gz_radps]
 ///   t_s = seconds since `PlainImuOptions::origin`; accelerometer columns may instead be
-///   `ax_g, ay_g, az_g` (g = 9.80665 m/s^2) and gyro columns `gx_dps, ...` (degrees/s). `#` lines
-///   are comments.
+///   `ax_g, ay_g, az_g` (g = 9.80665 m/s^2) and gyro columns `gx_dps, ...` (degrees/s; the
+///   `_radps` columns are used when both are present; a gyro is read only if all three of its
+///   columns are). `#` lines are comments.
 /// * The walk-imu-rtk recording (rtklibexplorer/GNSS_IMU `imu_*.csv`): no header, 7 columns
-///   `ax, ay, az` (g), `gx, gy, gz` (unit not documented upstream; degrees/s assumed), `t_ms` (device
-///   milliseconds, arbitrary origin). Truncated rows (the first and last of the file) are skipped
-///   and counted.
+///   `ax, ay, az` (g), `gx, gy, gz` (degrees/s), `t_ms` (device milliseconds, arbitrary origin).
+///   Truncated rows (the first and last of the file) are skipped and counted. The gyro unit is not
+///   documented upstream; degrees/s is what the data say: read so, the yaw rate correlates with the
+///   RTK course rate at 0.94 and the rate while walking has an RMS of 0.83 rad/s (in rad/s it would
+///   be 48 rad/s, 7.6 turns a second); tests/pdr/heading_real_test.cpp measures both.
 /// Rows whose numbers are not finite are skipped and counted; a field that is not a number is a
 /// ParseError naming file, line and column.
 
@@ -192,7 +195,7 @@ inline ImuReadResult read_plain_imu_csv(const std::string& path, const PlainImuO
 struct WalkImuOptions {
   gnss::GpsTime origin{};  ///< time of t_ms == 0 (the device clock's zero; unknown upstream)
   double accel_unit_mps2 = pdr::kStandardGravity_mps2;  ///< the file's accelerometer is in g
-  double gyro_unit_radps = M_PI / 180.0;                ///< assumed degrees/s (undocumented)
+  double gyro_unit_radps = M_PI / 180.0;                ///< degrees/s (see the file comment)
 };
 
 /// The walk-imu-rtk `imu_*.csv` (see the file comment) from its text in memory; `path` names it in errors.
