@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// \file pdr_pipeline.hpp
-/// The paper's PDR (Section III.C.1) from accelerometer and magnetometer to steps:
+/// The paper's PDR (Section III.C.1) from accelerometer, magnetometer and gyroscope to steps:
 ///   sanitize + resample (imu_preprocess.hpp) -> low-pass, eqs. (8)-(9) (low_pass.hpp)
-///   -> orientation (Android getRotationMatrix, orientation.hpp) -> ENU acceleration
+///   -> orientation (attitude filter with a gyroscope, attitude_filter.hpp; else Android
+///      getRotationMatrix, orientation.hpp) -> ENU acceleration
 ///   -> steps on a_V (step_detector.hpp) -> length, eq. (10) (stride_length.hpp)
-///   -> heading, PCA + forward test + magnetometer fallback (heading.hpp) -> PdrTrack (pdr_track.hpp).
+///   -> heading, device yaw + offset or PCA + forward test (heading.hpp) -> PdrTrack (pdr_track.hpp).
 ///
 /// \code
 ///   canyon::pdr::PdrPipeline pdr;                  // paper defaults
@@ -29,11 +30,15 @@
 /// magnetic field is the eq. (9) output. Where the magnetometer is missing or the rotation fails
 /// (free fall, field along gravity, a magnetometer gap), the gravity-only frame is used, turned by
 /// the last good magnetic frame's yaw if there was one; the counts are in PdrReport.
+/// With a gyroscope (`use_gyroscope`) the frame is the attitude filter's instead (attitude_filter.hpp:
+/// gyro-propagated, tilt from the raw accelerometer, yaw from the eq. (9) magnetometer where it
+/// passes the disturbance test against WMM2025 at `position_ecef_m` or the recording's median field),
+/// and the yaw's sigma (drift since the last magnetometer fix) enters the step heading sigma.
 ///
 /// Without a magnetometer (e.g. canyon's walk-imu-rtk data) the steps, their lengths and the walked
-/// distance are unaffected; headings are relative to the device's reference axis
-/// (HeadingReference::device: PCA still gives the walking direction in that frame, and turns of
-/// the walker that the device shares are invisible).
+/// distance are unaffected; headings are relative to the device's reference axis at the start
+/// (HeadingReference::device). With a gyroscope the yaw follows the device's turns; without one the
+/// turns of the walker that the device shares are invisible.
 ///
 /// Step quality q in [0, 1]: min(1, depth / (2 depth_thr)) (a dip barely over the threshold is
 /// 0.5) x 0.5 if a sample of the step was saturated x (1 for a PCA heading, 0.7 for device + learned
