@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "canyon/pdr/attitude_filter.hpp"
+#include "canyon/pdr/pdr_pipeline.hpp"
 
 using canyon::pdr::AttitudeFilter;
 using canyon::pdr::AttitudeInputs;
@@ -178,4 +179,36 @@ TEST(AttitudeFilter, RejectsANonPositiveTimeStep) {
   AttitudeFilter f;
   const Eigen::Vector3d w = Eigen::Vector3d::Zero();
   EXPECT_THROW(f.update(0.0, &w, nullptr, nullptr), canyon::Error);
+}
+
+TEST(AttitudeFilter, DrivesThePipelineFrameWhenAGyroscopeIsGiven) {
+  // The scene's signals as an ImuLog at 100 Hz through PdrPipeline: the grid's device azimuth is the
+  // filter's yaw of the y axis, referred to true north with the declination given. 2 deg: the 1 deg
+  // of the filter alone plus the lag of the eq. (9) magnetometer low-pass (~0.1 s at 10 deg/s).
+  // Bias-free gyro: a bias b holds the yaw b / k_m off until the integrator has learned it
+  // (GyroBiasConvergesWithTheMagnetometer).
+  const AttitudeScene s = make_scene(60.0, 10.0 * kD2r, Eigen::Vector3d::Zero());
+  canyon::pdr::ImuLog log;
+  for (std::size_t i = 0; i < s.r.size(); ++i) {
+    const double t = static_cast<double>(i) * s.dt_s;
+    log.accel_mps2.push_back(t, s.accel[i]);
+    log.gyro_radps.push_back(t, s.gyro[i]);
+    log.mag_ut.push_back(t, s.mag[i]);
+  }
+  canyon::pdr::PdrPipeline::Settings ps;
+  ps.declination_rad = s.declination_rad;
+  const canyon::pdr::PdrResult r = canyon::pdr::PdrPipeline(ps).run(log);
+  EXPECT_EQ(r.report.attitude_filter_samples, s.r.size());
+  EXPECT_EQ(r.report.heading_reference, canyon::pdr::HeadingReference::true_north);
+  ASSERT_EQ(r.signals.device_azimuth_rad.size(), s.r.size());
+  double worst = 0;
+  for (std::size_t i = 1000; i < s.r.size(); ++i)
+    worst = std::max(worst, std::abs(std::remainder(r.signals.device_azimuth_rad[i] - s.true_yaw(i), 2 * M_PI)));
+  EXPECT_LT(worst, 2.0 * kD2r);
+  // Without the gyroscope the same log goes through getRotationMatrix per sample, as before.
+  ps.use_gyroscope = false;
+  const canyon::pdr::PdrResult g = canyon::pdr::PdrPipeline(ps).run(log);
+  EXPECT_EQ(g.report.attitude_filter_samples, 0u);
+  EXPECT_GT(g.report.magnetic_frame_samples, 0u);
+  EXPECT_TRUE(g.signals.device_azimuth_sigma_rad.empty());
 }
