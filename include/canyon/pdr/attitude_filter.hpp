@@ -260,6 +260,27 @@ inline std::vector<std::uint8_t> detect_stillness(double dt_s, const std::vector
   return still;
 }
 
+/// The recording's median field (ExpectedField::from_recording), Up from the accelerometer smoothed
+/// by a first-order low-pass of time constant `smoothing_s` (good to a few degrees while walking).
+inline ExpectedField recording_field(const AttitudeInputs& in, double smoothing_s) {
+  auto ok = [](const std::vector<std::uint8_t>* v, std::size_t i) { return v == nullptr || (*v)[i] != 0; };
+  std::vector<Eigen::Vector3d> f, up;
+  Eigen::Vector3d a_run = Eigen::Vector3d::Zero();
+  const double k = std::min(1.0, in.dt_s / smoothing_s);
+  bool have = false;
+  const std::size_t n = std::min(in.accel_mps2->size(), in.mag_ut->size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!ok(in.accel_valid, i)) continue;
+    a_run = have ? Eigen::Vector3d(a_run + k * ((*in.accel_mps2)[i] - a_run)) : (*in.accel_mps2)[i];
+    have = true;
+    if (ok(in.mag_valid, i)) {
+      f.push_back((*in.mag_ut)[i]);
+      up.push_back(a_run);
+    }
+  }
+  return ExpectedField::from_recording(f, up);
+}
+
 /// Runs AttitudeFilter over a whole recording (offline, so it may look ahead where that helps):
 /// the initial gyro bias is the mean gyro over all still samples (detect_stillness); the initial
 /// tilt is the mean accelerometer over the first `still.window_s`; the initial yaw is
@@ -304,28 +325,7 @@ inline AttitudeTrack estimate_attitude(const AttitudeInputs& in, const AttitudeF
   for (std::size_t i = i0; i < std::min(n, i0 + w); ++i)
     if (ok(in.accel_valid, i)) g0 += acc[i];
 
-  // Expected field: the model's, else the recording's median (Up from the accelerometer
-  // smoothed over the stillness window: good to a few degrees).
-  if (have_mag) {
-    if (in.expected_field) {
-      out.expected_field = *in.expected_field;
-    } else {
-      std::vector<Eigen::Vector3d> f, up;
-      Eigen::Vector3d a_run = Eigen::Vector3d::Zero();
-      const double k = std::min(1.0, in.dt_s / ss.window_s);
-      bool have = false;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!ok(in.accel_valid, i)) continue;
-        a_run = have ? Eigen::Vector3d(a_run + k * (acc[i] - a_run)) : acc[i];
-        have = true;
-        if (ok(in.mag_valid, i)) {
-          f.push_back((*in.mag_ut)[i]);
-          up.push_back(a_run);
-        }
-      }
-      out.expected_field = ExpectedField::from_recording(f, up);
-    }
-  }
+  if (have_mag) out.expected_field = in.expected_field ? *in.expected_field : recording_field(in, ss.window_s);
 
   Eigen::Matrix3d r0 = gravity_only_rotation(g0, in.reference_axis).value_or(Eigen::Matrix3d::Identity());
   bool absolute = false;
