@@ -4,12 +4,15 @@
 // a constant roll and an oscillating pitch, in a field of known declination and dip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <random>
 #include <vector>
 
 #include "canyon/pdr/attitude_filter.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
+#include "synthetic_walk.hpp"
 
 using canyon::pdr::AttitudeFilter;
 using canyon::pdr::AttitudeInputs;
@@ -211,4 +214,34 @@ TEST(AttitudeFilter, DrivesThePipelineFrameWhenAGyroscopeIsGiven) {
   EXPECT_EQ(g.report.attitude_filter_samples, 0u);
   EXPECT_GT(g.report.magnetic_frame_samples, 0u);
   EXPECT_TRUE(g.signals.device_azimuth_sigma_rad.empty());
+}
+
+TEST(HeadingOffset, LearnedFromPcaWhereItAgreesElseConfigured) {
+  // Synthetic straight walk (synthetic_walk.hpp: clean inverted-pendulum accelerations, PCA works)
+  // with the phone's y axis held 90 deg off the walking direction. The default (device axis +
+  // configured offset 0) is off by the 90 deg; the offset learned from PCA recovers the walking
+  // direction within 3 deg (the PCA tolerance of the synthetic tests); a configured 90 deg offset does too.
+  canyon::pdr::test::SyntheticWalk w;
+  w.heading_rad = 20.0 * kD2r;
+  w.device_yaw_offset_rad = 90.0 * kD2r;
+  const canyon::pdr::ImuLog log = w.make();
+  auto median_error = [&](const canyon::pdr::PdrPipeline::Settings& s, canyon::pdr::HeadingSource expect) {
+    const canyon::pdr::PdrResult r = canyon::pdr::PdrPipeline(s).run(log);
+    std::vector<double> e;
+    std::size_t with_source = 0;
+    for (const auto& st : r.track.steps()) {
+      e.push_back(std::abs(std::remainder(st.heading_rad - w.heading_rad, 2 * M_PI)));
+      with_source += st.heading_source == expect ? 1 : 0;
+    }
+    EXPECT_GT(with_source, r.track.steps().size() / 2);
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    return e[e.size() / 2];
+  };
+  canyon::pdr::PdrPipeline::Settings s;
+  EXPECT_NEAR(median_error(s, canyon::pdr::HeadingSource::device_axis), 90.0 * kD2r, 3.0 * kD2r);
+  s.heading.learn_axis_offset = true;
+  EXPECT_LT(median_error(s, canyon::pdr::HeadingSource::device_offset), 3.0 * kD2r);
+  s.heading.learn_axis_offset = false;
+  s.heading.device_axis_offset_rad = -90.0 * kD2r;  // heading = device azimuth + offset
+  EXPECT_LT(median_error(s, canyon::pdr::HeadingSource::device_axis), 3.0 * kD2r);
 }
