@@ -14,12 +14,16 @@
 ///
 /// Sensor rows: utcTimeMillis = floor(Unix ns / 1e6) and elapsedRealtimeNanos = the boot clock; the
 /// reader maps the boot clock back with the median offset, exact when samples fall on whole ms.
+/// `write_sensor` writes Accel/Gyro/Mag (or their Uncal* forms with the bias) with the shortest decimal
+/// that reads back as the same double: a replayed recording's values pass through unchanged.
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -186,6 +190,41 @@ class AndroidGnssLogWriter {
                                 num(bias.x(), decimals).c_str(), num(bias.y(), decimals).c_str(),
                                 num(bias.z(), decimals).c_str());
     out_.write(buf, n);
+  }
+
+  /// One sensor row of any type ("Accel", "Gyro", "Mag", or "UncalAccel", "UncalGyro", "UncalMag" when
+  /// `bias` is given: the raw value, then the bias estimate), every number in the shortest form that
+  /// reads back as the same double (std::to_chars), in the log's units (m/s^2, rad/s, uT).
+  void write_sensor(const char* type, std::int64_t unix_ns, std::int64_t elapsed_ns, const Eigen::Vector3d& v,
+                    const Eigen::Vector3d* bias = nullptr) {
+    char buf[320];
+    char* p = buf;
+    char* const end = buf + sizeof buf;
+    auto put = [&](std::string_view s) {
+      if (static_cast<std::size_t>(end - p) < s.size()) throw Error(path_ + ": sensor row too long");
+      for (char c : s) *p++ = c;
+    };
+    auto put_int = [&](long long x) {
+      const auto r = std::to_chars(p, end, x);
+      if (r.ec != std::errc()) throw Error(path_ + ": sensor row too long");
+      p = r.ptr;
+    };
+    auto put_num = [&](double x) {
+      put(",");
+      const auto r = std::to_chars(p, end, x);
+      if (r.ec != std::errc()) throw Error(path_ + ": sensor row too long");
+      p = r.ptr;
+    };
+    put(type);
+    put(",");
+    put_int(static_cast<long long>(gnss::detail::floor_div(unix_ns, 1000000)));
+    put(",");
+    put_int(static_cast<long long>(elapsed_ns));
+    for (int k = 0; k < 3; ++k) put_num(v[k]);
+    if (bias)
+      for (int k = 0; k < 3; ++k) put_num((*bias)[k]);
+    put("\n");
+    out_.write(buf, p - buf);
   }
 
   void close() { out_.close(); }

@@ -198,6 +198,30 @@ inline const char* propagation_name(Propagation p) {
 }
 }  // namespace detail
 
+namespace detail {
+/// The Raw rows of one simulated epoch (TimeNanos on the hardware clock that starts at
+/// first_time_nanos with the scenario, the phone's GPS time = true time + clock offset).
+inline io::AndroidRawEpoch android_raw_epoch(const SimulationResult& r, const SimEpoch& e) {
+  io::AndroidRawEpoch re;
+  re.time_nanos = r.first_time_nanos + static_cast<std::int64_t>(std::llround((e.time - r.settings.start) * 1e9));
+  re.receiver_gps_time = e.time + e.clock_bias_s;
+  re.drift_nsps = e.reported_drift_nsps;
+  for (const SimSignal& sg : e.signals) {
+    io::AndroidRawMeasurement m;
+    m.sat = sg.sat;
+    m.carrier_frequency_hz = sg.carrier_frequency_hz;
+    m.code_type = android_code_type(sg.sat.system, sg.band);
+    m.pseudorange_m = sg.pseudorange_m;
+    m.pseudorange_rate_mps = sg.pseudorange_rate_mps;
+    m.pseudorange_rate_sigma_mps = sg.pseudorange_rate_sigma_mps;
+    m.cn0_dbhz = sg.cn0_dbhz;
+    m.sv_time_uncertainty_ns = sg.pseudorange_sigma_m / gnss::kSpeedOfLight_mps * 1e9;
+    re.measurements.push_back(m);
+  }
+  return re;
+}
+}  // namespace detail
+
 /// Writes the Android log alone (also used by the round-trip test).
 inline void write_android_log(const SimulationResult& r, const std::string& path) {
   io::AndroidGnssLogWriter w(path);
@@ -228,23 +252,7 @@ inline void write_android_log(const SimulationResult& r, const std::string& path
     const SimEpoch& e = r.epochs[k];
     const double t_rel = e.time - s.start;
     flush_sensors_until(t_rel);
-    io::AndroidRawEpoch re;
-    re.time_nanos = r.first_time_nanos + ns_of(t_rel);
-    re.receiver_gps_time = e.time + e.clock_bias_s;
-    re.drift_nsps = e.reported_drift_nsps;
-    for (const SimSignal& sg : e.signals) {
-      io::AndroidRawMeasurement m;
-      m.sat = sg.sat;
-      m.carrier_frequency_hz = sg.carrier_frequency_hz;
-      m.code_type = detail::android_code_type(sg.sat.system, sg.band);
-      m.pseudorange_m = sg.pseudorange_m;
-      m.pseudorange_rate_mps = sg.pseudorange_rate_mps;
-      m.pseudorange_rate_sigma_mps = sg.pseudorange_rate_sigma_mps;
-      m.cn0_dbhz = sg.cn0_dbhz;
-      m.sv_time_uncertainty_ns = sg.pseudorange_sigma_m / gnss::kSpeedOfLight_mps * 1e9;
-      re.measurements.push_back(m);
-    }
-    w.write_raw(re);
+    w.write_raw(detail::android_raw_epoch(r, e));
   }
   flush_sensors_until(1e300);
   w.close();
@@ -262,14 +270,18 @@ inline std::vector<std::string> output_file_names(const ScenarioSettings& s) {
 }
 
 /// Writes every output file into `dir` (created if needed), each through io::write_output (complete
-/// or not at all; symbolic links followed).
-inline void write_outputs(const SimulationResult& r, const std::string& dir) {
+/// or not at all; symbolic links followed). `write_log(path)` writes gnss_log.txt (the replay
+/// simulator's log carries a recording's sensor rows); `walk_text`, when not empty, replaces the
+/// simulated walk's lines of scenario.txt (placement to walked distance).
+template <class WriteLog>
+inline void write_outputs_with_log(const SimulationResult& r, const std::string& dir, WriteLog&& write_log,
+                                   const std::string& walk_text) {
   namespace fs = std::filesystem;
   io::check_output_directory(dir, "simulate output directory");
   fs::create_directories(dir);
   const fs::path d(dir);
   auto out = [&](const char* name, auto&& write) { io::write_output((d / name).string(), "simulate output", write); };
-  out("gnss_log.txt", [&](const std::string& p) { write_android_log(r, p); });
+  out("gnss_log.txt", write_log);
   const io::TruthTrack truth = r.truth();
   out("truth.csv", [&](const std::string& p) { io::write_canyon_truth(p, truth); });
   out("ground_truth.csv", [&](const std::string& file) {
@@ -341,14 +353,23 @@ inline void write_outputs(const SimulationResult& r, const std::string& dir) {
     o.precision(10);
     o << "name " << s.name << "\nseed " << s.seed << "\nnav_file " << r.nav_file_name << "\nstart "
       << s.start.to_string(gnss::TimeScale::GPST, 3) << "\nduration_s " << s.duration_s << "\nsite " << s.site.lat_deg
-      << " " << s.site.lon_deg << " " << s.site.ground_height_m << "\ncity " << s.city.preset << "\nplacement "
-      << (s.walk.placement == PhonePlacement::hand ? "hand" : "pocket") << "\naccel_rate_hz " << s.imu.accel_rate_hz
-      << "\nmag_rate_hz " << s.imu.mag_rate_hz << "\ngnss_rate_hz " << s.gnss.rate_hz << "\ndual_frequency "
-      << s.gnss.dual_frequency << "\nepochs " << r.epochs.size() << "\nsignals " << r.signal_count() << "\nnlos "
-      << r.nlos_count() << "\ntrue_steps " << r.walk.steps.size() << "\nwalked_distance_m " << r.walk.walked_distance_m
-      << "\n";
+      << " " << s.site.lon_deg << " " << s.site.ground_height_m << "\ncity " << s.city.preset << "\n";
+    if (walk_text.empty())
+      o << "placement " << (s.walk.placement == PhonePlacement::hand ? "hand" : "pocket") << "\naccel_rate_hz "
+        << s.imu.accel_rate_hz << "\nmag_rate_hz " << s.imu.mag_rate_hz << "\n";
+    else
+      o << walk_text;
+    o << "gnss_rate_hz " << s.gnss.rate_hz << "\ndual_frequency " << s.gnss.dual_frequency << "\nepochs "
+      << r.epochs.size() << "\nsignals " << r.signal_count() << "\nnlos " << r.nlos_count() << "\n";
+    if (walk_text.empty())
+      o << "true_steps " << r.walk.steps.size() << "\nwalked_distance_m " << r.walk.walked_distance_m << "\n";
     io::write_text_output((d / "scenario.txt").string(), "simulate output", o.str());
   }
+}
+
+/// Writes every output file of a simulate() result into `dir` (see the file comment).
+inline void write_outputs(const SimulationResult& r, const std::string& dir) {
+  write_outputs_with_log(r, dir, [&](const std::string& p) { write_android_log(r, p); }, std::string());
 }
 
 }  // namespace canyon::sim
