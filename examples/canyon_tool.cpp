@@ -5,6 +5,9 @@
 //   canyon run/compare --smartloc SMARTLOC_INPUT.txt ...   (corrected pseudoranges with satellite positions; no --nav)
 //   canyon compare [inputs as above] --truth FILE --out DIR [--methods A,B,...]
 //   canyon simulate --preset campus|dense-urban|open-sky --nav FILE --out DIR [--seed N] [--duration S]
+//   canyon simulate --replay-imu IMU_FILE --trajectory POS_OR_TRUTH --preset P --nav FILE --out DIR
+//                   [--imu-offset S] [--rotate-deg D] [--seed N]   (a real IMU, GNSS simulated along its trajectory)
+//   canyon pdr (--imu FILE | --log ANDROID_LOG) --out steps.csv [--k K] [--calibrate-distance M]
 //   canyon report DIR
 //   canyon --version
 // Every output is checked before any input is read (io/output_file.hpp): never an input, never twice
@@ -14,12 +17,14 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <initializer_list>
+#include <numeric>
 #include <optional>
 #include <sstream>
 
@@ -41,6 +46,7 @@
 #include "canyon/methods/solution_io.hpp"
 #include "canyon/methods/streaming.hpp"
 #include "canyon/report/html_report.hpp"
+#include "canyon/sim/replay.hpp"
 #include "canyon/sim/simulator.hpp"
 
 using namespace canyon;
@@ -683,6 +689,213 @@ int cmd_simulate(const std::string& preset, const std::string& nav, const std::s
   return 0;
 }
 
+// ---- IMU files, `canyon pdr`, `canyon simulate --replay-imu` -------------------------------------
+
+/// The IMU series of a GnssLogger log: the Uncal* rows when the log has uncalibrated accelerometer
+/// rows (as `canyon run` takes them), else the calibrated ones.
+pdr::ImuLog imu_of_android_log(io::AndroidLog& a) {
+  return a.imu_uncalibrated.accel_mps2.t_s.empty() ? std::move(a.imu) : std::move(a.imu_uncalibrated);
+}
+
+/// An IMU file told apart by its content: a GnssLogger log ("# Raw," or sensor rows near the top), GSDC
+/// device_imu.csv (a MessageType column), the walk-imu-rtk CSV (no header: the first line is numbers)
+/// or canyon's plain CSV (t_s, ax_mps2, ...). `kind` names the format for messages.
+struct ImuFile {
+  pdr::ImuLog log;
+  std::string kind;
+};
+ImuFile read_imu_file(const std::string& path) {
+  std::string head(65536, '\0');
+  {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(path + ": cannot open the IMU file");
+    f.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(f.gcount()));
+  }
+  ImuFile out;
+  if (head.find("# Raw,") != std::string::npos || head.find("\nUncalAccel,") != std::string::npos ||
+      head.find("\nAccel,") != std::string::npos) {
+    io::AndroidLogOptions opt;
+    opt.skip_malformed_rows = true;
+    io::AndroidLog a = io::read_android_gnss_log(path, opt);
+    out.log = imu_of_android_log(a);
+    out.kind = "GnssLogger log";
+    return out;
+  }
+  std::size_t i = 0;  // first line that is neither blank nor a comment
+  while (i < head.size()) {
+    const std::size_t e = std::min(head.find('\n', i), head.size());
+    const std::string_view line(head.data() + i, e - i);
+    const std::size_t k = line.find_first_not_of(" \t\r");
+    if (k != std::string_view::npos && line[k] != '#') {
+      i += k;
+      break;
+    }
+    i = e + 1;
+  }
+  const char c = i < head.size() ? head[i] : '\0';
+  if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
+    io::ImuReadResult r = io::read_walk_imu_csv(path);
+    out.log = std::move(r.log);
+    out.kind = "headerless accelerometer(g)/gyroscope/milliseconds CSV (walk-imu-rtk layout)";
+    return out;
+  }
+  io::CsvReader probe = io::CsvReader::open(path);
+  if (probe.has_column("MessageType")) {
+    out.log = io::read_gsdc_device_imu(path).log;
+    out.kind = "GSDC device_imu.csv";
+  } else {
+    out.log = io::read_plain_imu_csv(path).log;
+    out.kind = "plain IMU CSV";
+  }
+  return out;
+}
+
+/// A number option given as text: finite, and inside (lo, hi] when `positive`.
+double parse_number_option(const std::string& option, const std::string& text, bool positive) {
+  double v = NAN;
+  if (!io::parse_double(text, v) || !std::isfinite(v) || (positive && !(v > 0.0)))
+    throw Error(option + " '" + text + "': expected a " + (positive ? "positive " : "") + "finite number");
+  return v;
+}
+
+/// Options of `canyon pdr`.
+struct PdrArgs {
+  std::string imu, log, out, k, distance;
+};
+
+/// `canyon pdr`: the PDR pipeline alone; one CSV row per step (see the option's help), a summary on
+/// stdout, the plausibility checks' warnings on stderr.
+int cmd_pdr(const PdrArgs& a) {
+  const std::string in = a.imu.empty() ? a.log : a.imu;
+  const io::OutputTarget out = io::check_output(a.out, "--out");
+  io::check_not_inputs({out}, {{"--imu", a.imu}, {"--log", a.log}});
+  pdr::PdrPipeline pipeline;
+  if (!a.k.empty()) pipeline.settings().stride.k = parse_number_option("--k", a.k, true);
+  const double distance = a.distance.empty() ? NAN : parse_number_option("--calibrate-distance", a.distance, true);
+  pdr::ImuLog imu;
+  if (!a.imu.empty()) {
+    imu = read_imu_file(a.imu).log;
+  } else {
+    io::AndroidLogOptions opt;
+    opt.skip_malformed_rows = true;
+    io::AndroidLog l = io::read_android_gnss_log(a.log, opt);
+    imu = imu_of_android_log(l);
+  }
+  if (imu.accel_mps2.empty()) throw Error(in + ": no accelerometer samples");
+  const pdr::PdrResult r = pipeline.run(imu);
+  const pdr::ImuPlausibility& plaus = r.report.plausibility;
+  if (const std::string w = pdr::imu_summary(plaus); !w.empty()) warn(in + ": " + w);
+  pdr::require_usable(plaus, in);
+  const auto& acc = imu.accel_mps2;
+  const gnss::GpsTime t0 = acc.origin + *std::min_element(acc.t_s.begin(), acc.t_s.end());
+  const std::vector<pdr::Step>& steps = r.track.steps();
+  // Accepted steps and suppressed candidates in time order (a candidate before a step at the same time).
+  std::vector<std::pair<const pdr::Step*, bool>> rows;
+  for (const pdr::Step& st : steps) rows.emplace_back(&st, false);
+  for (const pdr::Step& st : r.suppressed_steps) rows.emplace_back(&st, true);
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) {
+    return x.first->t < y.first->t || (!(y.first->t < x.first->t) && x.second && !y.second);
+  });
+  io::write_output(out, [&](const std::string& p) {
+    io::CsvWriter w(p, {{"t_s", 3}, {"gps_week"}, {"gps_tow", 3}, {"length_m", 3}, {"heading_deg", 2}, {"feature", 6},
+                        {"stationary"}});
+    for (const auto& [st, suppressed] : rows) {
+      double h = std::fmod(st->heading_rad * gnss::kRadToDeg, 360.0);
+      if (h < 0) h += 360.0;
+      w.row(st->t - t0, st->t.week(), st->t.tow_s(), suppressed ? 0.0 : st->length_m, h, st->feature, suppressed ? 1 : 0);
+    }
+    w.close();
+  });
+  // Cadence: median rate of consecutive accepted steps less than 2 s apart (stops excluded).
+  std::vector<double> rates;
+  for (std::size_t i = 1; i < steps.size(); ++i)
+    if (const double d = steps[i].t - steps[i - 1].t; d > 0.0 && d < 2.0) rates.push_back(1.0 / d);
+  double cadence = NAN;
+  if (!rates.empty()) {
+    std::nth_element(rates.begin(), rates.begin() + static_cast<long>(rates.size() / 2), rates.end());
+    cadence = rates[rates.size() / 2];
+  }
+  const double dist = r.track.total_distance_m();
+  std::printf("steps %zu (suppressed candidates %zu), distance %.2f m, mean step %.3f m, cadence %.3f steps/s, K %.4f, "
+              "headings %s\n",
+              steps.size(), r.suppressed_steps.size(), dist, steps.empty() ? NAN : dist / static_cast<double>(steps.size()),
+              cadence, pipeline.settings().stride.k,
+              r.track.heading_reference() == pdr::HeadingReference::device ? "relative to the device (no magnetometer frame)"
+              : r.track.heading_reference() == pdr::HeadingReference::true_north ? "from true north"
+                                                                                 : "from magnetic north");
+  if (std::isfinite(distance)) {
+    std::vector<double> f;
+    for (double x : r.track.features())
+      if (std::isfinite(x) && x > 0.0) f.push_back(x);
+    const double k = pdr::WeinbergStrideLength::calibrate(f, distance);  // D / sum of eq. (10) features
+    pdr::PdrPipeline again = pipeline;
+    again.settings().stride.k = k;
+    again.settings().keep_signals = false;
+    const double d2 = again.run(imu).track.total_distance_m();
+    const double kf = k * std::accumulate(f.begin(), f.end(), 0.0);  // = distance
+    std::printf("calibrate: K %.4f gives %.2f m over the %zu accepted steps", k, d2, f.size());
+    if (std::fabs(d2 - kf) > 0.005)
+      std::printf(" (K x sum of features = %.2f m: steps clamped to [%.2f, %.2f] m make the difference)", kf,
+                  pipeline.settings().stride.min_length_m, pipeline.settings().stride.max_length_m);
+    std::printf("; use it with: canyon pdr ... --k %.4f (library: PdrPipeline::Settings::stride.k)\n", k);
+  }
+  std::fprintf(stderr, "wrote %s (%zu rows)\n", a.out.c_str(), rows.size());
+  return 0;
+}
+
+/// Options of `canyon simulate --replay-imu`.
+struct ReplayArgs {
+  std::string imu, trajectory, offset, rotate;
+};
+
+/// `canyon simulate --replay-imu`: the recording's IMU rows, GNSS simulated along the trajectory in
+/// the preset's city (sim/replay.hpp). Arguments and outputs checked before anything is read.
+int cmd_simulate_replay(const std::string& preset, const std::string& nav, const std::string& out,
+                        const std::string& seed_arg, const ReplayArgs& ra) {
+  if (ra.imu.empty() || ra.trajectory.empty())
+    throw Error("--replay-imu and --trajectory go together: the IMU recording and the trajectory it was walked along");
+  sim::ReplaySettings rs;
+  rs.scenario = sim::scenario_preset(preset, nav, parse_seed(seed_arg));
+  if (!ra.offset.empty()) rs.imu_offset_s = parse_number_option("--imu-offset", ra.offset, false);
+  if (!ra.rotate.empty()) rs.rotation_deg = parse_number_option("--rotate-deg", ra.rotate, false);
+  io::check_output_directory(out, "--out");
+  std::vector<io::OutputTarget> files;
+  for (const auto& name : sim::replay_output_file_names(rs.scenario))
+    files.push_back(io::check_output((fs::path(out) / name).string(), kOutDirFile, true));
+  io::check_not_inputs(files, {{"--nav", nav}, {"--replay-imu", ra.imu}, {"--trajectory", ra.trajectory}});
+  const ImuFile imu = read_imu_file(ra.imu);
+  if (imu.log.accel_mps2.size() < 2) throw Error(ra.imu + " (" + imu.kind + "): fewer than two accelerometer samples");
+  const io::TruthTrack traj = sim::read_trajectory(ra.trajectory);
+  sim::ReplayResult r = sim::simulate_replay(rs, imu.log, traj);
+  r.imu_name = fs::path(ra.imu).filename().string();
+  r.trajectory_name = fs::path(ra.trajectory).filename().string();
+  const sim::ImuAlignment& al = r.alignment;
+  if (al.estimated) {
+    std::printf("IMU offset: trajectory time = IMU time + %.3f s (estimated: motion energy vs speed correlation %.2f over "
+                "%.1f s; give --imu-offset to set it)\n",
+                al.offset_s, al.correlation, al.overlap_s);
+    if (al.correlation < 0.5)
+      warn("the IMU-to-trajectory alignment is weak (correlation " + std::to_string(al.correlation) +
+           " < 0.5): check it, or give --imu-offset");
+  } else {
+    std::printf("IMU offset: trajectory time = IMU time + %.3f s (given)\n", al.offset_s);
+  }
+  std::size_t silent = 0;
+  for (const auto& e : r.sim.epochs) silent += e.signals.empty();
+  if (silent)
+    warn(std::to_string(silent) + " of the " + std::to_string(r.sim.epochs.size()) +
+         " simulated epochs have no satellite signal: the log has no Raw rows there");
+  sim::write_replay_outputs(r, out);
+  std::fprintf(stderr,
+               "replayed %s (%s: %zu accelerometer, %zu gyroscope, %zu magnetometer samples) along %s (%zu epochs, "
+               "%.1f m, from %s) in %s (seed %s) into %s\n",
+               ra.imu.c_str(), imu.kind.c_str(), r.imu.accel_mps2.size(), r.imu.gyro_radps.size(), r.imu.mag_ut.size(),
+               ra.trajectory.c_str(), r.sim.epochs.size(), r.path_length_m,
+               r.trajectory_start.to_string(gnss::TimeScale::GPST, 1).c_str(), preset.c_str(), seed_arg.c_str(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -735,6 +948,40 @@ int main(int argc, char** argv) {
   simc->add_option("--out", sim_out, "output directory")->required();
   simc->add_option("--seed", seed, "random seed (0 .. 2^64-1)");
   simc->add_option("--duration", duration, "seconds, > 0 and <= 86400 (default: the preset's)");
+  ReplayArgs replay;
+  simc->add_option("--replay-imu", replay.imu,
+                   "replay a real IMU recording (GnssLogger log, GSDC device_imu.csv, plain IMU CSV or walk-imu-rtk CSV): "
+                   "its sensor rows go into the log unchanged, GNSS is simulated along --trajectory")
+      ->check(CLI::ExistingFile);
+  simc->add_option("--trajectory", replay.trajectory,
+                   "with --replay-imu: where the recording was walked (RTKLIB .pos or truth CSV); placed in the preset's "
+                   "city at the preset's start time")
+      ->check(CLI::ExistingFile);
+  simc->add_option("--imu-offset", replay.offset,
+                   "with --replay-imu: seconds with trajectory time = IMU time + offset (default: estimated from motion "
+                   "energy vs speed)");
+  simc->add_option("--rotate-deg", replay.rotate, "with --replay-imu: turn the trajectory by this (azimuths grow; default 0)");
+
+  PdrArgs pdr_args;
+  auto* pdrc = app.add_subcommand("pdr", "pedestrian dead reckoning alone: the steps of an IMU recording");
+  {
+    auto* g = pdrc->add_option_group("input");
+    g->add_option("--imu", pdr_args.imu,
+                  "IMU file: GSDC device_imu.csv, plain CSV (t_s,ax_mps2,...), walk-imu-rtk CSV, or a GnssLogger log")
+        ->check(CLI::ExistingFile);
+    g->add_option("--log", pdr_args.log, "Android GnssLogger log (its Accel/Gyro/Mag or Uncal* rows)")
+        ->check(CLI::ExistingFile);
+    g->require_option(1);
+  }
+  pdrc->add_option("--out", pdr_args.out,
+                   "steps CSV, one row per step: t_s (since the first accelerometer sample), gps_week, gps_tow, length_m, "
+                   "heading_deg (clockwise from north; from the device axis without a magnetometer), feature (Weinberg "
+                   "(a_max - a_min)^(1/4), a in m/s^2: length = K x feature), stationary (0: an accepted step; 1: a "
+                   "candidate the pipeline suppressed, e.g. while the phone was still, length 0); in time order")
+      ->required();
+  pdrc->add_option("--k", pdr_args.k, "Weinberg constant K of eq. (10) (default: the pipeline's)");
+  pdrc->add_option("--calibrate-distance", pdr_args.distance,
+                   "metres actually walked: print the K that makes the accepted steps add up to it");
 
   auto* rep = app.add_subcommand("report", "write DIR/report.html from the files of `canyon compare`");
   rep->add_option("dir", report_dir, "directory written by canyon compare")->required()->check(CLI::ExistingDirectory);
@@ -753,9 +1000,15 @@ int main(int argc, char** argv) {
       return cmd_run(run_in, method, out, format, verbose);
     }
     if (*cmp) return cmd_compare(cmp_in, out_dir, only);
+    if (*simc && (simc->count("--replay-imu") || simc->count("--trajectory") || simc->count("--imu-offset") ||
+                  simc->count("--rotate-deg"))) {
+      if (simc->count("--duration")) throw Error("--duration with --replay-imu: the recording and trajectory set the length");
+      return cmd_simulate_replay(preset, sim_nav, sim_out, seed, replay);
+    }
     if (*simc)
       return cmd_simulate(preset, sim_nav, sim_out, seed,
                           simc->count("--duration") ? std::optional<std::string>(duration) : std::nullopt);
+    if (*pdrc) return cmd_pdr(pdr_args);
     if (*rep) {
       report::write_html_report(report_dir);
       std::printf("wrote %s/report.html\n", report_dir.c_str());
