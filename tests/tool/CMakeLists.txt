@@ -26,6 +26,16 @@ if(TARGET canyon_tool)
                      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_safety_${_case})
     set_tests_properties(tool.safety_${_case} PROPERTIES TIMEOUT 300)
   endforeach()
+  # canyon pdr and canyon simulate --replay-imu; compare on the bundled replay scenarios (data/sim/replay-*)
+  canyon_add_test(pdr_tool_test pdr_tool_test.cpp)
+  target_compile_definitions(pdr_tool_test PRIVATE CANYON_TOOL_PATH="$<TARGET_FILE:canyon_tool>")
+  add_dependencies(pdr_tool_test canyon_tool)
+  foreach(_case pdr_output pdr_errors replay_regenerates replay_compare_dense_urban replay_compare_campus replay_errors)
+    add_test(NAME tool.${_case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/out_${_case})
+    set_tests_properties(tool.${_case} PROPERTIES TIMEOUT 600 COST 20)
+  endforeach()
   # ctest -j2 starts the costliest tests first; without this a fresh build (no cost data yet) could
   # start the longest test, the Pixel 5 streaming run, last and leave one core idle while it runs.
   set_tests_properties(tool.stream_pixel5_incremental PROPERTIES COST 500)
