@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Tests of the urban-canyon simulator (include/canyon/sim): city geometry on hand-made cases, the
 // GnssLogger round trip through canyon's reader, PDR on the simulated IMU, single-point positioning
-// on open sky against the error the noise implies, determinism and the bundled scenarios.
+// on open sky against the error the noise implies, determinism and the bundled scenarios; the replay
+// simulator (sim/replay.hpp) on the real walk of data/walk-imu-rtk.
 
 #include <gtest/gtest.h>
 
@@ -22,6 +23,8 @@
 #include "canyon/io/rinex_obs.hpp"
 #include "canyon/io/truth.hpp"
 #include "canyon/pdr/pdr_pipeline.hpp"
+#include "canyon/io/imu_csv.hpp"
+#include "canyon/sim/replay.hpp"
 #include "canyon/sim/simulator.hpp"
 
 namespace fs = std::filesystem;
@@ -641,4 +644,167 @@ TEST(SimScenario, OutputsFollowASymbolicLinkAndLeaveNoTemporary) {
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(names, expected);
   EXPECT_THROW(sim::write_outputs(sim::simulate(s), (d / "out" / "gnss_log.txt").string()), Error);
+}
+
+// ---- replay: the real walk of data/walk-imu-rtk with simulated GNSS ---------------------------------
+
+namespace {
+
+const std::string kWalkDir = std::string(CANYON_DATA_DIR) + "/walk-imu-rtk/";
+
+struct Replayed {
+  io::ImuReadResult imu;
+  io::TruthTrack traj;
+  sim::ReplayResult r;
+};
+const Replayed& replayed_open_sky() {
+  static const Replayed x = [] {
+    Replayed v;
+    v.imu = io::read_walk_imu_csv(kWalkDir + "imu_1730.csv");
+    v.traj = sim::read_trajectory(kWalkDir + "gnss_1730_sf.pos");
+    sim::ReplaySettings rs;
+    rs.scenario = sim::scenario_preset("open-sky", kNav, 5);
+    v.r = sim::simulate_replay(rs, v.imu.log, v.traj);
+    return v;
+  }();
+  return x;
+}
+
+/// The last time (trajectory clock, 0.1 s grid) at which `moving(t)` holds, within the trajectory.
+template <class F>
+double last_time(const io::TruthTrack& traj, F&& moving) {
+  const double len = traj.points.back().time - traj.points.front().time;
+  for (double t = len; t >= 0.0; t -= 0.1)
+    if (moving(traj.points.front().time + t)) return t;
+  return NAN;
+}
+
+}  // namespace
+
+TEST(SimReplay, PseudorangesAreTheModelAlongThePlacedTrajectory) {
+  const Replayed& v = replayed_open_sky();
+  const sim::ReplayResult& r = v.r;
+  ASSERT_GT(r.sim.epochs.size(), 100u);  // ~120 s of overlap at 1 Hz
+  std::size_t n = 0;
+  double worst = 0.0;
+  for (const sim::SimEpoch& e : r.sim.epochs)
+    for (const sim::SimSignal& sg : e.signals) {
+      // eq. (3): geometric range (with Sagnac) + receiver clock - satellite clock + iono + tropo + NLOS + multipath + noise
+      const double model = sg.range_m + e.clock_bias_s * gnss::kSpeedOfLight_mps - sg.satellite_clock_m + sg.iono_m +
+                           sg.tropo_m + sg.nlos_delay_m + sg.multipath_m + sg.noise_m;
+      worst = std::max(worst, std::fabs(sg.pseudorange_m - model));
+      ++n;
+    }
+  EXPECT_GT(n, 1000u);
+  EXPECT_LT(worst, 1e-6);
+  // The epochs follow the trajectory's shape: consecutive epoch spacing equals the trajectory's over the
+  // same second (placement is a rotation + translation; 1 mm covers the ENU frames' curvature over 20 m).
+  for (std::size_t k = 1; k < r.sim.epochs.size(); ++k) {
+    const gnss::GpsTime ta = r.trajectory_start + static_cast<double>(k - 1), tb = ta + 1.0;
+    const double d_traj = (sim::detail::trajectory_position(v.traj, tb) - sim::detail::trajectory_position(v.traj, ta)).norm();
+    const double d_sim = (r.sim.epochs[k].position_ecef_m - r.sim.epochs[k - 1].position_ecef_m).norm();
+    ASSERT_NEAR(d_sim, d_traj, 1e-3) << "epoch " << k;
+  }
+  std::printf("replay: %zu epochs, %zu signals, path %.1f m, offset %.3f s (correlation %.2f)\n", r.sim.epochs.size(), n,
+              r.path_length_m, r.alignment.offset_s, r.alignment.correlation);
+}
+
+TEST(SimReplay, OpenSkySinglePointPositioningLandsOnTheTrajectory) {
+  const io::RinexNavData nav = io::read_rinex_nav(kNav);
+  const SppStats st = single_point_errors(replayed_open_sky().r.sim, nav, 10.0, 0.0);
+  std::printf("replay open sky SPP: %d epochs, horizontal RMS %.2f m, predicted %.2f m, max %.2f m\n", st.epochs, st.rms_h_m,
+              st.predicted_h_m, st.max_h_m);
+  EXPECT_EQ(st.skipped, 0);
+  // As the open-sky scenario (same noise model): the empirical RMS within 0.6-1.6 of the formal one
+  // (correlated multipath, ~120 s), and phone-grade open-sky SPP is 1-3 m horizontally.
+  EXPECT_GT(st.rms_h_m / st.predicted_h_m, 0.6);
+  EXPECT_LT(st.rms_h_m / st.predicted_h_m, 1.6);
+  EXPECT_LT(st.rms_h_m, 3.0);
+  EXPECT_LT(st.worst_clock_m, 15.0);
+}
+
+TEST(SimReplay, EstimatedOffsetPutsTheWalksFinalStopAtTheSameTimeInBoth) {
+  const Replayed& v = replayed_open_sky();
+  ASSERT_TRUE(v.r.alignment.estimated);
+  EXPECT_GT(v.r.alignment.correlation, 0.5);
+  // An edge, not a correlation: the walk ends with 18 s standing still. The last moment the RTK track
+  // moves (> 0.3 m over 1 s) and the last moment the accelerometer moves (std of |a| > 0.3 m/s^2 over
+  // 1 s; standing still it is 0.01, walking 0.5-1.5) agree at the estimated offset. Both use 1 s
+  // windows, which blur each edge by up to 0.5 s: the tolerance.
+  const pdr::ImuSeries& A = v.imu.log.accel_mps2;
+  const double offset = v.r.alignment.offset_s;
+  auto imu_moving = [&](const gnss::GpsTime& t) {
+    double s1 = 0, s2 = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < A.size(); ++i)
+      if (std::fabs((A.time(i) + offset) - t) <= 0.5) {
+        const double m = A.value[i].norm();
+        s1 += m, s2 += m * m, ++n;
+      }
+    return n > 3 && std::sqrt(std::max(0.0, s2 / n - (s1 / n) * (s1 / n))) > 0.3;
+  };
+  auto rtk_moving = [&](const gnss::GpsTime& t) {
+    return (sim::detail::trajectory_position(v.traj, t + 0.5) - sim::detail::trajectory_position(v.traj, t - 0.5)).norm() > 0.3;
+  };
+  const double stop_rtk = last_time(v.traj, rtk_moving), stop_imu = last_time(v.traj, imu_moving);
+  std::printf("replay: walk stops %.1f s after the first RTK point in the RTK track, %.1f s in the IMU at the offset\n",
+              stop_rtk, stop_imu);
+  EXPECT_NEAR(stop_imu, stop_rtk, 0.5);
+  // Shifting the recording's clock by a known amount shifts the estimate by the same amount (0.1 s grid).
+  pdr::ImuSeries shifted = A;
+  shifted.origin = shifted.origin + 1234.56;
+  const sim::ImuAlignment b = sim::estimate_imu_offset(shifted, v.traj);
+  EXPECT_NEAR(b.offset_s, offset - 1234.56, 0.1 + 1e-6);
+}
+
+TEST(SimReplay, LogCarriesTheRecordingsImuValuesUnchanged) {
+  const Replayed& v = replayed_open_sky();
+  const fs::path d = temp_dir("replay_log");
+  sim::write_replay_outputs(v.r, d.string());
+  const io::AndroidLog a = io::read_android_gnss_log((d / "gnss_log.txt").string());
+  const pdr::ImuSeries& A0 = v.imu.log.accel_mps2;
+  const pdr::ImuSeries& G0 = v.imu.log.gyro_radps;
+  const pdr::ImuSeries& A = a.imu.accel_mps2;
+  const pdr::ImuSeries& G = a.imu.gyro_radps;
+  ASSERT_EQ(A.size(), A0.size());
+  ASSERT_EQ(G.size(), G0.size());
+  EXPECT_TRUE(a.imu.mag_ut.empty());  // the recording has no magnetometer
+  EXPECT_TRUE(a.imu_uncalibrated.accel_mps2.empty());
+  double worst_t = 0.0;
+  for (std::size_t i = 0; i < A0.size(); ++i) {
+    // Bit for bit: the values the recording's reader gives (m/s^2, rad/s), written in shortest round-trip form.
+    ASSERT_EQ(A.value[i], A0.value[i]) << "accelerometer sample " << i;
+    ASSERT_EQ(G.value[i], G0.value[i]) << "gyroscope sample " << i;
+    // Time: scenario start + (recording time + offset - trajectory time of the first epoch).
+    const gnss::GpsTime expect = v.r.sim.settings.start + ((A0.time(i) + v.r.alignment.offset_s) - v.r.trajectory_start);
+    worst_t = std::max(worst_t, std::fabs(A.time(i) - expect));
+  }
+  EXPECT_LT(worst_t, 1e-6);
+  // The GNSS part reads back too: every epoch, truth one row per epoch, no steps.csv (no simulated walk).
+  EXPECT_EQ(a.log.size(), v.r.sim.epochs.size());
+  EXPECT_EQ(io::read_truth((d / "truth.csv").string()).size(), v.r.sim.epochs.size());
+  EXPECT_FALSE(fs::exists(d / "steps.csv"));
+  const std::string sc = slurp(d / "scenario.txt");
+  EXPECT_NE(sc.find("imu_offset_s "), std::string::npos);
+  EXPECT_NE(sc.find("(estimated, correlation"), std::string::npos);
+}
+
+TEST(SimReplay, RecordingAndTrajectoryThatDoNotOverlapAreRefused) {
+  const Replayed& v = replayed_open_sky();
+  sim::ReplaySettings rs;
+  rs.scenario = sim::scenario_preset("open-sky", kNav, 5);
+  rs.imu_offset_s = v.r.alignment.offset_s + 1000.0;  // the IMU then starts ~15 min after the trajectory ends
+  try {
+    (void)sim::simulate_replay(rs, v.imu.log, v.traj);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("share less than one GNSS epoch interval"), std::string::npos) << e.what();
+  }
+  const fs::path d = temp_dir("replay_bad");
+  {
+    std::ofstream(d / "one.pos") << "%  GPST latitude(deg) longitude(deg) height(m) Q ns\n"
+                                 << "2025/08/28 17:30:39.749 40.0966916 -105.1471665 1601.435 1 25\n";
+  }
+  EXPECT_THROW((void)sim::read_trajectory((d / "one.pos").string()), Error);
+  EXPECT_THROW((void)sim::read_trajectory((d / "missing.pos").string()), Error);
 }

@@ -82,16 +82,30 @@ void expect_same_steps(const std::vector<Row>& rows, const pdr::PdrResult& lib) 
   for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_LE(rows[i - 1].t_s, rows[i].t_s) << "row " << i;
 }
 
+/// Runs `canyon pdr INPUT_OPTION FILE --out DIR/NAME EXTRA` and reads the steps CSV (header too).
+struct PdrRun {
+  ToolRun run;
+  std::string header;
+  std::vector<Row> rows;
+};
+PdrRun run_pdr(const std::string& input_option, const std::string& file, const fs::path& dir, const std::string& name,
+               const std::string& extra = "") {
+  PdrRun p;
+  p.run = run_tool("pdr " + input_option + " \"" + file + "\" --out \"" + (dir / name).string() + "\" " + extra,
+                   dir / (name + ".stdout"));
+  if (p.run.status == 0) p.rows = read_steps(dir / name, p.header);
+  return p;
+}
+
 }  // namespace
 
 TEST(PdrTool, WalkCsvStepsAreThePipelines) {
-  const fs::path d = temp_dir("walk");
   const std::string imu = kData + "/walk-imu-rtk/imu_1730.csv";
-  const ToolRun r = run_tool("pdr --imu \"" + imu + "\" --out \"" + (d / "steps.csv").string() + "\"", d / "stdout.txt");
+  const PdrRun p = run_pdr("--imu", imu, temp_dir("walk"), "steps.csv");
+  const ToolRun& r = p.run;
+  const std::vector<Row>& rows = p.rows;
   ASSERT_EQ(r.status, 0) << r.out;
-  std::string header;
-  const std::vector<Row> rows = read_steps(d / "steps.csv", header);
-  EXPECT_EQ(header, "t_s,gps_week,gps_tow,length_m,heading_deg,feature,stationary");
+  EXPECT_EQ(p.header, "t_s,gps_week,gps_tow,length_m,heading_deg,feature,stationary");
   const pdr::PdrResult lib = pdr::PdrPipeline().run(io::read_walk_imu_csv(imu).log);
   expect_same_steps(rows, lib);
   char expect[96];
@@ -105,38 +119,32 @@ TEST(PdrTool, WalkCsvStepsAreThePipelines) {
 }
 
 TEST(PdrTool, GnssLoggerLogStepsAreThePipelines) {
-  const fs::path d = temp_dir("log");
   const std::string log = kData + "/sim/campus/gnss_log.txt";
-  const ToolRun r = run_tool("pdr --log \"" + log + "\" --out \"" + (d / "steps.csv").string() + "\"", d / "stdout.txt");
-  ASSERT_EQ(r.status, 0) << r.out;
-  std::string header;
-  const std::vector<Row> rows = read_steps(d / "steps.csv", header);
+  const PdrRun p = run_pdr("--log", log, temp_dir("log"), "steps.csv");
+  ASSERT_EQ(p.run.status, 0) << p.run.out;
   io::AndroidLog a = io::read_android_gnss_log(log);
   const pdr::PdrResult lib = pdr::PdrPipeline().run(a.imu_uncalibrated);  // the log has UncalAccel/UncalMag rows
   ASSERT_GT(lib.track.steps().size(), 300u);
-  expect_same_steps(rows, lib);
+  expect_same_steps(p.rows, lib);
 }
 
 TEST(PdrTool, CalibrateDistancePrintsDistanceOverTheSumOfFeatures) {
   const fs::path d = temp_dir("calibrate");
   const std::string imu = kData + "/walk-imu-rtk/imu_1730.csv";
-  const ToolRun r = run_tool("pdr --imu \"" + imu + "\" --out \"" + (d / "steps.csv").string() + "\" --calibrate-distance 100",
-                         d / "stdout.txt");
-  ASSERT_EQ(r.status, 0) << r.out;
-  const auto pos = r.out.find("calibrate: K ");
-  ASSERT_NE(pos, std::string::npos) << r.out;
-  const double k = std::atof(r.out.c_str() + pos + 13);
-  std::string header;
+  const PdrRun p = run_pdr("--imu", imu, d, "steps.csv", "--calibrate-distance 100");
+  ASSERT_EQ(p.run.status, 0) << p.run.out;
+  const auto pos = p.run.out.find("calibrate: K ");
+  ASSERT_NE(pos, std::string::npos) << p.run.out;
+  const double k = std::atof(p.run.out.c_str() + pos + 13);
   double sum = 0.0;
-  for (const Row& x : read_steps(d / "steps.csv", header))
+  for (const Row& x : p.rows)
     if (x.stationary == 0 && x.feature > 0) sum += x.feature;
   ASSERT_GT(sum, 0.0);
   EXPECT_NEAR(k, 100.0 / sum, 1e-4 + 1e-6 * k);  // K printed with 4 decimals, features with 6
   // Using that K: the distance is 100 m (up to the length clamps, none of which bites on this walk).
-  const ToolRun again =
-      run_tool("pdr --imu \"" + imu + "\" --out \"" + (d / "steps2.csv").string() + "\" --k " + std::to_string(k), d / "stdout2.txt");
-  ASSERT_EQ(again.status, 0);
-  const auto dpos = again.out.find("distance ");
+  const PdrRun again = run_pdr("--imu", imu, d, "steps2.csv", "--k " + std::to_string(k));
+  ASSERT_EQ(again.run.status, 0);
+  const auto dpos = again.run.out.find("distance ");
   ASSERT_NE(dpos, std::string::npos);
-  EXPECT_NEAR(std::atof(again.out.c_str() + dpos + 9), 100.0, 0.1);
+  EXPECT_NEAR(std::atof(again.run.out.c_str() + dpos + 9), 100.0, 0.1);
 }

@@ -66,17 +66,8 @@ inline io::TruthTrack read_trajectory(const std::string& path) {
     const io::PosFile pos = io::read_rtklib_pos(path);
     t.format = "rtklib-pos";
     t.source = path;
-    for (const io::PosRecord& r : pos.records) {
-      if (!r.ecef_m.allFinite()) continue;
-      io::TruthPoint p;
-      p.time = r.t;
-      p.ecef_m = r.ecef_m;
-      const gnss::Geodetic g = gnss::ecef_to_geodetic(r.ecef_m);
-      p.lat_deg = g.lat_rad * gnss::kRadToDeg;
-      p.lon_deg = g.lon_rad * gnss::kRadToDeg;
-      p.height_m = g.height_m;
-      t.points.push_back(p);
-    }
+    for (const io::PosRecord& r : pos.records)
+      if (r.ecef_m.allFinite()) t.points.push_back(truth_point(r.t, r.ecef_m));
   } else {
     t = io::read_truth(path);
     t.points.erase(std::remove_if(t.points.begin(), t.points.end(), [](const io::TruthPoint& p) { return !p.ecef_m.allFinite(); }),

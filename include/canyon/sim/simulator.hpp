@@ -42,6 +42,18 @@
 
 namespace canyon::sim {
 
+/// A truth point at `time` and `ecef_m` with its geodetic coordinates (velocity NaN).
+inline io::TruthPoint truth_point(const gnss::GpsTime& time, const Eigen::Vector3d& ecef_m) {
+  io::TruthPoint p;
+  p.time = time;
+  p.ecef_m = ecef_m;
+  const gnss::Geodetic g = gnss::ecef_to_geodetic(ecef_m);
+  p.lat_deg = g.lat_rad * gnss::kRadToDeg;
+  p.lon_deg = g.lon_rad * gnss::kRadToDeg;
+  p.height_m = g.height_m;
+  return p;
+}
+
 struct SimulationResult {
   ScenarioSettings settings;
   City city;
@@ -59,13 +71,8 @@ struct SimulationResult {
     t.format = "canyon";
     t.source = settings.name;
     for (const SimEpoch& e : epochs) {
-      io::TruthPoint p;
-      p.time = e.time;
-      p.ecef_m = e.position_ecef_m;
+      io::TruthPoint p = truth_point(e.time, e.position_ecef_m);
       const gnss::Geodetic g = gnss::ecef_to_geodetic(e.position_ecef_m);
-      p.lat_deg = g.lat_rad * gnss::kRadToDeg;
-      p.lon_deg = g.lon_rad * gnss::kRadToDeg;
-      p.height_m = g.height_m;
       p.vel_enu_mps = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad) * e.velocity_ecef_mps;
       t.points.push_back(p);
     }
