@@ -30,7 +30,8 @@ if(TARGET canyon_tool)
   canyon_add_test(pdr_tool_test pdr_tool_test.cpp)
   target_compile_definitions(pdr_tool_test PRIVATE CANYON_TOOL_PATH="$<TARGET_FILE:canyon_tool>")
   add_dependencies(pdr_tool_test canyon_tool)
-  foreach(_case pdr_output pdr_errors replay_regenerates replay_compare_dense_urban replay_compare_campus replay_errors)
+  foreach(_case pdr_output pdr_errors replay_regenerates replay_compare_dense_urban replay_compare_campus replay_inputs
+                replay_errors)
     add_test(NAME tool.${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/out_${_case})

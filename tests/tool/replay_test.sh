@@ -80,6 +80,26 @@ replay_compare_dense_urban|replay_compare_campus)
   le "$fgo" "$wls" || fail "FGO rmse $fgo >= WLS $wls"
   [ -s "$out/report.html" ] || fail "no report.html"
   ;;
+replay_inputs)
+  # A GnssLogger log as the IMU and a truth CSV as the trajectory: replaying the bundled campus replay
+  # along its own truth (same preset and start, offset 0) gives back its sensor rows: the values byte for
+  # byte, the times to 1 us (the reader maps the boot clock to GPS time through whole milliseconds).
+  mkdir -p "$out/in"; xz -dc "$data/sim/replay-campus/gnss_log.txt.xz" > "$out/in/gnss_log.txt"
+  "$canyon" simulate --replay-imu "$out/in/gnss_log.txt" --trajectory "$data/sim/replay-campus/truth.csv" --preset campus \
+    --nav "$nav" --seed 3 --imu-offset 0 --out "$out/again" > "$out/again.stdout" || fail "replay of a GnssLogger log"
+  grep -q "IMU offset: trajectory time = IMU time + 0.000 s (given)" "$out/again.stdout" || fail "offset not printed as given"
+  grep -E '^(Accel|Gyro),' "$out/in/gnss_log.txt" > "$out/a.txt"; grep -E '^(Accel|Gyro),' "$out/again/gnss_log.txt" > "$out/b.txt"
+  [ -s "$out/a.txt" ] && cmp -s <(cut -d, -f1,2,4- "$out/a.txt") <(cut -d, -f1,2,4- "$out/b.txt") \
+    || fail "the sensor rows differ from the input log's"
+  paste -d, <(cut -d, -f3 "$out/a.txt") <(cut -d, -f3 "$out/b.txt") | awk -F, '{d=$1-$2; if(d<0)d=-d; if(d>1000) bad=1} END{exit bad}' \
+    || fail "sensor times differ by more than 1 us"
+  [ "$(grep -c '^Raw,' "$out/again/gnss_log.txt")" -gt 1000 ] || fail "few Raw rows"
+  # the truth follows the given trajectory (same points, 1 Hz, same times)
+  cmp -s <(cut -d, -f1 "$data/sim/replay-campus/truth.csv") <(cut -d, -f1 "$out/again/truth.csv") || fail "truth times differ"
+  # a log without sensor rows has nothing for canyon pdr
+  grep -v -E '^(Accel|Gyro),' "$out/in/gnss_log.txt" > "$out/noimu.txt"
+  expect_error "no IMU rows" "no accelerometer samples" "$canyon" pdr --log "$out/noimu.txt" --out "$out/s.csv"
+  ;;
 replay_errors)
   expect_error "no trajectory" "--replay-imu and --trajectory go together" \
     "$canyon" simulate --replay-imu "$imu" --preset campus --nav "$nav" --out "$out/a"
