@@ -5,8 +5,10 @@
 /// filter of the Mahony type (Mahony, Hamel, Pflimlin, "Nonlinear complementary filters on the
 /// special orthogonal group", IEEE TAC 2008) with a gyro-bias integrator, a zero-rate bias update
 /// while the device is still, and magnetic-disturbance rejection. It replaces the per-sample
-/// getRotationMatrix frame of orientation.hpp when a gyroscope is present (paper Section III.C.1(c):
-/// the heading comes from the device attitude).
+/// getRotationMatrix frame of orientation.hpp when a gyroscope is present. The paper (Section
+/// III.C.1) uses accelerometer and magnetometer only, judging the gyroscope unstable for a phone in a
+/// trouser pocket; for a hand-held device the gyro is what keeps the yaw (docs/pdr.md, measured), and
+/// PdrPipeline::Settings::use_gyroscope = false gives the paper's frame.
 ///
 /// State: q, the rotation device -> East-North-Up (v_enu = q v_dev), and b, the gyro bias (rad/s).
 /// Per sample of length dt, with w the gyro rate (device frame):
