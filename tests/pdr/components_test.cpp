@@ -153,9 +153,23 @@ TEST(Preprocess, SaturationFromFullScaleOrFromRunsAtTheExtreme) {
   EXPECT_EQ(rep.saturated, 5u);
 }
 
+TEST(Weinberg, DefaultKAndThePapersReadings) {
+  // The paper's 0.713 read for m/s^2 and for g (converted to m/s^2 units), and canyon's default (fitted on
+  // the first half of data/walk-imu-rtk, see stride_length.hpp) between the two.
+  EXPECT_EQ(WeinbergStrideLength::kPaperK, 0.713);
+  EXPECT_NEAR(WeinbergStrideLength::kPaperKgReading, 0.713 / std::pow(9.80665, 0.25), 1e-5);
+  EXPECT_EQ(WeinbergStrideLength::Settings{}.k, WeinbergStrideLength::kDefaultK);
+  EXPECT_EQ(WeinbergStrideLength::kDefaultK, 0.57);
+  // A 4 m/s^2 swing (a hand-held walk): 0.81 m with the default, 1.01 m and 0.57 m with the two readings.
+  EXPECT_NEAR(WeinbergStrideLength().length_m(11.81, 7.81), 0.806, 0.001);
+  WeinbergStrideLength::Settings paper;
+  paper.k = WeinbergStrideLength::kPaperK;
+  EXPECT_NEAR(WeinbergStrideLength(paper).length_m(11.81, 7.81), 1.008, 0.001);
+}
+
 TEST(Weinberg, FormulaAndCalibration) {
   const WeinbergStrideLength w;
-  EXPECT_NEAR(w.length_m(11.81, 7.81), 0.713 * std::pow(4.0, 0.25), 1e-12);  // eq. (10)
+  EXPECT_NEAR(w.length_m(11.81, 7.81), w.settings().k * std::pow(4.0, 0.25), 1e-12);  // eq. (10)
   EXPECT_EQ(w.length_m(9.8, 9.8), w.settings().min_length_m);
   const std::vector<double> f = {1.2, 1.3, 1.1, 1.25};
   const double k = WeinbergStrideLength::calibrate(f, 3.0);

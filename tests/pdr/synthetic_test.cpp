@@ -94,7 +94,7 @@ TEST(Stride, WeinbergLengthOfTheSyntheticSteps) {
   const auto r = PdrPipeline().run(w.make());
   ASSERT_EQ(static_cast<int>(r.track.steps().size()), w.true_steps());
   const double tau = 0.02 / std::log(1.0 / 0.6), wt = 2.0 * M_PI * w.cadence_hz * tau;
-  const double expected = 0.713 * std::pow(2.0 * w.a_vertical_mps2 / std::sqrt(1.0 + wt * wt), 0.25);
+  const double expected = PdrPipeline::Settings{}.stride.k * std::pow(2.0 * w.a_vertical_mps2 / std::sqrt(1.0 + wt * wt), 0.25);
   std::vector<double> l;
   for (const auto& s : r.track.steps()) l.push_back(s.length_m);
   EXPECT_NEAR(median(l), expected, 0.015 * expected);

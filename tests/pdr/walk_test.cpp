@@ -183,6 +183,8 @@ TEST(Walk, StepCountMatchesTheCadenceReference) {
     else ++outside;
     if (t > w.walk_end_s + 2.0) ++after_end;
   }
+  std::size_t before_begin = 0;
+  for (const auto& st : w.pdr.track.steps()) before_begin += rtk_rel_of_step(w, st.t) < w.walk_begin_s - 2.0 ? 1 : 0;
   const double err = (static_cast<double>(in_span) - n_ref) / n_ref;
   std::printf("[walk] walking span %.0f-%.0f s (%.0f s), reference step period %.3f s -> %.1f steps (+-4)\n",
               w.walk_begin_s, w.walk_end_s, span, period, n_ref);
@@ -197,11 +199,15 @@ TEST(Walk, StepCountMatchesTheCadenceReference) {
   std::sort(iv.begin(), iv.end());
   std::printf("[walk] step intervals: 10%% %.2f s, median %.2f s, 90%% %.2f s (reference period %.3f s)\n",
               iv[iv.size() / 10], iv[iv.size() / 2], iv[iv.size() * 9 / 10], period);
-  // A hand-held device's a_V is weak and irregular (dips 0.4-1.3 m/s^2, no clean pattern): a miss
-  // rate below 10% is what the dip detector is expected to achieve on it.
+  std::printf("[walk] %zu steps more than 2 s before the walk began, %zu suppressed candidates in all\n", before_begin,
+              w.pdr.suppressed_steps.size());
+  // A hand-held device's a_V is weak and irregular (dips 0.4-1.3 m/s^2, no clean pattern, a weak
+  // autocorrelation): a miss rate below 10% is what the detector achieves on it.
   EXPECT_LT(std::abs(err), 0.10);
-  // The device is held still after the walk (RTK: no motion for 18 s): no steps there.
+  // The device is held still before and after the walk (RTK: no motion for 12 s and 18 s; 2 s of
+  // margin for the RTK's 1 s speed bins and the lag): no steps there.
   EXPECT_EQ(after_end, 0u);
+  EXPECT_EQ(before_begin, 0u);
 }
 
 TEST(Walk, ThresholdSensitivity) {
@@ -242,12 +248,18 @@ TEST(Walk, DistanceAgainstTheRtkTrack) {
   for (const auto& st : w.pdr.track.steps()) {
     const double t = rtk_rel_of_step(w, st.t);
     if (t < a || t > b) continue;
-    const double f = st.length_m / 0.713;  // = feature (no step hit the clamps here)
-    (t < mid ? f_a : f_b) += f;
+    (t < mid ? f_a : f_b) += st.feature;
     l_all += st.length_m;
   }
   const double err_uncal = (l_all - d1) / d1;
-  std::printf("[walk] PDR distance with the paper's K = 0.713: %.1f m (%+.1f%%)\n", l_all, 100 * err_uncal);
+  const double k_default = pdr::WeinbergStrideLength::Settings{}.k;
+  const double f_all = f_a + f_b;
+  std::printf("[walk] PDR distance with the default K = %.3f: %.1f m (%+.1f%%); with the paper's 0.713 read for m/s^2: "
+              "%.1f m (%+.1f%%); read for g (%.3f in m/s^2): %.1f m (%+.1f%%)\n",
+              k_default, l_all, 100 * err_uncal, pdr::WeinbergStrideLength::kPaperK * f_all,
+              100 * (pdr::WeinbergStrideLength::kPaperK * f_all - d1) / d1, pdr::WeinbergStrideLength::kPaperKgReading,
+              pdr::WeinbergStrideLength::kPaperKgReading * f_all,
+              100 * (pdr::WeinbergStrideLength::kPaperKgReading * f_all - d1) / d1);
   const double rtk_a = rtk_length(w, a, mid, 1.0), rtk_b = rtk_length(w, mid, b, 1.0);
   const double k_a = pdr::WeinbergStrideLength::calibrate({f_a}, rtk_a);
   const double k_b = pdr::WeinbergStrideLength::calibrate({f_b}, rtk_b);
@@ -260,8 +272,13 @@ TEST(Walk, DistanceAgainstTheRtkTrack) {
   // within 10% (the RTK length itself is uncertain by ~3%, see the decimations).
   EXPECT_LT(std::abs(err_a), 0.10);
   EXPECT_LT(std::abs(err_b), 0.10);
-  // The paper's K (a phone in a trouser pocket) is not this device's: only a sanity bound.
-  EXPECT_LT(std::abs(err_uncal), 0.35);
+  // The default K was chosen on the first half (stride_length.hpp): on the second half, and on the
+  // whole walk, it must give the distance within 25 % without any calibration.
+  const double err_default_b = (k_default * f_b - rtk_b) / rtk_b;
+  std::printf("[walk] default K on the second half (not used to choose it): %.1f m vs %.1f m (%+.1f%%)\n",
+              k_default * f_b, rtk_b, 100 * err_default_b);
+  EXPECT_LT(std::abs(err_default_b), 0.25);
+  EXPECT_LT(std::abs(err_uncal), 0.25);
 
   // 10 s windows: PdrTrack::distance_m (partial steps interpolated) with K from the whole walk.
   const double k_all = pdr::WeinbergStrideLength::calibrate({f_a + f_b}, d1);
@@ -269,7 +286,7 @@ TEST(Walk, DistanceAgainstTheRtkTrack) {
   int n = 0;
   for (double t = a; t + 10.0 <= b; t += 10.0) {
     const auto t0 = w.imu_t0 + (t - w.lag_s), t1 = w.imu_t0 + (t + 10.0 - w.lag_s);
-    const double pdr_d = w.pdr.track.distance_m(t0, t1) * k_all / 0.713;
+    const double pdr_d = w.pdr.track.distance_m(t0, t1) * k_all / k_default;
     const double rtk_d = rtk_length(w, t, t + 10.0, 1.0);
     se += (pdr_d - rtk_d) * (pdr_d - rtk_d);
     ++n;
@@ -399,5 +416,46 @@ TEST(Walk, HeadingCheckedAgainstTheRtkCourseThroughTheGyro) {
               pca_mode ? "PCA heading (default) + gyro azimuth" : "device axis (use_pca = false) + gyro azimuth",
               best_scale == 1.0 ? "deg/s" : "rad/s", used, best_r, best_within, best_rev);
   EXPECT_GT(used, 50u);
+  }
+}
+
+TEST(Walk, StationarityOnTheStillParts) {
+  // The device is held still before and after the walk (RTK). The stationarity detector, on the
+  // accelerometer resampled as the pipeline does it, with and without the gyroscope: still over
+  // most of those parts (2 s margins), and hardly ever during the walk.
+  const Walk& w = walk();
+  auto grid = [&](const pdr::ImuSeries& s, const pdr::UniformSeries* like) {
+    pdr::SanitizeReport rep;
+    pdr::CleanSeries c = pdr::sanitize(s, rep);
+    if (like == nullptr) return pdr::resample_uniform(c, 100.0, 0.25);
+    for (double& t : c.t_s) t += c.origin - like->origin;
+    c.origin = like->origin;
+    auto g = pdr::resample_uniform(c, 100.0, 0.25, like->t0_s, like->t_s(like->size() - 1));
+    g.value.resize(like->size(), Eigen::Vector3d::Zero());
+    g.valid.resize(like->size(), 0);
+    return g;
+  };
+  const pdr::UniformSeries acc = grid(w.imu.log.accel_mps2, nullptr);
+  const pdr::UniformSeries gyr = grid(w.imu.log.gyro_radps, &acc);
+  const pdr::StationarityDetector det;
+  for (int with_gyro = 1; with_gyro >= 0; --with_gyro) {
+    const auto still = with_gyro ? det.detect(acc.value, acc.dt_s, acc.valid, gyr.value, gyr.valid)
+                                 : det.detect(acc.value, acc.dt_s, acc.valid);
+    double s_still = 0, n_still = 0, s_walk = 0, n_walk = 0;
+    for (std::size_t i = 0; i < still.size(); ++i) {
+      const double t = (acc.origin + acc.t_s(i) - w.imu_t0) + w.lag_s;
+      if (t < w.walk_begin_s - 2.0 || t > w.walk_end_s + 2.0) {
+        s_still += still[i];
+        ++n_still;
+      } else if (t > w.walk_begin_s + 2.0 && t < w.walk_end_s - 2.0) {
+        s_walk += still[i];
+        ++n_walk;
+      }
+    }
+    std::printf("[walk] stationarity %s gyroscope: %.0f%% of the %.0f s still parts still, %.1f%% of the walk\n",
+                with_gyro ? "with" : "without", 100 * s_still / n_still, n_still * acc.dt_s, 100 * s_walk / n_walk);
+    EXPECT_GT(n_still * acc.dt_s, 15.0);
+    EXPECT_GT(s_still / n_still, 0.8);
+    EXPECT_LT(s_walk / n_walk, 0.02);
   }
 }

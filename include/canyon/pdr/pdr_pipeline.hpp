@@ -52,9 +52,11 @@
 #include "canyon/pdr/imu_preprocess.hpp"
 #include "canyon/pdr/imu_sample.hpp"
 #include "canyon/pdr/low_pass.hpp"
+#include "canyon/pdr/gait.hpp"
 #include "canyon/pdr/magnetic_model.hpp"
 #include "canyon/pdr/orientation.hpp"
 #include "canyon/pdr/pdr_track.hpp"
+#include "canyon/pdr/stationarity.hpp"
 #include "canyon/pdr/step_detector.hpp"
 #include "canyon/pdr/stride_length.hpp"
 
@@ -118,6 +120,12 @@ class PdrPipeline {
     /// is WMM2025's (magnetic_model.hpp) at this position and the first accelerometer sample's time.
     std::optional<Eigen::Vector3d> position_ecef_m;
     StepDetector::Settings steps{};
+    /// With `steps.adaptive`: suppress candidate steps while the device is still (stationarity.hpp)
+    /// or the motion is not a periodic gait, and the second dip of one step (gait.hpp,
+    /// StepDetector::detect_gait). `steps.adaptive = false` is the paper's literal rule without them.
+    bool gait_rules = true;
+    StationarityDetector::Settings stationarity{};
+    GaitPeriodEstimator::Settings gait{};
     WeinbergStrideLength::Settings stride{};
     PcaHeadingEstimator::Settings heading{};
     double stride_sigma_rel = 0.10;        ///< per-step length 1-sigma, relative (Weinberg ~10%)
@@ -138,7 +146,6 @@ class PdrPipeline {
   /// Runs on an accelerometer series and, optionally, magnetometer and gyroscope series (any
   /// origins; an empty series is the same as none).
   PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr, const ImuSeries* gyro = nullptr) const {
-    (void)gyro;
     PdrResult res;
     PdrReport& rep = res.report;
     SanitizeSettings accel_sanitize = s_.sanitize;
@@ -244,7 +251,19 @@ class PdrPipeline {
                                                  : HeadingReference::magnetic_north;
 
     // Steps, lengths, headings.
-    res.detections = StepDetector(s_.steps).detect(sig.vertical_mps2, sig.t0_s, sig.dt_s, sig.valid, a_raw.saturated);
+    const StepDetector detector(s_.steps);
+    std::vector<DetectedStep> suppressed;
+    if (s_.steps.adaptive && s_.gait_rules) {
+      const std::vector<std::uint8_t> still = stationary_samples(a_raw, gyro);
+      const GaitPeriodEstimator periodicity(s_.gait);
+      const GaitPeriods gait = periodicity.estimate(sig.vertical_mps2, sig.dt_s, sig.valid);
+      GaitSteps g = detector.detect_gait(sig.vertical_mps2, sig.t0_s, sig.dt_s, gait, periodicity, still, sig.valid,
+                                         a_raw.saturated);
+      res.detections = std::move(g.accepted);
+      suppressed = std::move(g.suppressed);
+    } else {
+      res.detections = detector.detect(sig.vertical_mps2, sig.t0_s, sig.dt_s, sig.valid, a_raw.saturated);
+    }
     HeadingSignals hs;
     hs.t0_s = sig.t0_s;
     hs.dt_s = sig.dt_s;
@@ -287,12 +306,41 @@ class PdrPipeline {
       st.quality = q;
       steps.push_back(st);
     }
+    res.suppressed_steps.reserve(suppressed.size());
+    for (const DetectedStep& d : suppressed) {
+      Step st;
+      st.t = sig.origin + d.t_s;
+      st.t_begin = sig.origin + d.t_begin_s;
+      st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);
+      st.feature = WeinbergStrideLength::feature(d.a_max_mps2, d.a_min_mps2);
+      st.quality = 0.0;
+      st.saturated = d.saturated;
+      res.suppressed_steps.push_back(st);
+    }
     res.track = PdrTrack(std::move(steps), rep.heading_reference, s_.track);
     if (s_.keep_signals) res.signals = std::move(sig);
     return res;
   }
 
  private:
+  /// Stationarity on the grid of `a_raw`, with the gyroscope resampled onto it when there is one.
+  std::vector<std::uint8_t> stationary_samples(const UniformSeries& a_raw, const ImuSeries* gyro) const {
+    UniformSeries g;
+    if (gyro != nullptr && gyro->size() >= 2) {
+      SanitizeReport rep;
+      CleanSeries gc = sanitize(*gyro, rep, s_.sanitize);
+      if (gc.size() >= 2) {
+        const double shift = gc.origin - a_raw.origin;
+        for (double& t : gc.t_s) t += shift;
+        gc.origin = a_raw.origin;
+        g = resample_uniform(gc, s_.processing_rate_hz, s_.sanitize.max_gap_s, a_raw.t0_s, a_raw.t_s(a_raw.size() - 1));
+        g.valid.resize(a_raw.size(), 0);
+        g.value.resize(a_raw.size(), Eigen::Vector3d::Zero());
+      }
+    }
+    return StationarityDetector(s_.stationarity).detect(a_raw.value, a_raw.dt_s, a_raw.valid, g.value, g.valid);
+  }
+
   Settings s_{};
 };
 

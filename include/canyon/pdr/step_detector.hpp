@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "canyon/pdr/gait.hpp"
+
 namespace canyon::pdr {
 
 /// One detected step, times in seconds on the series' time axis.
@@ -43,6 +45,21 @@ struct DetectedStep {
   double depth_mps2 = 0.0; ///< baseline - a_min
   double threshold_depth_mps2 = 0.0;  ///< depth that was required
   bool saturated = false;  ///< a clipped sample lies in [t_begin, t]
+  bool filled = false;     ///< inserted by the gait rule for a missed step (no dip of its own)
+};
+
+/// Why a candidate step was not counted.
+enum class SuppressedReason : std::uint8_t {
+  stationary,    ///< the device was still (stationarity.hpp)
+  not_periodic,  ///< the motion around it is not a periodic gait (gait.hpp)
+  off_cadence,   ///< not part of the sequence of steps that keeps the local cadence
+};
+
+/// Result of StepDetector::detect_gait: the steps counted and the candidates rejected.
+struct GaitSteps {
+  std::vector<DetectedStep> accepted;
+  std::vector<DetectedStep> suppressed;
+  std::vector<SuppressedReason> reasons;  ///< one per suppressed candidate
 };
 
 /// Vertical-acceleration dip detector (see the file comment for the rule and the threshold).
@@ -67,6 +84,27 @@ class StepDetector {
     /// step dips are short (~0.1 s) and 0.2 s of smoothing lost 20% of the steps (docs/pdr.md), so
     /// it is off. Weinberg's a_max / a_min always come from the unsmoothed a_V.
     double smoothing_s = 0.0;
+    /// Gait rules (detect_gait): candidate dips closer than this are one (the deeper kept); the
+    /// stricter cadence rule below then decides.
+    double candidate_merge_s = 0.15;
+    /// Cadence sequence (cadence_sequence): intervals allowed between consecutive steps, in local
+    /// step periods (a step period varies by 10-15 % from step to step, and a phone in a trouser
+    /// pocket sees its two legs' dips at uneven times: 0.65 and 1.35 periods), their cost, the cost
+    /// of beginning a bout and the weight of a dip's depth.
+    double cadence_min_ratio = 0.5;
+    double cadence_max_ratio = 1.6;
+    double cadence_penalty = 5.0;
+    double bout_start_cost = 5.0;
+    double depth_weight = 0.2;
+    /// Cost of a link over one missing step (an interval of cadence_max_ratio to bout_break_ratio
+    /// periods), on top of the cadence cost of half the interval: a missing step costs what a
+    /// counted one gains, so a real dip is preferred where there is one.
+    double skip_cost = 1.0;
+    /// Missed steps (fill_missed_steps): a bout ends at an interval longer than `bout_break_ratio`
+    /// local periods; a step is added only to an interval of at least `missed_step_ratio` periods.
+    double bout_break_ratio = 2.6;
+    double missed_step_ratio = 1.3;
+    bool fill_missed_steps = true;
   };
 
   StepDetector() = default;
@@ -79,9 +117,203 @@ class StepDetector {
   std::vector<DetectedStep> detect(const std::vector<double>& a_raw, double t0_s, double dt_s,
                                    const std::vector<std::uint8_t>& valid = {},
                                    const std::vector<std::uint8_t>& saturated = {}) const {
+    std::vector<DetectedStep> steps = dips(a_raw, t0_s, dt_s, valid, s_.min_step_interval_s);
+    finish(steps, a_raw, t0_s, dt_s, valid, saturated);
+    return steps;
+  }
+
+  /// Steps that also pass the gait rules (see the file comment): candidates are the dips of the
+  /// threshold rule merged only within `candidate_merge_s`. A candidate is suppressed where `still`
+  /// is set (may be empty: never still) or where the gait is not periodic; of the others, the steps
+  /// are the sequence that best keeps the local cadence (cadence_sequence), and the steps still
+  /// missing from it are inserted (fill_missed_steps).
+  GaitSteps detect_gait(const std::vector<double>& a_raw, double t0_s, double dt_s, const GaitPeriods& gait,
+                        const GaitPeriodEstimator& periodicity, const std::vector<std::uint8_t>& still = {},
+                        const std::vector<std::uint8_t>& valid = {},
+                        const std::vector<std::uint8_t>& saturated = {}) const {
+    GaitSteps out;
+    const std::vector<DetectedStep> cand = dips(a_raw, t0_s, dt_s, valid, s_.candidate_merge_s);
+    std::vector<SuppressedReason> why(cand.size(), SuppressedReason::off_cadence);
+    std::vector<std::uint8_t> usable(cand.size(), 0);
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      const std::size_t i = cand[k].index;
+      if (!still.empty() && still[i]) why[k] = SuppressedReason::stationary;
+      else if (gait.step_period_s[i] <= 0.0 || !periodicity.periodic(gait.periodicity[i]))
+        why[k] = SuppressedReason::not_periodic;
+      else usable[k] = 1;
+    }
+    const std::vector<std::uint8_t> chosen = cadence_sequence(cand, usable, gait, valid);
+    out.accepted.reserve(cand.size());
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      if (chosen[k]) {
+        out.accepted.push_back(cand[k]);
+      } else {
+        out.suppressed.push_back(cand[k]);
+        out.reasons.push_back(why[k]);
+      }
+    }
+    if (s_.fill_missed_steps) fill_missed_steps(out.accepted, a_raw, t0_s, dt_s, gait, still, valid);
+    finish(out.accepted, a_raw, t0_s, dt_s, valid, saturated);
+    finish(out.suppressed, a_raw, t0_s, dt_s, valid, saturated);
+    return out;
+  }
+
+ private:
+  /// The candidates that form the best cadence-keeping sequence (dynamic programming over the
+  /// usable candidates in time order). A sequence scores, per step, 1 + depth_weight x
+  /// min(depth / depth_thr, 3); consecutive steps must be [cadence_min_ratio, cadence_max_ratio]
+  /// local periods T apart and cost cadence_penalty x (interval / T - 1)^2, or up to
+  /// bout_break_ratio periods apart (a step without a dip between them) for skip_cost more; every
+  /// bout (a sequence begun anew, also after a gap) costs bout_start_cost. So the second small dip of one step
+  /// (< 0.5 T after it) is left out, a jittered step (0.7 T) is kept, and a bout must hold more
+  /// than ~bout_start_cost steps to be counted at all.
+  std::vector<std::uint8_t> cadence_sequence(const std::vector<DetectedStep>& cand, const std::vector<std::uint8_t>& usable,
+                                             const GaitPeriods& gait, const std::vector<std::uint8_t>& valid) const {
+    const std::size_t m = cand.size(), none = static_cast<std::size_t>(-1);
+    std::vector<double> score(m, -INFINITY);
+    std::vector<std::size_t> from(m, none);
+    std::vector<std::size_t> gap_before(m, 0);  // number of gaps before each candidate
+    std::size_t gaps = 0, scan = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      for (; scan <= cand[k].index; ++scan)
+        if (!valid.empty() && !valid[scan]) ++gaps;
+      gap_before[k] = gaps;
+    }
+    double best = 0.0;       // best score of any sequence ending before the current candidate
+    std::size_t best_at = none;
+    std::size_t best_prefix_k = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      // Best sequence ending strictly before j.
+      for (; best_prefix_k < j; ++best_prefix_k)
+        if (score[best_prefix_k] > best) {
+          best = score[best_prefix_k];
+          best_at = best_prefix_k;
+        }
+      if (!usable[j]) continue;
+      const DetectedStep& c = cand[j];
+      const double per = gait.step_period_s[c.index];
+      const double w = 1.0 + s_.depth_weight * std::min(3.0, c.threshold_depth_mps2 > 0 ? c.depth_mps2 / c.threshold_depth_mps2 : 1.0);
+      double v = best - s_.bout_start_cost;
+      std::size_t f = best_at;
+      for (std::size_t i = j; i-- > 0;) {
+        const double r = (c.t_s - cand[i].t_s) / per;
+        if (r > s_.bout_break_ratio) break;
+        if (r < s_.cadence_min_ratio || !(score[i] > -INFINITY) || gap_before[i] != gap_before[j]) continue;
+        // One step between i and j without a dip of its own (fill_missed_steps inserts it).
+        const double vi = r <= s_.cadence_max_ratio
+                              ? score[i] - s_.cadence_penalty * (r - 1.0) * (r - 1.0)
+                              : score[i] - s_.skip_cost - s_.cadence_penalty * (0.5 * r - 1.0) * (0.5 * r - 1.0);
+        if (vi > v) {
+          v = vi;
+          f = i;
+        }
+      }
+      score[j] = w + v;
+      from[j] = f;
+    }
+    for (; best_prefix_k < m; ++best_prefix_k)
+      if (score[best_prefix_k] > best) {
+        best = score[best_prefix_k];
+        best_at = best_prefix_k;
+      }
+    std::vector<std::uint8_t> chosen(m, 0);
+    for (std::size_t k = best_at; k != none; k = from[k]) chosen[k] = 1;
+    return chosen;
+  }
+
+  /// The step period between samples a and b: at their midpoint, or the mean of the ends' where the
+  /// midpoint's is unknown (0 if none is known).
+  static double local_period(const GaitPeriods& gait, std::size_t a, std::size_t b) {
+    const double mid = gait.step_period_s[(a + b) / 2];
+    if (mid > 0.0) return mid;
+    const double pa = gait.step_period_s[a], pb = gait.step_period_s[b];
+    return pa > 0.0 && pb > 0.0 ? 0.5 * (pa + pb) : std::max(pa, pb);
+  }
+
+  /// Inserts the steps a periodic walk must contain but that have no dip of their own. Per bout
+  /// (consecutive counted steps, each periodic, at most `bout_break_ratio` local periods T apart,
+  /// without a gap or stillness between them), the number of steps the cadence implies is
+  /// round(sum of interval / T) intervals; while fewer were counted, one step is added to the
+  /// interval with the largest interval / (T (steps added there + 1)), if that ratio is at least
+  /// `missed_step_ratio`. An added step lies at the lowest a_V within a quarter period of its
+  /// equally spaced time.
+  void fill_missed_steps(std::vector<DetectedStep>& steps, const std::vector<double>& a_v, double t0_s, double dt_s,
+                         const GaitPeriods& gait, const std::vector<std::uint8_t>& still,
+                         const std::vector<std::uint8_t>& valid) const {
+    const std::size_t m = steps.size();
+    if (m < 2) return;
+    // ratio[k]: interval k-1 -> k in local periods (0 where the two do not belong to one bout).
+    std::vector<double> ratio(m, 0.0);
+    std::vector<std::size_t> added(m, 0);
+    for (std::size_t k = 1; k < m; ++k) {
+      const DetectedStep& a = steps[k - 1];
+      const DetectedStep& b = steps[k];
+      const double per = local_period(gait, a.index, b.index);
+      if (!(per > 0.0)) continue;
+      const double r = (b.t_s - a.t_s) / per;
+      bool same_bout = r <= s_.bout_break_ratio;
+      for (std::size_t i = a.index; same_bout && i <= b.index; ++i)
+        same_bout = (valid.empty() || valid[i]) && (still.empty() || !still[i]);
+      if (same_bout) ratio[k] = r;
+    }
+    std::size_t total = 0;
+    for (std::size_t k0 = 1; k0 < m;) {
+      if (ratio[k0] <= 0.0) {
+        ++k0;
+        continue;
+      }
+      std::size_t k1 = k0;
+      double sum = 0.0;
+      for (; k1 < m && ratio[k1] > 0.0; ++k1) sum += ratio[k1];
+      long missing = std::lround(sum) - static_cast<long>(k1 - k0);
+      for (; missing > 0; --missing) {
+        std::size_t best = k0;
+        for (std::size_t k = k0; k < k1; ++k)
+          if (ratio[k] / static_cast<double>(added[k] + 1) > ratio[best] / static_cast<double>(added[best] + 1)) best = k;
+        if (ratio[best] / static_cast<double>(added[best] + 1) < s_.missed_step_ratio) break;
+        ++added[best];
+        ++total;
+      }
+      k0 = k1;
+    }
+    if (total == 0) return;
+    std::vector<DetectedStep> out;
+    out.reserve(m + total);
+    out.push_back(steps[0]);
+    for (std::size_t k = 1; k < m; ++k) {
+      const DetectedStep& a = steps[k - 1];
+      const double spacing = (steps[k].t_s - a.t_s) / static_cast<double>(added[k] + 1);
+      const double per = local_period(gait, a.index, steps[k].index);
+      const std::size_t q = static_cast<std::size_t>(std::lround(0.25 * per / dt_s));
+      for (std::size_t e = 1; e <= added[k]; ++e) {
+        const std::size_t ie = a.index + static_cast<std::size_t>(std::lround(static_cast<double>(e) * spacing / dt_s));
+        std::size_t best = ie;
+        double sum = 0.0;
+        std::size_t cnt = 0;
+        for (std::size_t i = ie > 2 * q ? ie - 2 * q : 0; i <= std::min(a_v.size() - 1, ie + 2 * q); ++i) {
+          sum += a_v[i];
+          ++cnt;
+          if (i + q >= ie && i <= ie + q && a_v[i] < a_v[best]) best = i;
+        }
+        DetectedStep st;
+        st.index = best;
+        st.t_s = t0_s + static_cast<double>(best) * dt_s;
+        st.a_min_mps2 = a_v[best];
+        st.depth_mps2 = sum / static_cast<double>(cnt) - a_v[best];
+        st.threshold_depth_mps2 = std::max(st.depth_mps2, s_.min_depth_mps2);  // quality 0.5 at most
+        st.filled = true;
+        out.push_back(st);
+      }
+      out.push_back(steps[k]);
+    }
+    steps.swap(out);
+  }
+
+  /// The dips of the threshold rule (hysteresis; dips closer than `merge_s` are one).
+  std::vector<DetectedStep> dips(const std::vector<double>& a_raw, double t0_s, double dt_s,
+                                 const std::vector<std::uint8_t>& valid, double merge_s) const {
     const std::size_t n = a_raw.size();
     auto ok = [&](std::size_t i) { return valid.empty() || valid[i] != 0; };
-    auto sat = [&](std::size_t i) { return !saturated.empty() && saturated[i] != 0; };
     const std::vector<double> a_v = smooth(a_raw, valid, dt_s);
 
     // Centred moving baseline and RMS over valid samples (prefix sums).
@@ -119,7 +351,7 @@ class StepDetector {
     auto emit = [&](std::size_t im) {
       const double t = t0_s + static_cast<double>(im) * dt_s;
       if (!steps.empty() && steps.back().index >= last_gap_end &&
-          t - steps.back().t_s < s_.min_step_interval_s) {
+          t - steps.back().t_s < merge_s) {
         // Too close to the previous step: one step; keep the deeper minimum.
         if (a_v[im] < steps.back().a_min_mps2) {
           DetectedStep& p = steps.back();
@@ -172,6 +404,15 @@ class StepDetector {
     }
     // A dip still open at the end of the data is not counted (its step is not complete).
 
+    return steps;
+  }
+
+  /// Step intervals, a_max and saturation of the steps `steps` (in time order).
+  void finish(std::vector<DetectedStep>& steps, const std::vector<double>& a_raw, double t0_s, double dt_s,
+              const std::vector<std::uint8_t>& valid, const std::vector<std::uint8_t>& saturated) const {
+    const std::size_t n = a_raw.size();
+    auto ok = [&](std::size_t i) { return valid.empty() || valid[i] != 0; };
+    auto sat = [&](std::size_t i) { return !saturated.empty() && saturated[i] != 0; };
     // Step intervals, a_max and saturation over [t_begin, t].
     for (std::size_t k = 0; k < steps.size(); ++k) {
       DetectedStep& st = steps[k];
@@ -218,10 +459,8 @@ class StepDetector {
       st.a_min_mps2 = std::isfinite(amin) ? amin : st.a_min_mps2;
       st.saturated = any_sat;
     }
-    return steps;
   }
 
- private:
   std::size_t half_window(double dt_s) const {
     return s_.smoothing_s > 0.0 ? static_cast<std::size_t>(std::lround(0.5 * s_.smoothing_s / dt_s)) : 0;
   }
