@@ -100,7 +100,9 @@ TEST(Gait, ShakenInPlaceIsNotAWalk) {
   EXPECT_EQ(r.track.steps().size(), 0u);
   pdr::PdrPipeline::Settings no_gait;
   no_gait.gait_rules = false;
-  EXPECT_GT(pdr::PdrPipeline(no_gait).run(s).track.steps().size(), 30u);
+  const std::size_t n_no_gait = pdr::PdrPipeline(no_gait).run(s).track.steps().size();
+  std::printf("[gait] shaken 5 Hz, dip rule alone: %zu steps\n", n_no_gait);
+  EXPECT_GT(n_no_gait, 30u);
 }
 
 TEST(Gait, SlowWalkSecondDipIsNotAStep) {
@@ -123,7 +125,9 @@ TEST(Gait, SlowWalkSecondDipIsNotAStep) {
   // Without the gait rules the second dip is counted too.
   pdr::PdrPipeline::Settings no_gait;
   no_gait.gait_rules = false;
-  EXPECT_GT(static_cast<double>(pdr::PdrPipeline(no_gait).run(s).track.steps().size()), 1.6 * truth);
+  const double n_no_gait = static_cast<double>(pdr::PdrPipeline(no_gait).run(s).track.steps().size());
+  std::printf("[gait] slow walk with double dips, dip rule alone: %.0f steps\n", n_no_gait);
+  EXPECT_GT(n_no_gait, 1.6 * truth);
   // The period estimator sees one step per 1.1 s (not the 0.4 s between the two dips).
   const auto g = pdr::GaitPeriodEstimator().estimate(r.signals.vertical_mps2, r.signals.dt_s, r.signals.valid);
   EXPECT_NEAR(g.step_period_s[g.step_period_s.size() / 2], period, 0.03);

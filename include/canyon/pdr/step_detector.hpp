@@ -24,6 +24,19 @@
 /// stamped at the dip's minimum, and the detector re-arms only after a_V has risen above
 /// b + rearm_fraction * depth_thr (a peak must separate two dips). Two dips closer than
 /// `min_step_interval_s` are one step (the deeper minimum is kept). Gaps in the data reset the state.
+/// That is `detect`, and with `adaptive = false` the paper's literal rule.
+///
+/// Gait rules (`detect_gait`, what PdrPipeline uses with `adaptive`). A dip is only a candidate: a
+/// phone in a trouser pocket shows two or three dips per stride at uneven times, a slow walker's
+/// step has a second small dip, a phone shaken in place or set on a table dips too. Candidates are
+/// the dips merged only within `candidate_merge_s`; those where the device is still
+/// (stationarity.hpp) or the motion has no gait period (gait.hpp: autocorrelation of a_V) are
+/// suppressed; of the rest, the steps are the sequence that best keeps the local step period T
+/// (cadence_sequence: intervals of 0.5-1.6 T, a cost growing with (interval / T - 1)^2, a cost per
+/// bout so that a few isolated dips are no walk); finally, where a bout spans more periods than it
+/// has steps, the missing steps are inserted at the a_V minimum near their expected time
+/// (fill_missed_steps, DetectedStep::filled). The parameters were chosen on the `optimisation` part
+/// of the Oxford step counter data set and on data/walk-imu-rtk (docs/pdr.md).
 
 #include <algorithm>
 #include <cmath>
