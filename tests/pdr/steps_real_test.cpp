@@ -26,10 +26,27 @@ using namespace canyon;
 
 namespace {
 
+/// The comma-separated fields of one CSV row.
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(f);
+  return out;
+}
+
 struct OxfordRecording {
   pdr::ImuSeries accel;
   double truth_steps = 0.0;
 };
+
+/// Appends the sample of row `c` (time in ns in column 0, x, y, z from column `x`), times relative
+/// to the first row's (`t0_s` < 0 until then).
+void add_sample(OxfordRecording& r, double& t0_s, const std::vector<std::string>& c, std::size_t x) {
+  const double t = std::stod(c[0]) * 1e-9;
+  if (t0_s < 0) t0_s = t;
+  r.accel.push_back(t - t0_s, Eigen::Vector3d(std::stod(c[x]), std::stod(c[x + 1]), std::stod(c[x + 2])));
+}
 
 /// Reads a validation CSV: timestamp_ns, ax, ay, az, app steps, ground-truth steps, hardware steps.
 /// The truth is the last row's cumulative ground-truth count minus the first's.
@@ -40,14 +57,9 @@ OxfordRecording read_oxford(const std::string& path) {
   std::string line;
   double t0 = -1.0, first = -1.0, last = 0.0;
   while (std::getline(f, line)) {
-    std::stringstream ss(line);
-    std::string c[7];
-    int k = 0;
-    while (k < 7 && std::getline(ss, c[k], ',')) ++k;
-    if (k < 6) continue;
-    const double t = std::stod(c[0]) * 1e-9;
-    if (t0 < 0) t0 = t;
-    r.accel.push_back(t - t0, Eigen::Vector3d(std::stod(c[1]), std::stod(c[2]), std::stod(c[3])));
+    const std::vector<std::string> c = fields(line);
+    if (c.size() < 6) continue;
+    add_sample(r, t0, c, 1);
     last = std::stod(c[5]);
     if (first < 0) first = last;
   }
@@ -117,22 +129,13 @@ OxfordRecording read_oxford_optimisation(const std::filesystem::path& dir) {
   std::string line;
   double t0 = -1.0;
   while (std::getline(a, line)) {
-    std::stringstream ss(line);
-    std::string c[5];
-    int k = 0;
-    while (k < 5 && std::getline(ss, c[k], ',')) ++k;
-    if (k < 5) continue;
-    const double t = std::stod(c[0]) * 1e-9;
-    if (t0 < 0) t0 = t;
-    r.accel.push_back(t - t0, Eigen::Vector3d(std::stod(c[2]), std::stod(c[3]), std::stod(c[4])));
+    const std::vector<std::string> c = fields(line);
+    if (c.size() >= 5) add_sample(r, t0, c, 2);
   }
   int p1 = -1, p2 = -1;
   while (std::getline(sc, line)) {
-    std::stringstream ss(line);
-    std::string c[3];
-    int k = 0;
-    while (k < 3 && std::getline(ss, c[k], ',')) ++k;
-    if (k < 3) continue;
+    const std::vector<std::string> c = fields(line);
+    if (c.size() < 3) continue;
     const int f1 = std::stoi(c[1]), f2 = std::stoi(c[2]);
     r.truth_steps += (p1 == 0 && f1 == 1 ? 1 : 0) + (p2 == 0 && f2 == 1 ? 1 : 0);
     p1 = f1;
