@@ -43,15 +43,16 @@ double still_fraction(const std::vector<std::uint8_t>& still, std::size_t from, 
 }  // namespace
 
 TEST(Stationarity, StillPhoneIsStill) {
-  // A phone on a table: sensor noise 0.02 m/s^2 per axis, far below the 0.25 m/s^2 enter threshold.
+  // A phone on a table: sensor noise 0.02 m/s^2 per axis, far below the 0.12 m/s^2 enter threshold.
   const auto s = vertical_series(10.0, [](double) { return 0.0; });
   const auto still = pdr::StationarityDetector().detect(values(s), 0.01);
   EXPECT_EQ(still_fraction(still, 0, still.size()), 1.0);
 }
 
 TEST(Stationarity, WalkingAndShakingAreNotStill) {
-  // Walking: a_V swings +-1 m/s^2 (the weakest hand-held walk) at 1.8 steps/s; shaking: +-3 m/s^2 at 6 Hz.
-  const auto walk = vertical_series(10.0, [](double t) { return -1.0 * std::cos(2 * kPi * 1.8 * t); });
+  // Walking: a_V swings +-0.45 m/s^2 (as smooth as the simulator's walker) at 1.8 steps/s; shaking:
+  // +-3 m/s^2 at 6 Hz.
+  const auto walk = vertical_series(10.0, [](double t) { return -0.45 * std::cos(2 * kPi * 1.8 * t); });
   const auto shake = vertical_series(10.0, [](double t) { return 3.0 * std::sin(2 * kPi * 6.0 * t); });
   EXPECT_EQ(still_fraction(pdr::StationarityDetector().detect(values(walk), 0.01), 0, 1000), 0.0);
   EXPECT_EQ(still_fraction(pdr::StationarityDetector().detect(values(shake), 0.01), 0, 1000), 0.0);
@@ -69,14 +70,13 @@ TEST(Stationarity, GyroscopeTellsASlowTurnFromStillness) {
 }
 
 TEST(Stationarity, HysteresisHoldsThroughAKnock) {
-  // 20 s still with a knock (a 1 m/s^2 dip for 0.05 s, then its rebound) every 2 s: the 1 s std
-  // stays ~0.3 m/s^2 < the
-  // 0.5 m/s^2 exit threshold, so the phone stays still; the knocks are step candidates (dip deeper
-  // than the 0.2 m/s^2 floor) and must be listed as suppressed, not counted.
+  // 20 s still with a knock (a 0.5 m/s^2 dip for 0.05 s, then its rebound) every 2 s: the 1 s std
+  // stays ~0.16 m/s^2 < the 0.2 m/s^2 exit threshold, so the phone stays still; the knocks are step
+  // candidates (dips deeper than the 0.2 m/s^2 floor) and must be listed as suppressed, not counted.
   auto knock = [](double t) {
     const double u = std::fmod(t, 2.0);
     if (t < 1.0) return 0.0;
-    return (u > 1.0 && u < 1.05) ? -1.0 : (u >= 1.05 && u < 1.1) ? 1.0 : 0.0;  // a dip and its rebound
+    return (u > 1.0 && u < 1.05) ? -0.5 : (u >= 1.05 && u < 1.1) ? 0.5 : 0.0;  // a dip and its rebound
   };
   const auto s = vertical_series(20.0, knock);
   const auto still = pdr::StationarityDetector().detect(values(s), 0.01);

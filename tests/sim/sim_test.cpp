@@ -240,7 +240,10 @@ TEST(SimWalk, PdrPipelineRecoversTheSimulatedSteps) {
     const fs::path d = temp_dir(std::string("pdr_") + name);
     sim::write_android_log(r, (d / "gnss_log.txt").string());
     const io::AndroidLog log = io::read_android_gnss_log((d / "gnss_log.txt").string());
-    const pdr::PdrResult p = pdr::PdrPipeline().run(log.imu_uncalibrated);  // as a user would, from the file
+    // As a user would, from the file, with the K the simulator's walker was made with.
+    pdr::PdrPipeline::Settings ps;
+    ps.stride.k = bundled(name).walk.weinberg_k;
+    const pdr::PdrResult p = pdr::PdrPipeline(ps).run(log.imu_uncalibrated);
     const double n_true = static_cast<double>(r.walk.steps.size());
     double l_true = 0, l_pdr = 0;
     for (const auto& st : r.walk.steps) l_true += st.length_m;
@@ -552,7 +555,9 @@ TEST(SimWalk, PocketPhoneStillGivesTheSteps) {
   sim::ScenarioSettings s = bundled("campus");
   s.walk.placement = sim::PhonePlacement::pocket;
   const sim::SimulationResult r = sim::simulate(s);
-  const pdr::PdrResult p = pdr::PdrPipeline().run(r.imu_log());
+  pdr::PdrPipeline::Settings ps;
+  ps.stride.k = s.walk.weinberg_k;  // the simulator's walker's K
+  const pdr::PdrResult p = pdr::PdrPipeline(ps).run(r.imu_log());
   double l_true = 0, l_pdr = 0;
   for (const auto& st : r.walk.steps) l_true += st.length_m;
   for (const auto& st : p.track.steps()) l_pdr += st.length_m;

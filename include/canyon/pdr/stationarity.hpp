@@ -11,8 +11,11 @@
 /// gyroscope); it stays still until s_a > `accel_std_exit_mps2` (or s_g > `gyro_exit_radps`):
 /// hysteresis, so a still period does not flicker at the threshold. Walking with a phone in the hand
 /// gives s_a of 1-3 m/s^2 (the step impacts), a phone on a table 0.01-0.03 m/s^2 (sensor noise), a
-/// phone held still in a hand 0.03-0.15 m/s^2 (tremor). The enter threshold 0.25 m/s^2 lies between
-/// a still hand and the weakest walking, the exit 0.5 m/s^2 below any walking. With the gyroscope a
+/// phone held still in a hand 0.03-0.15 m/s^2 (tremor). The smoothest walk canyon knows (its
+/// simulator's walker, a_V 0.9 m/s^2 peak to peak: a sinusoid of std 0.33 m/s^2) must never read
+/// as still: the exit threshold is 0.2 m/s^2 (a bounce of 0.6 m/s^2 peak to peak) and the enter
+/// threshold 0.12 m/s^2, inside a still hand's range (a trembling hand that stays above it is
+/// silenced by the dip detector's 0.2 m/s^2 floor and the gait rules instead). With the gyroscope a
 /// device turned slowly in the hand (|omega| > 0.5 rad/s) is not still even if |a| is calm;
 /// without one the accelerometer alone decides (somewhat worse: a slow, smooth handling then reads
 /// as still, which only suppresses steps that are not there).
@@ -31,8 +34,8 @@ class StationarityDetector {
  public:
   struct Settings {
     double window_s = 1.0;                ///< centred window (about two steps)
-    double accel_std_enter_mps2 = 0.25;   ///< still below this std of |a|
-    double accel_std_exit_mps2 = 0.5;     ///< no longer still above this
+    double accel_std_enter_mps2 = 0.12;   ///< still below this std of |a|
+    double accel_std_exit_mps2 = 0.2;     ///< no longer still above this
     double gyro_enter_radps = 0.3;        ///< and below this mean |omega| (gyroscope only)
     double gyro_exit_radps = 0.6;         ///< no longer still above this
   };
