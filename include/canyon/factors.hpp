@@ -7,5 +7,6 @@
 #include "canyon/canyon.hpp"
 #include "canyon/factors/doppler_factor.hpp"
 #include "canyon/factors/motion_factors.hpp"
+#include "canyon/factors/pdr_calibration_factor.hpp"
 #include "canyon/factors/pseudorange_factor.hpp"
 #include "canyon/factors/variables.hpp"

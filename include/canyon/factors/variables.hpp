@@ -5,6 +5,10 @@
 /// One ClockBias per constellation and epoch (inter-system biases are not assumed), one ClockDrift
 /// per epoch (all constellations share the receiver oscillator). Keys are built from the epoch
 /// index so every method names its variables the same way.
+///
+/// The PDR calibration (pdr_calibration_factor.hpp) adds two scalar variables per block of epochs:
+/// the stride scale (multiplies every PDR step length) and the heading offset (adds to every PDR
+/// step heading). Their keys are built from the block index.
 
 #include <cstdint>
 
@@ -17,6 +21,8 @@ CANYON_VARIABLE(Position, 3, "receiver position, ECEF, m");
 CANYON_VARIABLE(Velocity, 3, "receiver velocity, ECEF, m/s");
 CANYON_VARIABLE(ClockBias, 1, "receiver clock bias of one constellation, m");
 CANYON_VARIABLE(ClockDrift, 1, "receiver clock drift, m/s");
+CANYON_VARIABLE(StrideScale, 1, "PDR stride scale: true step length / PDR step length, dimensionless");
+CANYON_VARIABLE(HeadingOffset, 1, "PDR heading offset: true course − PDR heading, rad (clockwise from North)");
 
 /// Keys of epoch t (0-based index in the trajectory).
 inline Key<Position> position_key(std::uint64_t epoch) { return Key<Position>(epoch); }
@@ -26,5 +32,8 @@ inline Key<ClockDrift> clock_drift_key(std::uint64_t epoch) { return Key<ClockDr
 inline Key<ClockBias> clock_bias_key(std::uint64_t epoch, int system) {
   return Key<ClockBias>(epoch * 8 + static_cast<std::uint64_t>(system));
 }
+/// Keys of the PDR calibration block b (0-based index of the block of epochs it covers).
+inline Key<StrideScale> stride_scale_key(std::uint64_t block) { return Key<StrideScale>(block); }
+inline Key<HeadingOffset> heading_offset_key(std::uint64_t block) { return Key<HeadingOffset>(block); }
 
 }  // namespace canyon

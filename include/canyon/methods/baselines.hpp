@@ -8,6 +8,7 @@
 #include <string>
 
 #include "canyon/gnss/frames.hpp"
+#include "canyon/methods/epoch_factors.hpp"
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/integrity.hpp"
 #include "canyon/methods/method_config.hpp"
@@ -45,6 +46,7 @@ inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = Met
 
 inline MethodResult run_pdr_only(const MethodInput& in, const MethodConfig& cfg = MethodConfig()) {
   if (!in.has_imu()) throw Error("canyon: PDR needs IMU data (--imu or a log with accelerometer records)");
+  require_geographic_pdr(Method::PDR, in, cfg);  // dead reckoning takes the directions as geographic
   MethodResult r;
   r.solutions.resize(in.epochs.size());
   bool started = false;

@@ -19,6 +19,8 @@
 ///   δ̇⁺ = δ̇,  Q_dd = σ_d² dt
 /// (σ_p, σ_v, σ_c, σ_d = MethodConfig::ekf_position/velocity/clock/drift_process_sigma_*, per √s;
 /// Σ_PDR = pdr_sigma2_m2 I, or the pipeline's covariance with pdr_use_pipeline_covariance.)
+/// The PDR displacement's direction is taken as geographic: headings relative to the device (no
+/// magnetometer, MethodInput::pdr_device_heading) are refused (epoch_factors.hpp, pdr_heading_refusal).
 /// A gap dt > max_gap_s without PDR also adds (kGapSpeed_mps dt)² to the position and kGapVelocityVar
 /// to the velocity variance (a pedestrian may have stopped or turned meanwhile).
 ///
@@ -55,6 +57,7 @@
 #include "canyon/gnss/frames.hpp"
 #include "canyon/gnss/satellite.hpp"
 #include "canyon/gnss/spp.hpp"
+#include "canyon/methods/epoch_factors.hpp"
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/gnss_models.hpp"
 #include "canyon/methods/integrity.hpp"
@@ -361,6 +364,7 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
   if (input.has_imu() && input.pdr.size() != n)
     throw Error("canyon: EKF-PDR: MethodInput has " + std::to_string(input.pdr.size()) + " PDR displacements for " +
                 std::to_string(n) + " epochs (need none or one per epoch)");
+  require_geographic_pdr(Method::EKF_PDR, input, config);  // its PDR prediction takes the directions as geographic
   MethodResult result;
   result.solutions.resize(n);
   if (diag) {

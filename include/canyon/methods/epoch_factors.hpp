@@ -11,19 +11,22 @@
 ///    pseudorange_sigma_m, range_rate_sigma_mps), as the EKF-PDR baseline uses them;
 ///  - pseudorange (eqs. (3)-(4)) and Doppler (eqs. (5)-(7)) factors, with the robust kernel canyon adds (eq. (19) has none);
 ///  - receiver clock model: bias integrates the drift, drift a random walk (σ × √dt);
-///  - PDR relative motion (eq. (13)), constant velocity (eq. (15)), smoothness-driven motion
+///  - PDR relative motion (eq. (13)), fixed or with the stride scale and heading offset estimated
+///    in the graph (the PDR calibration section below), constant velocity (eq. (15)), smoothness-driven motion
 ///    model (eq. (18), σ horizontal / vertical in the local ENU frame).
 
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "canyon/factors.hpp"
 #include "canyon/gnss/frames.hpp"
 #include "canyon/methods/epoch_solution.hpp"
 #include "canyon/methods/gnss_models.hpp"
+#include "canyon/methods/method.hpp"
 #include "canyon/methods/method_config.hpp"
 
 namespace canyon::methods {
@@ -123,6 +126,207 @@ inline void add_pdr_factor(FactorGraph& g, std::uint64_t t, const PdrDisplacemen
                          ? NoiseModel<3>::covariance(pdr.covariance_m2 + 1e-6 * Eigen::Matrix3d::Identity())
                          : NoiseModel<3>::isotropic(std::sqrt(cfg.pdr_sigma2_m2));
   g.add(PdrFactor(position_key(t - 1), position_key(t), pdr.delta_ecef_m, noise));
+}
+
+// ---- PDR calibration in the graph (factors/pdr_calibration_factor.hpp) ----
+//
+// One StrideScale and one HeadingOffset per block of pdr_calibration_block_s seconds (block b holds
+// the PDR factors of the epochs whose time since the first epoch falls in [b·B, (b+1)·B)): the
+// calibration drifts over minutes (grip, gyroscope bias, pace), not from one epoch to the next, so
+// a variable per epoch would add two unknowns per epoch that the data cannot tell apart, and a
+// block keeps the graph sparse (two variables and two random-walk factors per block). Consecutive
+// blocks that exist are tied by random walks, σ = σ_walk · √(Δt between the blocks' starts); the
+// first block has the priors: stride scale 1 ± pdr_scale_prior_sigma, heading offset from
+// heading_offset_prior. A quantity the mode does not estimate is held at its neutral value (scale
+// 1, offset 0) by a prior of σ kFixedCalibrationSigma in every block.
+
+/// Which calibration quantities pdr_calibration asks for.
+struct PdrCalibrationMode {
+  bool scale = false;
+  bool heading = false;
+  bool any() const { return scale || heading; }
+};
+
+inline PdrCalibrationMode pdr_calibration_mode(const MethodConfig& cfg) {
+  const std::string& m = cfg.pdr_calibration;
+  if (m == "none") return {};
+  if (m == "scale") return {true, false};
+  if (m == "heading") return {false, true};
+  if (m == "scale_heading") return {true, true};
+  throw Error("canyon: pdr_calibration '" + m + "' is not one of none, scale, heading, scale_heading");
+}
+
+/// σ of the prior that holds a calibration quantity the mode does not estimate (scale 1, offset 0).
+inline constexpr double kFixedCalibrationSigma = 1e-6;
+
+/// Why `method` must not run on `in`, empty when it may: a method that would use device-relative
+/// PDR headings (MethodInput::pdr_device_heading) as geographic directions. Only the heading offset
+/// estimated in an FGO-PDR graph (pdr_calibration scale_heading or heading) turns them into courses;
+/// EKF-PDR and the PDR baseline have no such offset.
+inline std::string pdr_heading_refusal(Method m, const MethodInput& in, const MethodConfig& cfg) {
+  if (!in.has_imu() || !in.pdr_device_heading || !needs_imu(m)) return {};
+  const std::string name = method_name(m);
+  if (factors_of(m).fgo) {
+    if (pdr_calibration_mode(cfg).heading) return {};
+    return "canyon: " + name +
+           ": the PDR headings are relative to the device (no magnetometer), so their directions are not "
+           "geographic; estimate the heading offset in the graph (--set pdr_calibration=scale_heading or "
+           "heading) or give an IMU with a magnetometer (pdr_calibration is '" + cfg.pdr_calibration + "')";
+  }
+  return "canyon: " + name +
+         ": the PDR headings are relative to the device (no magnetometer) and " + name +
+         " would take them as geographic directions; give an IMU with a magnetometer, or use an FGO-PDR method, "
+         "which estimates the heading offset (pdr_calibration=scale_heading)";
+}
+
+/// Throws pdr_heading_refusal's reason, if any.
+inline void require_geographic_pdr(Method m, const MethodInput& in, const MethodConfig& cfg) {
+  if (std::string why = pdr_heading_refusal(m, in, cfg); !why.empty()) throw Error(why);
+}
+
+/// The ENU displacement of a PDR interval, its covariance and the ENU-to-ECEF rotation (eq. (11)):
+/// those of the PdrDisplacement, or, when only its ECEF members are set, derived from them at `near`.
+struct PdrEnu {
+  Eigen::Vector3d delta_m;
+  Eigen::Matrix3d covariance_m2;
+  Eigen::Matrix3d enu_to_ecef;
+};
+inline PdrEnu pdr_enu(const PdrDisplacement& d, const Eigen::Vector3d& near) {
+  if (d.delta_enu_m.allFinite() && d.enu_to_ecef.allFinite())
+    return {d.delta_enu_m, d.covariance_enu_m2.allFinite() ? d.covariance_enu_m2 : Eigen::Matrix3d(d.enu_to_ecef.transpose() * d.covariance_m2 * d.enu_to_ecef),
+            d.enu_to_ecef};
+  const Eigen::Matrix3d r = detail::enu_rotation_at(near);
+  return {r * d.delta_ecef_m, r * d.covariance_m2 * r.transpose(), r.transpose()};
+}
+
+/// s · Rᵀ · R_U(ψ) · d: the calibrated displacement in ECEF (initial values of motion-only epochs).
+inline Eigen::Vector3d calibrated_pdr_ecef(const PdrDisplacement& d, const Eigen::Vector3d& near, double scale,
+                                           double offset_rad) {
+  const PdrEnu e = pdr_enu(d, near);
+  return scale * (e.enu_to_ecef * (heading_rotation(offset_rad) * e.delta_m));
+}
+
+/// The prior of the first block's heading offset.
+struct HeadingOffsetPrior {
+  double mean_rad = 0.0;
+  double sigma_rad = M_PI;
+  int samples = 0;         ///< epochs of the circular mean (0: not from GNSS)
+  double resultant = NAN;  ///< their mean resultant length
+};
+
+/// The heading offset's prior. Geographic headings (magnetometer): 0 ± pdr_heading_prior_sigma_rad.
+/// Device-relative headings: the circular mean of (GNSS course − PDR heading) over the epochs within
+/// pdr_heading_init_window_s of the first that moves (single-point Doppler velocity faster than
+/// pdr_heading_init_min_speed_mps and a PDR displacement of at least 0.3 m horizontally), with the
+/// samples' circular standard deviation √(−2 ln R̄) as σ (at least 0.05 rad); with fewer than 5
+/// such epochs or R̄ < 0.3 (no consistent offset), 0 ± π. Epochs are added in time order (the
+/// streaming builder adds them as they come).
+class HeadingOffsetAccumulator {
+ public:
+  /// Adds epoch t (t ≥ 1) of `in`.
+  void add(const MethodInput& in, std::size_t t, const MethodConfig& cfg) {
+    if (t == 0 || t >= in.epochs.size() || t >= in.pdr.size() || window_done_) return;
+    const gnss::SppEpochResult& e = in.epochs[t];
+    const PdrDisplacement& d = in.pdr[t];
+    if (!d.valid || !e.has_position() || !e.has_velocity) return;
+    const double since = e.time - in.epochs.front().time;
+    if (std::isfinite(t_first_) && since - t_first_ > cfg.pdr_heading_init_window_s) {
+      window_done_ = true;
+      return;
+    }
+    const Eigen::Vector3d v = detail::enu_rotation_at(e.position_ecef_m) * e.velocity_ecef_mps;
+    const Eigen::Vector3d dp = pdr_enu(d, e.position_ecef_m).delta_m;
+    if (!v.allFinite() || !dp.allFinite() || std::hypot(v.x(), v.y()) < cfg.pdr_heading_init_min_speed_mps ||
+        std::hypot(dp.x(), dp.y()) < 0.3)
+      return;
+    if (!std::isfinite(t_first_)) t_first_ = since;
+    const double diff = std::atan2(v.x(), v.y()) - std::atan2(dp.x(), dp.y());
+    c_ += std::cos(diff);
+    s_ += std::sin(diff);
+    ++n_;
+  }
+  /// True once an epoch beyond the window was seen.
+  bool window_done() const { return window_done_; }
+  /// The prior of device-relative headings from the epochs added so far.
+  HeadingOffsetPrior prior() const {
+    HeadingOffsetPrior p;
+    if (n_ < 5) return p;
+    const double r = std::hypot(c_, s_) / n_;
+    p.samples = n_;
+    p.resultant = r;
+    if (r < 0.3) return p;
+    p.mean_rad = std::atan2(s_, c_);
+    p.sigma_rad = std::max(0.05, std::sqrt(-2.0 * std::log(r)));
+    return p;
+  }
+
+ private:
+  double c_ = 0.0, s_ = 0.0, t_first_ = NAN;
+  int n_ = 0;
+  bool window_done_ = false;
+};
+
+/// The heading offset's prior from the whole input (HeadingOffsetAccumulator).
+inline HeadingOffsetPrior heading_offset_prior(const MethodInput& in, const MethodConfig& cfg) {
+  if (!in.pdr_device_heading) {
+    HeadingOffsetPrior p;
+    p.sigma_rad = cfg.pdr_heading_prior_sigma_rad;
+    return p;
+  }
+  HeadingOffsetAccumulator acc;
+  for (std::size_t t = 1; t < in.epochs.size() && !acc.window_done(); ++t) acc.add(in, t, cfg);
+  return acc.prior();
+}
+
+/// The calibration block of epoch t (see above).
+inline std::uint64_t pdr_calibration_block(const MethodInput& in, std::size_t t, double block_s) {
+  const double since = in.epochs[t].time - in.epochs.front().time;
+  return static_cast<std::uint64_t>(std::max(0.0, std::floor(since / block_s)));
+}
+
+/// The calibrated PDR factor (eq. (13) with s · R_U(ψ), factors/pdr_calibration_factor.hpp) from
+/// Position(t − 1) to Position(t) on the calibration block `block`; its noise is that of
+/// add_pdr_factor (the pipeline's covariance rotated by the initial offset ψ0, or the paper's σ²).
+inline void add_calibrated_pdr_factor(FactorGraph& g, std::uint64_t t, std::uint64_t block, const PdrDisplacement& pdr,
+                                      const Eigen::Vector3d& near, double offset0_rad, const MethodConfig& cfg) {
+  const PdrEnu e = pdr_enu(pdr, near);
+  NoiseModel<3> noise = NoiseModel<3>::isotropic(std::sqrt(cfg.pdr_sigma2_m2));
+  if (cfg.pdr_use_pipeline_covariance) {
+    const Eigen::Matrix3d m = e.enu_to_ecef * heading_rotation(offset0_rad);
+    const Eigen::Matrix3d c = m * e.covariance_m2 * m.transpose();
+    noise = NoiseModel<3>::covariance(0.5 * (c + c.transpose()) + 1e-6 * Eigen::Matrix3d::Identity());
+  }
+  g.add(CalibratedPdrFactor(position_key(t - 1), position_key(t), stride_scale_key(block), heading_offset_key(block),
+                            e.delta_m, e.enu_to_ecef, noise));
+}
+
+/// The factors of a new calibration block `block` starting `dt_s` after the block `prev` (nullptr:
+/// the first block, which takes the priors): random walks for the estimated quantities, the fixed
+/// prior for the others. Returns the number of factors added.
+inline int add_pdr_calibration_block(FactorGraph& g, std::uint64_t block, const std::uint64_t* prev, double dt_s,
+                                     const PdrCalibrationMode& mode, const HeadingOffsetPrior& heading,
+                                     const MethodConfig& cfg) {
+  using S = Eigen::Matrix<double, 1, 1>;
+  int n = 0;
+  if (mode.scale && prev)
+    g.add(BetweenFactor<StrideScale>(stride_scale_key(*prev), stride_scale_key(block), S(0.0),
+                                     NoiseModel<1>::isotropic(cfg.pdr_scale_walk_sigma_per_sqrt_s * std::sqrt(dt_s)))), ++n;
+  else
+    g.add(PriorFactor<StrideScale>(stride_scale_key(block), S(1.0),
+                                   NoiseModel<1>::isotropic(mode.scale ? cfg.pdr_scale_prior_sigma : kFixedCalibrationSigma))), ++n;
+  if (mode.heading && prev)
+    g.add(BetweenFactor<HeadingOffset>(heading_offset_key(*prev), heading_offset_key(block), S(0.0),
+                                       NoiseModel<1>::isotropic(cfg.pdr_heading_walk_sigma_rad_per_sqrt_s * std::sqrt(dt_s)))), ++n;
+  else
+    g.add(PriorFactor<HeadingOffset>(heading_offset_key(block), S(mode.heading ? heading.mean_rad : 0.0),
+                                     NoiseModel<1>::isotropic(mode.heading ? heading.sigma_rad : kFixedCalibrationSigma))), ++n;
+  return n;
+}
+
+/// (−π, π]
+inline double wrap_angle_rad(double a) {
+  a = std::remainder(a, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
 }
 
 /// Constant-velocity factor (eq. (15)) between epochs t − 1 and t.

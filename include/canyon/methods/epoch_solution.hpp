@@ -49,12 +49,33 @@ struct EpochSolution {
   std::string detail;                                           ///< why a status is not Ok
 };
 
-/// The PDR displacement between GNSS epoch k−1 and k (eq. (11)), in ECEF, with its covariance.
+/// The PDR displacement between GNSS epoch k−1 and k (eq. (11)), in ECEF, with its covariance,
+/// and the same in the local East-North-Up frame with the rotation between the two (the calibrated
+/// PDR factor, factors/pdr_calibration_factor.hpp, rotates the ENU displacement by the heading
+/// offset before eq. (11)). The ENU members are NaN when only the ECEF ones were set; the factor
+/// builders then take them from the ECEF ones at the epoch's position (methods/epoch_factors.hpp).
 struct PdrDisplacement {
   bool valid = false;
   Eigen::Vector3d delta_ecef_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Identity();
   int steps = 0;
+  Eigen::Vector3d delta_enu_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix3d covariance_enu_m2 = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// Rᵀ: ENU at the reference position to ECEF (delta_ecef_m = enu_to_ecef · delta_enu_m).
+  Eigen::Matrix3d enu_to_ecef = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double distance_m = std::numeric_limits<double>::quiet_NaN();  ///< path length walked (Σ f_i l_i)
+};
+
+/// One block of the PDR calibration estimated in the graph (factors/pdr_calibration_factor.hpp):
+/// the stride scale and heading offset that apply to the epochs [t_begin, t_end], with 1-σ from the
+/// marginal covariances (NaN where they are unavailable, or for a quantity not estimated).
+struct PdrCalibrationSample {
+  gnss::GpsTime t_begin, t_end;
+  int epochs = 0;                                                 ///< PDR factors that use the block
+  double stride_scale = std::numeric_limits<double>::quiet_NaN();
+  double stride_scale_sigma = std::numeric_limits<double>::quiet_NaN();
+  double heading_offset_rad = std::numeric_limits<double>::quiet_NaN();  ///< wrapped to (−π, π]
+  double heading_offset_sigma_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Everything the methods need, prepared once: per GNSS epoch the SPP result (with every prepared
@@ -70,6 +91,10 @@ struct MethodInput {
   /// Epoch intervals where IMU data were given but did not cover them (IMU gap or a different
   /// clock origin): their PDR displacement is left invalid (counted here, reported by the tool).
   std::size_t pdr_uncovered = 0;
+  /// True when the PDR headings are relative to the device (no magnetometer,
+  /// pdr::HeadingReference::device): their directions are not geographic and enter a method only
+  /// through an estimated heading offset (pdr_calibration with heading; methods/epoch_factors.hpp).
+  bool pdr_device_heading = false;
   bool has_imu() const { return !pdr.empty(); }
   bool clock_reset_at(std::size_t k) const { return k < clock_reset.size() && clock_reset[k] != 0; }
 };
@@ -110,6 +135,9 @@ struct MethodResult {
   std::string summary;  ///< solver summary or filter statistics
   double solve_s = 0;
   IntegrityCounts integrity;  ///< what methods/integrity.hpp called suspect in `solutions`
+  /// The PDR calibration over time (FGO-PDR methods with pdr_calibration other than none), one
+  /// entry per calibration block in time order; empty otherwise.
+  std::vector<PdrCalibrationSample> pdr_calibration;
 };
 
 /// Rows of a track with status `s`.

@@ -42,6 +42,33 @@
 
 namespace canyon::methods {
 
+/// The calibration blocks' estimates (MethodResult::pdr_calibration) from `values`, with σ from
+/// `marg` (nullptr: NaN); a quantity the mode holds fixed gets NaN σ.
+inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInput& in, const MethodConfig& cfg,
+                                                                 const PdrCalibrationMode& cal,
+                                                                 const std::vector<std::uint64_t>& blocks,
+                                                                 const std::vector<int>& epochs, const Values& values,
+                                                                 const Marginals* marg) {
+  std::vector<PdrCalibrationSample> out;
+  if (in.epochs.empty()) return out;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    PdrCalibrationSample c;
+    const double b0 = static_cast<double>(blocks[i]) * cfg.pdr_calibration_block_s;
+    c.t_begin = in.epochs.front().time + b0;
+    c.t_end = in.epochs.front().time + (b0 + cfg.pdr_calibration_block_s);
+    c.epochs = epochs[i];
+    c.stride_scale = values.get(stride_scale_key(blocks[i]))[0];
+    c.heading_offset_rad = wrap_angle_rad(values.get(heading_offset_key(blocks[i]))[0]);
+    if (marg) {
+      if (cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(blocks[i]))(0, 0)));
+      if (cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(blocks[i]))(0, 0)));
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
 inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& cfg) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -56,6 +83,11 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
   if (n == 0) return res;
   const RobustKernel kernel = cfg.robust_kernel();
   const bool link_pos = mf.pdr || mf.cv;
+  // PDR calibration (epoch_factors.hpp): stride scale and heading offset per block of epochs.
+  if (mf.pdr) require_geographic_pdr(method, in, cfg);
+  const PdrCalibrationMode cal = mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  const HeadingOffsetPrior heading_prior = cal.any() ? heading_offset_prior(in, cfg) : HeadingOffsetPrior{};
+  const double offset0 = cal.heading ? heading_prior.mean_rad : 0.0;
   const bool link_vel = mf.cv || mf.smm;
 
   // Usable measurements per epoch and receiver clock (epoch_factors.hpp).
@@ -124,7 +156,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       } else if (last >= 0) {
         const double dt = e.time - in.epochs[last].time;
         p0[t] = p0[last] + v0[last] * dt;
-        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0])) p0[t] = p0[t - 1] + in.pdr[t].delta_ecef_m;
+        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0]))
+          p0[t] = p0[t - 1] + (cal.any() ? calibrated_pdr_ecef(in.pdr[t], p0[t - 1], 1.0, offset0) : in.pdr[t].delta_ecef_m);
         v0[t] = v0[last];
         d0[t] = d0[last];
         for (int s = 0; s < gnss::kNumSystems; ++s) b0[t][s] = b0[last][s] + d0[last] * dt;
@@ -172,6 +205,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     std::vector<int> gnss_count(n, 0);
     std::vector<std::uint8_t> drift_touched(n, 0);
     std::vector<int> pos_factors(n, 0), vel_factors(n, 0);  // factors on Position(t) / Velocity(t)
+    std::vector<std::uint64_t> cal_blocks;                    // calibration blocks in use, increasing
+    std::vector<int> cal_epochs;                              // ... and their PDR factors
     for (std::size_t t = 0; t < n; ++t) {
       if (!has_pos[t]) continue;
       const GnssFactorCounts c =
@@ -189,7 +224,14 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         drift_touched[t] = drift_touched[t - 1] = 1;
       }
       if (mf.pdr && in.pdr[t].valid) {
-        add_pdr_factor(graph, t, in.pdr[t], cfg);
+        if (cal.any()) {
+          const std::uint64_t b = pdr_calibration_block(in, t, cfg.pdr_calibration_block_s);
+          if (cal_blocks.empty() || cal_blocks.back() != b) cal_blocks.push_back(b), cal_epochs.push_back(0);
+          ++cal_epochs.back();
+          add_calibrated_pdr_factor(graph, t, b, in.pdr[t], p0[t - 1], offset0, cfg);
+        } else {
+          add_pdr_factor(graph, t, in.pdr[t], cfg);
+        }
         ++pos_factors[t - 1], ++pos_factors[t];
       }
       if (mf.cv && has_vel[t] && has_vel[t - 1]) {
@@ -202,6 +244,13 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         add_smm_factor(graph, t, dt, p0[t], cfg);
         ++vel_factors[t - 1], ++vel_factors[t];
       }
+    }
+    for (std::size_t i = 0; i < cal_blocks.size(); ++i) {
+      values.insert(stride_scale_key(cal_blocks[i]), Eigen::Matrix<double, 1, 1>(1.0));
+      values.insert(heading_offset_key(cal_blocks[i]), Eigen::Matrix<double, 1, 1>(offset0));
+      add_pdr_calibration_block(graph, cal_blocks[i], i > 0 ? &cal_blocks[i - 1] : nullptr,
+                                i > 0 ? static_cast<double>(cal_blocks[i] - cal_blocks[i - 1]) * cfg.pdr_calibration_block_s : 0.0,
+                                cal, heading_prior, cfg);
     }
     // A position or velocity in no factor (e.g. its velocity dropped above, no GNSS, no PDR): drop it.
     bool dropped = false;
@@ -232,7 +281,9 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       for (RawKey k : e.keys()) {
         const std::uint64_t id = raw_key_id(k);
         const auto kind = raw_key_kind(k);
-        if (kind == Key<Velocity>(0).raw() >> 56) {
+        if (kind == raw_key_kind(stride_scale_key(0).raw()) || kind == raw_key_kind(heading_offset_key(0).raw())) {
+          continue;  // the calibration has priors: its positions are what is undetermined
+        } else if (kind == Key<Velocity>(0).raw() >> 56) {
           if (id < n && !no_velocity[id]) no_velocity[id] = 1, changed = true;
         } else {
           const std::size_t t = kind == Key<ClockBias>(0).raw() >> 56 ? id / 8 : id;
@@ -281,6 +332,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
       }
     }
+    res.pdr_calibration = pdr_calibration_samples(in, cfg, cal, cal_blocks, cal_epochs, values, marg.get());
     check_integrity(res, in, cfg, IntegrityMeasurements::Selected);
     // Residuals of the GNSS factors at the solution (Fig. 14).
     if (const auto* pr = graph.factors<PseudorangeFactor>())

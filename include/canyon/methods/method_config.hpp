@@ -34,6 +34,17 @@ struct MethodConfig {
   // --- motion factors ---
   double pdr_sigma2_m2 = 0.1;      ///< Σ^PDR = 0.1 I (eq. (13), "experimentally determined as 0.1"), m² per axis
   bool pdr_use_pipeline_covariance = false;  ///< use the PDR pipeline's own covariance instead of the fixed Σ
+  /// PDR calibration estimated in the FGO-PDR graphs (factors/pdr_calibration_factor.hpp):
+  /// scale_heading (stride scale and heading offset), scale, heading, or none (the paper's fixed
+  /// PDR factor, eq. (13)). Headings relative to the device need the heading offset.
+  std::string pdr_calibration = "scale_heading";
+  double pdr_calibration_block_s = 30.0;  ///< one stride scale / heading offset per block of this length, s
+  double pdr_scale_prior_sigma = 0.3;     ///< prior of the stride scale: 1 ± this
+  double pdr_scale_walk_sigma_per_sqrt_s = 0.002;  ///< random walk of the stride scale, per √s
+  double pdr_heading_walk_sigma_rad_per_sqrt_s = 0.01;  ///< random walk of the heading offset, rad per √s
+  double pdr_heading_prior_sigma_rad = 0.35;  ///< prior 0 ± this on the offset of geographic (magnetometer) headings
+  double pdr_heading_init_window_s = 120.0;   ///< GNSS course vs PDR heading over this long from the first motion
+  double pdr_heading_init_min_speed_mps = 0.5;  ///< an epoch counts as moving above this GNSS speed
   double cv_sigma_mps = 0.5;       ///< Σ^C (eq. (15)): the paper fixes it without a value; σ of the velocity mismatch
   double smm_sigma_mps2 = 0.3;     ///< Σ^M (eq. (18)): σ of the acceleration (horizontal), m/s²
   double smm_vertical_sigma_mps2 = 0.1;  ///< vertical acceleration σ, m/s²
@@ -191,6 +202,23 @@ struct MethodConfig {
     add(t, "use_doppler", &MethodConfig::use_doppler);
     add(t, "pdr_sigma2_m2", &MethodConfig::pdr_sigma2_m2, positive());
     add(t, "pdr_use_pipeline_covariance", &MethodConfig::pdr_use_pipeline_covariance);
+    {
+      Entry& e = t["pdr_calibration"];
+      e.accepted = "none, scale, heading or scale_heading";
+      e.set = [](MethodConfig& c, const std::string& v) {
+        if (v != "none" && v != "scale" && v != "heading" && v != "scale_heading")
+          throw Error("expected none, scale, heading or scale_heading");
+        c.pdr_calibration = v;
+      };
+      e.get = [](const MethodConfig& c) { return c.pdr_calibration; };
+    }
+    add(t, "pdr_calibration_block_s", &MethodConfig::pdr_calibration_block_s, positive());
+    add(t, "pdr_scale_prior_sigma", &MethodConfig::pdr_scale_prior_sigma, positive());
+    add(t, "pdr_scale_walk_sigma_per_sqrt_s", &MethodConfig::pdr_scale_walk_sigma_per_sqrt_s, positive());
+    add(t, "pdr_heading_walk_sigma_rad_per_sqrt_s", &MethodConfig::pdr_heading_walk_sigma_rad_per_sqrt_s, positive());
+    add(t, "pdr_heading_prior_sigma_rad", &MethodConfig::pdr_heading_prior_sigma_rad, positive());
+    add(t, "pdr_heading_init_window_s", &MethodConfig::pdr_heading_init_window_s, positive());
+    add(t, "pdr_heading_init_min_speed_mps", &MethodConfig::pdr_heading_init_min_speed_mps, non_negative());
     add(t, "cv_sigma_mps", &MethodConfig::cv_sigma_mps, positive());
     add(t, "smm_sigma_mps2", &MethodConfig::smm_sigma_mps2, positive());
     add(t, "smm_vertical_sigma_mps2", &MethodConfig::smm_vertical_sigma_mps2, positive());

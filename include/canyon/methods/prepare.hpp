@@ -3,8 +3,10 @@
 /// \file prepare.hpp
 /// Builds the input every method shares: the single-point solution of each epoch with its prepared
 /// measurements (gnss/spp.hpp, masks from the method configuration) and, with IMU data, the PDR
-/// displacement between consecutive epochs (pdr/pdr_pipeline.hpp, eq. (11)) rotated to ECEF at
-/// the epoch's single-point position (or the last one known).
+/// displacement between consecutive epochs (pdr/pdr_pipeline.hpp, eq. (11)) in ENU and rotated to
+/// ECEF at the epoch's single-point position (or the last one known). Headings relative to the
+/// device (no magnetometer) are flagged in MethodInput::pdr_device_heading: their ECEF direction is
+/// not geographic, and the methods use them only through an estimated heading offset.
 ///
 /// Degenerate input (docs/reliability.md, "Degenerate inputs"): epochs must be in strictly
 /// increasing time (a log with duplicated or out-of-order epochs is an error here that names the
@@ -109,6 +111,7 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
       std::sort(accel_t.begin(), accel_t.end());
     }
     in.pdr.resize(in.epochs.size());
+    in.pdr_device_heading = track->heading_reference() == pdr::HeadingReference::device;
     Eigen::Vector3d ref = Eigen::Vector3d::Zero();
     bool have_ref = false;
     for (const auto& e : in.epochs)
@@ -123,12 +126,19 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
         ++in.pdr_uncovered;
         continue;
       }
-      const pdr::Displacement d = track->displacement_ecef(in.epochs[t - 1].time, in.epochs[t].time, ref);
+      const pdr::Displacement d = track->displacement(in.epochs[t - 1].time, in.epochs[t].time);
       if (!d.delta_m.allFinite() || !d.cov_m2.allFinite()) continue;
-      in.pdr[t].valid = true;
-      in.pdr[t].delta_ecef_m = d.delta_m;
-      in.pdr[t].covariance_m2 = d.cov_m2;
-      in.pdr[t].steps = static_cast<int>(std::lround(d.steps));
+      const gnss::Geodetic g = gnss::ecef_to_geodetic(ref);
+      const Eigen::Matrix3d r = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);  // eq. (11)
+      PdrDisplacement& p = in.pdr[t];
+      p.valid = true;
+      p.delta_enu_m = d.delta_m;
+      p.covariance_enu_m2 = d.cov_m2;
+      p.enu_to_ecef = r.transpose();
+      p.delta_ecef_m = r.transpose() * d.delta_m;
+      p.covariance_m2 = r.transpose() * d.cov_m2 * r;
+      p.distance_m = d.distance_m;
+      p.steps = static_cast<int>(std::lround(d.steps));
     }
   }
   return in;

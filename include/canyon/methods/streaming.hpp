@@ -35,6 +35,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -91,7 +92,11 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const auto t_start = clock::now();
   Values initial_all;  // with check_batch
 
-  const IncrementalSmootherSettings is = smoother_settings(opt);
+  IncrementalSmootherSettings is = smoother_settings(opt);
+  // PDR calibration: 0.5 % of the stride scale and 0.005 rad (0.3°) of the heading offset move a
+  // 30 s block of walking (~40 m) by 0.2 m, below the position threshold.
+  is.set_relinearize_threshold<StrideScale>(0.005 * opt.position_threshold_m / 0.5);
+  is.set_relinearize_threshold<HeadingOffset>(0.005 * opt.position_threshold_m / 0.5);
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;
   if (opt.smoother == SmootherKind::FixedLag) {
@@ -106,6 +111,20 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   }
 
   const RobustKernel kernel = cfg.robust_kernel();
+  // PDR calibration (epoch_factors.hpp), made causal: the heading offset's prior of device-relative
+  // headings comes from the epochs seen so far, and their calibrated PDR factors start once it is
+  // known (HeadingOffsetAccumulator: 5 consistent moving epochs, or the end of its window); the
+  // fixed-lag smoother's blocks are at most half its window long, so a block is still in the window
+  // when the next one is tied to it.
+  if (mf.pdr) require_geographic_pdr(method, in, cfg);
+  const PdrCalibrationMode cal = mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  const double block_s = fl ? std::min(cfg.pdr_calibration_block_s, 0.5 * opt.lag_s) : cfg.pdr_calibration_block_s;
+  HeadingOffsetAccumulator heading_acc;
+  HeadingOffsetPrior heading_prior = heading_offset_prior(MethodInput{}, cfg);  // geographic headings
+  bool cal_started = cal.any() && !(cal.heading && in.pdr_device_heading);
+  std::vector<std::uint64_t> cal_blocks;  // blocks created, increasing
+  std::vector<int> cal_epochs;
+  std::map<std::uint64_t, PdrCalibrationSample> cal_left;  // fixed-lag: blocks as they left the window
   IntegrityChecker filtered_check(cfg, IntegrityMeasurements::Selected);  // each filtered row as it comes out
   const bool link_pos = mf.pdr || mf.cv;
   const bool link_vel = mf.cv || mf.smm;
@@ -123,6 +142,17 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
         e.position_ecef_m = Eigen::Map<const Eigen::Vector3d>(left.data() + s.offset);
         if (left.exists(velocity_key(t))) e.velocity_ecef_mps = left.get(velocity_key(t));
         e.sigma_h_m = detail::horizontal_sigma(e.position_ecef_m, fl->marginal_covariance(position_key(t)));
+      }
+      for (const Slot& s : left.slots()) {
+        if (!s.alive || raw_key_kind(s.key) != raw_key_kind(stride_scale_key(0).raw())) continue;
+        const std::uint64_t b = raw_key_id(s.key);
+        PdrCalibrationSample& c = cal_left[b];
+        c.stride_scale = left.get(stride_scale_key(b))[0];
+        if (cal.scale) c.stride_scale_sigma = std::sqrt(fl->marginal_covariance(stride_scale_key(b))(0, 0));
+        if (left.exists(heading_offset_key(b))) {
+          c.heading_offset_rad = wrap_angle_rad(left.get(heading_offset_key(b))[0]);
+          if (cal.heading) c.heading_offset_sigma_rad = std::sqrt(fl->marginal_covariance(heading_offset_key(b))(0, 0));
+        }
       }
     });
 
@@ -152,7 +182,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     l.dt = t > 0 ? in.epochs[t].time - in.epochs[t - 1].time : 0.0;
     l.prev_ok = t > 0 && has_pos[t - 1] && l.dt > 0.0 && l.dt <= cfg.max_gap_s;
     l.clock = l.prev_ok && !in.clock_reset_at(t);
-    l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid;
+    l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid && (!cal.any() || cal_started);
     l.cv = mf.cv && l.prev_ok && has_vel[t - 1];
     return l;
   };
@@ -183,7 +213,9 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       v0 = fix->has_velocity ? fix->velocity_ecef_mps : vp;
       d0 = std::isfinite(fix->clock_drift_mps) ? fix->clock_drift_mps : dp;
     } else {
-      p0 = l.pdr ? Eigen::Vector3d(pp + in.pdr[t].delta_ecef_m) : Eigen::Vector3d(pp + vp * l.dt);
+      p0 = l.pdr ? Eigen::Vector3d(pp + (cal.any() ? calibrated_pdr_ecef(in.pdr[t], pp, 1.0, heading_prior.mean_rad)
+                                                   : in.pdr[t].delta_ecef_m))
+                 : Eigen::Vector3d(pp + vp * l.dt);
       v0 = vp;
       d0 = dp;
     }
@@ -216,7 +248,26 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       drift_touched = true;
     }
     if (l.prev_ok) {
-      if (l.pdr) add_pdr_factor(nf, t, in.pdr[t], cfg);
+      if (l.pdr && cal.any()) {
+        const std::uint64_t b = pdr_calibration_block(in, t, block_s);
+        if (cal_blocks.empty() || cal_blocks.back() != b) {
+          // a new block starts from the last one's estimate, tied to it when it is still there
+          const bool tie = !cal_blocks.empty() && have_prev(nv, stride_scale_key(cal_blocks.back()));
+          const double s0 = tie ? prev_value(nv, stride_scale_key(cal_blocks.back()))[0] : 1.0;
+          const double o0 = tie ? prev_value(nv, heading_offset_key(cal_blocks.back()))[0] : heading_prior.mean_rad;
+          nv.insert(stride_scale_key(b), Eigen::Matrix<double, 1, 1>(s0));
+          nv.insert(heading_offset_key(b), Eigen::Matrix<double, 1, 1>(o0));
+          add_pdr_calibration_block(nf, b, tie ? &cal_blocks.back() : nullptr,
+                                    tie ? static_cast<double>(b - cal_blocks.back()) * block_s : 0.0, cal, heading_prior, cfg);
+          cal_blocks.push_back(b);
+          cal_epochs.push_back(0);
+        }
+        ++cal_epochs.back();
+        const double o = prev_value(nv, heading_offset_key(b))[0];
+        add_calibrated_pdr_factor(nf, t, b, in.pdr[t], pp, o, cfg);
+      } else if (l.pdr) {
+        add_pdr_factor(nf, t, in.pdr[t], cfg);
+      }
       if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, l.dt, cfg);
       // as fgo.hpp: CV alone leaves the velocity of an epoch with < 4 range rates (either side) free
       const bool smm_tie = mf.cv && !mf.smm && (range_rates[t] < 4 || range_rates[t - 1] < 4);
@@ -232,6 +283,11 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     // usable measurements (epoch_factors.hpp, as the batch builder)
     sel[t] = select_measurements(ep.measurements, cfg);
     range_rates[t] = sel[t].range_rates;
+    if (cal.any() && !cal_started && in.has_imu()) {
+      heading_acc.add(in, t, cfg);
+      const HeadingOffsetPrior p = heading_acc.prior();
+      if ((p.samples >= 5 && p.resultant >= 0.3) || heading_acc.window_done()) heading_prior = p, cal_started = true;
+    }
     const bool own = sel[t].own_fix();
     Links l = links_of(t);
     if (held_from != kNone && !l.motion()) {  // the held run ends without a fix
@@ -277,6 +333,8 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     Values nv;
     FactorGraph nf;
     const std::size_t first = held_from != kNone ? held_from : t;
+    const std::size_t cal_n = cal_blocks.size();  // to undo this update's calibration blocks
+    const int cal_last = cal_epochs.empty() ? 0 : cal_epochs.back();
     for (std::size_t j = first; j <= t; ++j) build_epoch(j, nv, nf, held_from != kNone ? &ep : nullptr);
     held_from = kNone;
 
@@ -296,6 +354,9 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
       out.status = SolutionStatus::NoSolution;
       out.detail = std::string("not determined by the graph: ") + e.what();
+      cal_blocks.resize(cal_n);
+      cal_epochs.resize(cal_n);
+      if (cal_n) cal_epochs.back() = cal_last;
       held_from = first;
       release_held(t + 1, out.detail);
       if (on_filtered) on_filtered(t, out);
@@ -341,6 +402,26 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       if (marg) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, marg->covariance(position_key(t)));
       else if (fl) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, fl->marginal_covariance(position_key(t)));
     }
+  }
+  for (std::size_t i = 0; i < cal_blocks.size(); ++i) {
+    const std::uint64_t b = cal_blocks[i];
+    PdrCalibrationSample c;
+    if (const auto it = cal_left.find(b); it != cal_left.end()) c = it->second;
+    if (est.exists(stride_scale_key(b))) {
+      c.stride_scale = est.get(stride_scale_key(b))[0];
+      c.heading_offset_rad = wrap_angle_rad(est.get(heading_offset_key(b))[0]);
+      if (marg && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(b))(0, 0)));
+      if (marg && cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(b))(0, 0)));
+      if (fl && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, fl->marginal_covariance(stride_scale_key(b))(0, 0)));
+      if (fl && cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, fl->marginal_covariance(heading_offset_key(b))(0, 0)));
+    }
+    const double b0 = static_cast<double>(b) * block_s;
+    c.t_begin = in.epochs.front().time + b0;
+    c.t_end = in.epochs.front().time + (b0 + block_s);
+    c.epochs = cal_epochs[i];
+    res.smoothed.pdr_calibration.push_back(c);
   }
   check_integrity(res.smoothed, in, cfg, IntegrityMeasurements::Selected);
   // residuals of the GNSS factors at the smoothed solution (incremental: the whole graph)
