@@ -331,13 +331,19 @@ std::string track_format(const std::string& given, const std::string& out) {
 
 /// Writes a track (complete or not at all) in a format checked by track_format().
 void write_track(const io::OutputTarget& out, const std::string& format, const methods::MethodResult& r,
-                 const std::string& name, const std::vector<double>* errors = nullptr) {
+                 const std::string& name, const std::vector<double>* errors = nullptr,
+                 const std::string* calibration_path = nullptr) {
   io::write_output(out, [&](const std::string& p) {
     if (format == "csv") methods::write_solution_csv(p, r.solutions, errors);
     else if (format == "pos") methods::write_solution_pos(p, r.solutions, "canyon " + name);
     else if (format == "kml") methods::write_solution_kml(p, r.solutions, name);
     else methods::write_solution_geojson(p, r.solutions, name);
   });
+  // FGO-PDR: the PDR calibration over time, beside the track (X.pdr_calibration.csv) unless named
+  if (!r.pdr_calibration.empty() && (calibration_path || !out.write_through))
+    io::write_output(io::check_output(calibration_path ? *calibration_path : out.path + ".pdr_calibration.csv",
+                                      out.option + " calibration file", true),
+                     [&](const std::string& p) { methods::write_pdr_calibration_csv(p, r.pdr_calibration); });
 }
 
 /// The outputs of `canyon run`: checked against each other and every input before anything is read.
@@ -578,13 +584,20 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
       rows.push_back(row);
       continue;
     }
+    if (const std::string why = methods::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
+      row.note = "not run: " + why.substr(why.find(": ") + 2);  // device-relative PDR headings
+      rows.push_back(row);
+      continue;
+    }
     prog.say("solving " + name);
     const methods::MethodResult r = methods::run_method(m, L.input, cfg);
     warn_suspect(name, r.integrity);
     row.st = methods::error_stats(r.solutions, truth);
     row.run = true;
     const auto err = methods::horizontal_errors(r.solutions, truth);
-    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kOutDirFile, true), "csv", r, name, &err);
+    const std::string cal_path = compare_file(out_dir, "pdr_calibration/" + name + ".csv");
+    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kOutDirFile, true), "csv", r, name, &err,
+                &cal_path);
     out("residuals/" + name + ".csv", [&](const std::string& p) {
       io::CsvWriter res(p, {{"kind"}, {"value", 4}});
       for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);

@@ -132,4 +132,25 @@ inline void write_solution_geojson(const std::string& path, const std::vector<Ep
   detail::finish_track_file(f, path);
 }
 
+/// The columns of the PDR calibration CSV (one row per calibration block, MethodResult::pdr_calibration):
+/// `gps_week,tow_begin_s,tow_end_s,epochs,stride_scale,stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg`
+/// (week and times of the block's start and end, the PDR factors using it, the estimates with 1-σ from
+/// the marginals; a σ is empty for a quantity the configuration does not estimate).
+inline std::vector<io::CsvColumn> pdr_calibration_csv_columns() {
+  return {{"gps_week"}, {"tow_begin_s", 3}, {"tow_end_s", 3}, {"epochs"}, {"stride_scale", 5}, {"stride_scale_sigma", 5},
+          {"heading_offset_deg", 3}, {"heading_offset_sigma_deg", 3}};
+}
+
+/// Writes the PDR calibration CSV (pdr_calibration_csv_columns).
+inline void write_pdr_calibration_csv(const std::string& path, const std::vector<PdrCalibrationSample>& cal) {
+  io::CsvWriter w(path, pdr_calibration_csv_columns());
+  for (const PdrCalibrationSample& c : cal) {
+    w.add(c.t_begin.week()).add(c.t_begin.tow_s()).add(c.t_end.tow_s() + 604800.0 * (c.t_end.week() - c.t_begin.week()));
+    w.add(c.epochs).add(c.stride_scale).add(c.stride_scale_sigma);
+    w.add(c.heading_offset_rad * 180.0 / M_PI).add(c.heading_offset_sigma_rad * 180.0 / M_PI);
+    w.end_row();
+  }
+  w.close();
+}
+
 }  // namespace canyon::methods

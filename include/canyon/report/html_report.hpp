@@ -14,6 +14,9 @@
 ///   - `DIR/truth.csv` (optional): `gps_tow,lat_deg,lon_deg,height_m`
 ///   - `DIR/residuals/<METHOD>.csv` (optional): `kind,value`, kind `pseudorange_m` or `doppler_mps`
 ///   - `DIR/run.json` (optional): shown verbatim (HTML-escaped) in a details section.
+///   - `DIR/pdr_calibration/<METHOD>.csv` (optional, FGO-PDR methods): `tow_begin_s,tow_end_s,stride_scale,
+///     stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg` (methods/solution_io.hpp), drawn as
+///     the stride scale and heading offset against time with their ±1σ bands.
 ///
 /// The page (paper Section IV: Figs. 6/9 trajectories on OpenStreetMap, Figs. 7/10 horizontal error,
 /// Figs. 8/11 satellites, Fig. 14 residual histograms, Tables 2-5 statistics): tracks on a map drawn in
@@ -139,6 +142,12 @@ struct MethodResiduals {
   std::vector<double> doppler_mps;
 };
 
+/// One method's PDR calibration over time (one entry per calibration block).
+struct PdrCalibrationSeries {
+  std::string method;
+  std::vector<double> tow_mid_s, stride_scale, stride_scale_sigma, heading_offset_deg, heading_offset_sigma_deg;
+};
+
 /// Everything read from a result directory.
 struct ReportData {
   std::string dir;
@@ -147,6 +156,7 @@ struct ReportData {
   std::vector<TruthSample> truth;   ///< sorted by time; empty without truth.csv
   std::vector<MethodResiduals> residuals;
   std::optional<std::string> run_json;
+  std::vector<PdrCalibrationSeries> pdr_calibration;  ///< in method_names() order
   /// Human-readable notes about omitted or odd parts (shown on the page).
   std::vector<std::string> notes;
 };
@@ -377,6 +387,77 @@ inline std::vector<TruthSample> read_truth(const std::string& path) {
   return truth;
 }
 
+/// Reads a PDR calibration file (methods/solution_io.hpp, write_pdr_calibration_csv).
+inline PdrCalibrationSeries read_pdr_calibration(const std::string& path, const std::string& method) {
+  auto csv = io::CsvReader::open(path);
+  const auto c_b = csv.column("tow_begin_s"), c_e = csv.column("tow_end_s");
+  const auto c_s = csv.column("stride_scale"), c_ss = csv.column("stride_scale_sigma");
+  const auto c_o = csv.column("heading_offset_deg"), c_os = csv.column("heading_offset_sigma_deg");
+  PdrCalibrationSeries r;
+  r.method = method;
+  while (csv.next()) {
+    r.tow_mid_s.push_back(0.5 * (csv.number(c_b) + csv.number(c_e)));
+    r.stride_scale.push_back(csv.number(c_s));
+    r.stride_scale_sigma.push_back(csv.number(c_ss));
+    r.heading_offset_deg.push_back(csv.number(c_o));
+    r.heading_offset_sigma_deg.push_back(csv.number(c_os));
+  }
+  return r;
+}
+
+/// A static SVG chart of y ± σ against time for each series (NaN σ: no band), 720 × 200.
+inline std::string calibration_svg(const std::vector<PdrCalibrationSeries>& all, bool scale, const std::string& id) {
+  double t0 = HUGE_VAL, t1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  auto y_of = [&](const PdrCalibrationSeries& c) -> const std::vector<double>& { return scale ? c.stride_scale : c.heading_offset_deg; };
+  auto s_of = [&](const PdrCalibrationSeries& c) -> const std::vector<double>& {
+    return scale ? c.stride_scale_sigma : c.heading_offset_sigma_deg;
+  };
+  for (const auto& c : all)
+    for (std::size_t i = 0; i < c.tow_mid_s.size(); ++i) {
+      const double y = y_of(c)[i], sg = std::isfinite(s_of(c)[i]) ? s_of(c)[i] : 0.0;
+      if (!std::isfinite(y) || !std::isfinite(c.tow_mid_s[i])) continue;
+      t0 = std::min(t0, c.tow_mid_s[i]), t1 = std::max(t1, c.tow_mid_s[i]);
+      y0 = std::min(y0, y - sg), y1 = std::max(y1, y + sg);
+    }
+  const double W = 720, H = 200, L = 60, R = 10, T = 10, B = 30;
+  std::string h = "<svg class=\"chart\" id=\"" + id + "\" viewBox=\"0 0 720 200\" xmlns=\"http://www.w3.org/2000/svg\">";
+  if (!(t1 >= t0) || !(y1 >= y0)) return h + "</svg>";
+  if (t1 - t0 < 1.0) t1 = t0 + 1.0;
+  if (y1 - y0 < (scale ? 0.02 : 2.0)) {
+    const double m = 0.5 * (y0 + y1), half = scale ? 0.01 : 1.0;
+    y0 = m - half, y1 = m + half;
+  }
+  auto X = [&](double t) { return L + (t - t0) / (t1 - t0) * (W - L - R); };
+  auto Y = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
+  auto num = [](double v, int d) { return cell(v, d); };
+  h += "<line x1=\"" + num(L, 0) + "\" y1=\"" + num(H - B, 0) + "\" x2=\"" + num(W - R, 0) + "\" y2=\"" + num(H - B, 0) +
+       "\" stroke=\"#888\"/><line x1=\"" + num(L, 0) + "\" y1=\"" + num(T, 0) + "\" x2=\"" + num(L, 0) + "\" y2=\"" +
+       num(H - B, 0) + "\" stroke=\"#888\"/>";
+  const int dy = scale ? 3 : 1;
+  h += "<text x=\"4\" y=\"" + num(T + 10, 0) + "\" font-size=\"11\">" + num(y1, dy) + "</text>";
+  h += "<text x=\"4\" y=\"" + num(H - B, 0) + "\" font-size=\"11\">" + num(y0, dy) + "</text>";
+  h += "<text x=\"" + num(L, 0) + "\" y=\"" + num(H - 8, 0) + "\" font-size=\"11\">GPS TOW " + num(t0, 0) + " s</text>";
+  h += "<text x=\"" + num(W - R - 90, 0) + "\" y=\"" + num(H - 8, 0) + "\" font-size=\"11\">" + num(t1, 0) + " s</text>";
+  for (const auto& c : all) {
+    const std::string col = method_colour(c.method);
+    std::string band_hi, band_lo, line;
+    for (std::size_t i = 0; i < c.tow_mid_s.size(); ++i) {
+      const double y = y_of(c)[i], sg = s_of(c)[i];
+      if (!std::isfinite(y)) continue;
+      line += num(X(c.tow_mid_s[i]), 1) + "," + num(Y(y), 1) + " ";
+      if (std::isfinite(sg)) {
+        band_hi += num(X(c.tow_mid_s[i]), 1) + "," + num(Y(y + sg), 1) + " ";
+        band_lo = num(X(c.tow_mid_s[i]), 1) + "," + num(Y(y - sg), 1) + " " + band_lo;
+      }
+    }
+    if (!band_hi.empty())
+      h += "<polygon points=\"" + band_hi + band_lo + "\" fill=\"" + col + "\" fill-opacity=\"0.15\" stroke=\"none\"/>";
+    h += "<polyline data-method=\"" + html_escape(c.method) + "\" points=\"" + line + "\" fill=\"none\" stroke=\"" + col +
+         "\" stroke-width=\"2\"/>";
+  }
+  return h + "</svg>";
+}
+
 /// Reads residuals; kinds other than the two known ones are counted into `other`.
 inline MethodResiduals read_residuals(const std::string& path, const std::string& method, std::size_t& other) {
   auto csv = io::CsvReader::open(path);
@@ -464,6 +545,11 @@ inline ReportData read_report_data(const std::string& dir, const ReportOptions& 
   if (other_kinds > 0)
     d.notes.push_back(std::to_string(other_kinds) +
                       " residual rows of a kind other than pseudorange_m / doppler_mps ignored");
+
+  for (const auto& m : method_names()) {
+    const std::string p = (fs::path(base) / "pdr_calibration" / (m + ".csv")).string();
+    if (detail::file_exists(p)) d.pdr_calibration.push_back(detail::read_pdr_calibration(p, m));
+  }
 
   const std::string run_path = (fs::path(base) / "run.json").string();
   if (detail::file_exists(run_path)) {
@@ -1099,6 +1185,19 @@ inline std::string render_html_report(const ReportData& d, const ReportOptions& 
   }
   h += "</section>\n";
 
+  if (!d.pdr_calibration.empty()) {
+    h += "<section id=\"pdr-calibration\"><h2>PDR calibration in the graph</h2>\n<h3>Stride scale</h3>\n";
+    h += detail::calibration_svg(d.pdr_calibration, true, "chart-stride-scale");
+    h += "\n<h3>Heading offset [deg]</h3>\n";
+    h += detail::calibration_svg(d.pdr_calibration, false, "chart-heading-offset");
+    h += "\n<div class=\"cap\">Per calibration block: the stride scale that multiplies every PDR step length and the "
+         "offset added to every PDR heading, estimated in the factor graph, with ±1σ bands from the marginals "
+         "(pdr_calibration/&lt;METHOD&gt;.csv):";
+    for (const auto& c : d.pdr_calibration)
+      h += " <span class=\"sw\" style=\"background:" + method_colour(c.method) + "\"></span> " + html_escape(c.method);
+    h += ".</div></section>\n";
+  }
+
   h += "<section><h2>Statistics of the horizontal error</h2>\n<table id=\"stats\">\n<thead><tr>"
        "<th>method</th><th>RMSE [m]</th><th>mean [m]</th><th>std [m]</th><th>max [m]</th>"
        "<th>availability</th><th>RMSE improvement over FGO [%]</th></tr></thead>\n<tbody>\n";
@@ -1145,7 +1244,7 @@ inline void write_html_report(const std::string& dir, const ReportOptions& optio
   const std::string path = (base / options.output_file).string();
   std::vector<io::NamedPath> read;
   for (const char* f : {"summary.csv", "truth.csv", "run.json"}) read.push_back({"of the report", (base / f).string()});
-  for (const char* sub : {"tracks", "residuals"}) {
+  for (const char* sub : {"tracks", "residuals", "pdr_calibration"}) {
     std::error_code ec;
     for (fs::directory_iterator it(base / sub, ec), end; !ec && it != end; it.increment(ec))
       read.push_back({"of the report", it->path().string()});
