@@ -499,7 +499,11 @@ TEST(DegenerateImuStream, ImuOnAnotherClockCoversNothingAndIsCounted) {
     const pdr::PdrResult pr = test::run_pdr(imu);
     const methods::MethodInput in = test::prepare_input(log.log.log, base_nav().ephemerides, spp, &pr.track, &imu.accel_mps2);
     EXPECT_EQ(in.pdr_uncovered, boot ? 60u : 0u);
-    for (Method m : {Method::FGO_PDR, Method::EKF_PDR}) expect_rows(in, test::run_method(m, in, cfg), m);
+    // accelerometer only: headings relative to the device, used by FGO-PDR through the estimated
+    // heading offset; EKF-PDR would take them as geographic and refuses
+    EXPECT_TRUE(in.pdr_device_heading);
+    expect_rows(in, test::run_method(Method::FGO_PDR, in, cfg), Method::FGO_PDR);
+    EXPECT_THROW(test::run_method(Method::EKF_PDR, in, cfg), Error);
   }
 }
 

@@ -140,6 +140,15 @@ imu_clock)
   run FGO-PDR "$out/gnss_only.txt" "$out/gps.csv" --imu "$out/imu_gps.csv" || fail "FGO-PDR with a GPS-time IMU: $(cat "$out/gps.csv.err")"
   check_rows "$out/gps.csv" 61
   ! grep -q "uncovered" "$out/gps.csv.err" || fail "GPS-time IMU reported uncovered: $(cat "$out/gps.csv.err")"
+  [ -s "$out/gps.csv.pdr_calibration.csv" ] || fail "no heading offset estimated for the accelerometer-only IMU"
+  # accelerometer only: the headings are relative to the device, never geographic without the offset
+  if run FGO-PDR "$out/gnss_only.txt" "$out/none.csv" --imu "$out/imu_gps.csv" --set pdr_calibration=none; then
+    fail "FGO-PDR took device-relative headings as geographic (pdr_calibration=none)"; fi
+  expect_msg "$out/none.csv.err" "the PDR headings are relative to the device (no magnetometer)"
+  expect_msg "$out/none.csv.err" "--set pdr_calibration=scale_heading"
+  if run EKF-PDR "$out/gnss_only.txt" "$out/ekf.csv" --imu "$out/imu_gps.csv"; then
+    fail "EKF-PDR took device-relative headings as geographic"; fi
+  expect_msg "$out/ekf.csv.err" "EKF-PDR would take them as geographic directions"
   if run FGO-PDR "$out/gnss_only.txt" "$out/boot.csv" --imu "$out/imu_boot.csv"; then fail "FGO-PDR accepted an IMU on another clock"; fi
   [ ! -e "$out/boot.csv" ] || fail "an output file was left for a failed run"
   expect_msg "$out/boot.csv.err" "leave 60 of the 60 GNSS epoch intervals"

@@ -2,3 +2,6 @@
 # EKF-PDR baseline (include/canyon/methods/ekf_pdr.hpp) on synthetic inputs; the streaming options;
 # the method configuration and its JSON file; the integrity checks and the .pos quality flag.
 canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp)
+# The PDR calibration in the graph on a simulated walk with a wrong stride length (the whole chain).
+canyon_add_test(pdr_calibration_sim_test pdr_calibration_sim_test.cpp)
+target_link_libraries(pdr_calibration_sim_test PRIVATE canyon_test_pipeline)

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -19,6 +20,8 @@
 #include "canyon/factors/pseudorange_factor.hpp"
 #include "canyon/gnss/frames.hpp"
 #include "canyon/methods/ekf_pdr.hpp"
+#include "canyon/methods/fgo.hpp"
+#include "canyon/methods/streaming.hpp"
 
 namespace {
 
@@ -538,3 +541,86 @@ TEST(EkfPdr, EmptyAndMismatchedInputs) {
 }
 
 }  // namespace
+
+// --- FGO-PDR with the PDR calibration in the graph, on the same synthetic input ---------------------
+
+namespace {
+/// The input's PDR displacements made 1/`scale` as long and rotated by −`offset_rad` about Up, as a
+/// pipeline with a wrong stride length and device-relative headings would give them.
+void miscalibrate(Synthetic& s, double scale, double offset_rad) {
+  s.input.pdr_device_heading = true;
+  for (std::size_t k = 1; k < s.input.pdr.size(); ++k) {
+    canyon::methods::PdrDisplacement& d = s.input.pdr[k];
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.truth[k].p);
+    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    d.delta_enu_m = canyon::heading_rotation(-offset_rad) * (R * d.delta_ecef_m) / scale;
+    d.enu_to_ecef = R.transpose();
+    d.delta_ecef_m = R.transpose() * d.delta_enu_m;
+    d.covariance_enu_m2 = R * d.covariance_m2 * R.transpose();
+  }
+}
+}  // namespace
+
+TEST(FgoPdrCalibration, RecoversStrideScaleAndHeadingOffset) {
+  using canyon::methods::Method;
+  Scenario sc;
+  sc.outage_begin = 150, sc.outage_end = 170;  // 20 s carried by the calibrated PDR alone
+  const Synthetic clean = make(sc);
+  Synthetic s = make(sc);
+  miscalibrate(s, 1.25, 0.7);  // steps 20 % short, headings 40° off
+  MethodConfig none;
+  none.set("pdr_calibration", "none");
+  const MethodResult ref = canyon::methods::run_fgo(clean.input, Method::FGO_PDR_CV_SMM, none);
+  const MethodResult r = canyon::methods::run_fgo(s.input, Method::FGO_PDR_CV_SMM, MethodConfig{});
+  ASSERT_EQ(r.pdr_calibration.size(), 10u);  // 300 s in blocks of 30 s
+  for (const auto& c : r.pdr_calibration) {
+    std::printf("block at %.0f s: scale %.4f ± %.4f, offset %.2f ± %.2f deg\n", c.t_begin - clean.input.epochs[0].time,
+                c.stride_scale, c.stride_scale_sigma, c.heading_offset_rad * 180 / kPi, c.heading_offset_sigma_rad * 180 / kPi);
+    // Within 4 σ of the marginals, and at most 5 % and 6°: the PDR noise alone (0.32 m per axis and
+    // epoch against 1.3 m steps, 14° per epoch) averages to 2.6° over a 30 s block, and it lengthens
+    // the displacements (E|d + n|² = |d|² + 2σ², +2.9 % for 1.3 m): the scale comes out near 1.215.
+    EXPECT_LT(std::fabs(c.stride_scale - 1.25), std::min(0.05 * 1.25, 4 * c.stride_scale_sigma));
+    EXPECT_LT(std::fabs(c.heading_offset_rad - 0.7), std::min(6.0 * kPi / 180, 4 * c.heading_offset_sigma_rad));
+    EXPECT_LT(c.stride_scale_sigma, 0.05);
+  }
+  const double rms_ref = rms_horizontal(clean, ref, 0, sc.epochs), rms_cal = rms_horizontal(s, r, 0, sc.epochs);
+  const double out_ref = rms_horizontal(clean, ref, 150, 170), out_cal = rms_horizontal(s, r, 150, 170);
+  std::printf("FGO-PDR-CV-SMM: right PDR, fixed factor %.2f m (outage %.2f m); miscalibrated PDR, calibrated %.2f m "
+              "(outage %.2f m); block 0 scale %.4f offset %.2f deg\n",
+              rms_ref, out_ref, rms_cal, out_cal, r.pdr_calibration[0].stride_scale,
+              r.pdr_calibration[0].heading_offset_rad * 180 / kPi);
+  // The calibrated graph with a wrong PDR comes within 0.5 m of the fixed one with the right PDR.
+  EXPECT_LT(rms_cal, rms_ref + 0.5);
+  EXPECT_LT(out_cal, out_ref + 1.0);
+  // Streaming (incremental smoother): the same calibration, causally.
+  const canyon::methods::StreamingResult st =
+      canyon::methods::run_streaming(s.input, Method::FGO_PDR_CV_SMM, MethodConfig{}, canyon::methods::StreamingOptions{});
+  ASSERT_FALSE(st.smoothed.pdr_calibration.empty());
+  for (const auto& c : st.smoothed.pdr_calibration) {
+    EXPECT_LT(std::fabs(c.stride_scale - 1.25), std::min(0.05 * 1.25, 4 * c.stride_scale_sigma));
+    EXPECT_LT(std::fabs(c.heading_offset_rad - 0.7), std::min(6.0 * kPi / 180, 4 * c.heading_offset_sigma_rad));
+  }
+  EXPECT_LT(rms_horizontal(s, st.smoothed, 0, sc.epochs), rms_ref + 0.5);
+}
+
+TEST(FgoPdrCalibration, DeviceHeadingsRefusedWithoutTheOffset) {
+  using canyon::methods::Method;
+  Synthetic s = make(Scenario{});
+  miscalibrate(s, 1.0, 0.0);
+  for (const char* mode : {"none", "scale"}) {
+    MethodConfig c;
+    c.set("pdr_calibration", mode);
+    EXPECT_THROW(canyon::methods::run_fgo(s.input, Method::FGO_PDR, c), canyon::Error) << mode;
+    EXPECT_THROW(canyon::methods::run_streaming(s.input, Method::FGO_PDR, c, canyon::methods::StreamingOptions{}),
+                 canyon::Error)
+        << mode;
+  }
+  EXPECT_THROW(canyon::methods::run_ekf_pdr(s.input, MethodConfig{}), canyon::Error);
+  // Methods without PDR are unaffected.
+  MethodConfig none;
+  none.set("pdr_calibration", "none");
+  EXPECT_NO_THROW(canyon::methods::run_fgo(s.input, Method::FGO_CV_SMM, none));
+  // Geographic headings with the calibration off: the paper's factor, no calibration output.
+  s.input.pdr_device_heading = false;
+  EXPECT_TRUE(canyon::methods::run_fgo(s.input, Method::FGO_PDR, none).pdr_calibration.empty());
+}

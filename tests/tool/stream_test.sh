@@ -92,20 +92,31 @@ dense_urban_fixed_lag)
   le "$worst" 0.01 || fail "long-window fixed-lag differs from incremental by $worst m"
   # A window of 200 s (of the 300): at the end its estimates match the whole-graph optimum (the
   # incremental smoother, which equals batch LM of the same graph to 0.6 mm: dense_urban_incremental)
-  # within 1 cm. Huber, whose optimum is unique. Shorter windows do not (100 s: 1.5 cm, 150 s: 2.8 cm
-  # at the window's old edge): the epochs that left them still move by up to 1.7 m / 1.1 m in the
-  # whole-graph solution, and their factors were frozen into the prior where they were then.
-  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother fixed-lag --lag 200 \
-    --set kernel=huber:1.345 --out "$out/lag200.csv" > /dev/null 2>&1 || fail "fixed-lag 200 s exited non-zero"
-  "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --set kernel=huber:1.345 \
-    --out "$out/inc_huber.csv" > /dev/null 2>&1 || fail "incremental (Huber) exited non-zero"
-  rows=$(wc -l < "$out/inc_huber.csv")
-  [ "$rows" -eq 302 ] || fail "expected 301 epochs and a header, got $rows lines"
-  worst=$(paste -d, "$out/lag200.csv" "$out/inc_huber.csv" | awk -F, -v n="$rows" \
-    'NR > n - 200 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); c++; if (d > m) m = d }
-     END { if (c < 190) m = 99; printf "%.4f\n", m }')
-  echo "fixed-lag (200 s) vs the whole-graph optimum over the window: max position difference $worst m"
-  le "$worst" 0.01 || fail "fixed-lag 200 s window differs from the whole-graph optimum by $worst m"
+  # within 1 cm. Huber, whose optimum is unique; the paper's fixed PDR factor (pdr_calibration=none),
+  # the graph whose only non-linearity is the range. Shorter windows do not (100 s: 1.5 cm, 150 s:
+  # 2.8 cm at the window's old edge): the epochs that left them still move by up to 1.7 m / 1.1 m in
+  # the whole-graph solution, and their factors were frozen into the prior where they were then.
+  # lag200 SETTINGS... LIMIT: the window's largest difference to the whole-graph optimum
+  lag200() {
+    local tag=$1 limit=$2; shift 2
+    "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --smoother fixed-lag --lag 200 \
+      --set kernel=huber:1.345 "$@" --out "$out/lag200$tag.csv" > /dev/null 2>&1 || fail "fixed-lag 200 s exited non-zero"
+    "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --set kernel=huber:1.345 \
+      "$@" --out "$out/inc_huber$tag.csv" > /dev/null 2>&1 || fail "incremental (Huber) exited non-zero"
+    rows=$(wc -l < "$out/inc_huber$tag.csv")
+    [ "$rows" -eq 302 ] || fail "expected 301 epochs and a header, got $rows lines"
+    worst=$(paste -d, "$out/lag200$tag.csv" "$out/inc_huber$tag.csv" | awk -F, -v n="$rows" \
+      'NR > n - 200 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); c++; if (d > m) m = d }
+       END { if (c < 190) m = 99; printf "%.4f\n", m }')
+    echo "fixed-lag (200 s) vs the whole-graph optimum over the window ($*): max position difference $worst m"
+    le "$worst" "$limit" || fail "fixed-lag 200 s window ($*) differs from the whole-graph optimum by $worst m"
+  }
+  lag200 _none 0.01 --set pdr_calibration=none
+  # With the PDR calibration the heading offset's rotation is a second non-linearity with a long lever:
+  # an epoch that left froze it at the offset estimated then, and the error of that linearisation is
+  # |D| Δψ² / 2 for the displacement D its calibration block spans across the window (~100 m) and the
+  # change of the offset since (~0.05 rad, 1-2 σ of a block): ~0.1-0.3 m.
+  lag200 _cal 0.3
   ;;
 pixel5_incremental)
   [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: $pixel5"

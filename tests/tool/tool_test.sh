@@ -62,6 +62,43 @@ run_outputs)
   "$canyon" run --method FGO-CV --log "$log" --nav "$nav" --config "$out/cfg.json" --set smm_sigma_mps2=0.2 \
     --out "$out/c.csv" || fail "config file and --set"
   ;;
+pdr_calibration)
+  log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
+  hdr="gps_week,tow_begin_s,tow_end_s,epochs,stride_scale,stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg"
+  # run: the calibration beside the track (default pdr_calibration=scale_heading), none: no file
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/t.csv" || fail "run"
+  [ "$(head -1 "$out/t.csv.pdr_calibration.csv")" = "$hdr" ] || fail "calibration header: $(head -1 "$out/t.csv.pdr_calibration.csv")"
+  # 300 s in 30 s blocks; the simulated steps use the pipeline's own K and the magnetometer's heading:
+  # the scale stays within 10 % of 1 and the offset within 10 degrees of 0
+  [ $(($(wc -l < "$out/t.csv.pdr_calibration.csv") - 1)) -eq 10 ] || fail "not one row per 30 s block"
+  awk -F, 'NR>1 && ($5 < 0.9 || $5 > 1.1 || $7 < -10 || $7 > 10 || $6 == "" || $8 == "") {bad=1} END{exit bad}' \
+    "$out/t.csv.pdr_calibration.csv" || fail "calibration far from neutral: $(cat "$out/t.csv.pdr_calibration.csv")"
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/n.csv" --set pdr_calibration=none || fail "run none"
+  [ ! -e "$out/n.csv.pdr_calibration.csv" ] || fail "a calibration file without calibration"
+  # compare: one file per FGO-PDR method in pdr_calibration/, drawn in the report
+  "$canyon" compare --log "$log" --nav "$nav" --truth "$data/sim/dense-urban/truth.csv" --out "$out/cmp" \
+    --methods FGO,FGO-PDR,FGO-PDR-CV-SMM || fail "compare"
+  for m in FGO-PDR FGO-PDR-CV-SMM; do [ -s "$out/cmp/pdr_calibration/$m.csv" ] || fail "no pdr_calibration/$m.csv"; done
+  [ ! -e "$out/cmp/pdr_calibration/FGO.csv" ] || fail "a calibration file for FGO"
+  grep -q 'id="pdr-calibration"' "$out/cmp/report.html" || fail "no calibration panel in the report"
+  # Without a magnetometer the headings are relative to the device: only the heading offset may use them
+  grep -v "^UncalMag" "$log" > "$out/nomag.txt"
+  if "$canyon" run --method FGO-PDR --log "$out/nomag.txt" --nav "$nav" --out "$out/d.csv" --set pdr_calibration=none \
+    2> "$out/d.err"; then fail "device-relative headings accepted with pdr_calibration=none"; fi
+  grep -q "relative to the device.*pdr_calibration=scale_heading" "$out/d.err" || fail "message: $(cat "$out/d.err")"
+  [ ! -e "$out/d.csv" ] || fail "an output file was left for a refused run"
+  if "$canyon" run --method EKF-PDR --log "$out/nomag.txt" --nav "$nav" --out "$out/e.csv" 2> "$out/e.err"; then
+    fail "EKF-PDR took device-relative headings as geographic"; fi
+  grep -q "relative to the device" "$out/e.err" || fail "EKF-PDR message: $(cat "$out/e.err")"
+  "$canyon" run --method FGO-PDR-CV-SMM --log "$out/nomag.txt" --nav "$nav" --out "$out/c.csv" \
+    --truth "$data/sim/dense-urban/truth.csv" > "$out/c.txt" || fail "calibrated run without magnetometer"
+  cat "$out/c.txt" "$out/c.csv.pdr_calibration.csv"
+  "$canyon" compare --log "$out/nomag.txt" --nav "$nav" --truth "$data/sim/dense-urban/truth.csv" --out "$out/cmpd" \
+    > "$out/cmpd.txt" || fail "compare without magnetometer"
+  grep -q "^EKF-PDR *not run: .*relative to the device" "$out/cmpd.txt" || fail "compare: $(cat "$out/cmpd.txt")"
+  grep -q "^PDR *not run: .*relative to the device" "$out/cmpd.txt" || fail "compare: $(cat "$out/cmpd.txt")"
+  cat "$out/cmpd.txt"
+  ;;
 bad_input)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
   expect_error() {  # expect_error PATTERN OUTFILE ARGS...

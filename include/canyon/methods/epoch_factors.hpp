@@ -130,13 +130,14 @@ inline void add_pdr_factor(FactorGraph& g, std::uint64_t t, const PdrDisplacemen
 
 // ---- PDR calibration in the graph (factors/pdr_calibration_factor.hpp) ----
 //
-// One StrideScale and one HeadingOffset per block of pdr_calibration_block_s seconds (block b holds
+// One StrideScale and one HeadingOffset per block of pdr_calibration_block_s seconds (a block holds
 // the PDR factors of the epochs whose time since the first epoch falls in [b·B, (b+1)·B)): the
 // calibration drifts over minutes (grip, gyroscope bias, pace), not from one epoch to the next, so
 // a variable per epoch would add two unknowns per epoch that the data cannot tell apart, and a
 // block keeps the graph sparse (two variables and two random-walk factors per block). Consecutive
-// blocks that exist are tied by random walks, σ = σ_walk · √(Δt between the blocks' starts); the
-// first block has the priors: stride scale 1 ± pdr_scale_prior_sigma, heading offset from
+// blocks (PdrCalibrationBlocks: not across a gap longer than max_gap_s) are tied by random walks, σ = σ_walk · √(Δt between the blocks' starts), the
+// heading's σ_walk larger for device-relative headings (gyroscope drift) than geographic ones; the
+// first block (and the first after a gap) has the priors: stride scale 1 ± pdr_scale_prior_sigma, heading offset from
 // heading_offset_prior. A quantity the mode does not estimate is held at its neutral value (scale
 // 1, offset 0) by a prior of σ kFixedCalibrationSigma in every block.
 
@@ -211,6 +212,7 @@ struct HeadingOffsetPrior {
   double mean_rad = 0.0;
   double sigma_rad = M_PI;
   int samples = 0;         ///< epochs of the circular mean (0: not from GNSS)
+  bool device = true;      ///< headings relative to the device (else geographic)
   double resultant = NAN;  ///< their mean resultant length
 };
 
@@ -271,6 +273,7 @@ inline HeadingOffsetPrior heading_offset_prior(const MethodInput& in, const Meth
   if (!in.pdr_device_heading) {
     HeadingOffsetPrior p;
     p.sigma_rad = cfg.pdr_heading_prior_sigma_rad;
+    p.device = false;
     return p;
   }
   HeadingOffsetAccumulator acc;
@@ -278,11 +281,57 @@ inline HeadingOffsetPrior heading_offset_prior(const MethodInput& in, const Meth
   return acc.prior();
 }
 
-/// The calibration block of epoch t (see above).
-inline std::uint64_t pdr_calibration_block(const MethodInput& in, std::size_t t, double block_s) {
-  const double since = in.epochs[t].time - in.epochs.front().time;
-  return static_cast<std::uint64_t>(std::max(0.0, std::floor(since / block_s)));
-}
+/// The calibration blocks a builder has created, in time order; block i has the keys
+/// stride_scale_key(i) and heading_offset_key(i) and covers the time block `time_block[i]` (epochs
+/// whose time since the first epoch is in [B·time_block, B·(time_block + 1))). A block continues the
+/// random walk of the one before unless more than max_gap_s separate the last epoch of that one
+/// from the first of this one: like every motion factor, the calibration does not bridge a gap, and
+/// the part after it restarts from the priors.
+struct PdrCalibrationBlocks {
+  std::vector<std::uint64_t> time_block;
+  std::vector<int> epochs;          ///< PDR factors using the block
+  std::vector<double> last_use_s;   ///< time of its last epoch, since the first epoch
+  /// What use() did for one epoch.
+  struct Use {
+    std::uint64_t id = 0;  ///< key id of the block
+    bool created = false;  ///< a new block
+    bool tied = false;     ///< ... continuing the previous block's random walk
+    double dt_s = 0.0;     ///< ... whose start is this long after the previous block's
+  };
+  /// The block of epoch t (a new one when its time block differs from the last block's, or after a gap).
+  Use use(const MethodInput& in, std::size_t t, double block_s, double max_gap_s) {
+    const double since = in.epochs[t].time - in.epochs.front().time;
+    const auto b = static_cast<std::uint64_t>(std::max(0.0, std::floor(since / block_s)));
+    Use u;
+    const bool gap = !time_block.empty() && since - last_use_s.back() > max_gap_s;
+    if (time_block.empty() || time_block.back() != b || gap) {
+      u.created = true;
+      u.tied = !time_block.empty() && !gap;
+      if (u.tied) u.dt_s = static_cast<double>(b - time_block.back()) * block_s;
+      time_block.push_back(b);
+      epochs.push_back(0);
+      last_use_s.push_back(since);
+    }
+    u.id = time_block.size() - 1;
+    ++epochs.back();
+    last_use_s.back() = since;
+    return u;
+  }
+  /// A state to go back to (truncate) when an update that added blocks fails.
+  struct Mark {
+    std::size_t n = 0;
+    int epochs = 0;
+    double last_use_s = 0.0;
+  };
+  Mark mark() const { return time_block.empty() ? Mark{} : Mark{time_block.size(), epochs.back(), last_use_s.back()}; }
+  void truncate(const Mark& m) {
+    time_block.resize(m.n);
+    epochs.resize(m.n);
+    last_use_s.resize(m.n);
+    if (m.n) epochs.back() = m.epochs, last_use_s.back() = m.last_use_s;
+  }
+  std::size_t size() const { return time_block.size(); }
+};
 
 /// The calibrated PDR factor (eq. (13) with s · R_U(ψ), factors/pdr_calibration_factor.hpp) from
 /// Position(t − 1) to Position(t) on the calibration block `block`; its noise is that of
@@ -314,9 +363,10 @@ inline int add_pdr_calibration_block(FactorGraph& g, std::uint64_t block, const 
   else
     g.add(PriorFactor<StrideScale>(stride_scale_key(block), S(1.0),
                                    NoiseModel<1>::isotropic(mode.scale ? cfg.pdr_scale_prior_sigma : kFixedCalibrationSigma))), ++n;
+  const double walk = heading.device ? cfg.pdr_device_heading_walk_sigma_rad_per_sqrt_s : cfg.pdr_heading_walk_sigma_rad_per_sqrt_s;
   if (mode.heading && prev)
     g.add(BetweenFactor<HeadingOffset>(heading_offset_key(*prev), heading_offset_key(block), S(0.0),
-                                       NoiseModel<1>::isotropic(cfg.pdr_heading_walk_sigma_rad_per_sqrt_s * std::sqrt(dt_s)))), ++n;
+                                       NoiseModel<1>::isotropic(walk * std::sqrt(dt_s)))), ++n;
   else
     g.add(PriorFactor<HeadingOffset>(heading_offset_key(block), S(mode.heading ? heading.mean_rad : 0.0),
                                      NoiseModel<1>::isotropic(mode.heading ? heading.sigma_rad : kFixedCalibrationSigma))), ++n;

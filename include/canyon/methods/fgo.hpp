@@ -7,7 +7,8 @@
 /// Graph per epoch t: Position, Velocity, ClockDrift, one ClockBias per constellation seen;
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
 /// measurements that pass the masks; between epochs the receiver clock model (bias integrates the
-/// drift, drift a random walk) in every method, and per method the PDR (eq. (13)), CV (eq. (15))
+/// drift, drift a random walk) in every method, and per method the PDR (eq. (13); by default with
+/// the stride scale and heading offset estimated per block of epochs, epoch_factors.hpp), CV (eq. (15))
 /// and SMM (eq. (18)) factors (the factors themselves, their σ and the measurement selection are
 /// those of epoch_factors.hpp, shared with the streaming builder, streaming.hpp). Plain FGO links
 /// consecutive epochs only through the clock, so an epoch without enough satellites of its own has
@@ -44,25 +45,24 @@ namespace canyon::methods {
 
 /// The calibration blocks' estimates (MethodResult::pdr_calibration) from `values`, with σ from
 /// `marg` (nullptr: NaN); a quantity the mode holds fixed gets NaN σ.
-inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInput& in, const MethodConfig& cfg,
+inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInput& in, double block_s,
                                                                  const PdrCalibrationMode& cal,
-                                                                 const std::vector<std::uint64_t>& blocks,
-                                                                 const std::vector<int>& epochs, const Values& values,
+                                                                 const PdrCalibrationBlocks& blocks, const Values& values,
                                                                  const Marginals* marg) {
   std::vector<PdrCalibrationSample> out;
   if (in.epochs.empty()) return out;
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
+  for (std::uint64_t i = 0; i < blocks.size(); ++i) {
     PdrCalibrationSample c;
-    const double b0 = static_cast<double>(blocks[i]) * cfg.pdr_calibration_block_s;
+    const double b0 = static_cast<double>(blocks.time_block[i]) * block_s;
     c.t_begin = in.epochs.front().time + b0;
-    c.t_end = in.epochs.front().time + (b0 + cfg.pdr_calibration_block_s);
-    c.epochs = epochs[i];
-    c.stride_scale = values.get(stride_scale_key(blocks[i]))[0];
-    c.heading_offset_rad = wrap_angle_rad(values.get(heading_offset_key(blocks[i]))[0]);
-    if (marg) {
-      if (cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(blocks[i]))(0, 0)));
-      if (cal.heading)
-        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(blocks[i]))(0, 0)));
+    c.t_end = in.epochs.front().time + (b0 + block_s);
+    c.epochs = blocks.epochs[i];
+    if (values.exists(stride_scale_key(i))) {
+      c.stride_scale = values.get(stride_scale_key(i))[0];
+      c.heading_offset_rad = wrap_angle_rad(values.get(heading_offset_key(i))[0]);
+      if (marg && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(i))(0, 0)));
+      if (marg && cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(i))(0, 0)));
     }
     out.push_back(c);
   }
@@ -205,8 +205,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     std::vector<int> gnss_count(n, 0);
     std::vector<std::uint8_t> drift_touched(n, 0);
     std::vector<int> pos_factors(n, 0), vel_factors(n, 0);  // factors on Position(t) / Velocity(t)
-    std::vector<std::uint64_t> cal_blocks;                    // calibration blocks in use, increasing
-    std::vector<int> cal_epochs;                              // ... and their PDR factors
+    PdrCalibrationBlocks cal_blocks;                          // calibration blocks in use
+    std::vector<PdrCalibrationBlocks::Use> cal_new;           // ... as they were created
     for (std::size_t t = 0; t < n; ++t) {
       if (!has_pos[t]) continue;
       const GnssFactorCounts c =
@@ -225,10 +225,9 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       }
       if (mf.pdr && in.pdr[t].valid) {
         if (cal.any()) {
-          const std::uint64_t b = pdr_calibration_block(in, t, cfg.pdr_calibration_block_s);
-          if (cal_blocks.empty() || cal_blocks.back() != b) cal_blocks.push_back(b), cal_epochs.push_back(0);
-          ++cal_epochs.back();
-          add_calibrated_pdr_factor(graph, t, b, in.pdr[t], p0[t - 1], offset0, cfg);
+          const PdrCalibrationBlocks::Use u = cal_blocks.use(in, t, cfg.pdr_calibration_block_s, cfg.max_gap_s);
+          if (u.created) cal_new.push_back(u);
+          add_calibrated_pdr_factor(graph, t, u.id, in.pdr[t], p0[t - 1], offset0, cfg);
         } else {
           add_pdr_factor(graph, t, in.pdr[t], cfg);
         }
@@ -245,12 +244,11 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         ++vel_factors[t - 1], ++vel_factors[t];
       }
     }
-    for (std::size_t i = 0; i < cal_blocks.size(); ++i) {
-      values.insert(stride_scale_key(cal_blocks[i]), Eigen::Matrix<double, 1, 1>(1.0));
-      values.insert(heading_offset_key(cal_blocks[i]), Eigen::Matrix<double, 1, 1>(offset0));
-      add_pdr_calibration_block(graph, cal_blocks[i], i > 0 ? &cal_blocks[i - 1] : nullptr,
-                                i > 0 ? static_cast<double>(cal_blocks[i] - cal_blocks[i - 1]) * cfg.pdr_calibration_block_s : 0.0,
-                                cal, heading_prior, cfg);
+    for (const PdrCalibrationBlocks::Use& u : cal_new) {
+      values.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(1.0));
+      values.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(offset0));
+      const std::uint64_t prev = u.id - 1;
+      add_pdr_calibration_block(graph, u.id, u.tied ? &prev : nullptr, u.dt_s, cal, heading_prior, cfg);
     }
     // A position or velocity in no factor (e.g. its velocity dropped above, no GNSS, no PDR): drop it.
     bool dropped = false;
@@ -332,7 +330,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
       }
     }
-    res.pdr_calibration = pdr_calibration_samples(in, cfg, cal, cal_blocks, cal_epochs, values, marg.get());
+    res.pdr_calibration = pdr_calibration_samples(in, cfg.pdr_calibration_block_s, cal, cal_blocks, values, marg.get());
     check_integrity(res, in, cfg, IntegrityMeasurements::Selected);
     // Residuals of the GNSS factors at the solution (Fig. 14).
     if (const auto* pr = graph.factors<PseudorangeFactor>())

@@ -41,7 +41,11 @@ struct MethodConfig {
   double pdr_calibration_block_s = 30.0;  ///< one stride scale / heading offset per block of this length, s
   double pdr_scale_prior_sigma = 0.3;     ///< prior of the stride scale: 1 ± this
   double pdr_scale_walk_sigma_per_sqrt_s = 0.002;  ///< random walk of the stride scale, per √s
-  double pdr_heading_walk_sigma_rad_per_sqrt_s = 0.01;  ///< random walk of the heading offset, rad per √s
+  /// Random walk of the heading offset, rad per √s, of geographic (magnetometer) headings: the
+  /// device-to-walking offset and slow magnetic disturbance (0.6° per 30 s block).
+  double pdr_heading_walk_sigma_rad_per_sqrt_s = 0.002;
+  /// ... of headings relative to the device (gyroscope-integrated yaw drifts: 3° per 30 s block).
+  double pdr_device_heading_walk_sigma_rad_per_sqrt_s = 0.01;
   double pdr_heading_prior_sigma_rad = 0.35;  ///< prior 0 ± this on the offset of geographic (magnetometer) headings
   double pdr_heading_init_window_s = 120.0;   ///< GNSS course vs PDR heading over this long from the first motion
   double pdr_heading_init_min_speed_mps = 0.5;  ///< an epoch counts as moving above this GNSS speed
@@ -216,6 +220,8 @@ struct MethodConfig {
     add(t, "pdr_scale_prior_sigma", &MethodConfig::pdr_scale_prior_sigma, positive());
     add(t, "pdr_scale_walk_sigma_per_sqrt_s", &MethodConfig::pdr_scale_walk_sigma_per_sqrt_s, positive());
     add(t, "pdr_heading_walk_sigma_rad_per_sqrt_s", &MethodConfig::pdr_heading_walk_sigma_rad_per_sqrt_s, positive());
+    add(t, "pdr_device_heading_walk_sigma_rad_per_sqrt_s", &MethodConfig::pdr_device_heading_walk_sigma_rad_per_sqrt_s,
+        positive());
     add(t, "pdr_heading_prior_sigma_rad", &MethodConfig::pdr_heading_prior_sigma_rad, positive());
     add(t, "pdr_heading_init_window_s", &MethodConfig::pdr_heading_init_window_s, positive());
     add(t, "pdr_heading_init_min_speed_mps", &MethodConfig::pdr_heading_init_min_speed_mps, non_negative());

@@ -20,6 +20,10 @@
 ///  - Velocity exists with ≥ 4 range rates, or where CV/SMM links it to the previous epoch; with CV
 ///    and without SMM a link where either epoch has < 4 range rates gets the SMM tie (eq. (18)) as
 ///    in fgo.hpp.
+///  - PDR calibration (epoch_factors.hpp): a block's StrideScale and HeadingOffset enter with the
+///    first epoch that uses them, tied to the previous block by the random walks; the heading offset
+///    of device-relative headings starts from a prior computed from the epochs seen so far. The
+///    fixed-lag smoother estimates it only with a window of two blocks or more (60 s by default).
 /// The measurement selection and the factors, with their weights and kernels (eqs. (3)-(7), (13),
 /// (15), (18)), are epoch_factors.hpp's, the same calls as the batch builder makes.
 ///
@@ -113,17 +117,24 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const RobustKernel kernel = cfg.robust_kernel();
   // PDR calibration (epoch_factors.hpp), made causal: the heading offset's prior of device-relative
   // headings comes from the epochs seen so far, and their calibrated PDR factors start once it is
-  // known (HeadingOffsetAccumulator: 5 consistent moving epochs, or the end of its window); the
-  // fixed-lag smoother's blocks are at most half its window long, so a block is still in the window
-  // when the next one is tied to it.
+  // known (HeadingOffsetAccumulator: 5 consistent moving epochs, or the end of its window). The
+  // fixed-lag smoother estimates it only with a window of at least two blocks (a block is still in
+  // the window when the next is tied to it); with a shorter one it has the paper's fixed factor, and
+  // refuses device-relative headings.
   if (mf.pdr) require_geographic_pdr(method, in, cfg);
-  const PdrCalibrationMode cal = mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
-  const double block_s = fl ? std::min(cfg.pdr_calibration_block_s, 0.5 * opt.lag_s) : cfg.pdr_calibration_block_s;
+  const bool cal_window = !fl || opt.lag_s >= 2.0 * cfg.pdr_calibration_block_s;
+  if (mf.pdr && !cal_window && in.has_imu() && in.pdr_device_heading)
+    throw Error("canyon: " + std::string(method_name(method)) + ": the PDR headings are relative to the device and need the "
+                "heading offset, which the fixed-lag smoother estimates only with a window of at least two calibration "
+                "blocks (--lag >= " + MethodConfig::format_double(2.0 * cfg.pdr_calibration_block_s) +
+                " s with pdr_calibration_block_s = " + MethodConfig::format_double(cfg.pdr_calibration_block_s) +
+                "; the window is " + MethodConfig::format_double(opt.lag_s) + " s)");
+  const PdrCalibrationMode cal = mf.pdr && cal_window ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  const double block_s = cfg.pdr_calibration_block_s;
   HeadingOffsetAccumulator heading_acc;
   HeadingOffsetPrior heading_prior = heading_offset_prior(MethodInput{}, cfg);  // geographic headings
   bool cal_started = cal.any() && !(cal.heading && in.pdr_device_heading);
-  std::vector<std::uint64_t> cal_blocks;  // blocks created, increasing
-  std::vector<int> cal_epochs;
+  PdrCalibrationBlocks cal_blocks;                         // blocks created
   std::map<std::uint64_t, PdrCalibrationSample> cal_left;  // fixed-lag: blocks as they left the window
   IntegrityChecker filtered_check(cfg, IntegrityMeasurements::Selected);  // each filtered row as it comes out
   const bool link_pos = mf.pdr || mf.cv;
@@ -249,22 +260,19 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     }
     if (l.prev_ok) {
       if (l.pdr && cal.any()) {
-        const std::uint64_t b = pdr_calibration_block(in, t, block_s);
-        if (cal_blocks.empty() || cal_blocks.back() != b) {
+        const PdrCalibrationBlocks::Use u = cal_blocks.use(in, t, block_s, cfg.max_gap_s);
+        if (u.created) {
           // a new block starts from the last one's estimate, tied to it when it is still there
-          const bool tie = !cal_blocks.empty() && have_prev(nv, stride_scale_key(cal_blocks.back()));
-          const double s0 = tie ? prev_value(nv, stride_scale_key(cal_blocks.back()))[0] : 1.0;
-          const double o0 = tie ? prev_value(nv, heading_offset_key(cal_blocks.back()))[0] : heading_prior.mean_rad;
-          nv.insert(stride_scale_key(b), Eigen::Matrix<double, 1, 1>(s0));
-          nv.insert(heading_offset_key(b), Eigen::Matrix<double, 1, 1>(o0));
-          add_pdr_calibration_block(nf, b, tie ? &cal_blocks.back() : nullptr,
-                                    tie ? static_cast<double>(b - cal_blocks.back()) * block_s : 0.0, cal, heading_prior, cfg);
-          cal_blocks.push_back(b);
-          cal_epochs.push_back(0);
+          const std::uint64_t prev = u.id - 1;
+          const bool tie = u.tied && have_prev(nv, stride_scale_key(prev));
+          const double s0 = tie ? prev_value(nv, stride_scale_key(prev))[0] : 1.0;
+          const double o0 = tie ? prev_value(nv, heading_offset_key(prev))[0] : heading_prior.mean_rad;
+          nv.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(s0));
+          nv.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(o0));
+          add_pdr_calibration_block(nf, u.id, tie ? &prev : nullptr, u.dt_s, cal, heading_prior, cfg);
         }
-        ++cal_epochs.back();
-        const double o = prev_value(nv, heading_offset_key(b))[0];
-        add_calibrated_pdr_factor(nf, t, b, in.pdr[t], pp, o, cfg);
+        const double o = prev_value(nv, heading_offset_key(u.id))[0];
+        add_calibrated_pdr_factor(nf, t, u.id, in.pdr[t], pp, o, cfg);
       } else if (l.pdr) {
         add_pdr_factor(nf, t, in.pdr[t], cfg);
       }
@@ -333,8 +341,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     Values nv;
     FactorGraph nf;
     const std::size_t first = held_from != kNone ? held_from : t;
-    const std::size_t cal_n = cal_blocks.size();  // to undo this update's calibration blocks
-    const int cal_last = cal_epochs.empty() ? 0 : cal_epochs.back();
+    const PdrCalibrationBlocks::Mark cal_mark = cal_blocks.mark();  // to undo this update's blocks
     for (std::size_t j = first; j <= t; ++j) build_epoch(j, nv, nf, held_from != kNone ? &ep : nullptr);
     held_from = kNone;
 
@@ -354,9 +361,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
       out.status = SolutionStatus::NoSolution;
       out.detail = std::string("not determined by the graph: ") + e.what();
-      cal_blocks.resize(cal_n);
-      cal_epochs.resize(cal_n);
-      if (cal_n) cal_epochs.back() = cal_last;
+      cal_blocks.truncate(cal_mark);
       held_from = first;
       release_held(t + 1, out.detail);
       if (on_filtered) on_filtered(t, out);
@@ -403,25 +408,18 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       else if (fl) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, fl->marginal_covariance(position_key(t)));
     }
   }
-  for (std::size_t i = 0; i < cal_blocks.size(); ++i) {
-    const std::uint64_t b = cal_blocks[i];
-    PdrCalibrationSample c;
-    if (const auto it = cal_left.find(b); it != cal_left.end()) c = it->second;
-    if (est.exists(stride_scale_key(b))) {
-      c.stride_scale = est.get(stride_scale_key(b))[0];
-      c.heading_offset_rad = wrap_angle_rad(est.get(heading_offset_key(b))[0]);
-      if (marg && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(b))(0, 0)));
-      if (marg && cal.heading)
-        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(b))(0, 0)));
-      if (fl && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, fl->marginal_covariance(stride_scale_key(b))(0, 0)));
-      if (fl && cal.heading)
+  // the calibration blocks: the final estimates, or (fixed-lag) those they left the window with
+  res.smoothed.pdr_calibration = pdr_calibration_samples(in, block_s, cal, cal_blocks, est, marg.get());
+  for (std::uint64_t b = 0; b < res.smoothed.pdr_calibration.size(); ++b) {
+    PdrCalibrationSample& c = res.smoothed.pdr_calibration[b];
+    if (const auto it = cal_left.find(b); it != cal_left.end() && !est.exists(stride_scale_key(b))) {
+      c.stride_scale = it->second.stride_scale, c.stride_scale_sigma = it->second.stride_scale_sigma;
+      c.heading_offset_rad = it->second.heading_offset_rad, c.heading_offset_sigma_rad = it->second.heading_offset_sigma_rad;
+    } else if (fl && est.exists(stride_scale_key(b))) {
+      if (cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, fl->marginal_covariance(stride_scale_key(b))(0, 0)));
+      if (cal.heading)
         c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, fl->marginal_covariance(heading_offset_key(b))(0, 0)));
     }
-    const double b0 = static_cast<double>(b) * block_s;
-    c.t_begin = in.epochs.front().time + b0;
-    c.t_end = in.epochs.front().time + (b0 + block_s);
-    c.epochs = cal_epochs[i];
-    res.smoothed.pdr_calibration.push_back(c);
   }
   check_integrity(res.smoothed, in, cfg, IntegrityMeasurements::Selected);
   // residuals of the GNSS factors at the smoothed solution (incremental: the whole graph)
