@@ -503,12 +503,25 @@ TEST(Report, MapTilesArePlacedWhenTheyLoad) {
   EXPECT_NE(note.find("data-tiles-failed=\"0\""), std::string::npos) << note;
 }
 
+namespace {
+/// Three calibration blocks of FGO-PDR-CV-SMM in DIR/pdr_calibration/ (the last without σ).
+void write_pdr_calibration(const fs::path& dir) {
+  fs::create_directories(dir / "pdr_calibration");
+  write(dir / "pdr_calibration" / "FGO-PDR-CV-SMM.csv",
+        "gps_week,tow_begin_s,tow_end_s,epochs,stride_scale,stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg\n"
+        "2300,200000.000,200030.000,30,0.91000,0.02000,12.000,4.000\n"
+        "2300,200030.000,200060.000,30,0.92500,0.01500,11.000,3.000\n"
+        "2300,200060.000,200090.000,30,0.93000,,10.500,\n");
+}
+}  // namespace
+
 TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
   const std::string chromium = find_chromium();
   if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
   const fs::path root = test_root();
   const fs::path dir = root / "browser-minimal";
   make_result_dir(dir, false, {"PDR", "FGO-PDR-CV-SMM"});
+  write_pdr_calibration(dir);
   rep::write_html_report(dir.string());
   const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--dump-dom");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
@@ -519,6 +532,7 @@ TEST(Report, MinimalPageLoadsInHeadlessChromiumWithoutErrors) {
   EXPECT_TRUE(has_nonempty_path(map_paths, "PDR"));
   EXPECT_TRUE(has_nonempty_path(map_paths, "FGO-PDR-CV-SMM"));
   EXPECT_NE(r.dom.find("id=\"no-residuals\""), std::string::npos);
+  EXPECT_NE(r.dom.find("id=\"chart-heading-offset\""), std::string::npos);  // the PDR calibration panel
 }
 
 TEST(Report, LegendTogglesAndZoomWork) {
@@ -603,16 +617,11 @@ TEST(Report, BrowserCheckDetectsScriptErrors) {
 
 TEST(Report, PdrCalibrationPanel) {
   // pdr_calibration/<METHOD>.csv (methods/solution_io.hpp layout) is read and drawn as two static
-  // charts with one line per method; the page still loads without script errors.
+  // charts with one line per method (the page with it in a browser: MinimalPageLoads...).
   const fs::path root = test_root();
   const fs::path dir = root / "pdr-calibration";
   make_result_dir(dir, false, {"PDR", "FGO-PDR-CV-SMM"});
-  fs::create_directories(dir / "pdr_calibration");
-  write(dir / "pdr_calibration" / "FGO-PDR-CV-SMM.csv",
-        "gps_week,tow_begin_s,tow_end_s,epochs,stride_scale,stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg\n"
-        "2300,200000.000,200030.000,30,0.91000,0.02000,12.000,4.000\n"
-        "2300,200030.000,200060.000,30,0.92500,0.01500,11.000,3.000\n"
-        "2300,200060.000,200090.000,30,0.93000,,10.500,\n");
+  write_pdr_calibration(dir);
   const rep::ReportData d = rep::read_report_data(dir.string());
   ASSERT_EQ(d.pdr_calibration.size(), 1u);
   EXPECT_EQ(d.pdr_calibration[0].method, "FGO-PDR-CV-SMM");
@@ -630,13 +639,4 @@ TEST(Report, PdrCalibrationPanel) {
   const fs::path plain = root / "pdr-calibration-none";
   make_result_dir(plain, false, {"PDR"});
   EXPECT_EQ(rep::render_html_report(rep::read_report_data(plain.string())).find("id=\"pdr-calibration\""), std::string::npos);
-  const std::string chromium = find_chromium();
-  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
-  rep::write_html_report(dir.string());
-  const BrowserRun r = run_browser(chromium, dir / "report.html", root, "--dump-dom");
-  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
-  for (const auto& l : console_lines(r.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
-  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos);
-  EXPECT_NE(r.dom.find("data-report-ready=\"1\""), std::string::npos);
-  EXPECT_NE(r.dom.find("id=\"chart-heading-offset\""), std::string::npos);
 }
