@@ -5,3 +5,6 @@ canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp
 # The paper profile's factor set per method, on the bundled simulated campus walk.
 canyon_add_test(paper_profile_test paper_profile_test.cpp)
 target_link_libraries(paper_profile_test PRIVATE canyon_test_pipeline)
+# The PDR calibration in the graph on a simulated walk with a wrong stride length (the whole chain).
+canyon_add_test(pdr_calibration_sim_test pdr_calibration_sim_test.cpp)
+target_link_libraries(pdr_calibration_sim_test PRIVATE canyon_test_pipeline)

@@ -88,7 +88,8 @@ TEST(PaperProfile, EachMethodHasExactlyThePapersFactors) {
   const MethodConfig canyon;
   EXPECT_EQ(kinds(test::run_method(Method::FGO, in, canyon)), (Kinds{"pseudorange", "doppler", "clock_bias", "clock_drift"}));
   EXPECT_EQ(kinds(test::run_method(Method::FGO_PDR_CV_SMM, in, canyon)),
-            (Kinds{"pseudorange", "doppler", "pdr", "cv", "smm", "clock_bias", "clock_drift"}));
+            (Kinds{"pseudorange", "doppler", "pdr_calibrated", "stride_scale_prior", "stride_scale_walk",
+                   "heading_offset_prior", "heading_offset_walk", "cv", "smm", "clock_bias", "clock_drift"}));
   // each addition is its own key: the paper profile with only the clock model switched on
   EXPECT_EQ(kinds(test::run_method(Method::FGO_CV, in, with({{"profile", "paper"}, {"clock_model", "drift"}}))),
             (Kinds{"pseudorange", "doppler", "cv", "clock_bias", "clock_drift"}));
@@ -132,7 +133,18 @@ TEST(PaperProfile, ProfileResetsEveryKeyAndIsAppliedFirst) {
   for (const auto& [k, v] : a)
     if (b.at(k) != v) differ.insert(k);
   EXPECT_EQ(differ, (std::set<std::string>{"profile", "kernel", "fgo_kernel", "pseudorange_model_variance",
-                                           "doppler_sigma_source", "clock_model", "fgo_doppler"}));
+                                           "doppler_sigma_source", "clock_model", "fgo_doppler", "pdr_calibration",
+                                           "pdr_step_rule", "pdr_stride_k", "pdr_heading", "pdr_use_gyroscope"}));
+  // and the paper's PDR: literal dip rule, K = 0.713, PCA headings, no gyroscope
+  const pdr::PdrPipeline::Settings ps = methods::pdr_pipeline_settings(p);
+  EXPECT_FALSE(ps.steps.adaptive);
+  EXPECT_EQ(ps.stride.k, 0.713);
+  EXPECT_TRUE(ps.heading.use_pca);
+  EXPECT_FALSE(ps.use_gyroscope);
+  const pdr::PdrPipeline::Settings cs = methods::pdr_pipeline_settings(MethodConfig{});
+  EXPECT_TRUE(cs.steps.adaptive);
+  EXPECT_EQ(cs.stride.k, pdr::WeinbergStrideLength::kDefaultK);
+  EXPECT_FALSE(cs.heading.use_pca);
   // `profile` resets the keys given before it in C++ ...
   MethodConfig c;
   c.set("kernel", "cauchy:3");

@@ -8,7 +8,8 @@
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
 /// measurements that pass the masks; between epochs the receiver clock model (clock_model = drift,
 /// canyon's addition: bias integrates the drift, drift a random walk; none: eq. (19) exactly), and
-/// per method the PDR (eq. (13)), CV (eq. (15)) and SMM (eq. (18)) factors (the factors themselves,
+/// per method the PDR (eq. (13); by default with the stride scale and heading offset estimated per
+/// block of epochs, epoch_factors.hpp), CV (eq. (15)) and SMM (eq. (18)) factors (the factors themselves,
 /// their σ and the measurement selection are those of epoch_factors.hpp, shared with the streaming
 /// builder, streaming.hpp). Plain FGO is either tightly coupled like the others (fgo_doppler = tight:
 /// its epochs are linked only through the clock model, so an epoch without enough satellites of its
@@ -45,6 +46,32 @@
 
 namespace canyon::methods {
 
+/// The calibration blocks' estimates (MethodResult::pdr_calibration) from `values`, with σ from
+/// `marg` (nullptr: NaN); a quantity the mode holds fixed gets NaN σ.
+inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInput& in, double block_s,
+                                                                 const PdrCalibrationMode& cal,
+                                                                 const PdrCalibrationBlocks& blocks, const Values& values,
+                                                                 const Marginals* marg) {
+  std::vector<PdrCalibrationSample> out;
+  if (in.epochs.empty()) return out;
+  for (std::uint64_t i = 0; i < blocks.size(); ++i) {
+    PdrCalibrationSample c;
+    const double b0 = static_cast<double>(blocks.time_block[i]) * block_s;
+    c.t_begin = in.epochs.front().time + b0;
+    c.t_end = in.epochs.front().time + (b0 + block_s);
+    c.epochs = blocks.epochs[i];
+    if (values.exists(stride_scale_key(i))) {
+      c.stride_scale = values.get(stride_scale_key(i))[0];
+      c.heading_offset_rad = wrap_angle_rad(values.get(heading_offset_key(i))[0]);
+      if (marg && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(i))(0, 0)));
+      if (marg && cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(i))(0, 0)));
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
 inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& config) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -66,6 +93,11 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
   if (n == 0) return res;
   const RobustKernel kernel = cfg.robust_kernel();
   const bool link_pos = mf.pdr || mf.cv || doppler_between_positions;
+  // PDR calibration (epoch_factors.hpp): stride scale and heading offset per block of epochs.
+  if (mf.pdr) require_geographic_pdr(method, in, cfg);
+  const PdrCalibrationMode cal = mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  const HeadingOffsetPrior heading_prior = cal.any() ? heading_offset_prior(in, cfg) : HeadingOffsetPrior{};
+  const double offset0 = cal.heading ? heading_prior.mean_rad : 0.0;
   const bool link_vel = mf.cv || mf.smm;
 
   // Usable measurements per epoch and receiver clock (epoch_factors.hpp).
@@ -135,7 +167,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       } else if (last >= 0) {
         const double dt = e.time - in.epochs[last].time;
         p0[t] = p0[last] + v0[last] * dt;
-        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0])) p0[t] = p0[t - 1] + in.pdr[t].delta_ecef_m;
+        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0]))
+          p0[t] = p0[t - 1] + (cal.any() ? calibrated_pdr_ecef(in.pdr[t], p0[t - 1], 1.0, offset0) : in.pdr[t].delta_ecef_m);
         v0[t] = v0[last];
         d0[t] = d0[last];
         for (int s = 0; s < gnss::kNumSystems; ++s) b0[t][s] = b0[last][s] + d0[last] * dt;
@@ -183,6 +216,8 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     std::vector<int> gnss_count(n, 0);
     std::vector<std::uint8_t> drift_touched(n, 0);
     std::vector<int> pos_factors(n, 0), vel_factors(n, 0);  // factors on Position(t) / Velocity(t)
+    PdrCalibrationBlocks cal_blocks;                          // calibration blocks in use
+    std::vector<PdrCalibrationBlocks::Use> cal_new;           // ... as they were created
     for (std::size_t t = 0; t < n; ++t) {
       if (!has_pos[t]) continue;
       const GnssFactorCounts c =
@@ -204,7 +239,13 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         ++pos_factors[t - 1], ++pos_factors[t];
       }
       if (mf.pdr && in.pdr[t].valid) {
-        add_pdr_factor(graph, t, in.pdr[t], cfg);
+        if (cal.any()) {
+          const PdrCalibrationBlocks::Use u = cal_blocks.use(in, t, cfg.pdr_calibration_block_s, cfg.max_gap_s);
+          if (u.created) cal_new.push_back(u);
+          add_calibrated_pdr_factor(graph, t, u.id, in.pdr[t], p0[t - 1], offset0, cfg);
+        } else {
+          add_pdr_factor(graph, t, in.pdr[t], cfg);
+        }
         ++pos_factors[t - 1], ++pos_factors[t];
       }
       if (mf.cv && has_vel[t] && has_vel[t - 1]) {
@@ -217,6 +258,12 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         add_smm_factor(graph, t, dt, p0[t], cfg);
         ++vel_factors[t - 1], ++vel_factors[t];
       }
+    }
+    for (const PdrCalibrationBlocks::Use& u : cal_new) {
+      values.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(1.0));
+      values.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(offset0));
+      const std::uint64_t prev = u.id - 1;
+      add_pdr_calibration_block(graph, u.id, u.tied ? &prev : nullptr, u.dt_s, cal, heading_prior, cfg);
     }
     // A position or velocity in no factor (e.g. its velocity dropped above, no GNSS, no PDR): drop it.
     bool dropped = false;
@@ -247,7 +294,9 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       for (RawKey k : e.keys()) {
         const std::uint64_t id = raw_key_id(k);
         const auto kind = raw_key_kind(k);
-        if (kind == Key<Velocity>(0).raw() >> 56) {
+        if (kind == raw_key_kind(stride_scale_key(0).raw()) || kind == raw_key_kind(heading_offset_key(0).raw())) {
+          continue;  // the calibration has priors: its positions are what is undetermined
+        } else if (kind == Key<Velocity>(0).raw() >> 56) {
           if (id < n && !no_velocity[id]) no_velocity[id] = 1, changed = true;
         } else {
           const std::size_t t = kind == Key<ClockBias>(0).raw() >> 56 ? id / 8 : id;
@@ -296,6 +345,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
         s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
       }
     }
+    res.pdr_calibration = pdr_calibration_samples(in, cfg.pdr_calibration_block_s, cal, cal_blocks, values, marg.get());
     check_integrity(res, in, cfg, IntegrityMeasurements::Selected);
     // Residuals of the GNSS factors at the solution (Fig. 14).
     if (const auto* pr = graph.factors<PseudorangeFactor>())

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "canyon/core/robust_kernel.hpp"
+#include "canyon/pdr/stride_length.hpp"
 #include "canyon/util/error.hpp"
 
 namespace canyon::methods {
@@ -55,6 +56,34 @@ struct MethodConfig {
   // --- motion factors ---
   double pdr_sigma2_m2 = 0.1;      ///< Σ^PDR = 0.1 I (eq. (13), "experimentally determined as 0.1"), m² per axis
   bool pdr_use_pipeline_covariance = false;  ///< use the PDR pipeline's own covariance instead of the fixed Σ
+  /// PDR calibration estimated in the FGO-PDR graphs (factors/pdr_calibration_factor.hpp):
+  /// scale_heading (stride scale and heading offset), scale, heading, or none (the paper's fixed
+  /// PDR factor, eq. (13)). Headings relative to the device need the heading offset.
+  std::string pdr_calibration = "scale_heading";
+  // --- the PDR pipeline (pdr/pdr_pipeline.hpp, methods::pdr_pipeline_settings) ---
+  /// Step rule: gait (canyon: adaptive dip depth, stationarity and gait-period rules, step_detector.hpp)
+  /// or paper (a dip of a_V below 7.5 m/s², the paper's literal rule).
+  std::string pdr_step_rule = "gait";
+  /// Weinberg's K of eq. (10) for a_V in m/s²: canyon's 0.57 was fitted on a hand-held walk
+  /// (stride_length.hpp); the paper prints 0.713 without units (kPaperK; its g reading is 0.403).
+  double pdr_stride_k = pdr::WeinbergStrideLength::kDefaultK;
+  /// Step heading: device_yaw (canyon: the device's yaw + device-to-walking offset, heading.hpp) or
+  /// pca (the paper: per-step PCA of the horizontal acceleration with the forward test).
+  std::string pdr_heading = "device_yaw";
+  /// Orient with the gyroscope (attitude_filter.hpp) when the IMU has one; the paper uses only the
+  /// accelerometer and magnetometer.
+  bool pdr_use_gyroscope = true;
+  double pdr_calibration_block_s = 30.0;  ///< one stride scale / heading offset per block of this length, s
+  double pdr_scale_prior_sigma = 0.3;     ///< prior of the stride scale: 1 ± this
+  double pdr_scale_walk_sigma_per_sqrt_s = 0.002;  ///< random walk of the stride scale, per √s
+  /// Random walk of the heading offset, rad per √s, of geographic (magnetometer) headings: the
+  /// device-to-walking offset and slow magnetic disturbance (0.6° per 30 s block).
+  double pdr_heading_walk_sigma_rad_per_sqrt_s = 0.002;
+  /// ... of headings relative to the device (gyroscope-integrated yaw drifts: 3° per 30 s block).
+  double pdr_device_heading_walk_sigma_rad_per_sqrt_s = 0.01;
+  double pdr_heading_prior_sigma_rad = 0.35;  ///< prior 0 ± this on the offset of geographic (magnetometer) headings
+  double pdr_heading_init_window_s = 120.0;   ///< GNSS course vs PDR heading over this long from the first motion
+  double pdr_heading_init_min_speed_mps = 0.5;  ///< an epoch counts as moving above this GNSS speed
   double cv_sigma_mps = 0.5;       ///< Σ^C (eq. (15)): the paper fixes it without a value; σ of the velocity mismatch
   double smm_sigma_mps2 = 0.3;     ///< Σ^M (eq. (18)): σ of the acceleration (horizontal), m/s²
   double smm_vertical_sigma_mps2 = 0.1;  ///< vertical acceleration σ, m/s²
@@ -91,8 +120,10 @@ struct MethodConfig {
   RobustKernel robust_kernel() const { return RobustKernel::parse(kernel); }
 
   /// The paper's configuration (docs/methods.md, "Profiles"): no robust kernel where eq. (19) has
-  /// none, no receiver clock model, the goGPS σ alone for pseudoranges and Doppler, and plain FGO as
-  /// its ref. [16] (Doppler velocity between consecutive positions, Huber k = 1 on its factors).
+  /// none, no receiver clock model, the goGPS σ alone for pseudoranges and Doppler, plain FGO as its
+  /// ref. [16] (Doppler velocity between consecutive positions, Huber k = 1 on its factors), the fixed
+  /// PDR factor of eq. (13), and its PDR: accelerometer and magnetometer, the 7.5 m/s² dip rule,
+  /// K = 0.713, PCA headings.
   static MethodConfig paper() {
     MethodConfig c;
     c.profile = "paper";
@@ -102,6 +133,11 @@ struct MethodConfig {
     c.clock_model = "none";
     c.fgo_doppler = "velocity_between_positions";
     c.fgo_kernel = "huber:1";
+    c.pdr_calibration = "none";
+    c.pdr_step_rule = "paper";
+    c.pdr_stride_k = pdr::WeinbergStrideLength::kPaperK;
+    c.pdr_heading = "pca";
+    c.pdr_use_gyroscope = false;
     return c;
   }
   /// The configuration plain FGO runs with: `kernel` replaced by fgo_kernel unless that is "same".
@@ -283,6 +319,31 @@ struct MethodConfig {
     add(t, "use_doppler", &MethodConfig::use_doppler);
     add(t, "pdr_sigma2_m2", &MethodConfig::pdr_sigma2_m2, positive());
     add(t, "pdr_use_pipeline_covariance", &MethodConfig::pdr_use_pipeline_covariance);
+    {
+      Entry& e = t["pdr_calibration"];
+      e.accepted = "none, scale, heading or scale_heading";
+      e.set = [](MethodConfig& c, const std::string& v) {
+        if (v != "none" && v != "scale" && v != "heading" && v != "scale_heading")
+          throw Error("expected none, scale, heading or scale_heading");
+        c.pdr_calibration = v;
+      };
+      e.get = [](const MethodConfig& c) { return c.pdr_calibration; };
+    }
+    static const char* const step_rules[] = {"gait", "paper", nullptr};
+    static const char* const pdr_headings[] = {"device_yaw", "pca", nullptr};
+    add(t, "pdr_step_rule", &MethodConfig::pdr_step_rule, any(), step_rules);
+    add(t, "pdr_stride_k", &MethodConfig::pdr_stride_k, positive());
+    add(t, "pdr_heading", &MethodConfig::pdr_heading, any(), pdr_headings);
+    add(t, "pdr_use_gyroscope", &MethodConfig::pdr_use_gyroscope);
+    add(t, "pdr_calibration_block_s", &MethodConfig::pdr_calibration_block_s, positive());
+    add(t, "pdr_scale_prior_sigma", &MethodConfig::pdr_scale_prior_sigma, positive());
+    add(t, "pdr_scale_walk_sigma_per_sqrt_s", &MethodConfig::pdr_scale_walk_sigma_per_sqrt_s, positive());
+    add(t, "pdr_heading_walk_sigma_rad_per_sqrt_s", &MethodConfig::pdr_heading_walk_sigma_rad_per_sqrt_s, positive());
+    add(t, "pdr_device_heading_walk_sigma_rad_per_sqrt_s", &MethodConfig::pdr_device_heading_walk_sigma_rad_per_sqrt_s,
+        positive());
+    add(t, "pdr_heading_prior_sigma_rad", &MethodConfig::pdr_heading_prior_sigma_rad, positive());
+    add(t, "pdr_heading_init_window_s", &MethodConfig::pdr_heading_init_window_s, positive());
+    add(t, "pdr_heading_init_min_speed_mps", &MethodConfig::pdr_heading_init_min_speed_mps, non_negative());
     add(t, "cv_sigma_mps", &MethodConfig::cv_sigma_mps, positive());
     add(t, "smm_sigma_mps2", &MethodConfig::smm_sigma_mps2, positive());
     add(t, "smm_vertical_sigma_mps2", &MethodConfig::smm_vertical_sigma_mps2, positive());

@@ -22,6 +22,10 @@
 ///  - Velocity exists with ≥ 4 range rates, or where CV/SMM links it to the previous epoch; with CV
 ///    and without SMM a link where either epoch has < 4 range rates gets the SMM tie (eq. (18)) as
 ///    in fgo.hpp.
+///  - PDR calibration (epoch_factors.hpp): a block's StrideScale and HeadingOffset enter with the
+///    first epoch that uses them, tied to the previous block by the random walks; the heading offset
+///    of device-relative headings starts from a prior computed from the epochs seen so far. The
+///    fixed-lag smoother estimates it only with a window of two blocks or more (60 s by default).
 /// The measurement selection and the factors, with their weights and kernels (eqs. (3)-(7), (13),
 /// (15), (18)), are epoch_factors.hpp's, the same calls as the batch builder makes.
 ///
@@ -37,6 +41,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -98,7 +103,11 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const auto t_start = clock::now();
   Values initial_all;  // with check_batch
 
-  const IncrementalSmootherSettings is = smoother_settings(opt);
+  IncrementalSmootherSettings is = smoother_settings(opt);
+  // PDR calibration: 0.5 % of the stride scale and 0.005 rad (0.3°) of the heading offset move a
+  // 30 s block of walking (~40 m) by 0.2 m, below the position threshold.
+  is.set_relinearize_threshold<StrideScale>(0.005 * opt.position_threshold_m / 0.5);
+  is.set_relinearize_threshold<HeadingOffset>(0.005 * opt.position_threshold_m / 0.5);
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;
   if (opt.smoother == SmootherKind::FixedLag) {
@@ -113,6 +122,27 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   }
 
   const RobustKernel kernel = cfg.robust_kernel();
+  // PDR calibration (epoch_factors.hpp), made causal: the heading offset's prior of device-relative
+  // headings comes from the epochs seen so far, and their calibrated PDR factors start once it is
+  // known (HeadingOffsetAccumulator: 5 consistent moving epochs, or the end of its window). The
+  // fixed-lag smoother estimates it only with a window of at least two blocks (a block is still in
+  // the window when the next is tied to it); with a shorter one it has the paper's fixed factor, and
+  // refuses device-relative headings.
+  if (mf.pdr) require_geographic_pdr(method, in, cfg);
+  const bool cal_window = !fl || opt.lag_s >= 2.0 * cfg.pdr_calibration_block_s;
+  if (mf.pdr && !cal_window && in.has_imu() && in.pdr_device_heading)
+    throw Error("canyon: " + std::string(method_name(method)) + ": the PDR headings are relative to the device and need the "
+                "heading offset, which the fixed-lag smoother estimates only with a window of at least two calibration "
+                "blocks (--lag >= " + MethodConfig::format_double(2.0 * cfg.pdr_calibration_block_s) +
+                " s with pdr_calibration_block_s = " + MethodConfig::format_double(cfg.pdr_calibration_block_s) +
+                "; the window is " + MethodConfig::format_double(opt.lag_s) + " s)");
+  const PdrCalibrationMode cal = mf.pdr && cal_window ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  const double block_s = cfg.pdr_calibration_block_s;
+  HeadingOffsetAccumulator heading_acc;
+  HeadingOffsetPrior heading_prior = heading_offset_prior(MethodInput{}, cfg);  // geographic headings
+  bool cal_started = cal.any() && !(cal.heading && in.pdr_device_heading);
+  PdrCalibrationBlocks cal_blocks;                         // blocks created
+  std::map<std::uint64_t, PdrCalibrationSample> cal_left;  // fixed-lag: blocks as they left the window
   IntegrityChecker filtered_check(cfg, IntegrityMeasurements::Selected);  // each filtered row as it comes out
   const bool link_pos = mf.pdr || mf.cv || doppler_between_positions;
   const bool link_vel = mf.cv || mf.smm;
@@ -130,6 +160,17 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
         e.position_ecef_m = Eigen::Map<const Eigen::Vector3d>(left.data() + s.offset);
         if (left.exists(velocity_key(t))) e.velocity_ecef_mps = left.get(velocity_key(t));
         e.sigma_h_m = detail::horizontal_sigma(e.position_ecef_m, fl->marginal_covariance(position_key(t)));
+      }
+      for (const Slot& s : left.slots()) {
+        if (!s.alive || raw_key_kind(s.key) != raw_key_kind(stride_scale_key(0).raw())) continue;
+        const std::uint64_t b = raw_key_id(s.key);
+        PdrCalibrationSample& c = cal_left[b];
+        c.stride_scale = left.get(stride_scale_key(b))[0];
+        if (cal.scale) c.stride_scale_sigma = std::sqrt(fl->marginal_covariance(stride_scale_key(b))(0, 0));
+        if (left.exists(heading_offset_key(b))) {
+          c.heading_offset_rad = wrap_angle_rad(left.get(heading_offset_key(b))[0]);
+          if (cal.heading) c.heading_offset_sigma_rad = std::sqrt(fl->marginal_covariance(heading_offset_key(b))(0, 0));
+        }
       }
     });
 
@@ -159,7 +200,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     l.dt = t > 0 ? in.epochs[t].time - in.epochs[t - 1].time : 0.0;
     l.prev_ok = t > 0 && has_pos[t - 1] && l.dt > 0.0 && l.dt <= cfg.max_gap_s;
     l.clock = l.prev_ok && !in.clock_reset_at(t);
-    l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid;
+    l.pdr = mf.pdr && l.prev_ok && in.pdr[t].valid && (!cal.any() || cal_started);
     l.cv = mf.cv && l.prev_ok && has_vel[t - 1];
     l.doppler_velocity = doppler_between_positions && l.prev_ok && in.epochs[t - 1].has_velocity &&
                          in.epochs[t - 1].velocity_ecef_mps.allFinite();
@@ -193,7 +234,9 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       v0 = fix->has_velocity ? fix->velocity_ecef_mps : vp;
       d0 = std::isfinite(fix->clock_drift_mps) ? fix->clock_drift_mps : dp;
     } else {
-      p0 = l.pdr ? Eigen::Vector3d(pp + in.pdr[t].delta_ecef_m) : Eigen::Vector3d(pp + vp * l.dt);
+      p0 = l.pdr ? Eigen::Vector3d(pp + (cal.any() ? calibrated_pdr_ecef(in.pdr[t], pp, 1.0, heading_prior.mean_rad)
+                                                   : in.pdr[t].delta_ecef_m))
+                 : Eigen::Vector3d(pp + vp * l.dt);
       v0 = vp;
       d0 = dp;
     }
@@ -226,7 +269,23 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       drift_touched = true;
     }
     if (l.prev_ok) {
-      if (l.pdr) add_pdr_factor(nf, t, in.pdr[t], cfg);
+      if (l.pdr && cal.any()) {
+        const PdrCalibrationBlocks::Use u = cal_blocks.use(in, t, block_s, cfg.max_gap_s);
+        if (u.created) {
+          // a new block starts from the last one's estimate, tied to it when it is still there
+          const std::uint64_t prev = u.id - 1;
+          const bool tie = u.tied && have_prev(nv, stride_scale_key(prev));
+          const double s0 = tie ? prev_value(nv, stride_scale_key(prev))[0] : 1.0;
+          const double o0 = tie ? prev_value(nv, heading_offset_key(prev))[0] : heading_prior.mean_rad;
+          nv.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(s0));
+          nv.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(o0));
+          add_pdr_calibration_block(nf, u.id, tie ? &prev : nullptr, u.dt_s, cal, heading_prior, cfg);
+        }
+        const double o = prev_value(nv, heading_offset_key(u.id))[0];
+        add_calibrated_pdr_factor(nf, t, u.id, in.pdr[t], pp, o, cfg);
+      } else if (l.pdr) {
+        add_pdr_factor(nf, t, in.pdr[t], cfg);
+      }
       if (l.doppler_velocity) add_doppler_velocity_factor(nf, t, l.dt, in.epochs[t - 1].velocity_ecef_mps, cfg, kernel);
       if (mf.cv && has_vel[t] && has_vel[t - 1]) add_cv_factor(nf, t, l.dt, cfg);
       // as fgo.hpp: CV alone leaves the velocity of an epoch with < 4 range rates (either side) free
@@ -243,6 +302,11 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     // usable measurements (epoch_factors.hpp, as the batch builder)
     sel[t] = select_measurements(ep.measurements, cfg);
     range_rates[t] = sel[t].range_rates;
+    if (cal.any() && !cal_started && in.has_imu()) {
+      heading_acc.add(in, t, cfg);
+      const HeadingOffsetPrior p = heading_acc.prior();
+      if ((p.samples >= 5 && p.resultant >= 0.3) || heading_acc.window_done()) heading_prior = p, cal_started = true;
+    }
     const bool own = sel[t].own_fix();
     Links l = links_of(t);
     if (held_from != kNone && !l.motion()) {  // the held run ends without a fix
@@ -289,6 +353,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     Values nv;
     FactorGraph nf;
     const std::size_t first = held_from != kNone ? held_from : t;
+    const PdrCalibrationBlocks::Mark cal_mark = cal_blocks.mark();  // to undo this update's blocks
     for (std::size_t j = first; j <= t; ++j) build_epoch(j, nv, nf, held_from != kNone ? &ep : nullptr);
     held_from = kNone;
 
@@ -308,6 +373,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
       out.status = SolutionStatus::NoSolution;
       out.detail = std::string("not determined by the graph: ") + e.what();
+      cal_blocks.truncate(cal_mark);
       held_from = first;
       release_held(t + 1, out.detail);
       if (on_filtered) on_filtered(t, out);
@@ -352,6 +418,19 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
       if (est.exists(velocity_key(t))) s.velocity_ecef_mps = est.get(velocity_key(t));
       if (marg) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, marg->covariance(position_key(t)));
       else if (fl) s.sigma_h_m = detail::horizontal_sigma(s.position_ecef_m, fl->marginal_covariance(position_key(t)));
+    }
+  }
+  // the calibration blocks: the final estimates, or (fixed-lag) those they left the window with
+  res.smoothed.pdr_calibration = pdr_calibration_samples(in, block_s, cal, cal_blocks, est, marg.get());
+  for (std::uint64_t b = 0; b < res.smoothed.pdr_calibration.size(); ++b) {
+    PdrCalibrationSample& c = res.smoothed.pdr_calibration[b];
+    if (const auto it = cal_left.find(b); it != cal_left.end() && !est.exists(stride_scale_key(b))) {
+      c.stride_scale = it->second.stride_scale, c.stride_scale_sigma = it->second.stride_scale_sigma;
+      c.heading_offset_rad = it->second.heading_offset_rad, c.heading_offset_sigma_rad = it->second.heading_offset_sigma_rad;
+    } else if (fl && est.exists(stride_scale_key(b))) {
+      if (cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, fl->marginal_covariance(stride_scale_key(b))(0, 0)));
+      if (cal.heading)
+        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, fl->marginal_covariance(heading_offset_key(b))(0, 0)));
     }
   }
   check_integrity(res.smoothed, in, cfg, IntegrityMeasurements::Selected);
