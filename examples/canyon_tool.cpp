@@ -831,8 +831,10 @@ int cmd_pdr(const PdrArgs& a) {
     io::CsvWriter w(p, {{"t_s", 3}, {"gps_week"}, {"gps_tow", 3}, {"length_m", 3}, {"heading_deg", 2}, {"feature", 6},
                         {"stationary"}});
     for (const auto& [st, suppressed] : rows) {
-      double h = std::fmod(st->heading_rad * gnss::kRadToDeg, 360.0);
+      // [0, 360) as written (2 decimals): -0.001 deg or 359.999 deg would otherwise print as 360.00
+      double h = std::round(std::fmod(st->heading_rad * gnss::kRadToDeg, 360.0) * 100.0) / 100.0;
       if (h < 0) h += 360.0;
+      if (h >= 360.0) h -= 360.0;
       w.row(st->t - t0, st->t.week(), st->t.tow_s(), suppressed ? 0.0 : st->length_m, h, st->feature, suppressed ? 1 : 0);
     }
     w.close();

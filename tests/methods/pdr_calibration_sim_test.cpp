@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 /// \file pdr_calibration_sim_test.cpp
 /// The PDR calibration in the graph on a simulated walk whose steps the PDR pipeline gets wrong: the
-/// bundled campus scenario (seed 11) simulated with Weinberg's constant of a hand-held phone,
-/// k = 0.55, while the pipeline keeps its default K = 0.713, so every PDR step is 0.713 / 0.55 = 1.30
-/// times too long (true stride scale 0.771). The whole chain of the tool: GnssLogger log written and
-/// read back, the PDR pipeline, the single-point front end, FGO-PDR-CV-SMM with and without the
-/// calibration. The same scenario with k = 0.713 is the control.
+/// bundled campus scenario (seed 11) simulated with a walker whose Weinberg constant is k = 0.771 K,
+/// K the pipeline's default, so every PDR step is 1 / 0.771 = 1.30 times too long (true stride scale
+/// 0.771, the ratio of a hand-held phone's 0.55 to the paper's 0.713). The whole chain of the tool:
+/// GnssLogger log written and read back, the PDR pipeline, the single-point front end,
+/// FGO-PDR-CV-SMM with and without the calibration. The same scenario with k = K is the control.
 
 #include <gtest/gtest.h>
 
@@ -70,16 +70,17 @@ CampusRun run_campus(double sim_k, const std::string& tag) {
 }  // namespace
 
 TEST(PdrCalibrationSim, RecoversAWrongStrideLengthOnTheCampusWalk) {
-  const CampusRun wrong = run_campus(0.55, "k055");
-  const CampusRun right = run_campus(0.713, "k0713");
-  // The pipeline's steps are 0.713 / 0.55 = 1.296 times too long: the graph's stride scale must find
-  // 0.55 / 0.713 = 0.771 within 5 % (the bound on the estimated scale), every block within 8 % (a
-  // block's σ is ~2 %).
-  EXPECT_NEAR(wrong.mean_scale, 0.55 / 0.713, 0.05 * 0.55 / 0.713);
-  for (const auto& c : wrong.cal.pdr_calibration) EXPECT_NEAR(c.stride_scale, 0.55 / 0.713, 0.08 * 0.55 / 0.713);
+  const double k = pdr::PdrPipeline::Settings{}.stride.k;  // the pipeline's K (test::run_pdr's)
+  const double truth_scale = 0.55 / 0.713;
+  const CampusRun wrong = run_campus(truth_scale * k, "wrong");
+  const CampusRun right = run_campus(k, "right");
+  // The pipeline's steps are 1 / 0.771 = 1.296 times too long: the graph's stride scale must find
+  // 0.771 within 5 % (the bound on the estimated scale), every block within 8 % (a block's σ is ~2 %).
+  EXPECT_NEAR(wrong.mean_scale, truth_scale, 0.05 * truth_scale);
+  for (const auto& c : wrong.cal.pdr_calibration) EXPECT_NEAR(c.stride_scale, truth_scale, 0.08 * truth_scale);
   // Against the control the ratio is the deliberate error alone (the pipeline's own few-% bias on the
   // simulated bounce cancels): within 2 %, the σ of the two means (~1 % each).
-  EXPECT_NEAR(wrong.mean_scale / right.mean_scale, 0.55 / 0.713, 0.02 * 0.55 / 0.713);
+  EXPECT_NEAR(wrong.mean_scale / right.mean_scale, truth_scale, 0.02 * truth_scale);
   EXPECT_NEAR(right.mean_scale, 1.0, 0.05);
   // The calibrated track with the wrong K is as good as with the right one (5 %), and better than the
   // fixed factor that trusts the long steps (10 %).

@@ -69,7 +69,15 @@ replay_compare_dense_urban|replay_compare_campus)
   "$canyon" compare --log "$out/in/gnss_log.txt" --nav "$nav" --truth "$dir/truth.csv" --out "$out" || fail "compare exited non-zero"
   cat "$out/summary.csv"
   epochs=$(($(wc -l < "$dir/truth.csv") - 1))
-  for m in WLS PDR FGO EKF-PDR FGO-CV FGO-CV-SMM FGO-PDR FGO-PDR-SMM FGO-PDR-CV FGO-PDR-CV-SMM; do
+  # no magnetometer: the PDR headings are relative to the device; PDR and EKF-PDR, which would take them
+  # as geographic directions, are refused (not run, with the reason); the FGO-PDR methods estimate the
+  # heading offset in the graph
+  for m in PDR EKF-PDR; do
+    [ ! -e "$out/tracks/$m.csv" ] || fail "$m ran on device-relative headings"
+    grep -q "^$m,,,," "$out/summary.csv" || fail "$m: expected an empty (not run) summary row"
+  done
+  [ -s "$out/pdr_calibration/FGO-PDR-CV-SMM.csv" ] || fail "no PDR calibration written for FGO-PDR-CV-SMM"
+  for m in WLS FGO FGO-CV FGO-CV-SMM FGO-PDR FGO-PDR-SMM FGO-PDR-CV FGO-PDR-CV-SMM; do
     rows=$(($(wc -l < "$out/tracks/$m.csv") - 1))
     [ "$rows" -eq "$epochs" ] || fail "$m: $rows rows, expected one per epoch ($epochs)"
     r=$(metric "$out" $m rmse_m); [ -n "$r" ] || fail "$m: no rmse"

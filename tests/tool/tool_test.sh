@@ -68,11 +68,13 @@ pdr_calibration)
   # run: the calibration beside the track (default pdr_calibration=scale_heading), none: no file
   "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/t.csv" || fail "run"
   [ "$(head -1 "$out/t.csv.pdr_calibration.csv")" = "$hdr" ] || fail "calibration header: $(head -1 "$out/t.csv.pdr_calibration.csv")"
-  # 300 s in 30 s blocks; the simulated steps use the pipeline's own K and the magnetometer's heading:
-  # the scale stays within 10 % of 1 and the offset within 10 degrees of 0
+  # 300 s in 30 s blocks. The simulated walker's steps follow Weinberg with the simulator's k = 0.713
+  # (sim/settings.hpp) and the pipeline measures them with its default K = 0.57: the true stride scale
+  # is 0.713 / 0.57 = 1.251; the estimate must be within 5 % of it (a block's σ is ~2 %, the pipeline's
+  # own bias on the simulated bounce ~3 %), and the magnetometer's heading offset within 10 degrees of 0
   [ $(($(wc -l < "$out/t.csv.pdr_calibration.csv") - 1)) -eq 10 ] || fail "not one row per 30 s block"
-  awk -F, 'NR>1 && ($5 < 0.9 || $5 > 1.1 || $7 < -10 || $7 > 10 || $6 == "" || $8 == "") {bad=1} END{exit bad}' \
-    "$out/t.csv.pdr_calibration.csv" || fail "calibration far from neutral: $(cat "$out/t.csv.pdr_calibration.csv")"
+  awk -F, 'NR>1 && ($5 < 1.19 || $5 > 1.31 || $7 < -10 || $7 > 10 || $6 == "" || $8 == "") {bad=1} END{exit bad}' \
+    "$out/t.csv.pdr_calibration.csv" || fail "calibration far from the simulated K ratio: $(cat "$out/t.csv.pdr_calibration.csv")"
   "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/n.csv" --set pdr_calibration=none || fail "run none"
   [ ! -e "$out/n.csv.pdr_calibration.csv" ] || fail "a calibration file without calibration"
   # compare: one file per FGO-PDR method in pdr_calibration/, drawn in the report
