@@ -2,7 +2,8 @@
 # The paper's configuration and canyon's additions one at a time (docs/results.md, "The paper's
 # profile and canyon's additions"): runs `canyon compare` with `--set profile=paper`, then the same
 # with one key of canyon's profile switched on, then canyon's own profile, on the bundled simulated
-# scenarios and the real GSDC Pixel 5 and smartLoc Berlin drives, and prints one markdown table of
+# scenarios, the real-IMU replay scenarios and the real GSDC Pixel 5 and smartLoc Berlin drives
+# (no IMU: the PDR rows repeat the one before), and prints one markdown table of
 # RMSE (m) per data set. Usage: scripts/profile-steps.sh [canyon binary] (default: builds one in
 # build-demo/ as scripts/demo.sh does). Work files in ${OUT:-out/profile-steps}/.
 set -euo pipefail
@@ -20,6 +21,7 @@ mkdir -p "$OUT"
 xz -dc data/gsdc2021-pixel5/Pixel5_GnssLog.21o.xz > "$OUT/Pixel5_GnssLog.21o"
 xz -dc data/smartloc-berlin/Berlin_Potsdamer_Platz_Input.txt.xz > "$OUT/berlin_input.txt"
 xz -dc data/smartloc-berlin/Berlin_Potsdamer_Platz_GT.txt.xz > "$OUT/berlin_gt.txt"
+for p in dense-urban campus; do xz -dc "data/sim/replay-$p/gnss_log.txt.xz" > "$OUT/replay-$p.txt"; done
 
 # step name | --set arguments (after profile=paper)
 steps=(
@@ -29,11 +31,20 @@ steps=(
   "+ doppler_sigma_source=reported|--set doppler_sigma_source=reported"
   "+ kernel=cauchy:2|--set kernel=cauchy:2"
   "+ fgo_doppler=tight, fgo_kernel=same|--set fgo_doppler=tight --set fgo_kernel=same"
+  "+ pdr_step_rule=gait|--set pdr_step_rule=gait"
+  "+ pdr_step_rule=gait, pdr_stride_k=0.57|--set pdr_step_rule=gait --set pdr_stride_k=0.57"
+  "+ the two above, pdr_heading=device_yaw, pdr_use_gyroscope=true|--set pdr_step_rule=gait --set pdr_stride_k=0.57 --set pdr_heading=device_yaw --set pdr_use_gyroscope=true"
+  "+ the four PDR keys above, pdr_calibration=scale_heading|--set pdr_step_rule=gait --set pdr_stride_k=0.57 --set pdr_heading=device_yaw --set pdr_use_gyroscope=true --set pdr_calibration=scale_heading"
   "canyon (all of the above)|--set profile=canyon"
 )
+# (the GNSS keys are each the paper's profile plus that key alone; the PDR keys accumulate, because
+# the paper's literal 7.5 m/s² dip finds almost no step of a hand-held walk, so K and the heading
+# change nothing without the gait rule)
 datasets=(
   "sim-dense-urban|--log data/sim/dense-urban/gnss_log.txt --nav data/nagoya-septentrio-static/base.nav --truth data/sim/dense-urban/truth.csv"
   "sim-campus|--log data/sim/campus/gnss_log.txt --nav data/nagoya-septentrio-static/base.nav --truth data/sim/campus/truth.csv"
+  "replay-dense-urban|--log $OUT/replay-dense-urban.txt --nav data/nagoya-septentrio-static/base.nav --truth data/sim/replay-dense-urban/truth.csv"
+  "replay-campus|--log $OUT/replay-campus.txt --nav data/nagoya-septentrio-static/base.nav --truth data/sim/replay-campus/truth.csv"
   "pixel5|--obs $OUT/Pixel5_GnssLog.21o --nav data/gsdc-excerpts/rinex/nav/brdc1180.21n --truth data/gsdc2021-pixel5/ground_truth.csv"
   "berlin|--smartloc $OUT/berlin_input.txt --truth $OUT/berlin_gt.txt"
 )
@@ -42,7 +53,7 @@ for ds in "${datasets[@]}"; do
   name=${ds%%|*}
   args=${ds#*|}
   echo
-  echo "$name: RMSE (m) of \`canyon compare --set profile=paper\` and one addition at a time"
+  echo "**$name**"
   echo
   header="| step |"
   rule="|---|"

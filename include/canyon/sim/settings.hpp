@@ -54,8 +54,9 @@ struct ScenarioSettings {
     double cadence_at_min_hz = 1.8, cadence_at_max_hz = 2.0;
     double still_start_s = 5.0, still_end_s = 5.0;  ///< standing before the first / after the last step
     /// Constant of Weinberg's model, eq. (10), that ties the vertical bounce to the stride:
-    /// peak-to-peak a_V = (stride / k)^4. The paper's 0.713 (canyon's PDR default) recovers the
-    /// stride with the default PDR; real phones in the hand are nearer 0.45-0.55.
+    /// peak-to-peak a_V = (stride / k)^4. The paper's 0.713 (kPaperK): a walker unlike the hand-held
+    /// one canyon's PDR default K = 0.57 was fitted on (stride_length.hpp), so the PDR's steps are
+    /// 20 % short and the FGO-PDR methods' stride scale (about 1.25) has something to find.
     double weinberg_k = 0.713;
     double stride_variability = 0.03;  ///< per-step relative 1-sigma of the bounce
     double corner_smoothing_s = 1.0;   ///< moving average of the path (rounds corners, eases stops)
