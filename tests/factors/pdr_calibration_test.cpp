@@ -20,6 +20,16 @@ using canyon::testing::JacobianCheck;
 using canyon::testing::jacobians_match;
 
 namespace {
+/// Three draws of `n` scaled by sx, sy, sz (none for a zero), drawn in x, y, z order: the order in
+/// which a constructor's arguments are evaluated is unspecified (gcc and clang differ), and the
+/// tests' noise must not depend on the compiler.
+template <class Rng, class Dist>
+Eigen::Vector3d in_order(Rng& rng, Dist& n, double sx, double sy, double sz) {
+  const double x = sx * n(rng);
+  const double y = sy * n(rng);
+  const double z = sz != 0.0 ? sz * n(rng) : 0.0;
+  return Eigen::Vector3d(x, y, z);
+}
 using S = Eigen::Matrix<double, 1, 1>;
 const Eigen::Vector3d kOrigin = gnss::geodetic_to_ecef({22.3 * M_PI / 180, 114.17 * M_PI / 180, 10.0});
 Eigen::Matrix3d enu_to_ecef() {
@@ -100,13 +110,13 @@ WalkResult solve_walk(const Walk& w) {
   for (int k = 0; k < w.epochs; ++k) {
     const Eigen::Vector3d p = kOrigin + M * square_enu(k);
     truth.push_back(p);
-    const Eigen::Vector3d meas = p + 5.0 * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    const Eigen::Vector3d meas = p + 5.0 * in_order(rng, n01, 1.0, 1.0, 1.0);
     v.insert(position_key(k), meas);
     g.add(PriorFactor<Position>(position_key(k), meas, NoiseModel<3>::isotropic(5.0)));
     if (k == 0) continue;
     const Eigen::Vector3d d_true = square_enu(k) - square_enu(k - 1);
     const Eigen::Vector3d d_pdr =
-        heading_rotation(-w.true_offset_rad) * d_true / w.true_scale + 0.1 * Eigen::Vector3d(n01(rng), n01(rng), 0.0);
+        heading_rotation(-w.true_offset_rad) * d_true / w.true_scale + 0.1 * in_order(rng, n01, 1.0, 1.0, 0.0);
     if (!w.calibrate) {
       g.add(PdrFactor(position_key(k - 1), position_key(k), M * d_pdr, NoiseModel<3>::isotropic(std::sqrt(0.1))));
       continue;
@@ -155,10 +165,11 @@ TEST(PdrCalibration, RecoversWrongScaleAndDeviceHeadingOffset) {
   const WalkResult cal = solve_walk({});
   ASSERT_EQ(cal.scale.size(), 20u);
   for (std::size_t b = 0; b < cal.scale.size(); ++b) {
-    // 5 % of the scale and 3° of the offset (each block averages 30 displacements against σ 5 m
-    // positions, tied to its neighbours by the random walks); the marginal σ must cover the error.
+    // 5 % of the scale and 5° of the offset (each block averages 30 displacements against σ 5 m
+    // positions, tied to its neighbours by the random walks: the offset's marginal σ is 1-1.3°, and
+    // 4 σ ≈ 5° allows for the edge blocks, which have one neighbour); the marginal σ must cover the error.
     EXPECT_NEAR(cal.scale[b], 1.25, 0.05 * 1.25) << "block " << b;
-    EXPECT_NEAR(cal.offset[b], 1.0, 3.0 * M_PI / 180) << "block " << b;
+    EXPECT_NEAR(cal.offset[b], 1.0, 5.0 * M_PI / 180) << "block " << b;
     EXPECT_LT(std::fabs(cal.scale[b] - 1.25), 4.0 * cal.scale_sigma[b]) << "block " << b;
     EXPECT_LT(std::fabs(cal.offset[b] - 1.0), 4.0 * cal.offset_sigma[b]) << "block " << b;
     EXPECT_LT(cal.scale_sigma[b], 0.05);
@@ -177,7 +188,7 @@ TEST(PdrCalibration, RecoversWrongScaleAndDeviceHeadingOffset) {
   const WalkResult right = solve_walk({1.0, 0.0, 600, true});
   for (std::size_t b = 0; b < right.scale.size(); ++b) {
     EXPECT_NEAR(right.scale[b], 1.0, 0.05);
-    EXPECT_NEAR(right.offset[b], 0.0, 3.0 * M_PI / 180);
+    EXPECT_NEAR(right.offset[b], 0.0, 5.0 * M_PI / 180);
   }
 }
 
@@ -196,7 +207,7 @@ TEST(PdrCalibration, HeadingOffsetPriorFromGnssCourse) {
     e.position_ecef_m = kOrigin + M * square_enu(k);
     e.has_velocity = true;
     const Eigen::Vector3d d = square_enu(k + 0.5) - square_enu(k - 0.5);
-    e.velocity_ecef_mps = M * (d + 0.2 * Eigen::Vector3d(n01(rng), n01(rng), 0.0));
+    e.velocity_ecef_mps = M * (d + 0.2 * in_order(rng, n01, 1.0, 1.0, 0.0));
     in.epochs.push_back(e);
     methods::PdrDisplacement p;
     p.valid = k > 0;
