@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "random_noise.hpp"
 #include "canyon/factors.hpp"
 #include "canyon/methods/epoch_factors.hpp"
 #include "canyon/solvers/marginals.hpp"
@@ -20,16 +21,7 @@ using canyon::testing::JacobianCheck;
 using canyon::testing::jacobians_match;
 
 namespace {
-/// Three draws of `n` scaled by sx, sy, sz (none for a zero), drawn in x, y, z order: the order in
-/// which a constructor's arguments are evaluated is unspecified (gcc and clang differ), and the
-/// tests' noise must not depend on the compiler.
-template <class Rng, class Dist>
-Eigen::Vector3d in_order(Rng& rng, Dist& n, double sx, double sy, double sz) {
-  const double x = sx * n(rng);
-  const double y = sy * n(rng);
-  const double z = sz != 0.0 ? sz * n(rng) : 0.0;
-  return Eigen::Vector3d(x, y, z);
-}
+using canyon::test::in_order;
 using S = Eigen::Matrix<double, 1, 1>;
 const Eigen::Vector3d kOrigin = gnss::geodetic_to_ecef({22.3 * M_PI / 180, 114.17 * M_PI / 180, 10.0});
 Eigen::Matrix3d enu_to_ecef() {
