@@ -476,7 +476,7 @@ TEST(AndroidGnssLogger, PseudorangesAgainstGsdc2023RawPseudorangeMeters) {
   while (csv.next()) {
     ASSERT_LT(k, a.log.signals.size());
     const auto& s = a.log.signals[k];
-    ASSERT_EQ(s.sat, *canyon::gnss::sat_from_svid(*canyon::io::detail::android_system(csv.integer(c_ct)),
+    ASSERT_EQ(s.sat, *canyon::gnss::sat_from_svid(*canyon::detail::android_system(csv.integer(c_ct)),
                                                    static_cast<int>(csv.integer(c_sv))));
     diff[k++] = csv.number(c_pr) - s.pseudorange_m;
   }
