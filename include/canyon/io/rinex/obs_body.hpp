@@ -88,7 +88,7 @@ class RinexObsBodyReader {
   RinexObsBodyReader(const RinexObsFields& p, io::LineReader& lines, RinexObsHeaderReader& header,
                      io::RinexObsFile& out, const io::RinexObsOptions& options)
       : p_(p), lines_(lines), header_(header), out_(out), H(out.header), N(out.counts), options_(options),
-        v3_(out.header.version >= 3.0) {
+        v3_(out.header.version >= 3.0), lay_(v3_ ? kRinex3Body : kRinex2Body) {
     rebuild_layouts();
   }
 
@@ -106,7 +106,7 @@ class RinexObsBodyReader {
       const std::size_t epochs_before = out_.log.epochs.size(), signals_before = out_.log.signals.size(),
                         events_before = out_.log.events.size();
       const io::RinexObsCounts counts_before = N;
-      const std::string_view epoch_time_text = v3_ ? rinex3_epoch_time_text(l) : rinex2_epoch_time_text(l);
+      const std::string_view epoch_time_text = rinex_epoch_time_text(l, lay_.epoch);
       bool is_event = false;
       auto drop_epoch = [&](const std::string& what) {
         out_.log.epochs.resize(epochs_before);
@@ -136,8 +136,7 @@ class RinexObsBodyReader {
  private:
   /// One epoch or event starting at the line `l` (number `eline`).
   void read_epoch(std::string_view l, std::size_t eline, bool& is_event) {
-    const RinexEpochLine el = v3_ ? read_rinex3_epoch_line(p_, l, eline, H.time_system)
-                                  : read_rinex2_epoch_line(p_, l, eline, H.time_system);
+    const RinexEpochLine el = read_rinex_epoch_line(p_, l, eline, H.time_system, lay_.epoch);
     const int flag = el.flag, nsat = el.nsat;
     if (flag < 0 || flag > 6) p_.fail(eline, "epoch flag", "epoch flag must be 0..6");
     if (nsat < 0) p_.fail(eline, "number of satellites", "negative count");
@@ -174,7 +173,7 @@ class RinexObsBodyReader {
     if (is_cut_line(ln_.number)) {
       if (last_is_record && record_line_cut_short(ln_.text))
         throw RinexCutShort{"its last line " + std::to_string(ln_.number) + " is cut short"};
-      if (!last_is_record && rtrimmed_size(ln_.text) < (v3_ ? kRinex3EpochLineMin : kRinex2EpochLineMin))
+      if (!last_is_record && rtrimmed_size(ln_.text) < lay_.epoch_line_min)
         throw RinexCutShort{"the epoch line is cut short"};
     }
   }
@@ -346,7 +345,7 @@ class RinexObsBodyReader {
   }
   /// Observation values are 16 columns (F14.3, LLI, SSI) after the satellite id columns.
   bool record_line_cut_short(std::string_view t) const {
-    const std::size_t n = rtrimmed_size(t), off = v3_ ? kRinex3RecordPrefix : kRinex2RecordPrefix;
+    const std::size_t n = rtrimmed_size(t), off = lay_.record_prefix;
     if (n <= off) return true;
     const std::size_t r = (n - off) % 16;
     return !(r == 0 || r == 14 || r == 15);
@@ -360,6 +359,7 @@ class RinexObsBodyReader {
   io::RinexObsCounts& N;
   const io::RinexObsOptions& options_;
   const bool v3_;
+  const RinexBodyLayout& lay_;  // kRinex2Body or kRinex3Body
   bool terminated_ = true;
   io::TextLine ln_;
   std::array<SystemLayout, gnss::kNumSystems> layout_;

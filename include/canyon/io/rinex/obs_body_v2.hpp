@@ -21,36 +21,10 @@
 
 namespace canyon::detail {
 
-/// Columns before the first value of a record line, and the length of an epoch line up to its
-/// satellite count (a last line shorter than that is cut).
-inline constexpr std::size_t kRinex2RecordPrefix = 0, kRinex2EpochLineMin = 32;
-
-/// The epoch time columns (for messages).
-inline std::string_view rinex2_epoch_time_text(std::string_view l) { return io::trim(io::column_slice(l, 0, 26)); }
-
-/// Epoch flag, satellite count, time (fields parsed in order: an error names the first bad one) and
-/// receiver clock offset of a RINEX 2 epoch line.
-inline RinexEpochLine read_rinex2_epoch_line(const RinexObsFields& p, std::string_view l, std::size_t eline,
-                                             const std::string& time_system) {
-  RinexEpochLine e;
-  std::string_view fl = io::trim(io::column_slice(l, 28, 1));
-  e.flag = fl.empty() ? 0 : p.inum(fl, eline, "epoch flag");
-  std::string_view ns = io::trim(io::column_slice(l, 29, 3));
-  e.nsat = ns.empty() ? 0 : p.inum(ns, eline, "number of satellites");
-  if (!io::is_blank(io::column_slice(l, 0, 26))) {
-    const int yy = p.inum(io::column_slice(l, 1, 2), eline, "epoch year");
-    const int year = yy < 80 ? 2000 + yy : (yy < 100 ? 1900 + yy : yy);
-    const int mo = p.inum(io::column_slice(l, 3, 3), eline, "epoch month");
-    const int d = p.inum(io::column_slice(l, 6, 3), eline, "epoch day");
-    const int hh = p.inum(io::column_slice(l, 9, 3), eline, "epoch hour");
-    const int mi = p.inum(io::column_slice(l, 12, 3), eline, "epoch minute");
-    const double sec = p.num(io::column_slice(l, 15, 11), eline, "epoch second");
-    e.time = p.to_time(year, mo, d, hh, mi, sec, time_system, eline, "epoch");
-  }
-  std::string_view c = io::column_slice(l, 68, 12);
-  if (!io::is_blank(c)) e.clock_offset_s = p.num(c, eline, "receiver clock offset");
-  return e;
-}
+/// Epoch line " yy mm dd hh mm ss.sssssss  f nnn" (satellite ids from column 33, clock offset from
+/// column 69); record lines hold values from column 1.
+inline constexpr RinexBodyLayout kRinex2Body{
+    {{28, 1}, {29, 3}, {0, 26}, {1, 2}, {3, 3}, {6, 3}, {9, 3}, {12, 3}, {15, 11}, {68, 12}, true, false}, 0, 32};
 
 /// The satellite list of the epoch line `l` and its continuation lines (read from `lines` into
 /// `ln`): nsat 3-column ids into `satlist`.

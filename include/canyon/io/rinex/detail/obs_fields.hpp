@@ -62,6 +62,54 @@ struct RinexEpochLine {
   double clock_offset_s = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Where the fields of an epoch line stand ({first column, width}, 0-based), per RINEX version.
+struct RinexEpochColumns {
+  struct Span {
+    std::size_t col, width;
+  };
+  Span flag, nsat, time, year, month, day, hour, minute, second, clock;
+  bool two_digit_year;  ///< RINEX 2: yy < 80 -> 20yy, else 19yy
+  bool marker;          ///< RINEX 3: the line starts with '>'
+};
+
+/// Line layout of one RINEX version's body.
+struct RinexBodyLayout {
+  RinexEpochColumns epoch;
+  std::size_t record_prefix;   ///< columns before the first value of a record line (satellite id)
+  std::size_t epoch_line_min;  ///< length of an epoch line up to its satellite count
+};
+
+/// The epoch time columns of the epoch line `l` (for messages).
+inline std::string_view rinex_epoch_time_text(std::string_view l, const RinexEpochColumns& c) {
+  return io::trim(io::column_slice(l, c.time.col, c.time.width));
+}
+
+/// Epoch flag, satellite count, time (fields parsed in order: an error names the first bad one) and
+/// receiver clock offset of the epoch line `l` (number `eline`) laid out as `c`.
+inline RinexEpochLine read_rinex_epoch_line(const RinexObsFields& p, std::string_view l, std::size_t eline,
+                                            const std::string& time_system, const RinexEpochColumns& c) {
+  auto at = [&](RinexEpochColumns::Span s) { return io::column_slice(l, s.col, s.width); };
+  if (c.marker && l[0] != '>') p.fail(eline, "epoch", "expected an epoch line starting with '>'");
+  RinexEpochLine e;
+  const std::string_view fl = io::trim(at(c.flag));
+  e.flag = fl.empty() ? 0 : p.inum(fl, eline, "epoch flag");
+  const std::string_view ns = io::trim(at(c.nsat));
+  e.nsat = ns.empty() ? 0 : p.inum(ns, eline, "number of satellites");
+  if (!io::is_blank(at(c.time))) {
+    int year = p.inum(at(c.year), eline, "epoch year");
+    if (c.two_digit_year) year = year < 80 ? 2000 + year : (year < 100 ? 1900 + year : year);
+    const int mo = p.inum(at(c.month), eline, "epoch month");
+    const int d = p.inum(at(c.day), eline, "epoch day");
+    const int hh = p.inum(at(c.hour), eline, "epoch hour");
+    const int mi = p.inum(at(c.minute), eline, "epoch minute");
+    const double sec = p.num(at(c.second), eline, "epoch second");
+    e.time = p.to_time(year, mo, d, hh, mi, sec, time_system, eline, "epoch");
+  }
+  const std::string_view clk = at(c.clock);
+  if (!io::is_blank(clk)) e.clock_offset_s = p.num(clk, eline, "receiver clock offset");
+  return e;
+}
+
 /// Thrown when the file ends inside the current epoch or event; caught by the body reader, which
 /// drops that epoch and reports the truncation.
 struct RinexCutShort {
