@@ -103,7 +103,7 @@ class AndroidRecordFields {
   }
 
  private:
-  const std::string& name_;
+  std::string name_;
   std::vector<std::string_view> fields_;
   const std::vector<std::string>* columns_ = nullptr;
   std::size_t line_ = 0;

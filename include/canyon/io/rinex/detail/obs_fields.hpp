@@ -51,7 +51,7 @@ class RinexObsFields {
   }
 
  private:
-  const std::string& name_;
+  std::string name_;
 };
 
 /// The epoch line of an observation epoch or event (RINEX 2 or 3 layout).
