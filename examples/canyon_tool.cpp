@@ -45,9 +45,9 @@
 #include "canyon/methods/run_method.hpp"
 #include "canyon/methods/solution_io.hpp"
 #include "canyon/methods/streaming.hpp"
-#include "canyon/report/html_report.hpp"
 #include "canyon/sim/replay.hpp"
 #include "canyon/sim/simulator.hpp"
+#include "report/report.hpp"
 
 using namespace canyon;
 namespace fs = std::filesystem;

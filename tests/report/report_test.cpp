@@ -1,12 +1,18 @@
 // SPDX-License-Identifier: MIT
-/// Tests of canyon::report::write_html_report: the reader of the `canyon compare --out DIR` layout on a
-/// synthetic result directory (10 methods, 300 epochs, truth, residuals, no_solution rows), and the
-/// page itself loaded in a real headless browser (Debian `chromium`): no console output or script
-/// error, one SVG path per method on the map, the charts and the statistics table present.
+/// Tests of canyon::report::write_html_report (the tool's report, examples/report): the reader of the
+/// `canyon compare --out DIR` layout on a synthetic result directory (10 methods, 300 epochs, truth,
+/// residuals, no_solution rows), the page's error figures against summary.csv on a `canyon compare`
+/// run of the bundled campus scenario, and the page itself loaded in a real headless browser (Debian
+/// `chromium`): no console output or script error, one SVG path per method on the map, the charts and
+/// the statistics table present.
 
-#include <canyon/report/html_report.hpp>
+#include "report/detail.hpp"
+#include "report/report.hpp"
+
+#include <canyon/methods/evaluation.hpp>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -306,9 +313,8 @@ TEST(Report, ReadsTheLayoutAndComputesErrorsAgainstTruth) {
   ASSERT_TRUE(d.run_json.has_value());
   for (std::size_t i = 0; i < d.tracks.size(); ++i) EXPECT_EQ(d.tracks[i].method, rep::method_names()[i]);
 
-  // FGO-CV sits 3 m north and 4 m east of truth (offset built through ECEF, independent of the
-  // report's radii formula). The local-plane distance errs by ~ d^2/R ~ 4 micrometres at 5 m, and the
-  // 1e-9 deg rounding of the CSV is 0.1 mm: 1 mm tolerance.
+  // FGO-CV sits 3 m north and 4 m east of truth (offset built here through ECEF, independent of the
+  // library's East-North-Up evaluation); the 1e-9 deg rounding of the CSV is 0.1 mm: 1 mm tolerance.
   const auto& cv = d.tracks[4];
   ASSERT_EQ(cv.method, "FGO-CV");
   EXPECT_EQ(cv.error_source, "truth");
@@ -639,4 +645,199 @@ TEST(Report, PdrCalibrationPanel) {
   const fs::path plain = root / "pdr-calibration-none";
   make_result_dir(plain, false, {"PDR"});
   EXPECT_EQ(rep::render_html_report(rep::read_report_data(plain.string())).find("id=\"pdr-calibration\""), std::string::npos);
+}
+
+namespace {
+/// The JSON data embedded in a page (`<script type="application/json" id="report-data">`).
+nlohmann::json page_data(const std::string& html) {
+  const std::string open = "<script type=\"application/json\" id=\"report-data\">";
+  const auto a = html.find(open);
+  if (a == std::string::npos) return nullptr;
+  const auto b = html.find("</script>", a);
+  return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
+}
+
+/// summary.csv's columns by name for each method (read here, apart from the report's reader).
+std::map<std::string, std::map<std::string, double>> summary_table(const fs::path& file) {
+  std::ifstream f(file);
+  std::string line;
+  std::getline(f, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::stringstream ss(l);
+    std::string x;
+    while (std::getline(ss, x, ',')) v.push_back(x);
+    if (!l.empty() && l.back() == ',') v.emplace_back();
+    return v;
+  };
+  const auto head = split(line);
+  std::map<std::string, std::map<std::string, double>> t;
+  while (std::getline(f, line)) {
+    const auto v = split(line);
+    for (std::size_t i = 1; i < v.size() && i < head.size(); ++i)
+      t[v[0]][head[i]] = v[i].empty() ? NAN : std::stod(v[i]);
+  }
+  return t;
+}
+
+/// A track file without its error_h_m column (the report must then compute the errors itself).
+void drop_error_column(const fs::path& track) {
+  std::ifstream f(track);
+  std::string line, out;
+  std::size_t col = std::string::npos;
+  while (std::getline(f, line)) {
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) v.push_back(x);
+    if (!line.empty() && line.back() == ',') v.emplace_back();
+    if (col == std::string::npos) col = static_cast<std::size_t>(std::find(v.begin(), v.end(), "error_h_m") - v.begin());
+    std::string row;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (i != col) row += (row.empty() ? "" : ",") + v[i];
+    out += row + "\n";
+  }
+  f.close();
+  write(track, out);
+}
+
+/// RMSE, mean, std and max of the finite errors of one method of the page.
+std::map<std::string, double> page_stats(const nlohmann::json& method) {
+  double n = 0, sum = 0, sum2 = 0, mx = 0;
+  for (const auto& e : method.at("err")) {
+    if (e.is_null()) continue;
+    const double v = e.get<double>();
+    n += 1, sum += v, sum2 += v * v, mx = std::max(mx, v);
+  }
+  const double mean = sum / n;
+  return {{"rmse_m", std::sqrt(sum2 / n)}, {"mean_m", mean}, {"std_m", std::sqrt(std::max(0.0, sum2 / n - mean * mean))},
+          {"max_m", mx}, {"epochs", n}};
+}
+
+/// Checks every method of the page whose errors came from `source` against summary.csv: the report's
+/// error figures are summary.csv's (both rounded to the millimetre, so within 1 mm).
+void expect_page_matches_summary(const fs::path& dir, const std::string& source, std::size_t methods) {
+  const auto summary = summary_table(dir / "summary.csv");
+  const nlohmann::json data = page_data(slurp(dir / "report.html"));
+  ASSERT_TRUE(data.is_object());
+  ASSERT_EQ(data.at("methods").size(), methods);
+  for (const auto& m : data.at("methods")) {
+    const std::string name = m.at("name").get<std::string>();
+    EXPECT_EQ(m.at("error_source").get<std::string>(), source) << name;
+    ASSERT_TRUE(summary.count(name)) << name;
+    const auto st = page_stats(m);
+    EXPECT_GT(st.at("epochs"), 200) << name;
+    for (const char* k : {"rmse_m", "mean_m", "std_m", "max_m"})
+      EXPECT_NEAR(st.at(k), summary.at(name).at(k), 1e-3) << name << " " << k << " (" << source << ")";
+  }
+}
+}  // namespace
+
+TEST(Report, ErrorFiguresEqualSummaryOnTheBundledCampusRun) {
+  // `canyon compare` on the bundled campus scenario; the page's per-epoch errors, first as written in
+  // the tracks (error_h_m) and then recomputed by the report against truth.csv with the column
+  // removed, give summary.csv's RMSE, mean, std and max for every method.
+  const fs::path root = test_root();
+  const fs::path dir = root / "campus-run";
+  const std::string data = CANYON_DATA_DIR;
+  const std::vector<std::string> methods{"WLS", "FGO", "EKF-PDR", "FGO-CV-SMM", "FGO-PDR-CV-SMM"};
+  std::string list;
+  for (const auto& m : methods) list += (list.empty() ? "" : ",") + m;
+  const std::string cmd = quote(CANYON_TOOL_PATH) + " compare --log " + quote(data + "/sim/campus/gnss_log.txt") +
+                          " --nav " + quote(data + "/nagoya-septentrio-static/base.nav") + " --truth " +
+                          quote(data + "/sim/campus/truth.csv") + " --methods " + list + " --out " +
+                          quote(dir.string()) + " > " + quote((root / "compare.txt").string()) + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(root / "compare.txt");
+  expect_page_matches_summary(dir, "file", methods.size());
+
+  for (const auto& m : methods) drop_error_column(dir / "tracks" / (m + ".csv"));
+  rep::write_html_report(dir.string());
+  expect_page_matches_summary(dir, "truth", methods.size());
+}
+
+TEST(Report, TruthGapsAreThoseOfTheLibraryEvaluation) {
+  // Truth at 1 Hz with samples missing: an epoch between two truth samples more than
+  // methods::kMaxTruthGap_s apart has no error (as in summary.csv), one inside a 1 s gap has one.
+  const fs::path dir = test_root() / "truth-gap";
+  make_result_dir(dir, true, {"FGO-CV"});  // no error_h_m column: errors against truth
+  std::string truth = "gps_tow,lat_deg,lon_deg,height_m\n";
+  for (int k = 0; k < kEpochs; ++k) {
+    if (k == 50 || k == 100 || k == 101) continue;  // gaps of 2 s around 50, 3 s around 100.5
+    double lat = 0, lon = 0;
+    truth_at(k, lat, lon);
+    truth += num(kTow0 + k, 3) + "," + num(lat, 9) + "," + num(lon, 9) + ",10.0\n";
+  }
+  write(dir / "truth.csv", truth);
+  ASSERT_LT(canyon::methods::kMaxTruthGap_s, 2.0);
+  const rep::ReportData d = rep::read_report_data(dir.string());
+  ASSERT_EQ(d.tracks.size(), 1u);
+  const auto& e = d.tracks[0].epochs;
+  EXPECT_TRUE(std::isnan(e[50].error_h_m));
+  EXPECT_TRUE(std::isnan(e[100].error_h_m));
+  EXPECT_TRUE(std::isnan(e[101].error_h_m));
+  EXPECT_NEAR(e[49].error_h_m, 5.0, 1e-3);
+  EXPECT_NEAR(e[51].error_h_m, 5.0, 1e-3);
+  // A wider gap allowed by the options: the epoch at 50 is interpolated (5 m off the interpolated truth
+  // up to the curvature of the walk: none, it is straight there).
+  rep::ReportOptions wide;
+  wide.truth_max_gap_s = 2.5;
+  EXPECT_NEAR(rep::read_report_data(dir.string(), wide).tracks[0].epochs[50].error_h_m, 5.0, 1e-3);
+}
+
+TEST(Report, PageEmbedsTheAssetFilesExactly) {
+  // The style sheet and the script are the asset files byte for byte (embedded at build time), and
+  // no placeholder of the report.html template is left in the page.
+  const fs::path dir = test_root() / "assets";
+  make_result_dir(dir, true, {"FGO"});
+  rep::write_html_report(dir.string());
+  const std::string html = slurp(dir / "report.html");
+  const fs::path assets = CANYON_REPORT_ASSET_DIR;
+  for (const char* f : {"report.css", "report.js"}) {
+    const std::string text = slurp(assets / f);
+    ASSERT_GT(text.size(), 1000u) << f;
+    EXPECT_NE(html.find(text), std::string::npos) << f << " is not in the page as it is";
+  }
+  const std::string tpl = slurp(assets / "report.html");
+  EXPECT_EQ(html.substr(0, 100), tpl.substr(0, 100));
+  EXPECT_EQ(html.find("{{"), std::string::npos);
+}
+
+TEST(Report, TemplatePlaceholdersAreFilledInOnePass) {
+  namespace detail = canyon::report::detail;
+  // A value that looks like a placeholder is copied, not expanded again.
+  EXPECT_EQ(detail::fill_template("a{{x}}b{{y}}c", {{"x", "{{y}}"}, {"y", "Z"}}), "a{{y}}bZc");
+  EXPECT_EQ(detail::fill_template("no placeholders", {}), "no placeholders");
+  try {
+    detail::fill_template("<p>{{missing}}</p>", {{"x", "1"}});
+    FAIL() << "no error for a placeholder without a value";
+  } catch (const canyon::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("{{missing}}"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(detail::fill_template("{{open", {}), canyon::Error);
+}
+
+TEST(Report, HorizontalErrorOfTheLibraryEvaluation) {
+  // methods::horizontal_error_m, which the report and summary.csv share: a position 3 m north and 4 m
+  // east of the truth (built here through ECEF, both on the ellipsoid: at height h the same angles would
+  // be 5 (1 + h/R) m apart) is 5 m off; a truth point without height is compared at the position's
+  // height; no position, no error.
+  const double lat0 = 22.30420, lon0 = 114.17950, h0 = 0.0;
+  double lat = 0, lon = 0, truth_x[3], pos_x[3];
+  offset(lat0, lon0, 3.0, 4.0, lat, lon);
+  to_ecef(lat0, lon0, h0, truth_x);
+  to_ecef(lat, lon, h0, pos_x);
+  canyon::io::TruthPoint truth;
+  truth.lat_deg = lat0, truth.lon_deg = lon0, truth.height_m = h0;
+  truth.ecef_m = Eigen::Vector3d(truth_x[0], truth_x[1], truth_x[2]);
+  const Eigen::Vector3d pos(pos_x[0], pos_x[1], pos_x[2]);
+  EXPECT_NEAR(canyon::methods::horizontal_error_m(pos, truth), 5.0, 1e-6);
+  canyon::io::TruthPoint flat = truth;  // horizontal-only truth
+  flat.height_m = NAN;
+  flat.ecef_m.setConstant(NAN);
+  EXPECT_NEAR(canyon::methods::horizontal_error_m(pos, flat), 5.0, 1e-6);
+  // 40 m above the truth: no horizontal error beyond the curvature of the vertical (micrometres).
+  double up_x[3];
+  to_ecef(lat0, lon0, h0 + 40.0, up_x);
+  EXPECT_NEAR(canyon::methods::horizontal_error_m(Eigen::Vector3d(up_x[0], up_x[1], up_x[2]), truth), 0.0, 1e-6);
+  EXPECT_TRUE(std::isnan(canyon::methods::horizontal_error_m(Eigen::Vector3d::Constant(NAN), truth)));
 }

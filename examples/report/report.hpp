@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// \file report.hpp
+/// The report of `canyon compare` / `canyon report DIR`: one self-contained HTML page
+/// (`DIR/report.html`) drawn from the result directory that `canyon compare --out DIR` writes. Part
+/// of the canyon tool (library `canyon_report`), not of the header-only library: the page's HTML,
+/// CSS and script are the asset files in `assets/`, embedded at build time.
+///
+/// Layout read (exactly):
+///   - `DIR/summary.csv` (required): `method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct`
+///     (further columns, such as `epochs_suspect`, are ignored)
+///   - `DIR/tracks/<METHOD>.csv` (at least one): `gps_week,gps_tow,lat_deg,lon_deg,num_sats,status`
+///     are read (other columns of the layout are allowed and ignored; `height_m` is used when present),
+///     `error_h_m` used when present; `status` is `ok`, `motion_only`, `suspect` (a position failing an
+///     integrity check, methods/integrity.hpp; drawn like the others) or `no_solution`.
+///   - `DIR/truth.csv` (optional): `gps_tow,lat_deg,lon_deg,height_m`; its GPS week is the one that
+///     puts each time of week nearest to the first track epoch.
+///   - `DIR/residuals/<METHOD>.csv` (optional): `kind,value`, kind `pseudorange_m` or `doppler_mps`
+///   - `DIR/run.json` (optional): shown verbatim (HTML-escaped) in a details section.
+///   - `DIR/pdr_calibration/<METHOD>.csv` (optional, FGO-PDR methods): `tow_begin_s,tow_end_s,stride_scale,
+///     stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg` (methods/solution_io.hpp), drawn as
+///     the stride scale and heading offset against time with their ±1σ bands.
+///
+/// A track without `error_h_m` gets its errors against truth.csv from the library's evaluation
+/// (methods::horizontal_error_m at io::TruthTrack::interpolate, within methods::kMaxTruthGap_s), the
+/// same computation as summary.csv's.
+///
+/// The page (paper Section IV: Figs. 6/9 trajectories on OpenStreetMap, Figs. 7/10 horizontal error,
+/// Figs. 8/11 satellites, Fig. 14 residual histograms, Tables 2-5 statistics): tracks on a map drawn in
+/// SVG over optional raster tiles (loaded only when `navigator.onLine`, failures hidden, so the tracks
+/// show offline), horizontal error against time, satellites per epoch, residual histograms, the
+/// statistics table, a legend with a toggle per method. Everything inline: no external script, style
+/// or font; the data are embedded as JSON. The page's own script counts script errors into
+/// `<body data-js-errors="N">` and sets `data-report-ready="1"` when it has drawn everything.
+///
+/// \code
+///   canyon::report::write_html_report("out/campus");   // writes out/campus/report.html
+/// \endcode
+
+#include <canyon/io/truth.hpp>
+#include <canyon/methods/evaluation.hpp>
+
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace canyon::report {
+
+/// How the page is made.
+struct ReportOptions {
+  /// Page title; empty: "canyon compare: <directory name>".
+  std::string title;
+  /// File written inside the result directory.
+  std::string output_file = "report.html";
+  /// Fetch raster map tiles (only when the browser says it is online; failures are hidden).
+  bool map_tiles = true;
+  /// Tile URL template ({z}/{x}/{y}); OpenStreetMap's standard tiles by default (their usage policy
+  /// applies: light interactive use, attribution shown).
+  std::string tile_url = "https://tile.openstreetmap.org/{z}/{x}/{y}.png";
+  std::string tile_attribution = "\xC2\xA9 OpenStreetMap contributors";
+  /// Bins of each residual histogram (paper Fig. 14).
+  int histogram_bins = 60;
+  /// The histogram range is symmetric about zero and covers this fraction of all residuals of a kind
+  /// (pooled over methods), rounded up to a 1-1.5-2-2.5-3-4-5-6-8 step; the rest is counted as outside.
+  double histogram_coverage = 0.95;
+  /// Truth is interpolated linearly between two samples at most this far apart (s); an epoch with no
+  /// truth sample within reach has no error. The default is summary.csv's.
+  double truth_max_gap_s = methods::kMaxTruthGap_s;
+  /// run.json larger than this is cut (the page says so).
+  std::size_t max_run_json_bytes = std::size_t{1} << 20;
+};
+
+/// The methods in the paper's order (Tables 2-5) with the two baselines first.
+const std::vector<std::string>& method_names();
+
+/// The paper's colours (Figs. 6, 7, 9, 10: FGO red, EKF-PDR green, FGO-CV light pink, FGO-CV-SMM pink,
+/// FGO-PDR light orange, FGO-PDR-SMM orange, FGO-PDR-CV light blue, FGO-PDR-CV-SMM blue); truth black;
+/// the baselines WLS grey and PDR brown (our choice). Unknown names: dark grey.
+std::string method_colour(std::string_view method);
+
+/// Solution status of one epoch of a track.
+enum class EpochStatus { ok, motion_only, no_solution, suspect };
+
+/// One epoch of a method's track (what the page uses of it).
+struct TrackEpoch {
+  int gps_week = 0;
+  double gps_tow_s = 0;
+  double lat_deg = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no position
+  double lon_deg = std::numeric_limits<double>::quiet_NaN();
+  double height_m = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no height_m column or blank
+  double num_sats = std::numeric_limits<double>::quiet_NaN();
+  double error_h_m = std::numeric_limits<double>::quiet_NaN();  ///< from the file or against truth
+  EpochStatus status = EpochStatus::no_solution;
+};
+
+/// One method's track file.
+struct MethodTrack {
+  std::string method;
+  std::vector<TrackEpoch> epochs;
+  /// Where error_h_m came from: "file" (error_h_m column), "truth" (computed), or "" (none).
+  std::string error_source;
+};
+
+/// One row of summary.csv (NaN where blank).
+struct SummaryRow {
+  std::string method;
+  double rmse_m = std::numeric_limits<double>::quiet_NaN();
+  double mean_m = std::numeric_limits<double>::quiet_NaN();
+  double std_m = std::numeric_limits<double>::quiet_NaN();
+  double max_m = std::numeric_limits<double>::quiet_NaN();
+  double availability = std::numeric_limits<double>::quiet_NaN();
+  double improvement_rmse_pct = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// One method's residuals after optimisation (paper Fig. 14).
+struct MethodResiduals {
+  std::string method;
+  std::vector<double> pseudorange_m;
+  std::vector<double> doppler_mps;
+};
+
+/// One method's PDR calibration over time (one entry per calibration block).
+struct PdrCalibrationSeries {
+  std::string method;
+  std::vector<double> tow_mid_s, stride_scale, stride_scale_sigma, heading_offset_deg, heading_offset_sigma_deg;
+};
+
+/// Everything read from a result directory.
+struct ReportData {
+  std::string dir;
+  std::vector<SummaryRow> summary;
+  std::vector<MethodTrack> tracks;  ///< in method_names() order
+  io::TruthTrack truth;             ///< sorted by time; empty without truth.csv
+  std::vector<MethodResiduals> residuals;
+  std::optional<std::string> run_json;
+  std::vector<PdrCalibrationSeries> pdr_calibration;  ///< in method_names() order
+  /// Human-readable notes about omitted or odd parts (shown on the page).
+  std::vector<std::string> notes;
+};
+
+/// Reads a result directory (layout in the file comment). canyon::Error naming the file when
+/// summary.csv is missing or no track file exists; ParseError for malformed files; missing optional
+/// parts are noted in ReportData::notes.
+ReportData read_report_data(const std::string& dir, const ReportOptions& options = {});
+
+/// The page for `d` as one HTML string.
+std::string render_html_report(const ReportData& d, const ReportOptions& options = {});
+
+/// Reads the result directory `dir` and writes `dir/<options.output_file>` (report.html) through
+/// io::write_output (complete or not at all; a symbolic link is followed). canyon::Error naming the
+/// file when summary.csv or every track is missing, or when the page cannot be written.
+/// The page may not be (e.g. through a symbolic link) a file the report reads.
+void write_html_report(const std::string& dir, const ReportOptions& options = {});
+
+}  // namespace canyon::report
