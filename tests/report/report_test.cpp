@@ -657,23 +657,25 @@ nlohmann::json page_data(const std::string& html) {
   return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
 }
 
+/// The comma-separated fields of one CSV line (no quoting in the files of the layout).
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) v.push_back(x);
+  if (!line.empty() && line.back() == ',') v.emplace_back();
+  return v;
+}
+
 /// summary.csv's columns by name for each method (read here, apart from the report's reader).
 std::map<std::string, std::map<std::string, double>> summary_table(const fs::path& file) {
   std::ifstream f(file);
   std::string line;
   std::getline(f, line);
-  auto split = [](const std::string& l) {
-    std::vector<std::string> v;
-    std::stringstream ss(l);
-    std::string x;
-    while (std::getline(ss, x, ',')) v.push_back(x);
-    if (!l.empty() && l.back() == ',') v.emplace_back();
-    return v;
-  };
-  const auto head = split(line);
+  const auto head = split_fields(line);
   std::map<std::string, std::map<std::string, double>> t;
   while (std::getline(f, line)) {
-    const auto v = split(line);
+    const auto v = split_fields(line);
     for (std::size_t i = 1; i < v.size() && i < head.size(); ++i)
       t[v[0]][head[i]] = v[i].empty() ? NAN : std::stod(v[i]);
   }
@@ -686,11 +688,7 @@ void drop_error_column(const fs::path& track) {
   std::string line, out;
   std::size_t col = std::string::npos;
   while (std::getline(f, line)) {
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) v.push_back(x);
-    if (!line.empty() && line.back() == ',') v.emplace_back();
+    const auto v = split_fields(line);
     if (col == std::string::npos) col = static_cast<std::size_t>(std::find(v.begin(), v.end(), "error_h_m") - v.begin());
     std::string row;
     for (std::size_t i = 0; i < v.size(); ++i)
