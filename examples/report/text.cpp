@@ -59,7 +59,8 @@ std::string fill_template(std::string_view tpl, const std::vector<std::pair<std:
     const std::size_t open = tpl.find("{{", pos);
     if (open == std::string_view::npos) break;
     const std::size_t close = tpl.find("}}", open + 2);
-    if (close == std::string_view::npos) throw Error("report template: '{{' at offset " + std::to_string(open) + " is not closed");
+    if (close == std::string_view::npos)
+      throw Error("report template: '{{' at offset " + std::to_string(open) + " is not closed");
     const std::string_view name = tpl.substr(open + 2, close - open - 2);
     const std::string* value = nullptr;
     for (const auto& v : values)
