@@ -15,6 +15,11 @@
 /// linear-Gaussian problem (and to first order otherwise). The caller removes `factors` and the
 /// variables M from the graph and adds `prior` (when the separator is not empty): the estimate
 /// and covariance of the rest are then those of the full problem.
+///
+/// The two steps, detail::add_normal_terms (one factor's terms into a dense system) and
+/// detail::schur_complement (the elimination), are the one implementation of marginalisation in
+/// canyon: FixedLagSmoother (smoothers/detail/front_marginalization.hpp) marginalises the front of
+/// its window with them.
 
 #include <algorithm>
 #include <optional>
@@ -24,12 +29,96 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/linear_prior_factor.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/solvers/optimizer_summary.hpp"
+#include <canyon/core/factor_graph.hpp>
+#include <canyon/core/linear_prior_factor.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/linear/dense_kernels.hpp>
+#include <canyon/solvers/optimizer_summary.hpp>
 
 namespace canyon {
+
+namespace detail {
+/// Adds AᵀA and Aᵀb of one whitened linearised factor (A: R × D column-major, b: R) to the dense
+/// normal equations H (symmetric, both triangles) and g, column c of A going to row and column
+/// pos[c] (negative: dropped). G (D × D, leading dimension ldg) and gb (D) are scratch.
+inline void add_normal_terms(const double* A, const double* b, int R, int D, const int* pos, Eigen::MatrixXd& H,
+                             Eigen::VectorXd& g, double* G, int ldg, double* gb) {
+  small::normal_terms(A, b, R, D, 1.0, G, ldg, gb);
+  for (int j = 0; j < D; ++j) {
+    if (pos[j] < 0) continue;
+    g[pos[j]] += gb[j];
+    for (int i = 0; i <= j; ++i) {
+      if (pos[i] < 0) continue;
+      const double u = G[static_cast<std::ptrdiff_t>(j) * ldg + i];
+      H(pos[i], pos[j]) += u;
+      if (i != j) H(pos[j], pos[i]) += u;
+    }
+  }
+}
+
+/// Workspace of schur_complement (kept between calls: no allocation once sizes are reached).
+struct SchurWorkspace {
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::MatrixXd W;
+  Eigen::VectorXd w;
+};
+
+/// Eliminates the first n_m scalars of the normal equations (H, g), H δ = −g:
+///     P = H_ss − H_sm H_mm⁻¹ H_ms (symmetrised),   g_P = g_s − H_sm H_mm⁻¹ g_m,
+/// through H_mm = L Lᵀ, W = L⁻¹ H_ms, w = L⁻¹ g_m: P = H_ss − Wᵀ W, g_P = g_s − Wᵀ w.
+/// Returns false, leaving P and g_P unset, when H_mm is not positive definite or a pivot L_jj² is
+/// not above pivot_tolerance × (H_mm)_jj: the eliminated variables are not determined.
+inline bool schur_complement(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, int n_m, SchurWorkspace& ws,
+                             Eigen::MatrixXd& P, Eigen::VectorXd& gP, double pivot_tolerance = 1e-13) {
+  const int n_s = static_cast<int>(H.rows()) - n_m;
+  ws.llt.compute(H.topLeftCorner(n_m, n_m));
+  if (ws.llt.info() != Eigen::Success) return false;
+  const auto L = ws.llt.matrixLLT();
+  for (int j = 0; j < n_m; ++j)
+    if (!(L(j, j) * L(j, j) > pivot_tolerance * H(j, j))) return false;
+  ws.W = H.topRightCorner(n_m, n_s);
+  ws.llt.matrixL().solveInPlace(ws.W);
+  ws.w = g.head(n_m);
+  ws.llt.matrixL().solveInPlace(ws.w);
+  P = H.bottomRightCorner(n_s, n_s);
+  P.noalias() -= ws.W.transpose() * ws.W;
+  P = 0.5 * (P + P.transpose());
+  gP = g.tail(n_s);
+  gP.noalias() -= ws.W.transpose() * ws.w;
+  return true;
+}
+/// H (dim × dim) and g (dim) of the factors `ids` of `graph` linearised at `values`, the columns of
+/// variable k starting at column_of(k).
+template <class ColumnOf>
+void dense_information(const FactorGraph& graph, const Values& values, const std::vector<FactorId>& ids,
+                       const ColumnOf& column_of, int dim, Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+  H = Eigen::MatrixXd::Zero(dim, dim);
+  g = Eigen::VectorXd::Zero(dim);
+  std::vector<RawKey> fk;
+  std::vector<const double*> x;
+  std::vector<int> cols;
+  std::vector<double> A, b, G, gb;
+  for (const FactorId& f : ids) {
+    const FactorStoreBase& st = *graph.stores()[f.store];
+    const int n = st.arity_of(f.index), r = st.residual_dim_of(f.index);
+    fk.resize(static_cast<std::size_t>(n));
+    st.keys_into(f.index, fk.data());
+    x.resize(static_cast<std::size_t>(n));
+    cols.clear();
+    for (int j = 0; j < n; ++j) {
+      x[j] = values.data() + values.slots()[values.checked_slot(fk[j])].offset;
+      for (int c = 0; c < st.var_dim_of(f.index, j); ++c) cols.push_back(column_of(fk[j]) + c);
+    }
+    const int width = static_cast<int>(cols.size());
+    A.resize(static_cast<std::size_t>(r) * width);
+    b.resize(static_cast<std::size_t>(r));
+    G.resize(static_cast<std::size_t>(width) * width);
+    gb.resize(static_cast<std::size_t>(width));
+    st.linearize_one(f.index, x.data(), A.data(), b.data());
+    add_normal_terms(A.data(), b.data(), r, width, cols.data(), H, g, G.data(), width, gb.data());
+  }
+}
+}  // namespace detail
 
 struct Marginalization {
   /// The prior on the separator; empty when the marginalised variables touch no other variable.
@@ -71,11 +160,6 @@ inline Marginalization marginalize(const FactorGraph& graph, const Values& value
            vars.begin() + static_cast<std::ptrdiff_t>(num_m);
   };
   // The factors that touch M, and the separator in order of appearance.
-  struct Involved {
-    std::uint32_t store;
-    std::uint32_t index;
-  };
-  std::vector<Involved> involved;
   std::vector<RawKey> fk;
   const auto& stores = graph.stores();
   for (std::uint32_t si = 0; si < stores.size(); ++si) {
@@ -86,7 +170,6 @@ inline Marginalization marginalize(const FactorGraph& graph, const Values& value
       fk.resize(static_cast<std::size_t>(st.arity_of(i)));
       st.keys_into(i, fk.data());
       if (std::none_of(fk.begin(), fk.end(), is_marginalised)) continue;
-      involved.push_back({si, static_cast<std::uint32_t>(i)});
       out.factors.push_back(FactorId{si, static_cast<std::uint32_t>(i), st.generation(i)});
       for (RawKey k : fk)
         if (column_of(k) < 0) {
@@ -96,43 +179,14 @@ inline Marginalization marginalize(const FactorGraph& graph, const Values& value
     }
   }
   // Dense information of the involved factors.
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dim, dim);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-  std::vector<const double*> x;
-  std::vector<int> cols;
-  for (const Involved& f : involved) {
-    const FactorStoreBase& st = *stores[f.store];
-    const int n = st.arity_of(f.index), r = st.residual_dim_of(f.index);
-    fk.resize(static_cast<std::size_t>(n));
-    st.keys_into(f.index, fk.data());
-    x.resize(static_cast<std::size_t>(n));
-    cols.clear();
-    int width = 0;
-    for (int j = 0; j < n; ++j) {
-      x[j] = values.data() + values.slots()[values.checked_slot(fk[j])].offset;
-      for (int c = 0; c < st.var_dim_of(f.index, j); ++c) cols.push_back(column_of(fk[j]) + c);
-      width += st.var_dim_of(f.index, j);
-    }
-    Eigen::MatrixXd A(r, width);
-    Eigen::VectorXd b(r);
-    st.linearize_one(f.index, x.data(), A.data(), b.data());
-    const Eigen::MatrixXd AtA = A.transpose() * A;
-    const Eigen::VectorXd Atb = A.transpose() * b;
-    for (int p = 0; p < width; ++p) {
-      g[cols[p]] += Atb[p];
-      for (int q = 0; q < width; ++q) H(cols[p], cols[q]) += AtA(p, q);
-    }
-  }
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  detail::dense_information(graph, values, out.factors, column_of, dim, H, g);
   // Schur complement onto the separator.
-  const Eigen::MatrixXd Hmm = H.topLeftCorner(dim_m, dim_m);
-  const Eigen::LLT<Eigen::MatrixXd> llt(Hmm);
-  bool regular = llt.info() == Eigen::Success;
-  if (regular) {
-    const Eigen::MatrixXd U = llt.matrixU();
-    for (int j = 0; j < dim_m; ++j)
-      if (!(U(j, j) * U(j, j) > 1e-13 * Hmm(j, j))) regular = false;
-  }
-  if (!regular) {
+  detail::SchurWorkspace ws;
+  Eigen::MatrixXd Hs;
+  Eigen::VectorXd gs;
+  if (!detail::schur_complement(H, g, dim_m, ws, Hs, gs)) {
     std::vector<RawKey> named(vars.begin(), vars.begin() + static_cast<std::ptrdiff_t>(num_m));
     std::string msg = "canyon::marginalize: the factors of ";
     for (std::size_t v = 0; v < named.size() && v < 12; ++v) msg += (v ? ", " : "") + key_to_string(named[v]);
@@ -141,16 +195,12 @@ inline Marginalization marginalize(const FactorGraph& graph, const Values& value
   }
   const int dim_s = dim - dim_m;
   if (dim_s == 0) return out;
-  const Eigen::MatrixXd Hms = H.topRightCorner(dim_m, dim_s);
-  const Eigen::MatrixXd HmmInvHms = llt.solve(Hms);
-  const Eigen::MatrixXd Hs = H.bottomRightCorner(dim_s, dim_s) - Hms.transpose() * HmmInvHms;
-  const Eigen::VectorXd gs = g.tail(dim_s) - HmmInvHms.transpose() * g.head(dim_m);
   Eigen::VectorXd x0(dim_s);
   for (std::size_t v = num_m; v < vars.size(); ++v) {
     const Slot& s = values.slots()[values.checked_slot(vars[v])];
     for (int c = 0; c < s.dim; ++c) x0[offset[v] - dim_m + c] = values.data()[s.offset + c];
   }
-  out.prior.emplace(LinearPriorFactor::from_information(out.separator, 0.5 * (Hs + Hs.transpose()), gs, x0,
+  out.prior.emplace(LinearPriorFactor::from_information(out.separator, Hs, gs, x0,
                                                         rank_tolerance));
   return out;
 }
