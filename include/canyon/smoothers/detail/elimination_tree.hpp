@@ -5,28 +5,22 @@
 /// IncrementalSmoother and FixedLagSmoother (smoothers/), the part GTSAM calls the Bayes tree.
 ///
 /// The system is held in *nodes*, dense elimination units numbered in elimination order by ids that
-/// are never reused (node(begin()) is the oldest held, end() one past the newest; marginalisation
-/// drops nodes from the front). Node k stores
-///  - H's diagonal block H_kk (dim × dim, full, column-major) and the upper blocks H_jk, j < k
-///    (d_j × dim, in `hcols`/`hoff`/`hpool`), and its part g_k of the gradient (H Δ = −g);
-///  - L's row: the lower-triangular L_kk (followed by its dim reciprocal pivots 1/L_ii) and the
-///    blocks L_kj, j < k (dim × d_j, in `lcols`/`loff`/`lpool`), and y_k (L y = −g);
-///  - Δ_k (Lᵀ Δ = y), its elimination-tree parent (the first later node whose row of L has a block
-///    in column k) and `parents`, every later node whose row has a block in column k.
+/// are never reused ([begin(), end()); marginalisation drops nodes from the front). Node k stores
+/// H_kk (full), the upper blocks H_jk (j < k) and g_k; L's row (L_kk lower-triangular followed by
+/// its reciprocal pivots, and L_kj, j < k) and y_k (L y = −g); Δ_k (Lᵀ Δ = y); its elimination-tree
+/// parent and `parents`, every later node whose row of L has a block in column k.
 /// Invariant after refactor(): every row of L that is not stale is the Cholesky row of the current
-/// H; `lcols` is the row's pattern (it only grows: a block that became zero keeps its place).
+/// H; a row's pattern `lcols` only grows (a block that became zero keeps its place).
 ///
-/// The caller writes H and g directly (node(k).Hkk, h_block(), node(k).g) and reports each changed
-/// node with mark_changed() inside a pass (new_pass()); refactor() then recomputes, in order, the
-/// rows of the changed nodes and of their elimination-tree ancestors, each by a sparse block
-/// triangular solve against the rows above it (up-looking Cholesky): on a chain whose new variables
-/// come last this is the last row or two. back_substitute() solves Lᵀ Δ = y from the newest node
-/// back and, with a threshold, stops in every branch whose Δ changed by less ("wildfire").
-/// marginal_covariance() gives a block of H⁻¹ from L alone.
-///
-/// Dense kernels: linear/dense_kernels.hpp. The workspaces have a fixed capacity (kMaxNodeDim), so
-/// no row solve allocates once the history's sizes are reached. Node arrays come from one BlockPool
-/// (util/block_pool.hpp) that the caller may share for its own per-variable arrays (pool()).
+/// The caller writes H and g (node(k).Hkk, h_block(), node(k).g) and reports each changed node with
+/// mark_changed() inside a pass (new_pass()); refactor() recomputes, in order, the rows of the
+/// changed nodes and of their elimination-tree ancestors, each by a sparse block triangular solve
+/// against the rows above (up-looking Cholesky): on a chain whose new variables come last, the last
+/// row or two. back_substitute() solves Lᵀ Δ = y from the newest node back and, with a threshold,
+/// stops in every branch whose Δ changed by less ("wildfire"). marginal_covariance() gives a block
+/// of H⁻¹ from L. Kernels: linear/dense_kernels.hpp; the workspaces have a fixed capacity
+/// (kMaxNodeDim), so no row solve allocates. Node arrays come from one BlockPool
+/// (util/block_pool.hpp), which the caller may share for arrays of the same lifetime (pool()).
 
 #include <algorithm>
 #include <array>
@@ -34,9 +28,6 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <queue>
-#include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 #include <Eigen/Core>
@@ -368,112 +359,6 @@ inline bool EliminationTree::compute_row(std::uint64_t k) {
   return true;
 }
 
-/// Δ of node k from its y and its parents' Δ (Lᵀ Δ = y). Returns the largest change of Δ.
-inline double EliminationTree::solve_node(std::uint64_t k) {
-  Node& nk = node(k);
-  const int dk = nk.dim;
-  double* r = rhs_.data();
-  std::copy(nk.y.begin(), nk.y.end(), r);
-  for (std::uint64_t i : nk.parents) {
-    const Node& ni = node(i);
-    const double* L = find_l_block(ni, k);  // ni.dim × dk: r −= Lᵀ Δ_i
-    const double* di = ni.delta.data();
-    for (int c = 0; c < dk; ++c) {
-      const double* l = L + static_cast<std::ptrdiff_t>(c) * ni.dim;
-      double t = 0.0;
-      for (int q = 0; q < ni.dim; ++q) t += l[q] * di[q];
-      r[c] -= t;
-    }
-  }
-  detail::small::solve_lower_transposed(nk.Lkk.data(), nk.pivots(), dk, r);
-  double change = 0.0;
-  for (int c = 0; c < dk; ++c) {
-    change = std::max(change, std::abs(r[c] - nk.delta[c]));
-    nk.delta[c] = r[c];
-  }
-  return change;
-}
-
-/// Δ from Lᵀ Δ = y, newest node first; on_solved(node) after each node. all: every node. Else only
-/// the rows refactored since the last back-substitution (possibly over several refactor() calls),
-/// their children, and older nodes while their Δ changes by more than `threshold`.
-template <class OnSolved>
-std::size_t EliminationTree::back_substitute(double threshold, bool all, OnSolved&& on_solved) {
-  std::size_t count = 0;
-  auto solve_counted = [&](std::uint64_t k) -> double {
-    ++count;
-    const double change = solve_node(k);
-    on_solved(node(k));
-    return change;
-  };
-  if (all) {
-    for (std::uint64_t k = end(); k-- > node_base_;) solve_counted(k);
-    refactored_.clear();
-    return count;
-  }
-  // max-heap of node ids on a reused vector
-  auto& heap = heap_;
-  const std::uint64_t mark = ++mark_;
-  heap.clear();
-  for (std::uint64_t k : refactored_) {
-    Node& n = node(k);
-    n.forced = mark;
-    if (n.stamp == mark) continue;  // refactored twice
-    n.stamp = mark;
-    heap.push_back(k);
-  }
-  std::make_heap(heap.begin(), heap.end());
-  refactored_.clear();
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end());
-    const std::uint64_t k = heap.back();
-    heap.pop_back();
-    const bool forced = node(k).forced == mark;
-    const double change = solve_counted(k);
-    if (forced || change > threshold) {
-      for (std::uint64_t j : node(k).lcols)
-        if (j >= node_base_ && node(j).stamp != mark) {
-          node(j).stamp = mark;
-          heap.push_back(j);
-          std::push_heap(heap.begin(), heap.end());
-        }
-    }
-  }
-  return count;
-}
-
-inline Eigen::MatrixXd EliminationTree::marginal_covariance(std::uint64_t k0, int offset, int dim) const {
-  using CMapM = Eigen::Map<const Eigen::MatrixXd>;
-  const Node& n0 = node(k0);
-  // Z blocks, kept per node in a map from node to columns (ancestors only)
-  std::unordered_map<std::uint64_t, Eigen::MatrixXd> Z;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n0.dim, dim);
-  E.block(offset, 0, dim, dim).setIdentity();
-  Z[k0] = CMapM(n0.Lkk.data(), n0.dim, n0.dim).triangularView<Eigen::Lower>().solve(E);
-  Eigen::MatrixXd S = Z[k0].transpose() * Z[k0];
-  std::priority_queue<std::uint64_t, std::vector<std::uint64_t>, std::greater<std::uint64_t>> heap;
-  std::unordered_set<std::uint64_t> seen;
-  for (std::uint64_t i : n0.parents)
-    if (seen.insert(i).second) heap.push(i);
-  while (!heap.empty()) {
-    const std::uint64_t i = heap.top();
-    heap.pop();
-    const Node& ni = node(i);
-    Eigen::MatrixXd r = Eigen::MatrixXd::Zero(ni.dim, dim);
-    for (std::size_t q = 0; q < ni.lcols.size(); ++q) {
-      const auto it = Z.find(ni.lcols[q]);
-      if (it == Z.end()) continue;
-      r.noalias() -= CMapM(ni.lpool.data() + ni.loff[q], ni.dim, node(ni.lcols[q]).dim) * it->second;
-    }
-    CMapM(ni.Lkk.data(), ni.dim, ni.dim).triangularView<Eigen::Lower>().solveInPlace(r);
-    S.noalias() += r.transpose() * r;
-    Z[i] = std::move(r);
-    for (std::uint64_t p : ni.parents)
-      if (seen.insert(p).second) heap.push(p);
-  }
-  return 0.5 * (S + S.transpose());
-}
-
 inline void EliminationTree::truncate(std::uint64_t first_new) {
   // blocks the dropped nodes added to older nodes are zero now (the caller subtracted them) and stay
   std::vector<std::uint64_t> keep_changed;
@@ -532,3 +417,5 @@ inline void EliminationTree::drop_front(std::size_t m, const std::vector<std::ui
 }
 
 }  // namespace canyon::detail
+
+#include <canyon/smoothers/detail/elimination_tree_solve.hpp>
