@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "canyon/smoothers/detail/elimination_tree.hpp"
+#include <canyon/smoothers/detail/elimination_tree.hpp>
 
 namespace canyon {
 namespace elimination_tree_test {

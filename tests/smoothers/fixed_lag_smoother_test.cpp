@@ -4,9 +4,9 @@
 // factors on marginalised variables.
 #include <gtest/gtest.h>
 
-#include "canyon/smoothers/fixed_lag_smoother.hpp"
-#include "canyon/solvers/marginals.hpp"
-#include "canyon/solvers/optimizer.hpp"
+#include <canyon/smoothers/fixed_lag_smoother.hpp>
+#include <canyon/solvers/marginals.hpp>
+#include <canyon/solvers/optimizer.hpp>
 #include "streaming_chain.hpp"
 
 namespace canyon {

@@ -3,9 +3,9 @@
 // the batch marginals, and its edge cases.
 #include <gtest/gtest.h>
 
-#include "canyon/smoothers/incremental_smoother.hpp"
-#include "canyon/solvers/marginals.hpp"
-#include "canyon/solvers/optimizer.hpp"
+#include <canyon/smoothers/incremental_smoother.hpp>
+#include <canyon/solvers/marginals.hpp>
+#include <canyon/solvers/optimizer.hpp>
 #include "streaming_chain.hpp"
 
 namespace canyon {
