@@ -18,21 +18,41 @@ if(CANYON_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CANYON_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
-include(GNUInstallDirs)  # before the target: its install interface uses CMAKE_INSTALL_INCLUDEDIR
+include(GNUInstallDirs)  # before the targets: their install interface uses CMAKE_INSTALL_INCLUDEDIR
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(canyonComponents)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(CHOLMOD REQUIRED)
-find_package(Threads REQUIRED)  # the assembly's worker thread
+find_package(CHOLMOD)   # the engine's sparse Cholesky; without it only the Eigen-only components exist
+find_package(Threads)   # the assembly's worker thread
+find_package(nlohmann_json 3 QUIET)  # only for methods/method_config_json.hpp (canyon::methods_json)
 
-add_library(canyon INTERFACE)
-add_library(canyon::canyon ALIAS canyon)
-target_compile_features(canyon INTERFACE cxx_std_17)
-target_include_directories(canyon INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(canyon INTERFACE Eigen3::Eigen CHOLMOD::CHOLMOD Threads::Threads)
+# The library in components a user can take one at a time (cmake/canyonComponents.cmake); each is
+# an INTERFACE target canyon::<name> over the same include/ tree, bringing the components and
+# packages its headers need and nothing else.
+canyon_component(gnss PACKAGES "Eigen3 3.3 NO_MODULE" LINK Eigen3::Eigen)
+canyon_component(pdr COMPONENTS gnss)
+canyon_component(io COMPONENTS gnss pdr)
+canyon_component(sim COMPONENTS gnss pdr io)
+if(CHOLMOD_FOUND AND Threads_FOUND)
+  canyon_component(engine PACKAGES "Eigen3 3.3 NO_MODULE" CHOLMOD Threads
+                   LINK Eigen3::Eigen CHOLMOD::CHOLMOD Threads::Threads)
+  canyon_component(factors COMPONENTS engine gnss)
+  canyon_component(methods COMPONENTS engine gnss pdr io factors)
+  if(nlohmann_json_FOUND)
+    canyon_component(methods_json COMPONENTS methods PACKAGES "nlohmann_json 3" LINK nlohmann_json::nlohmann_json)
+  endif()
+  # The aggregate: every component but the optional JSON configuration (include canyon/canyon.hpp).
+  canyon_component(canyon COMPONENTS gnss pdr io sim engine factors methods)
+else()
+  message(STATUS "canyon: CHOLMOD or Threads not found: only the gnss, pdr, io and sim components are built")
+  if(CANYON_BUILD_TESTS OR CANYON_BUILD_EXAMPLES OR CANYON_BUILD_BENCHMARKS OR CANYON_BUILD_FUZZERS)
+    message(FATAL_ERROR "canyon's tests, examples, benchmarks and fuzzers need CHOLMOD (SuiteSparse) and Threads; "
+                        "install them or configure with -DCANYON_BUILD_TESTS=OFF -DCANYON_BUILD_EXAMPLES=OFF "
+                        "-DCANYON_BUILD_BENCHMARKS=OFF")
+  endif()
+endif()
 
-# Flags for canyon's own programs (never forced on users of the INTERFACE target).
+# Flags for canyon's own programs (never forced on users of the INTERFACE targets).
 add_library(canyon_dev_flags INTERFACE)
 target_compile_options(canyon_dev_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(CANYON_WARNINGS_AS_ERRORS)
@@ -49,23 +69,24 @@ endif()
 
 set(CANYON_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+if(CANYON_BUILD_TESTS)
+  enable_testing()  # before examples: ctest runs them too
+endif()
 # examples first: the tool's end-to-end tests (tests/tool) refer to its target
 if(CANYON_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
   add_subdirectory(examples)
 endif()
 if(CANYON_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(CANYON_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt")
   add_subdirectory(benchmarks)
 endif()
 
-# ---- installation: headers, the INTERFACE target and a relocatable package config ----
+# ---- installation: headers, one export per component and a relocatable package config ----
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/canyon DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS canyon EXPORT canyonTargets)
-install(EXPORT canyonTargets NAMESPACE canyon:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/canyon)
+canyon_install_components(DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/canyon)
 configure_package_config_file(cmake/canyonConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/canyonConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/canyon)

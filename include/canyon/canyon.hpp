@@ -1,23 +1,17 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// \file canyon.hpp
-/// Umbrella header: the factor-graph engine (core, linear algebra, solvers). Domain layers have
-/// their own umbrella headers (canyon/gnss.hpp, canyon/pdr.hpp, canyon/factors.hpp, ...).
+/// Umbrella header of the whole library, for component canyon::canyon: the engine (core, linear
+/// algebra, solvers, smoothers), the GNSS and PDR models, the paper's factors, the readers and
+/// writers, the simulator and the methods. Lighter umbrellas take one layer each:
+/// canyon/engine.hpp, canyon/gnss.hpp, canyon/pdr.hpp, canyon/io.hpp, canyon/sim.hpp,
+/// canyon/factors.hpp, canyon/methods.hpp. Left out: methods/method_config_json.hpp, which needs
+/// nlohmann-json (component canyon::methods_json).
 
-#include "canyon/core/autodiff_factor.hpp"
-#include "canyon/core/dynamic_factor.hpp"
-#include "canyon/core/factor.hpp"
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/key.hpp"
-#include "canyon/core/linear_prior_factor.hpp"
-#include "canyon/core/noise_model.hpp"
-#include "canyon/core/prior_factor.hpp"
-#include "canyon/core/robust_kernel.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/core/variable.hpp"
-#include "canyon/linear/make_linear_solver.hpp"
-#include "canyon/linear/normal_equations.hpp"
-#include "canyon/solvers/marginalization.hpp"
-#include "canyon/solvers/marginals.hpp"
-#include "canyon/solvers/optimizer.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/engine.hpp>
+#include <canyon/factors.hpp>
+#include <canyon/gnss.hpp>
+#include <canyon/io.hpp>
+#include <canyon/methods.hpp>
+#include <canyon/pdr.hpp>
+#include <canyon/sim.hpp>
