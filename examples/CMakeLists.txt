@@ -7,3 +7,17 @@ set_target_properties(canyon_tool PROPERTIES OUTPUT_NAME canyon)
 target_compile_definitions(canyon_tool PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(canyon_tool PRIVATE canyon::canyon canyon_dev_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS canyon_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Small programs a user can copy, each on the component it needs; ctest runs them (on bundled data).
+function(canyon_example name component)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE canyon::${component} canyon_dev_flags)
+  if(CANYON_BUILD_TESTS)
+    add_test(NAME example_${name} COMMAND ${name} ${ARGN})
+  endif()
+endfunction()
+canyon_example(custom_factor engine)
+canyon_example(incremental_stream factors)
+# the simulated campus walk: docs/results.md gives FGO-PDR-CV-SMM a horizontal RMSE of 3.18 m on it
+canyon_example(fgo_from_gnss_logger methods "${CANYON_DATA_DIR}/sim/campus/gnss_log.txt"
+  "${CANYON_DATA_DIR}/nagoya-septentrio-static/base.nav" "${CANYON_DATA_DIR}/sim/campus/truth.csv" 3.5)
