@@ -19,5 +19,5 @@ endfunction()
 canyon_example(custom_factor engine)
 canyon_example(incremental_stream factors)
 # the simulated campus walk: docs/results.md gives FGO-PDR-CV-SMM a horizontal RMSE of 3.18 m on it
-canyon_example(fgo_from_gnss_logger methods "${CANYON_DATA_DIR}/sim/campus/gnss_log.txt"
+canyon_example(fgo_from_gnss_logger canyon "${CANYON_DATA_DIR}/sim/campus/gnss_log.txt"
   "${CANYON_DATA_DIR}/nagoya-septentrio-static/base.nav" "${CANYON_DATA_DIR}/sim/campus/truth.csv" 3.5)
