@@ -39,18 +39,20 @@ std::vector<RawKey> register_all(std::integer_sequence<int, N...>) {
 }
 
 TEST(KeyRegistry, RegisteringFromThreadsWhileNamingKeysIsSafe) {
-  std::atomic<bool> stop{false};
-  std::atomic<long> named{0};
-  // names every kind index over and over: unregistered ones read "Unknown", registered ones their name
+  std::atomic<bool> stop{false}, reading{false};
+  // names every kind index over and over: unregistered ones read "Unknown", registered ones their
+  // name. The writers start once the reader is in its loop, so the two overlap on a loaded machine
+  // too, and the reader finishes the pass it is in after the writers are done.
   std::thread reader([&] {
-    while (!stop.load()) {
+    do {
+      reading.store(true);
       for (int k = 0; k < 255; ++k) {
         const std::string s = key_to_string((static_cast<RawKey>(k) << 56) | 7u);
         if (s.empty() || s.back() != ')') ADD_FAILURE() << s;
       }
-      named.fetch_add(255);
-    }
+    } while (!stop.load());
   });
+  while (!reading.load()) std::this_thread::yield();
   std::vector<std::thread> writers;
   std::vector<std::vector<RawKey>> keys(4);
   for (int w = 0; w < 4; ++w)
@@ -58,7 +60,6 @@ TEST(KeyRegistry, RegisteringFromThreadsWhileNamingKeysIsSafe) {
   for (auto& t : writers) t.join();
   stop.store(true);
   reader.join();
-  EXPECT_GT(named.load(), 0);
   // every thread saw the same index for a kind, and different kinds have different indices
   for (int w = 1; w < 4; ++w) EXPECT_EQ(keys[w], keys[0]);
   std::set<std::uint8_t> kinds;
