@@ -630,6 +630,11 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     if (m == methods::Method::FGO) fgo_rmse = row.st.rmse_m;
     rows.push_back(row);
   }
+  if (std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.run; })) {
+    std::string why = "none of the methods asked for can run on this input:";
+    for (const auto& r : rows) why += "\n  " + r.name + ": " + r.note;
+    throw Error("canyon: " + why);
+  }
   out("summary.csv", [&](const std::string& p) {
     io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
                      {"improvement_rmse_pct", 2}, {"epochs_suspect"}});

@@ -100,6 +100,12 @@ pdr_calibration)
   grep -q "^EKF-PDR *not run: .*relative to the device" "$out/cmpd.txt" || fail "compare: $(cat "$out/cmpd.txt")"
   grep -q "^PDR *not run: .*relative to the device" "$out/cmpd.txt" || fail "compare: $(cat "$out/cmpd.txt")"
   cat "$out/cmpd.txt"
+  # compare where every method asked for is refused: one error with each method's reason
+  if "$canyon" compare --log "$out/nomag.txt" --nav "$nav" --truth "$data/sim/dense-urban/truth.csv" \
+       --out "$out/cmpn" --methods EKF-PDR,FGO-PDR --set pdr_calibration=none 2> "$out/cmpn.err"; then
+    fail "compare with every method refused exited 0"; fi
+  grep -q "none of the methods asked for can run" "$out/cmpn.err" || fail "compare message: $(cat "$out/cmpn.err")"
+  grep -q "FGO-PDR: not run: .*relative to the device" "$out/cmpn.err" || fail "compare reason: $(cat "$out/cmpn.err")"
   ;;
 bad_input)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
