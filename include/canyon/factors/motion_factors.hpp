@@ -83,11 +83,16 @@ class SmoothnessFactor final : public Factor<SmoothnessFactor, 3, Velocity, Velo
 /// constellation. (The drift itself is tied between epochs by BetweenFactor<ClockDrift>.)
 class ClockBiasFactor final : public Factor<ClockBiasFactor, 1, ClockBias, ClockBias, ClockDrift, ClockDrift> {
  public:
+  /// `steering_step_m`: the change between the two epochs of the clock estimate the receiver
+  /// removed from its pseudoranges (c·ΔE, gnss::ObsEpoch::receiver_clock_steering_s); the bias in
+  /// the pseudoranges then changes by the integrated drift minus it.
   ClockBiasFactor(Key<ClockBias> b0, Key<ClockBias> b1, Key<ClockDrift> d0, Key<ClockDrift> d1, double dt_s,
-                  double sigma_m, RobustKernel kernel = {})
-      : Factor(b0, b1, d0, d1, NoiseModel<1>::isotropic(sigma_m), kernel), dt_(dt_s) {
+                  double sigma_m, RobustKernel kernel = {}, double steering_step_m = 0.0)
+      : Factor(b0, b1, d0, d1, NoiseModel<1>::isotropic(sigma_m), kernel), dt_(dt_s), steering_m_(steering_step_m) {
     if (!(dt_s > 0.0) || !std::isfinite(dt_s))
       throw Error("canyon: ClockBiasFactor needs a positive time step, got " + std::to_string(dt_s));
+    if (!std::isfinite(steering_step_m))
+      throw Error("canyon: ClockBiasFactor needs a finite clock steering step, got " + std::to_string(steering_step_m));
   }
   using S = Eigen::Matrix<double, 1, 1>;
   Residual evaluate_error(const S& b0, const S& b1, const S& d0, const S& d1, S* Hb0, S* Hb1, S* Hd0, S* Hd1) const {
@@ -95,11 +100,12 @@ class ClockBiasFactor final : public Factor<ClockBiasFactor, 1, ClockBias, Clock
     if (Hb1) (*Hb1)(0) = 1.0;
     if (Hd0) (*Hd0)(0) = -0.5 * dt_;
     if (Hd1) (*Hd1)(0) = -0.5 * dt_;
-    return Residual(b1[0] - b0[0] - 0.5 * (d0[0] + d1[0]) * dt_);
+    return Residual(b1[0] - b0[0] + steering_m_ - 0.5 * (d0[0] + d1[0]) * dt_);
   }
 
  private:
   double dt_;
+  double steering_m_;
 };
 
 }  // namespace canyon

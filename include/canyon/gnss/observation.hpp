@@ -174,6 +174,13 @@ struct ObsEpoch {
   double receiver_clock_drift_sigma = std::numeric_limits<double>::quiet_NaN();
   /// Android: 1-sigma of the receiver's clock estimate applied to `time` (BiasUncertaintyNanos * 1e-9, s).
   double receiver_clock_bias_sigma_s = std::numeric_limits<double>::quiet_NaN();
+  /// The receiver's own clock-bias estimate removed from this epoch's measurement time (Android:
+  /// FullBiasNanos + BiasNanos, s), relative to the first epoch of the same clock segment
+  /// (`clock_discontinuity_count`); 0 when the source removes none or keeps it fixed. A phone that
+  /// steers this estimate every epoch leaves a pseudorange clock bias r_k = c (T_k − E_k) whose
+  /// change between epochs is c·(drift·dt − ΔE), while its (uncorrected) pseudorange rates carry the
+  /// whole drift dT/dt: the clock model must add c·ΔE back (methods/epoch_factors.hpp).
+  double receiver_clock_steering_s = 0.0;
   /// Android HardwareClockDiscontinuityCount (-1 if not given): a change means the receiver clock
   /// restarted, so clock-bias continuity (and carrier phase) must not be assumed across it.
   std::int32_t clock_discontinuity_count = -1;

@@ -15,7 +15,8 @@
 ///   with a valid PDR displacement Δp:  p⁺ = p + Δp,      Q_pp = Σ_PDR + σ_p² dt I
 ///   without:                           p⁺ = p + v dt,    Q_pp = σ_v² dt³/3 I, Q_pv = σ_v² dt²/2 I
 ///   v⁺ = v,  Q_vv = σ_v² dt I (random walk)
-///   δ_s⁺ = δ_s + δ̇ dt,  Q_ss = σ_c² dt + σ_d² dt³/3,  Q_st = σ_d² dt³/3 (s ≠ t: the common drift), Q_sd = σ_d² dt²/2
+///   δ_s⁺ = δ_s + δ̇ dt − c ΔE (ΔE: the receiver's own clock steering, MethodInput::clock_steering_m),
+///   Q_ss = σ_c² dt + σ_d² dt³/3,  Q_st = σ_d² dt³/3 (s ≠ t: the common drift), Q_sd = σ_d² dt²/2
 ///   δ̇⁺ = δ̇,  Q_dd = σ_d² dt
 /// (σ_p, σ_v, σ_c, σ_d = MethodConfig::ekf_position/velocity/clock/drift_process_sigma_*, per √s;
 /// Σ_PDR = pdr_sigma2_m2 I, or the pipeline's covariance with pdr_use_pipeline_covariance.)
@@ -114,6 +115,7 @@ struct Filter {
   std::array<bool, gnss::kNumSystems> active{};
   bool initialised = false;
   gnss::GpsTime time{};
+  double clock_steering_m = 0.0;  ///< MethodInput::clock_steering_m at `time`
 };
 
 inline int system_index(const gnss::PreparedMeasurement& m) noexcept { return static_cast<int>(m.sat.system); }
@@ -148,8 +150,11 @@ inline void seed_clock(Filter& f, int sys, double value_m) {
   f.active[static_cast<std::size_t>(sys)] = true;
 }
 
-/// Time update over dt_s (see the file comment). `pdr` null: constant velocity.
-inline void predict(Filter& f, double dt, const PdrDisplacement* pdr, const MethodConfig& c, bool gap) {
+/// Time update over dt_s (see the file comment). `pdr` null: constant velocity. `steering_step_m`:
+/// the change of the clock estimate the receiver removed from its pseudoranges since f.time
+/// (MethodInput::clock_steering_step_m), taken off every clock bias.
+inline void predict(Filter& f, double dt, const PdrDisplacement* pdr, const MethodConfig& c, bool gap,
+                    double steering_step_m = 0.0) {
   if (!(dt > 0.0)) return;
   StateMatrix F = StateMatrix::Identity();
   if (!pdr) F.block<3, 3>(kPos, kVel).diagonal().setConstant(dt);
@@ -157,6 +162,7 @@ inline void predict(Filter& f, double dt, const PdrDisplacement* pdr, const Meth
     if (f.active[static_cast<std::size_t>(s)]) F(kClk + s, kDrift) = dt;
   StateVector x = F * f.x;
   if (pdr) x.segment<3>(kPos) += pdr->delta_ecef_m;
+  x.segment<gnss::kNumSystems>(kClk).array() -= steering_step_m;
   f.x = x;
   const StateMatrix FP = F * f.P;
   f.P.noalias() = FP * F.transpose();
@@ -215,8 +221,9 @@ inline const char* absurd(const Filter& f, const gnss::SppEpochResult& spp) {
 }
 
 /// Prior from an SPP fix (clocks are seeded by the update that follows).
-inline void initialise(Filter& f, const gnss::SppEpochResult& spp) {
+inline void initialise(Filter& f, const gnss::SppEpochResult& spp, double clock_steering_m) {
   f = Filter{};
+  f.clock_steering_m = clock_steering_m;
   f.x.segment<3>(kPos) = spp.position_ecef_m;
   f.P.block<3, 3>(kPos, kPos).diagonal().setConstant(kInitPositionSigma_m * kInitPositionSigma_m);
   if (spp.has_velocity && spp.velocity_ecef_mps.allFinite()) f.x.segment<3>(kVel) = spp.velocity_ecef_mps;
@@ -388,6 +395,7 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
     const gnss::SppEpochResult& ep = input.epochs[k];
     EpochSolution& sol = result.solutions[k];
     sol.time = ep.time;
+    const double steering_k = k < input.clock_steering_m.size() ? input.clock_steering_m[k] : 0.0;
     std::string note;
     UpdateCounts u;
 
@@ -396,14 +404,14 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
     // absurd, the SPP fix itself is taken (clocks from SPP).
     bool spp_taken = false;
     auto start_from_spp = [&](const char* why) {
-      initialise(f, ep);
+      initialise(f, ep, steering_k);
       u = update(f, ep, config, gate > 0.0 || why != nullptr, scratch, diag);
       if (why) {
         ++resets;
         note = std::string("reset from SPP: ") + why;
       }
       if (absurd(f, ep)) {
-        initialise(f, ep);
+        initialise(f, ep, steering_k);
         for (int s = 0; s < gnss::kNumSystems; ++s)
           if (std::isfinite(ep.clock_bias_m[static_cast<std::size_t>(s)]))
             seed_clock(f, s, ep.clock_bias_m[static_cast<std::size_t>(s)]);
@@ -435,8 +443,9 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
       const bool gap = dt > config.max_gap_s;
       const PdrDisplacement* pdr = nullptr;
       if (input.has_imu() && input.pdr[k].valid && input.pdr[k].delta_ecef_m.allFinite()) pdr = &input.pdr[k];
-      predict(f, dt, pdr, config, gap);
+      predict(f, dt, pdr, config, gap, steering_k - f.clock_steering_m);
       f.time = ep.time;
+      f.clock_steering_m = steering_k;
       if (gap) note = format(pdr ? "gap of %.0f s bridged by PDR" : "gap of %.0f s: covariance inflated", dt);
       if (input.clock_reset_at(k)) {  // the update re-seeds every clock from its median residual
         for (auto& a : f.active) a = false;

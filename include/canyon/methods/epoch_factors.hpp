@@ -108,14 +108,16 @@ inline GnssFactorCounts add_gnss_factors(FactorGraph& g, std::uint64_t t, const 
 }
 
 /// The receiver clock model from t − 1 to t (dt seconds): the bias of each clock present at both
-/// epochs integrates the drift, the drift is a random walk. Returns the number of bias factors.
+/// epochs integrates the drift, less the receiver's own steering of its clock between them
+/// (`steering_step_m`, MethodInput::clock_steering_step_m), the drift is a random walk. Returns the
+/// number of bias factors.
 inline int add_clock_link(FactorGraph& g, std::uint64_t t, double dt, const ClockSet& before, const ClockSet& now,
-                          const MethodConfig& cfg) {
+                          const MethodConfig& cfg, double steering_step_m = 0.0) {
   int n = 0;
   for (int s = 0; s < gnss::kNumSystems; ++s)
     if (before[s] && now[s]) {
       g.add(ClockBiasFactor(clock_bias_key(t - 1, s), clock_bias_key(t, s), clock_drift_key(t - 1), clock_drift_key(t), dt,
-                            cfg.clock_bias_sigma_m * std::sqrt(dt)));
+                            cfg.clock_bias_sigma_m * std::sqrt(dt), {}, steering_step_m));
       ++n;
     }
   g.add(BetweenFactor<ClockDrift>(clock_drift_key(t - 1), clock_drift_key(t), Eigen::Matrix<double, 1, 1>(0.0),

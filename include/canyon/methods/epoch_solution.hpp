@@ -89,6 +89,10 @@ struct MethodInput {
   /// (Android HardwareClockDiscontinuityCount changed, RINEX epoch flag 1, or a jump of the
   /// single-point clock far beyond its drift). No clock-bias continuity is assumed across it.
   std::vector<std::uint8_t> clock_reset;
+  /// Empty, or one per epoch: c times the clock estimate the receiver removed from the epoch's
+  /// measurements (gnss::ObsEpoch::receiver_clock_steering_s, m). Between epochs of one clock
+  /// segment the pseudorange clock bias changes by drift·dt minus the change of this value.
+  std::vector<double> clock_steering_m;
   /// Epoch intervals where IMU data were given but did not cover them (IMU gap or a different
   /// clock origin): their PDR displacement is left invalid (counted here, reported by the tool).
   std::size_t pdr_uncovered = 0;
@@ -98,6 +102,10 @@ struct MethodInput {
   bool pdr_device_heading = false;
   bool has_imu() const { return !pdr.empty(); }
   bool clock_reset_at(std::size_t k) const { return k < clock_reset.size() && clock_reset[k] != 0; }
+  /// Change of clock_steering_m from epoch j to epoch k (0 when the source steers nothing).
+  double clock_steering_step_m(std::size_t j, std::size_t k) const {
+    return k < clock_steering_m.size() && j < clock_steering_m.size() ? clock_steering_m[k] - clock_steering_m[j] : 0.0;
+  }
 };
 
 /// Per-epoch residuals after a solve (the paper's Fig. 14 histograms).

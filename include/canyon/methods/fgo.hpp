@@ -231,7 +231,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
       if (!linked(t)) continue;
       const double dt = in.epochs[t].time - in.epochs[t - 1].time;
       if (clock_model && clock_linked(t)) {
-        add_clock_link(graph, t, dt, has_clk[t - 1], has_clk[t], cfg);
+        add_clock_link(graph, t, dt, has_clk[t - 1], has_clk[t], cfg, in.clock_steering_step_m(t - 1, t));
         drift_touched[t] = drift_touched[t - 1] = 1;
       }
       if (doppler_between_positions && in.epochs[t - 1].has_velocity && in.epochs[t - 1].velocity_ecef_mps.allFinite()) {

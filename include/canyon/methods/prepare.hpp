@@ -97,6 +97,9 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
   MethodInput in;
   in.epochs = gnss::solve_spp(log, eph, spp);
   in.clock_reset.assign(in.epochs.size(), 0);
+  in.clock_steering_m.assign(in.epochs.size(), 0.0);
+  for (std::size_t t = 0; t < in.epochs.size(); ++t)
+    in.clock_steering_m[t] = gnss::kSpeedOfLight_mps * log.epochs[in.epochs[t].epoch_index].receiver_clock_steering_s;
   for (std::size_t t = 1; t < in.epochs.size(); ++t) {
     const gnss::ObsEpoch& a = log.epochs[in.epochs[t - 1].epoch_index];
     const gnss::ObsEpoch& b = log.epochs[in.epochs[t].epoch_index];
@@ -109,7 +112,7 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
       const double drift = std::isfinite(p.clock_drift_mps) ? p.clock_drift_mps : 0.0;
       for (int s = 0; s < gnss::kNumSystems; ++s) {
         const double jump = q.clock_bias_m[static_cast<std::size_t>(s)] - p.clock_bias_m[static_cast<std::size_t>(s)] -
-                            drift * dt;
+                            drift * dt + in.clock_steering_step_m(t - 1, t);
         if (std::isfinite(jump) && std::fabs(jump) > kClockJumpDetect_m) reset = true;
       }
     }

@@ -265,7 +265,7 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
     gnss_count[t] = c.pseudoranges;
     bool drift_touched = c.dopplers > 0 || !with_drift;  // [16] alone: no drift variable
     if (l.clock && clock_model) {
-      add_clock_link(nf, t, l.dt, has_clk[t - 1], has_clk[t], cfg);
+      add_clock_link(nf, t, l.dt, has_clk[t - 1], has_clk[t], cfg, in.clock_steering_step_m(t - 1, t));
       drift_touched = true;
     }
     if (l.prev_ok) {

@@ -195,6 +195,15 @@ class AndroidRawRecords {
     }
     const ClockFix clock{time_nanos, full_bias_ns, bias_ns};
     last_clock_of_[e.clock_discontinuity_count] = clock;
+    // the phone's clock estimate relative to its segment's first: integer ns exact, then the fraction
+    // (a difference beyond int64, only in damaged files, starts the segment's reference again)
+    ClockFix& first = first_clock_of_.try_emplace(e.clock_discontinuity_count, clock).first->second;
+    std::int64_t steered_ns = 0;
+    if (__builtin_sub_overflow(full_bias_ns, first.full_bias_nanos, &steered_ns)) {
+      first = clock;
+      steered_ns = 0;
+    }
+    e.receiver_clock_steering_s = (static_cast<double>(steered_ns) + (bias_ns - first.bias_nanos)) * 1e-9;
     if (auto it = awaiting_.find(e.clock_discontinuity_count); it != awaiting_.end()) {
       for (std::size_t k : it->second) untimed_[k].after = clock;
       awaiting_.erase(it);
@@ -393,6 +402,7 @@ class AndroidRawRecords {
   std::vector<MsecCandidate> msec_candidates_;
   std::vector<UntimedEpoch> untimed_;
   std::map<std::int32_t, ClockFix> last_clock_of_;             // per discontinuity count
+  std::map<std::int32_t, ClockFix> first_clock_of_;            // per discontinuity count
   std::map<std::int32_t, std::vector<std::size_t>> awaiting_;  // untimed epochs waiting for a later clock
 };
 
