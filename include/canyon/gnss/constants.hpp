@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "canyon/gnss/satellite.hpp"
+#include <canyon/gnss/satellite.hpp>
 
 namespace canyon::gnss {
 

@@ -14,11 +14,11 @@
 #include <optional>
 #include <vector>
 
-#include "canyon/gnss/glonass_ephemeris.hpp"
-#include "canyon/gnss/kepler_ephemeris.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/glonass_ephemeris.hpp>
+#include <canyon/gnss/kepler_ephemeris.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::gnss {
 

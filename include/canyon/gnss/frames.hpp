@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
+#include <canyon/gnss/constants.hpp>
 
 namespace canyon::gnss {
 

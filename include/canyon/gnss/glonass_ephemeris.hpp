@@ -13,10 +13,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/kepler_ephemeris.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/kepler_ephemeris.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::gnss {
 

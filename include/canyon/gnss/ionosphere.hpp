@@ -10,9 +10,9 @@
 #include <array>
 #include <cmath>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::gnss {
 

@@ -13,12 +13,12 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/ionosphere.hpp"
-#include "canyon/gnss/satellite_state.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/gnss/troposphere.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/ionosphere.hpp>
+#include <canyon/gnss/satellite_state.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/gnss/troposphere.hpp>
 
 namespace canyon::gnss {
 

@@ -9,17 +9,18 @@
 /// Frames. `position_m` is in the ECEF frame of the *transmission* epoch (what the broadcast
 /// model gives). A range to a receiver expressed in the ECEF frame of the *receive* epoch needs either
 /// the rotation `to_receive_frame` (rotate the satellite by omega_e * tau about Z) or the first-order
-/// term `sagnac_correction_m` (RTKLIB's geodist); both agree to < 1 mm.
+/// term `sagnac_correction_m` (RTKLIB's geodist, gnss/range_model.hpp); both agree to < 1 mm.
 
 #include <cmath>
 #include <optional>
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/ephemeris_store.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/ephemeris_store.hpp>
+#include <canyon/gnss/range_model.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::gnss {
 
@@ -98,19 +99,6 @@ inline SatelliteState to_receive_frame(const SatelliteState& s, double travel_ti
   r.position_m = rotate_earth(s.position_m, travel_time_s, w);
   r.velocity_mps = rotate_earth(s.velocity_mps, travel_time_s, w);
   return r;
-}
-
-/// Sagnac term (m) to add to |sat - rx| when sat is in the transmit-epoch frame and rx in the
-/// receive-epoch frame: omega_e (x_s y_r - y_s x_r) / c (RTKLIB geodist, IS-GPS-200 §20.3.3.4.3.4).
-inline double sagnac_correction_m(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m,
-                                  double omega_radps = kGpsOmegaE_radps) noexcept {
-  return omega_radps * (sat_m.x() * rx_m.y() - sat_m.y() * rx_m.x()) / kSpeedOfLight_mps;
-}
-
-/// Geometric range including the Sagnac term.
-inline double geometric_range_m(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m,
-                                double omega_radps = kGpsOmegaE_radps) noexcept {
-  return (sat_m - rx_m).norm() + sagnac_correction_m(sat_m, rx_m, omega_radps);
 }
 
 /// State of `eph` at the transmission of a signal received at `receive_time` (receiver time, GPST)

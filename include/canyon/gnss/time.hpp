@@ -18,7 +18,7 @@
 #include <cstdio>
 #include <string>
 
-#include "canyon/util/error.hpp"
+#include <canyon/util/error.hpp>
 
 namespace canyon::gnss {
 

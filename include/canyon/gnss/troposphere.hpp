@@ -7,9 +7,9 @@
 
 #include <cmath>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::gnss {
 

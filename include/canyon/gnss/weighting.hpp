@@ -16,7 +16,7 @@
 
 #include <cmath>
 
-#include "canyon/gnss/constants.hpp"
+#include <canyon/gnss/constants.hpp>
 
 namespace canyon::gnss {
 
