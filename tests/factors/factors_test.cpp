@@ -2,6 +2,9 @@
 // Every paper factor through the shared Jacobian harness, plus checks of the models themselves.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <utility>
+
 #include "canyon/factors.hpp"
 #include "factor_testing.hpp"
 
@@ -38,6 +41,39 @@ TEST(PaperFactors, PseudorangeModel) {
   EXPECT_NEAR(f.unwhitened_error(x)[0], 0.0, 1e-6);
   // The Sagnac term is tens of metres for GPS: a factor without it must disagree.
   EXPECT_GT(std::abs(sagnac), 5.0);
+}
+
+TEST(PaperFactors, SystemEarthRotationRate) {
+  // Built with a system, the factors use that system's ω_E in the Sagnac term (GLONASS 7.292115e-5
+  // rad/s, BeiDou 7.2921150e-5) and keep their Jacobians; built without, GPS's 7.2921151467e-5.
+  const double x_y = kSat.x() * kRx.y() - kSat.y() * kRx.x();
+  const Eigen::Matrix<double, 1, 1> b(0.0), d(0.0);
+  const Eigen::Vector3d v_rx(1.0, -2.0, 0.5);
+  for (auto [sys, omega] : {std::pair{gnss::System::GPS, 7.2921151467e-5}, std::pair{gnss::System::GLONASS, 7.292115e-5},
+                            std::pair{gnss::System::BeiDou, 7.2921150e-5}, std::pair{gnss::System::Galileo, 7.2921151467e-5}}) {
+    const PseudorangeFactor f(position_key(0), clock_bias_key(0, 0), 0.0, kSat, sys, 3.0);
+    EXPECT_EQ(f.earth_rotation_rate_radps(), omega);
+    const double* x[] = {kRx.data(), b.data()};
+    EXPECT_NEAR(f.unwhitened_error(x)[0], (kSat - kRx).norm() + omega / 299792458.0 * x_y, 1e-7);
+    EXPECT_TRUE(jacobians_match(f, {kRx + Eigen::Vector3d(12, -7, 3), Eigen::Matrix<double, 1, 1>(15.0)}, kEcef));
+    const DopplerFactor g(position_key(0), velocity_key(0), clock_drift_key(0), 0.0, kSat, kSatVel, sys, 0.1);
+    EXPECT_EQ(g.earth_rotation_rate_radps(), omega);
+    EXPECT_TRUE(jacobians_match(g, {kRx, v_rx, d}, kEcef));
+  }
+  EXPECT_EQ(PseudorangeFactor(position_key(0), clock_bias_key(0, 0), 0.0, kSat, 3.0).earth_rotation_rate_radps(),
+            7.2921151467e-5);
+  EXPECT_EQ(PseudorangeFactor(position_key(0), clock_bias_key(0, 0), 0.0, kSat, 3.0, {}, false).earth_rotation_rate_radps(),
+            0.0);
+  EXPECT_EQ(DopplerFactor(position_key(0), velocity_key(0), clock_drift_key(0), 0.0, kSat, kSatVel, 0.1)
+                .earth_rotation_rate_radps(),
+            7.2921151467e-5);
+  // GLONASS against GPS: 1.467e-12 rad/s moves this Sagnac term by well under a micrometre.
+  const PseudorangeFactor gps(position_key(0), clock_bias_key(0, 0), 0.0, kSat, gnss::System::GPS, 3.0);
+  const PseudorangeFactor glo(position_key(0), clock_bias_key(0, 0), 0.0, kSat, gnss::System::GLONASS, 3.0);
+  const double* x[] = {kRx.data(), b.data()};
+  const double diff = gps.unwhitened_error(x)[0] - glo.unwhitened_error(x)[0];
+  EXPECT_NEAR(diff, 1.467e-12 / 299792458.0 * x_y, 1e-8);
+  EXPECT_LT(std::fabs(diff), 1e-6);
 }
 
 TEST(PaperFactors, DopplerJacobians) {

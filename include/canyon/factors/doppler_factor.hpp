@@ -13,8 +13,9 @@
 /// Doppler data (tests/methods). The term is a few mm/s (at most ω_E/c·|v^s|·|p_r| < 6 mm/s). ỹ is the measured pseudorange rate in m/s (λ·d in eq. (5)
 /// with d the Doppler shift in the sign convention of a pseudorange *rate*: Android's
 /// PseudorangeRateMetersPerSecond, or −λ·D for a RINEX Doppler D in Hz), with the satellite clock
-/// drift c·ḋt^s added back by the front end. The second term is the time derivative of the
-/// Sagnac term of the pseudorange factor.
+/// drift c·ḋt^s added back by the front end. The model and its Jacobians are those of
+/// gnss/range_model.hpp, with the ω_E of the satellite's system (GPS's when the constructor is not
+/// told the system).
 ///
 /// The paper's weighting: Σ^D from elevation and C/N0 like the pseudorange, "multiplied by a fixed
 /// coefficient valued at 10, which means larger weightings" — canyon reads that as information ×10
@@ -22,23 +23,35 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/factor.hpp"
-#include "canyon/factors/variables.hpp"
+#include <canyon/core/factor.hpp>
+#include <canyon/factors/variables.hpp>
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/range_model.hpp>
+#include <canyon/gnss/satellite.hpp>
 
 namespace canyon {
 
 class DopplerFactor final : public Factor<DopplerFactor, 1, Position, Velocity, ClockDrift> {
  public:
-  static constexpr double kSpeedOfLight_mps = 299792458.0;
-  static constexpr double kOmegaEarth_radps = 7.2921151467e-5;
+  static constexpr double kSpeedOfLight_mps = gnss::kSpeedOfLight_mps;
+  static constexpr double kOmegaEarth_radps = gnss::kGpsOmegaE_radps;  ///< WGS-84 / IS-GPS-200
 
+  /// With GPS's ω_E in the Sagnac rate.
   DopplerFactor(Key<Position> p, Key<Velocity> v, Key<ClockDrift> d, double range_rate_mps,
                 const Eigen::Vector3d& sat_pos_ecef_m, const Eigen::Vector3d& sat_vel_ecef_mps, double sigma_mps,
                 RobustKernel kernel = {})
+      : DopplerFactor(p, v, d, range_rate_mps, sat_pos_ecef_m, sat_vel_ecef_mps, gnss::System::GPS, sigma_mps,
+                      kernel) {}
+
+  /// With the ω_E of `system` (gnss::earth_rotation_rate) in the Sagnac rate.
+  DopplerFactor(Key<Position> p, Key<Velocity> v, Key<ClockDrift> d, double range_rate_mps,
+                const Eigen::Vector3d& sat_pos_ecef_m, const Eigen::Vector3d& sat_vel_ecef_mps, gnss::System system,
+                double sigma_mps, RobustKernel kernel = {})
       : Factor(p, v, d, NoiseModel<1>::isotropic(sigma_mps), kernel),
         y_(range_rate_mps),
         sat_p_(sat_pos_ecef_m),
-        sat_v_(sat_vel_ecef_mps) {
+        sat_v_(sat_vel_ecef_mps),
+        omega_(gnss::earth_rotation_rate(system)) {
     require_finite(range_rate_mps, "pseudorange rate");
     require_finite(sat_pos_ecef_m, "satellite position");
     require_finite(sat_vel_ecef_mps, "satellite velocity");
@@ -47,33 +60,18 @@ class DopplerFactor final : public Factor<DopplerFactor, 1, Position, Velocity, 
   Residual evaluate_error(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Matrix<double, 1, 1>& drift,
                           Eigen::Matrix<double, 1, 3>* H_p, Eigen::Matrix<double, 1, 3>* H_v,
                           Eigen::Matrix<double, 1, 1>* H_d) const {
-    constexpr double w = kOmegaEarth_radps / kSpeedOfLight_mps;
-    const Eigen::Vector3d d = sat_p_ - p;
-    const double r = d.norm();
-    const Eigen::Vector3d e = d / r;
-    const Eigen::Vector3d u = sat_v_ - v;
-    const double los_rate = e.dot(u);
-    const double earth = w * (sat_v_.x() * p.y() + sat_p_.x() * v.y() - sat_v_.y() * p.x() - sat_p_.y() * v.x());
-    if (H_p) {
-      // ∂(eᵀu)/∂p_r = −uᵀ (I − e eᵀ)/r
-      *H_p = -(u - e * los_rate).transpose() / r;
-      (*H_p)(0) += -w * sat_v_.y();
-      (*H_p)(1) += w * sat_v_.x();
-    }
-    if (H_v) {
-      *H_v = -e.transpose();
-      (*H_v)(0) += -w * sat_p_.y();
-      (*H_v)(1) += w * sat_p_.x();
-    }
     if (H_d) (*H_d)(0) = 1.0;
-    return Residual(los_rate + earth + drift[0] - y_);
+    return Residual(gnss::geometric_range_rate_mps(sat_p_, sat_v_, p, v, omega_, H_p, H_v) + drift[0] - y_);
   }
 
   double measured() const noexcept { return y_; }
+  /// ω_E of the Sagnac rate.
+  double earth_rotation_rate_radps() const noexcept { return omega_; }
 
  private:
   double y_;
   Eigen::Vector3d sat_p_, sat_v_;
+  double omega_;
 };
 
 /// Doppler velocity between consecutive positions, the Doppler factor of the paper's plain FGO (its

@@ -267,7 +267,7 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     double max_sigma2 = 0.0;
     for (const auto& m : M) {
       if (system_index(m) != sys || !selected(m, elevation(m))) continue;
-      scratch[k++] = m.corrected_pseudorange_m - modelled_range_m(m.satellite.position_m, p0);
+      scratch[k++] = m.corrected_pseudorange_m - modelled_range_m(m, p0);
       max_sigma2 = std::max(max_sigma2, pseudorange_sigma_m(m, c) * pseudorange_sigma_m(m, c));
     }
     if (k == 0) continue;
@@ -293,7 +293,7 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     if (!selected(m, elevation(m))) continue;
     const int sys = system_index(m);
     const Eigen::Vector3d p = f.x.segment<3>(kPos);
-    const double pred = modelled_range_m(m.satellite.position_m, p, &Hp) + f.x(kClk + sys);
+    const double pred = modelled_range_m(m, p, &Hp) + f.x(kClk + sys);
     h.setZero();
     h.segment<3>(kPos) = Hp;
     h(kClk + sys) = 1.0;
@@ -311,8 +311,7 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     const double el = elevation(m);
     if (!selected(m, el) || !range_rate_selected(m, c, el)) continue;
     const Eigen::Vector3d p = f.x.segment<3>(kPos), v = f.x.segment<3>(kVel);
-    const double pred =
-        modelled_range_rate_mps(m.satellite.position_m, m.satellite.velocity_mps, p, v, &Hp, &Hv) + f.x(kDrift);
+    const double pred = modelled_range_rate_mps(m, p, v, &Hp, &Hv) + f.x(kDrift);
     h.setZero();
     h.segment<3>(kPos) = Hp;
     h.segment<3>(kVel) = Hv;
@@ -337,12 +336,9 @@ inline void residuals(const Filter& f, const gnss::SppEpochResult& ep, const Met
   for (const auto& m : ep.measurements) {
     const double el = gnss::azimuth_elevation(p, geo, m.satellite.position_m).elevation_rad;
     if (!pseudorange_selected(m, c, el) || !f.active[static_cast<std::size_t>(system_index(m))]) continue;
-    out.pseudorange_m.push_back(m.corrected_pseudorange_m - modelled_range_m(m.satellite.position_m, p) -
-                                f.x(kClk + system_index(m)));
+    out.pseudorange_m.push_back(m.corrected_pseudorange_m - modelled_range_m(m, p) - f.x(kClk + system_index(m)));
     if (range_rate_selected(m, c, el))
-      out.doppler_mps.push_back(m.corrected_range_rate_mps -
-                                modelled_range_rate_mps(m.satellite.position_m, m.satellite.velocity_mps, p, v) -
-                                f.x(kDrift));
+      out.doppler_mps.push_back(m.corrected_range_rate_mps - modelled_range_rate_mps(m, p, v) - f.x(kDrift));
   }
 }
 

@@ -96,11 +96,12 @@ inline GnssFactorCounts add_gnss_factors(FactorGraph& g, std::uint64_t t, const 
     const int s = detail::clock_index(m.sat.system);
     if (!clocks[s]) continue;
     g.add(PseudorangeFactor(position_key(t), clock_bias_key(t, s), m.corrected_pseudorange_m, m.satellite.position_m,
-                            pseudorange_sigma_m(m, cfg), kernel));
+                            m.sat.system, pseudorange_sigma_m(m, cfg), kernel));
     ++n.pseudoranges;
     if (with_velocity && range_rate_selected(m, cfg, nan)) {
       g.add(DopplerFactor(position_key(t), velocity_key(t), clock_drift_key(t), m.corrected_range_rate_mps,
-                          m.satellite.position_m, m.satellite.velocity_mps, range_rate_sigma_mps(m, cfg), kernel));
+                          m.satellite.position_m, m.satellite.velocity_mps, m.sat.system, range_rate_sigma_mps(m, cfg),
+                          kernel));
       ++n.dopplers;
     }
   }

@@ -9,8 +9,9 @@
 ///    − v^s_y x_r − y^s v_{r,x}) (the time derivative of the range model, the sign convention of
 ///    factors/doppler_factor.hpp, not eq. (6) as printed).
 /// p^s, v^s: satellite at transmission in the ECEF frame of transmission (gnss/satellite_state.hpp).
-/// The constants are those of PseudorangeFactor / DopplerFactor (GPS ω_E for every system: the
-/// differences between the ICDs' ω_E move the Sagnac term by < 1 µm); tests/methods/ekf_test.cpp
+/// Both are the one range model gnss/range_model.hpp: called with a PreparedMeasurement they use the
+/// ω_E of its system, as PseudorangeFactor / DopplerFactor do when built from one; called with bare
+/// vectors, GPS's ω_E (the ICDs' rates move the Sagnac term by < 1 µm). tests/methods/ekf_test.cpp
 /// checks value and Jacobians against the two factors.
 ///
 /// Selection (paper §II): a prepared measurement is used by a method when the front end found it usable
@@ -22,9 +23,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/spp.hpp"
-#include "canyon/methods/method_config.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/range_model.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/methods/method_config.hpp>
 
 namespace canyon::methods {
 
@@ -35,44 +37,28 @@ inline int clock_index(gnss::System s) {
 }
 }  // namespace detail
 
-/// ω_E / c of the range model (s⁻¹ · s/m = 1/m).
+/// ω_E / c of the range model with GPS's ω_E (s⁻¹ · s/m = 1/m).
 inline constexpr double kSagnacRate_per_m = gnss::kGpsOmegaE_radps / gnss::kSpeedOfLight_mps;
 
-/// ‖p^s − p‖ + s(p): the pseudorange model without the receiver clock (eq. (3)); `H_p` its gradient.
+/// ‖p^s − p‖ + s(p) of a prepared measurement, its system's ω_E (gnss/spp_measurements.hpp).
+using gnss::modelled_range_m;
+/// e_LOSᵀ (v^s − v) + ṡ of a prepared measurement, its system's ω_E (gnss/spp_measurements.hpp).
+using gnss::modelled_range_rate_mps;
+
+/// ‖p^s − p‖ + s(p): the pseudorange model without the receiver clock (eq. (3)), GPS's ω_E; `H_p` its
+/// gradient.
 inline double modelled_range_m(const Eigen::Vector3d& sat_p, const Eigen::Vector3d& p,
                                Eigen::Matrix<double, 1, 3>* H_p = nullptr) noexcept {
-  const Eigen::Vector3d d = sat_p - p;
-  const double r = d.norm();
-  if (H_p) {
-    *H_p = -d.transpose() / r;  // −e_LOSᵀ
-    (*H_p)(0) += -kSagnacRate_per_m * sat_p.y();
-    (*H_p)(1) += kSagnacRate_per_m * sat_p.x();
-  }
-  return r + kSagnacRate_per_m * (sat_p.x() * p.y() - sat_p.y() * p.x());
+  return gnss::geometric_range_m(sat_p, p, gnss::kGpsOmegaE_radps, H_p);
 }
 
-/// e_LOSᵀ (v^s − v) + ṡ: the range-rate model without the clock drift (eq. (6)), with its gradients.
+/// e_LOSᵀ (v^s − v) + ṡ: the range-rate model without the clock drift (eq. (6)), GPS's ω_E, with its
+/// gradients.
 inline double modelled_range_rate_mps(const Eigen::Vector3d& sat_p, const Eigen::Vector3d& sat_v,
                                       const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                       Eigen::Matrix<double, 1, 3>* H_p = nullptr,
                                       Eigen::Matrix<double, 1, 3>* H_v = nullptr) noexcept {
-  constexpr double w = kSagnacRate_per_m;
-  const Eigen::Vector3d d = sat_p - p;
-  const double r = d.norm();
-  const Eigen::Vector3d e = d / r;
-  const Eigen::Vector3d u = sat_v - v;
-  const double los_rate = e.dot(u);
-  if (H_p) {
-    *H_p = -(u - e * los_rate).transpose() / r;  // ∂(eᵀu)/∂p = −uᵀ(I − e eᵀ)/r
-    (*H_p)(0) += -w * sat_v.y();
-    (*H_p)(1) += w * sat_v.x();
-  }
-  if (H_v) {
-    *H_v = -e.transpose();
-    (*H_v)(0) += -w * sat_p.y();
-    (*H_v)(1) += w * sat_p.x();
-  }
-  return los_rate + w * (sat_v.x() * p.y() + sat_p.x() * v.y() - sat_v.y() * p.x() - sat_p.y() * v.x());
+  return gnss::geometric_range_rate_mps(sat_p, sat_v, p, v, gnss::kGpsOmegaE_radps, H_p, H_v);
 }
 
 /// The prepared measurement's pseudorange passes the front end and the method's masks at elevation

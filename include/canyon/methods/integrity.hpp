@@ -78,7 +78,7 @@ inline ResidualTest residual_test(const gnss::SppEpochResult& ep, const Eigen::V
       if (!pseudorange_selected(m, cfg, nan)) return false;
       s = pseudorange_sigma_m(m, cfg);
     }
-    r = m.corrected_pseudorange_m - modelled_range_m(m.satellite.position_m, p);
+    r = m.corrected_pseudorange_m - modelled_range_m(m, p);
     return std::isfinite(r) && s > 0.0 && std::isfinite(s);
   };
   std::array<double, gnss::kNumSystems> bias{};
