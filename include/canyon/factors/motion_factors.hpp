@@ -7,32 +7,26 @@
 
 #include <Eigen/Core>
 
+#include "canyon/core/between_factor.hpp"
 #include "canyon/core/factor.hpp"
 #include "canyon/factors/variables.hpp"
 
 namespace canyon {
 
 /// PDR factor, eq. (13): e = (p_t − p_{t−1}) − Δp^ecef_pdr, with Δp from the PDR pipeline
-/// rotated from ENU to ECEF at the reference position (eq. (11)). The paper fixes Σ^PDR = 0.1
-/// (read as 0.1 m² per axis); the PDR pipeline's own covariance may be used instead.
-class PdrFactor final : public Factor<PdrFactor, 3, Position, Position> {
+/// rotated from ENU to ECEF at the reference position (eq. (11)). It is the between factor on
+/// positions (core/between_factor.hpp), named so that a graph counts its PDR factors apart. The
+/// paper fixes Σ^PDR = 0.1 (read as 0.1 m² per axis); the PDR pipeline's own covariance may be used
+/// instead.
+class PdrFactor final : public BetweenFactor<Position> {
  public:
   PdrFactor(Key<Position> p_prev, Key<Position> p_next, const Eigen::Vector3d& delta_ecef_m,
             const NoiseModel<3>& noise, RobustKernel kernel = {})
-      : Factor(p_prev, p_next, noise, kernel), delta_(delta_ecef_m) {
-    require_finite(delta_ecef_m, "PDR displacement");
-  }
-  Residual evaluate_error(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, Eigen::Matrix3d* H0,
-                          Eigen::Matrix3d* H1) const {
-    if (H0) *H0 = -Eigen::Matrix3d::Identity();
-    if (H1) H1->setIdentity();
-    return (p1 - p0) - delta_;  // eq. (12)-(13), sign flipped (h(x) − z)
-  }
-  const Eigen::Vector3d& delta() const noexcept { return delta_; }
-
- private:
-  Eigen::Vector3d delta_;
+      : BetweenFactor(p_prev, p_next, delta_ecef_m, noise, kernel, "PDR displacement") {}
+  /// Δp^ecef_pdr, m.
+  const Eigen::Vector3d& delta() const noexcept { return measured(); }
 };
+static_assert(sizeof(PdrFactor) == sizeof(BetweenFactor<Position>), "PdrFactor adds no state to the between factor");
 
 /// Constant-velocity factor, eqs. (14)-(15): e = (p_{t+1} − p_t)/Δt − (v_t + v_{t+1})/2.
 class ConstantVelocityFactor final : public Factor<ConstantVelocityFactor, 3, Position, Position, Velocity, Velocity> {
