@@ -1,8 +1,6 @@
 # SPDX-License-Identifier: MIT
 canyon_add_test(core_test values_test.cpp noise_kernel_test.cpp factor_graph_test.cpp huge_page_allocator_test.cpp
-                block_pool_test.cpp key_registry_test.cpp)
-canyon_add_test(solver_test solver_test.cpp marginals_test.cpp dynamic_factor_test.cpp solver_safety_test.cpp
-                block_cholesky_test.cpp
+                block_pool_test.cpp key_registry_test.cpp dynamic_factor_test.cpp
                 ${PROJECT_SOURCE_DIR}/benchmarks/alloc_counter.cpp)
 # The counting allocator replaces the global operator new/delete; compiled in the tests' unity unit,
 # GCC would see those replacements inlined against the library's new-expressions and warn

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "../../benchmarks/alloc_counter.hpp"  // counts every operator new of this binary
-#include "../support/factor_testing.hpp"
+#include "factor_testing.hpp"
 #include "test_problems.hpp"
 
 using namespace canyon;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// Small engine-level problems shared by the core tests: 2-D points, an analytic range factor and
-// its automatic-differentiation twin.
+// Small engine-level problems shared by the core and solver tests: 2-D points, an analytic range
+// factor and its automatic-differentiation twin.
 
 #include <random>
 #include <string>
