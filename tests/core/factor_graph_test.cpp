@@ -8,13 +8,9 @@ using namespace canyon;
 using namespace canyon::test;
 using canyon::testing::jacobians_match;
 
+// The test problems' own factors; core's PriorFactor and BetweenFactor are in the typed suite
+// (tests/factors/factor_jacobian_test.cpp).
 TEST(FactorJacobians, EngineFactors) {
-  const PriorFactor<Point3> prior(Key<Point3>(0), Eigen::Vector3d(1, 2, 3),
-                                  NoiseModel<3>::covariance(Eigen::Vector3d(1, 4, 9).asDiagonal()));
-  EXPECT_TRUE(jacobians_match(prior, {Eigen::Vector3d(0.3, -2, 7)}));
-  const BetweenFactor<Point2> between(Key<Point2>(0), Key<Point2>(1), Eigen::Vector2d(1, -1),
-                                      NoiseModel<2>::diagonal(Eigen::Vector2d(0.1, 0.2)));
-  EXPECT_TRUE(jacobians_match(between, {Eigen::Vector2d(1, 2), Eigen::Vector2d(-3, 4)}));
   const RangeFactor range(Key<Point2>(0), Eigen::Vector2d(10, -4), 7.0, 0.5);
   EXPECT_TRUE(jacobians_match(range, {Eigen::Vector2d(1, 2)}));
   const DistanceFactor dist(Key<Point2>(0), Key<Point2>(1), 3.0, 0.1);

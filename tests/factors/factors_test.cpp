@@ -1,31 +1,18 @@
 // SPDX-License-Identifier: MIT
-// Every paper factor through the shared Jacobian harness, plus checks of the models themselves.
+// Checks of the paper factors' models; their Jacobians are checked by the typed suite
+// (factor_jacobian_test.cpp).
 #include <gtest/gtest.h>
 
 #include "canyon/factors.hpp"
-#include "factor_testing.hpp"
 
 using namespace canyon;
-using canyon::testing::JacobianCheck;
-using canyon::testing::jacobians_match;
 
 namespace {
 // A receiver in Hong Kong and a GPS satellite 20 200 km up, moving at 3.9 km/s.
 const Eigen::Vector3d kRx(-2418000.0, 5385000.0, 2405000.0);
 const Eigen::Vector3d kSat(-14000000.0, 10000000.0, 20000000.0);
 const Eigen::Vector3d kSatVel(-1200.0, -1500.0, 3100.0);
-// Residuals of ECEF ranges are ~1e7 m, so a difference step of at least 0.1 keeps rounding
-// (1e7 · 1e-16 / 0.1 = 1e-8) below the tolerance; the range's third derivative (~1/r² = 1e-15 per
-// m²) makes the truncation error of a 1 m step negligible.
-const JacobianCheck kEcef{1e-7, 1e-7, 1e-6, 0.1};
 }  // namespace
-
-TEST(PaperFactors, PseudorangeJacobians) {
-  for (bool sagnac : {true, false}) {
-    const PseudorangeFactor f(position_key(0), clock_bias_key(0, 0), 2.2e7, kSat, 3.0, RobustKernel::huber(1.0), sagnac);
-    EXPECT_TRUE(jacobians_match(f, {kRx + Eigen::Vector3d(12, -7, 3), Eigen::Matrix<double, 1, 1>(15.0)}, kEcef));
-  }
-}
 
 TEST(PaperFactors, PseudorangeModel) {
   // At the true position the corrected pseudorange minus bias equals the range plus Sagnac term.
@@ -38,15 +25,6 @@ TEST(PaperFactors, PseudorangeModel) {
   EXPECT_NEAR(f.unwhitened_error(x)[0], 0.0, 1e-6);
   // The Sagnac term is tens of metres for GPS: a factor without it must disagree.
   EXPECT_GT(std::abs(sagnac), 5.0);
-}
-
-TEST(PaperFactors, DopplerJacobians) {
-  const DopplerFactor f(position_key(0), velocity_key(0), clock_drift_key(0), -512.3, kSat, kSatVel, 0.1,
-                        RobustKernel::cauchy(2.0));
-  EXPECT_TRUE(jacobians_match(f,
-                              {kRx + Eigen::Vector3d(3, 2, 1), Eigen::Vector3d(1.2, -0.4, 0.1),
-                               Eigen::Matrix<double, 1, 1>(-3.0)},
-                              kEcef));
 }
 
 TEST(PaperFactors, DopplerIsTimeDerivativeOfPseudorange) {
@@ -67,27 +45,42 @@ TEST(PaperFactors, DopplerIsTimeDerivativeOfPseudorange) {
   EXPECT_NEAR(f.unwhitened_error(x)[0], numeric, 1e-6);
 }
 
-TEST(PaperFactors, MotionFactorJacobians) {
-  const Eigen::Vector3d p0 = kRx, p1 = kRx + Eigen::Vector3d(1.1, 0.3, -0.2);
-  const Eigen::Vector3d v0(1.0, 0.2, 0.0), v1(1.2, 0.25, -0.1);
-  const PdrFactor pdr(position_key(0), position_key(1), Eigen::Vector3d(1, 0.2, 0), NoiseModel<3>::isotropic(std::sqrt(0.1)));
-  EXPECT_TRUE(jacobians_match(pdr, {p0, p1}, kEcef));
-  const ConstantVelocityFactor cv(position_key(0), position_key(1), velocity_key(0), velocity_key(1), 1.0,
-                                  NoiseModel<3>::isotropic(0.5));
-  EXPECT_TRUE(jacobians_match(cv, {p0, p1, v0, v1}, kEcef));
-  const SmoothnessFactor smm(velocity_key(0), velocity_key(1), 0.8, NoiseModel<3>::diagonal(Eigen::Vector3d(0.3, 0.3, 0.1)));
-  EXPECT_TRUE(jacobians_match(smm, {v0, v1}));
+TEST(PaperFactors, DopplerVelocityModel) {
   // the paper's plain FGO (ref. [16]): Doppler velocity between consecutive positions
+  const Eigen::Vector3d p0 = kRx, p1 = kRx + Eigen::Vector3d(1.1, 0.3, -0.2);
   const DopplerVelocityFactor dv(position_key(0), position_key(1), Eigen::Vector3d(1.1, 0.2, -0.3), 0.9,
                                  NoiseModel<3>::isotropic(0.6), RobustKernel::huber(1.0));
-  EXPECT_TRUE(jacobians_match(dv, {p0, p1}, kEcef));
   const double* px[] = {p0.data(), p1.data()};
   EXPECT_TRUE(dv.unwhitened_error(px).isApprox((p1 - p0) / 0.9 - Eigen::Vector3d(1.1, 0.2, -0.3)));
   EXPECT_THROW(DopplerVelocityFactor(position_key(0), position_key(1), Eigen::Vector3d(1, 0, 0), 0.0,
                                      NoiseModel<3>::isotropic(0.6)), Error);
-  const ClockBiasFactor clk(clock_bias_key(0, 0), clock_bias_key(1, 0), clock_drift_key(0), clock_drift_key(1), 1.0, 0.5);
-  using S = Eigen::Matrix<double, 1, 1>;
-  EXPECT_TRUE(jacobians_match(clk, {S(100.0), S(103.0), S(2.9), S(3.1)}));
+}
+
+TEST(PaperFactors, PdrFactorIsTheBetweenFactorOnPositions) {
+  // Same error as BetweenFactor<Position> bit for bit, a type of its own in a graph, and the
+  // measurement named in the error a non-finite displacement raises.
+  const Eigen::Vector3d p0 = kRx, p1 = kRx + Eigen::Vector3d(1.1, 0.3, -0.2), d(1, 0.2, 0);
+  const NoiseModel<3> noise = NoiseModel<3>::isotropic(std::sqrt(0.1));
+  const PdrFactor pdr(position_key(0), position_key(1), d, noise);
+  const BetweenFactor<Position> between(position_key(0), position_key(1), d, noise);
+  const double* px[] = {p0.data(), p1.data()};
+  EXPECT_EQ(pdr.unwhitened_error(px), between.unwhitened_error(px));
+  EXPECT_EQ(pdr.unwhitened_error(px), (p1 - p0) - d);
+  EXPECT_EQ(pdr.delta(), d);
+  FactorGraph g;
+  g.add(pdr);
+  g.add(between);
+  g.add(between);
+  ASSERT_NE(g.factors<PdrFactor>(), nullptr);
+  ASSERT_NE(g.factors<BetweenFactor<Position>>(), nullptr);
+  EXPECT_EQ(g.factors<PdrFactor>()->alive_count(), 1u);
+  EXPECT_EQ(g.factors<BetweenFactor<Position>>()->alive_count(), 2u);
+  try {
+    PdrFactor(position_key(0), position_key(1), Eigen::Vector3d(NAN, 0, 0), noise);
+    ADD_FAILURE() << "a non-finite PDR displacement was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("PDR displacement"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PaperFactors, MotionModelValues) {

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The calibrated PDR factor (factors/pdr_calibration_factor.hpp): Jacobians through the shared
-// harness, its model, and the calibration blocks of methods/epoch_factors.hpp recovering a wrong
-// stride scale and an unknown heading offset from noisy positions.
+// The calibrated PDR factor (factors/pdr_calibration_factor.hpp; its Jacobians are checked by the
+// typed suite, factor_jacobian_test.cpp): its model, and the calibration blocks of
+// methods/epoch_factors.hpp recovering a wrong stride scale and an unknown heading offset from
+// noisy positions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,33 +15,18 @@
 #include "canyon/methods/epoch_factors.hpp"
 #include "canyon/solvers/marginals.hpp"
 #include "canyon/solvers/optimizer.hpp"
-#include "factor_testing.hpp"
 
 using namespace canyon;
-using canyon::testing::JacobianCheck;
-using canyon::testing::jacobians_match;
 
 namespace {
 using canyon::test::in_order;
 using S = Eigen::Matrix<double, 1, 1>;
-const Eigen::Vector3d kOrigin = gnss::geodetic_to_ecef({22.3 * M_PI / 180, 114.17 * M_PI / 180, 10.0});
+const Eigen::Vector3d kOrigin = gnss::geodetic_to_ecef({22.3 * gnss::kPi / 180, 114.17 * gnss::kPi / 180, 10.0});
 Eigen::Matrix3d enu_to_ecef() {
   const gnss::Geodetic g = gnss::ecef_to_geodetic(kOrigin);
   return gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad).transpose();
 }
-// Positions are ~6e6 m: a difference step of 1e-3 keeps rounding (6e6 · 1e-16 / 1e-3 = 6e-7) below
-// the tolerance; for the offset the truncation error |d| h² / 6 = 2e-7 m at |d| = 1.2 m.
-const JacobianCheck kCheck{1e-9, 2e-6, 1e-6, 1e-3};
 }  // namespace
-
-TEST(PdrCalibration, CalibratedFactorJacobians) {
-  const Eigen::Vector3d p0 = kOrigin, p1 = kOrigin + Eigen::Vector3d(0.7, -0.4, 0.5);
-  const CalibratedPdrFactor f(position_key(0), position_key(1), stride_scale_key(0), heading_offset_key(0),
-                              Eigen::Vector3d(0.9, 0.6, 0.02), enu_to_ecef(), NoiseModel<3>::isotropic(std::sqrt(0.1)));
-  for (double scale : {1.0, 0.8, 1.3})
-    for (double offset : {0.0, 0.4, -2.9, 3.1})
-      EXPECT_TRUE(jacobians_match(f, {p0, p1, S(scale), S(offset)}, kCheck)) << scale << " " << offset;
-}
 
 TEST(PdrCalibration, CalibratedFactorModel) {
   const Eigen::Matrix3d M = enu_to_ecef();
@@ -49,7 +35,7 @@ TEST(PdrCalibration, CalibratedFactorModel) {
                               NoiseModel<3>::isotropic(1.0));
   // Offset +90° turns the heading from North to East (clockwise), scale 2 doubles the length.
   const Eigen::Vector3d p0 = kOrigin, p1 = kOrigin + M * Eigen::Vector3d(2.0, 0.0, 0.0);
-  const S s(2.0), psi(M_PI / 2);
+  const S s(2.0), psi(gnss::kPi / 2);
   const double* x[] = {p0.data(), p1.data(), s.data(), psi.data()};
   EXPECT_LT(f.unwhitened_error(x).norm(), 1e-9);
   // With s = 1, ψ = 0 it is the paper's factor with Δp = Rᵀ d.
@@ -161,7 +147,7 @@ TEST(PdrCalibration, RecoversWrongScaleAndDeviceHeadingOffset) {
     // positions, tied to its neighbours by the random walks: the offset's marginal σ is 1-1.3°, and
     // 4 σ ≈ 5° allows for the edge blocks, which have one neighbour); the marginal σ must cover the error.
     EXPECT_NEAR(cal.scale[b], 1.25, 0.05 * 1.25) << "block " << b;
-    EXPECT_NEAR(cal.offset[b], 1.0, 5.0 * M_PI / 180) << "block " << b;
+    EXPECT_NEAR(cal.offset[b], 1.0, 5.0 * gnss::kPi / 180) << "block " << b;
     EXPECT_LT(std::fabs(cal.scale[b] - 1.25), 4.0 * cal.scale_sigma[b]) << "block " << b;
     EXPECT_LT(std::fabs(cal.offset[b] - 1.0), 4.0 * cal.offset_sigma[b]) << "block " << b;
     EXPECT_LT(cal.scale_sigma[b], 0.05);
@@ -174,13 +160,13 @@ TEST(PdrCalibration, RecoversWrongScaleAndDeviceHeadingOffset) {
     worst_offset = std::max(worst_offset, std::fabs(cal.offset[b] - 1.0));
   }
   std::printf("calibrated: rmse %.2f m, worst block scale error %.2f %%, offset error %.2f deg; fixed factor: rmse %.2f m\n",
-              cal.rmse_m, 100 * worst_scale, worst_offset * 180 / M_PI, fixed.rmse_m);
+              cal.rmse_m, 100 * worst_scale, worst_offset * 180 / gnss::kPi, fixed.rmse_m);
   EXPECT_LT(cal.rmse_m, 0.5 * fixed.rmse_m) << "calibrated " << cal.rmse_m << " m, fixed " << fixed.rmse_m << " m";
   // With a right PDR the calibration stays at the neutral values.
   const WalkResult right = solve_walk({1.0, 0.0, 600, true});
   for (std::size_t b = 0; b < right.scale.size(); ++b) {
     EXPECT_NEAR(right.scale[b], 1.0, 0.05);
-    EXPECT_NEAR(right.offset[b], 0.0, 5.0 * M_PI / 180);
+    EXPECT_NEAR(right.offset[b], 0.0, 5.0 * gnss::kPi / 180);
   }
 }
 
@@ -223,7 +209,7 @@ TEST(PdrCalibration, HeadingOffsetPriorFromGnssCourse) {
   for (auto& e : in.epochs) e.has_velocity = false;
   const methods::HeadingOffsetPrior none = methods::heading_offset_prior(in, cfg);
   EXPECT_EQ(none.samples, 0);
-  EXPECT_EQ(none.sigma_rad, M_PI);
+  EXPECT_EQ(none.sigma_rad, gnss::kPi);
 }
 
 TEST(PdrCalibration, DeviceHeadingsNeedTheHeadingOffset) {
