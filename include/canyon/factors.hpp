@@ -4,14 +4,14 @@
 /// Umbrella header of the paper's factors (the layer that joins the engine to the GNSS and PDR
 /// models).
 
+#include <cstddef>
+
 #include "canyon/canyon.hpp"
 #include "canyon/factors/doppler_factor.hpp"
 #include "canyon/factors/motion_factors.hpp"
 #include "canyon/factors/pdr_calibration_factor.hpp"
 #include "canyon/factors/pseudorange_factor.hpp"
 #include "canyon/factors/variables.hpp"
-
-#include <cstddef>
 
 namespace canyon {
 

@@ -69,7 +69,9 @@ Linearisation linearise(const F& f, const std::vector<Eigen::VectorXd>& x) {
     int col = 0;
     canyon::detail::static_for<F::arity>([&](auto I) {
       const auto& block = std::get<decltype(I)::value>(J);
-      l.J.middleCols(col, block.cols()) = block;
+      // element by element: GCC 12 warns (-Warray-bounds) about Eigen's packet path for 1 × 1 blocks
+      for (Eigen::Index c = 0; c < block.cols(); ++c)
+        for (Eigen::Index r = 0; r < block.rows(); ++r) l.J(r, col + c) = block(r, c);
       col += static_cast<int>(block.cols());
     });
     return l;
