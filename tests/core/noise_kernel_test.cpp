@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <ostream>
+#include <string>
+
 #include "canyon/core/noise_model.hpp"
 #include "canyon/core/robust_kernel.hpp"
 
@@ -38,6 +42,12 @@ TEST(NoiseModel, RejectsBadSigmas) {
   EXPECT_THROW(NoiseModel<2>::covariance(asym), Error);
 }
 
+namespace canyon {
+// gtest prints a parameter through PrintTo (found by ADL); without one it prints the object's bytes,
+// padding included, and the test names ctest registers would change from build to build.
+inline void PrintTo(const RobustKernel& k, std::ostream* os) { *os << kernel_name(k.kind()) << ":" << k.parameter(); }
+}  // namespace canyon
+
 class KernelTest : public ::testing::TestWithParam<RobustKernel> {};
 
 // w(s) = ρ'(s): the IRLS weights are the derivative of the cost the optimiser reports.
@@ -70,7 +80,13 @@ TEST_P(KernelTest, OutliersAreDownWeighted) {
 INSTANTIATE_TEST_SUITE_P(AllKernels, KernelTest,
                          ::testing::Values(RobustKernel::none(), RobustKernel::huber(1.345), RobustKernel::cauchy(2.3849),
                                            RobustKernel::geman_mcclure(1.0), RobustKernel::tukey(4.6851),
-                                           RobustKernel::dcs(1.0)));
+                                           RobustKernel::dcs(1.0)),
+                         // named by kernel: the default name prints the parameter's bytes, padding included
+                         [](const ::testing::TestParamInfo<RobustKernel>& info) {
+                           std::string name = kernel_name(info.param.kind());
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 TEST(RobustKernel, DcsIsSwitchableConstraintsClosedForm) {
   // DCS scales the information by s_c² with s_c = min(1, 2Φ/(Φ+χ²)) (Agarwal et al. 2013, eq. 13).
