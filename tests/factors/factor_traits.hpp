@@ -143,6 +143,21 @@ std::vector<Eigen::VectorXd> consecutive_values(Rng& rng) {
   return x;
 }
 
+/// A pseudorange to a random satellite: ρ = ‖p^s − p_nominal‖ + the nominal clock bias + U(±10) m,
+/// σ in [1, 10] m (drawn in that order: satellite, σ, offset).
+struct RangeDraw {
+  Eigen::Vector3d sat_m;
+  double sigma_m, rho_m;
+};
+inline RangeDraw random_range(Rng& rng) {
+  RangeDraw d;
+  d.sat_m = random_satellite(rng);
+  d.sigma_m = uniform(rng, 1.0, 10.0);
+  const double offset_m = uniform(rng, -10.0, 10.0);
+  d.rho_m = (d.sat_m - nominal_receiver()).norm() + nominal_value<ClockBias>()[0] + offset_m;
+  return d;
+}
+
 // Central-difference tolerances. The step of component k is h = max(min_step, step_scale·|x_k|):
 // about 6 m on ECEF coordinates (6e6 m), min_step on the small ones. The error of a central
 // difference is the truncation h²/6·|f'''| plus the rounding ε·|f|/h (ε = 1.1e-16, |f| the size of
@@ -187,12 +202,9 @@ struct FactorTraits<PseudorangeFactor> : TraitsDefaults<FactorTraits<Pseudorange
   static constexpr const char* name = "PseudorangeFactor";
   /// Half the draws without the Sagnac term (a satellite position already rotated).
   static PseudorangeFactor make(Rng& rng, RobustKernel kernel) {
-    const Eigen::Vector3d sat = random_satellite(rng);
-    const double sigma = uniform(rng, 1.0, 10.0);
-    const double offset = uniform(rng, -10.0, 10.0);
+    const RangeDraw d = random_range(rng);
     const bool sagnac = rng() % 2 == 0;
-    const double rho = (sat - nominal_receiver()).norm() + nominal_value<ClockBias>()[0] + offset;
-    return PseudorangeFactor(position_key(0), clock_bias_key(0, 0), rho, sat, sigma, kernel, sagnac);
+    return PseudorangeFactor(position_key(0), clock_bias_key(0, 0), d.rho_m, d.sat_m, d.sigma_m, kernel, sagnac);
   }
   static std::vector<Eigen::VectorXd> point(Rng& rng) { return random_values<Position, ClockBias>(rng); }
   static JacobianCheck check() { return range_check(); }
@@ -355,11 +367,8 @@ struct FactorTraits<AutoDiffRangeFactor> : TraitsDefaults<FactorTraits<AutoDiffR
   static constexpr const char* name = "AutoDiffFactor";
   static std::string label() { return "AutoDiffFactor_Range"; }
   static AutoDiffRangeFactor make(Rng& rng, RobustKernel kernel) {
-    const Eigen::Vector3d sat = random_satellite(rng);
-    const double sigma = uniform(rng, 1.0, 10.0);
-    const double offset = uniform(rng, -10.0, 10.0);
-    const double rho = (sat - nominal_receiver()).norm() + nominal_value<ClockBias>()[0] + offset;
-    return AutoDiffRangeFactor(position_key(0), clock_bias_key(0, 0), rho, sat, sigma, kernel);
+    const RangeDraw d = random_range(rng);
+    return AutoDiffRangeFactor(position_key(0), clock_bias_key(0, 0), d.rho_m, d.sat_m, d.sigma_m, kernel);
   }
   static std::vector<Eigen::VectorXd> point(Rng& rng) { return random_values<Position, ClockBias>(rng); }
   static JacobianCheck check() { return range_check(); }
