@@ -25,7 +25,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }
 
 // Three epochs of the same single-point solution written by rnx2rtkp 2.4.3 (Debian package) from
-// ../shared/data/polyu-ublox-static, in three of RTKLIB's forms:
+// data/polyu-ublox-static, in three of RTKLIB's forms:
 //   rnx2rtkp -p 0 [-t] [-e | -g] [-u] -ts 2025/09/16 02:01:00 -te 2025/09/16 02:01:02 obs nav
 const char* kLlhTow =
     "% program   : rnx2rtkp ver.2.4.3 b34\n"
