@@ -152,10 +152,16 @@ if want pdr; then
     for name in sim-dense-urban sim-campus replay-dense-urban replay-campus; do
       for cal in none heading scale_heading; do
         dir=$OUT/calibration/$name-$cal
-        # shellcheck disable=SC2046
-        compare "$dir" $(args_of "$name") --methods "$(IFS=,; echo "${pdr_methods[*]}")" --set pdr_calibration=$cal
         row="| $name | $cal |"
-        for m in "${pdr_methods[@]}"; do v=$(rmse_of "$dir" "$m"); row+=" ${v:-—} |"; done
+        mkdir -p "$(dirname "$dir")"
+        # shellcheck disable=SC2046
+        if "$CANYON" compare $(args_of "$name") --out "$dir" --methods "$(IFS=,; echo "${pdr_methods[*]}")" \
+             --set pdr_calibration=$cal > "$dir.txt" 2>&1; then
+          for m in "${pdr_methods[@]}"; do v=$(rmse_of "$dir" "$m"); row+=" ${v:-—} |"; done
+        else  # refused: device-relative headings without the estimated offset
+          grep -q "relative to the device" "$dir.txt" || { echo "canyon compare failed (see $dir.txt)" >&2; exit 1; }
+          row+=" — | — | — | — |"
+        fi
         f=$dir/pdr_calibration/FGO-PDR-CV-SMM.csv
         scale=—
         [[ -f $f ]] && scale=$(median_scale "$f")
