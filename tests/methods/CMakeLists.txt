@@ -8,3 +8,6 @@ target_link_libraries(paper_profile_test PRIVATE canyon_test_pipeline)
 # The PDR calibration in the graph on a simulated walk with a wrong stride length (the whole chain).
 canyon_add_test(pdr_calibration_sim_test pdr_calibration_sim_test.cpp)
 target_link_libraries(pdr_calibration_sim_test PRIVATE canyon_test_pipeline)
+# The receiver's own clock steering in the clock model, on a real phone log that steers.
+canyon_add_test(clock_steering_test clock_steering_test.cpp)
+target_link_libraries(clock_steering_test PRIVATE canyon_test_pipeline)

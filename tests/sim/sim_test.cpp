@@ -195,7 +195,8 @@ TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
   double worst_pr = 0, worst_prr = 0, worst_t = 0;
   for (std::size_t k = 0; k < r.epochs.size(); ++k) {
     const sim::SimEpoch& e = r.epochs[k];
-    // Epoch time = the phone's GPS time, true time + receiver clock offset (sub-ns exact).
+    // Epoch time = the phone's GPS time, true time + receiver clock offset on the phone's hardware
+    // clock, which counts integer nanoseconds (its clock estimate is held: sim/simulator.hpp).
     worst_t = std::max(worst_t, std::fabs(log.log.epochs[k].time - (e.time + e.clock_bias_s)));
     const auto span = log.log.signals_of(k);
     ASSERT_EQ(static_cast<std::size_t>(span.end() - span.begin()), e.signals.size());
@@ -217,7 +218,7 @@ TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
               r.signal_count(), worst_pr, worst_prr, worst_t);
   EXPECT_LT(worst_pr, 1e-3);   // the brief's 1 mm; in fact ~1e-6 m (TimeOffsetNanos to 1e-9 ns)
   EXPECT_LT(worst_prr, 5.1e-5);  // 4 decimals written
-  EXPECT_LT(worst_t, 1e-12);
+  EXPECT_LT(worst_t, 0.5e-9 + 1e-12);  // half the hardware clock's nanosecond
   for (auto sys : {gnss::System::GPS, gnss::System::GLONASS, gnss::System::Galileo, gnss::System::BeiDou})
     EXPECT_GT(per_system[sys], 0) << gnss::system_name(sys);
   // IMU: UncalAccel / UncalMag with their bias columns, times exact to the microsecond.

@@ -206,12 +206,16 @@ inline const char* propagation_name(Propagation p) {
 }  // namespace detail
 
 namespace detail {
-/// The Raw rows of one simulated epoch (TimeNanos on the hardware clock that starts at
-/// first_time_nanos with the scenario, the phone's GPS time = true time + clock offset).
+/// The Raw rows of one simulated epoch. TimeNanos is the phone's free-running hardware clock: it
+/// starts at first_time_nanos with the scenario and runs with the simulated receiver clock offset,
+/// so the pseudorange rates' drift is its drift, as on a phone. The phone's estimate of that clock
+/// (FullBiasNanos + BiasNanos) is held at its first value, so its GPS time (TimeNanos minus the
+/// estimate) is the true time + clock offset to within the integer nanosecond.
 inline io::AndroidRawEpoch android_raw_epoch(const SimulationResult& r, const SimEpoch& e) {
   io::AndroidRawEpoch re;
-  re.time_nanos = r.first_time_nanos + static_cast<std::int64_t>(std::llround((e.time - r.settings.start) * 1e9));
-  re.receiver_gps_time = e.time + e.clock_bias_s;
+  re.time_nanos = r.first_time_nanos +
+                  static_cast<std::int64_t>(std::llround((e.time - r.settings.start + e.clock_bias_s) * 1e9));
+  re.receiver_gps_time = r.settings.start + static_cast<double>(re.time_nanos - r.first_time_nanos) * 1e-9;
   re.drift_nsps = e.reported_drift_nsps;
   for (const SimSignal& sg : e.signals) {
     io::AndroidRawMeasurement m;
