@@ -89,7 +89,8 @@ std::string edit_raw(const std::string& text, const std::function<bool(std::vect
     if (line.rfind("Raw,", 0) == 0) {
       auto f = split(line);
       if (f[2] != last_time) row = 0, last_time = f[2];
-      const int epoch = static_cast<int>((std::stoll(f[2]) - kFirstEpochNanos) / 1000000000);
+      // TimeNanos runs with the simulated receiver clock (± its offset of a few hundred ns): round
+      const int epoch = static_cast<int>(std::llround(static_cast<double>(std::stoll(f[2]) - kFirstEpochNanos) * 1e-9));
       if (!edit(f, epoch, row++)) continue;
       line = join(f);
     }
@@ -215,23 +216,30 @@ INSTANTIATE_TEST_SUITE_P(Usable, DegenerateFewSatellites, ::testing::Values(0, 1
 
 // ---- receiver clock reset ----------------------------------------------------------------------
 
-/// From epoch 30 on, the phone's clock estimate jumps by 50 µs (BiasNanos − 50000: the receiver
-/// time and every pseudorange move by 15 km of clock bias, the geometry does not).
-std::string clock_reset(bool with_counter) {
+/// From epoch 30 on, a 50 µs clock jump (15 km of clock bias in every pseudorange, the geometry
+/// unchanged). `Jump::estimate_with_counter`: the phone's clock estimate jumps (BiasNanos − 50000)
+/// and HardwareClockDiscontinuityCount says so; `Jump::hardware_clock`: TimeNanos jumps and the
+/// estimate does not follow, no counter (only the single-point clock shows it);
+/// `Jump::estimate`: the estimate jumps, no counter: the steering term carries it
+/// (ObsEpoch::receiver_clock_steering_s), no reset is needed.
+enum class Jump { estimate_with_counter, hardware_clock, estimate };
+std::string clock_reset(Jump jump) {
   return edit_raw(campus(60), [&](std::vector<std::string>& f, int e, int) {
     if (e >= 30) {
-      f[6] = std::to_string(std::stod(f[6]) - 50000.0);
-      if (with_counter) f[10] = "1";
+      if (jump == Jump::hardware_clock) f[2] = std::to_string(std::stoll(f[2]) + 50000);
+      else f[6] = std::to_string(std::stod(f[6]) - 50000.0);
+      if (jump == Jump::estimate_with_counter) f[10] = "1";
     }
     return true;
   });
 }
 
-void expect_reset_ignored(const std::string& text) {
+void expect_reset_ignored(const std::string& text, bool reset_expected) {
   const Prepared base = prepare(campus(60));
   const Prepared p = prepare(text);
   ASSERT_EQ(p.input.clock_reset.size(), 61u);
-  for (std::size_t t = 0; t < 61; ++t) EXPECT_EQ(p.input.clock_reset[t], t == 30 ? 1 : 0) << "epoch " << t;
+  for (std::size_t t = 0; t < 61; ++t)
+    EXPECT_EQ(p.input.clock_reset[t], reset_expected && t == 30 ? 1 : 0) << "epoch " << t;
   const auto r0 = run_all(base.input);
   const auto r = run_all(p.input);
   for (Method m : methods::kAllMethods) {
@@ -239,21 +247,27 @@ void expect_reset_ignored(const std::string& text) {
     double worst = 0.0;
     for (std::size_t t = 0; t < 61; ++t)
       worst = std::max(worst, horizontal_distance(r0.at(m).solutions[t].position_ecef_m, r.at(m).solutions[t].position_ecef_m));
-    // With the clock chain across the reset the 15 km jump pulled these tracks 14-21 km off; cut, the
-    // track is the one without the reset up to the changed solver path (LM stops at 1e-6 relative
-    // cost change) — 1 m is far below the 4-9 m error of the methods.
+    // With the clock chain across the reset the 15 km jump pulled these tracks 14-21 km off; cut (or
+    // carried by the steering term), the track is the one without the jump up to the changed solver
+    // path (LM stops at 1e-6 relative cost change) — 1 m is far below the 4-9 m error of the methods.
     EXPECT_LT(worst, 1.0) << methods::method_name(m);
   }
 }
 
 TEST(DegenerateClockReset, HardwareClockDiscontinuityCutsTheClockChain) {
-  const std::string text = clock_reset(true);
+  const std::string text = clock_reset(Jump::estimate_with_counter);
   io::AndroidLogOptions opt;
   EXPECT_EQ(io::parse_android_gnss_log(text, "t", opt).raw_report.clock_discontinuities, 1u);
-  expect_reset_ignored(text);
+  expect_reset_ignored(text, true);
 }
 
-TEST(DegenerateClockReset, JumpWithoutCounterDetectedFromTheSinglePointClock) { expect_reset_ignored(clock_reset(false)); }
+TEST(DegenerateClockReset, JumpWithoutCounterDetectedFromTheSinglePointClock) {
+  expect_reset_ignored(clock_reset(Jump::hardware_clock), true);
+}
+
+TEST(DegenerateClockReset, JumpOfThePhonesClockEstimateIsCarriedByTheSteeringTerm) {
+  expect_reset_ignored(clock_reset(Jump::estimate), false);
+}
 
 // ---- time gaps ---------------------------------------------------------------------------------
 
@@ -305,7 +319,7 @@ TEST(DegenerateDuplicatesAndOrder, SortedAndMergedWithCountsOrRefused) {
   std::size_t rows10 = 0, rows20 = 0;
   while (std::getline(in, line)) {
     if (line.rfind("Raw,", 0) == 0) {
-      const int e = static_cast<int>((std::stoll(split(line)[2]) - kFirstEpochNanos) / 1000000000);
+      const int e = static_cast<int>(std::llround(static_cast<double>(std::stoll(split(line)[2]) - kFirstEpochNanos) * 1e-9));
       if (e >= 10 && e < 15) out += line + "\n", ++rows10;
       if (e == 20) epoch20 += line + "\n", ++rows20;
       if (e == 22 && !epoch20.empty()) out += epoch20, epoch20.clear();

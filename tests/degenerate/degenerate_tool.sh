@@ -44,7 +44,7 @@ few_satellites)
   excerpt 60 > "$out/base.txt"
   for k in 0 2; do
     # epochs 20-29 keep k usable records (the others: State 0, no code lock)
-    awk -F, -v OFS=, -v t0=$t0 -v k=$k '$1=="Raw"{e=int(($3-t0)/1e9); if($3!=last){n=0;last=$3} n++; if(e>=20&&e<30&&n>k) $14=0} {print}' \
+    awk -F, -v OFS=, -v t0=$t0 -v k=$k '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if($3!=last){n=0;last=$3} n++; if(e>=20&&e<30&&n>k) $14=0} {print}' \
       "$out/base.txt" > "$out/k$k.txt"
     all_methods "$out/k$k.txt" 61
     [ "$(status "$out/WLS.csv" no_solution)" -eq 10 ] || fail "k=$k: WLS should report no fix at the 10 epochs"
@@ -62,7 +62,7 @@ few_satellites)
 clock_reset)
   excerpt 60 > "$out/base.txt"
   # from epoch 30: receiver clock estimate +50 us (15 km of clock bias), HardwareClockDiscontinuityCount 1
-  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{if(($3-t0)/1e9>=30){$7=sprintf("%.9f",$7-50000); $11=1}} {print}' "$out/base.txt" > "$out/reset.txt"
+  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{if(($3-t0)/1e9>=29.5){$7=sprintf("%.9f",$7-50000); $11=1}} {print}' "$out/base.txt" > "$out/reset.txt"
   all_methods "$out/reset.txt" 61
   expect_msg "$out/FGO.csv.err" "receiver clock restart"
   for m in FGO FGO-PDR-CV-SMM EKF-PDR; do
@@ -75,14 +75,14 @@ clock_reset)
 gaps_duplicates_order)
   excerpt 150 > "$out/base.txt"
   # gaps: epochs 20-24 (5 s) and 40-99 (a minute) missing
-  awk -F, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9); if((e>=20&&e<25)||(e>=40&&e<100)) next} {print}' "$out/base.txt" > "$out/gap.txt"
+  awk -F, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if((e>=20&&e<25)||(e>=40&&e<100)) next} {print}' "$out/base.txt" > "$out/gap.txt"
   all_methods "$out/gap.txt" 86
   # the rows are the input epochs: the minute gap stays a gap (tow jumps 61 s between rows 35 and 36)
   jump=$(awk -F, 'NR==36{a=$2} NR==37{print $2-a}' "$out/FGO-PDR.csv")
   [ "$jump" = 61 ] || fail "rows around the minute gap are $jump s apart, expected 61"
   # duplicates: epochs 10-14 written twice, epoch 20 repeated after 21, epochs 30 and 31 swapped
   excerpt 60 > "$out/b60.txt"
-  awk -F, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9); if(e>=10&&e<15) print; if(e==20) b20=b20 $0 "\n"; if(e==22&&b20!=""){printf "%s", b20; b20=""}
+  awk -F, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if(e>=10&&e<15) print; if(e==20) b20=b20 $0 "\n"; if(e==22&&b20!=""){printf "%s", b20; b20=""}
        if(e==30){b30=b30 $0 "\n"; next} if(e==32&&b30!=""){printf "%s", b30; b30=""}} {print}' "$out/b60.txt" > "$out/dup.txt"
   all_methods "$out/dup.txt" 61
   expect_msg "$out/FGO.csv.err" "1 epoch(s) out of time order, sorted"
@@ -102,7 +102,7 @@ cut_and_absurd)
   expect_msg "$out/FGO.csv.err" "truncated line?"
   # absurd values in epochs 10-19: C/N0 1e9, Doppler NaN, received SV time +0.1 s (negative range),
   # C/N0 -5, pseudorange rate 1e7 m/s
-  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9); if($3!=last){n=0;last=$3} n++;
+  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if($3!=last){n=0;last=$3} n++;
        if(e>=10&&e<20){ if(n==1)$17="1e9"; if(n==2)$18="NaN"; if(n==3)$15=sprintf("%.0f",$15+1e8); if(n==4)$17="-5"; if(n==5)$18="1e7"}} {print}' \
     "$out/base.txt" > "$out/absurd.txt"
   all_methods "$out/absurd.txt" 61
@@ -180,7 +180,7 @@ integrity_config)
   refused "dup.json: configuration key 'cv_sigma_mps' is given more than once" --config "$out/dup.json"
   # .pos quality flag: ok -> 5 (single), motion_only -> 7 (dead reckoning): epochs 20-29 without satellites
   excerpt 60 > "$out/b60.txt"
-  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9); if(e>=20&&e<30) $14=0} {print}' "$out/b60.txt" > "$out/k0.txt"
+  awk -F, -v OFS=, -v t0=$t0 '$1=="Raw"{e=int(($3-t0)/1e9+0.5); if(e>=20&&e<30) $14=0} {print}' "$out/b60.txt" > "$out/k0.txt"
   run FGO-PDR "$out/k0.txt" "$out/k0.pos" --format pos || fail "FGO-PDR --format pos: $(cat "$out/k0.pos.err")"
   q7=$(awk '!/^%/ && $6==7' "$out/k0.pos" | wc -l); q5=$(awk '!/^%/ && $6==5' "$out/k0.pos" | wc -l)
   [ "$q7" -eq 10 ] && [ "$q5" -eq 51 ] || fail "Q flags: $q5 rows Q=5 (expected 51), $q7 rows Q=7 (expected 10)"
