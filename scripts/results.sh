@@ -8,7 +8,9 @@
 # of docs/pdr.md and docs/smoothers.md.
 #   scripts/results.sh [--only "methods profile replay berlin spp pdr gnss sim stream"]
 # Builds the tool and the test programs it needs in ${BUILD:-build-results}/; work files and the
-# fragments in ${OUT:-out/results}/. Needs rnx2rtkp (Debian package rtklib) for the spp block.
+# fragments in ${OUT:-out/results}/. Needs rnx2rtkp (Debian package rtklib) for the spp block;
+# CANYON_OXFORD_DIR=<checkout of github.com/Oxford-step-counter/DataSet> adds the whole data set's
+# step counts (pdr-oxford-all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ONLY="methods profile replay berlin spp pdr gnss sim stream"
@@ -138,8 +140,10 @@ if want pdr; then
   pdr_lines "$pdr" 'HeadingReal*' heading > "$FRAG/pdr-heading.md"
   pdr_lines "$pdr" 'Stationarity.*:Gait.*' gait > "$FRAG/pdr-gait.md"
   pdr_lines "$pdr" '*OxfordSteps*' oxford > "$FRAG/pdr-oxford.md"
-  if [[ -n ${CANYON_OXFORD_DIR:-} ]]; then
-    pdr_lines "$pdr" 'OxfordFullDataSet.*' oxford-all | grep recordings > "$FRAG/pdr-oxford-all.md"
+  if [[ -n ${CANYON_OXFORD_DIR:-} ]]; then  # a checkout of the whole data set; its .xz files are decompressed here
+    rm -rf "$OUT/oxford" && cp -r "$CANYON_OXFORD_DIR" "$OUT/oxford" && find "$OUT/oxford" -name '*.xz' -exec xz -d {} +
+    CANYON_OXFORD_DIR=$OUT/oxford pdr_lines "$pdr" 'OxfordFullDataSet.*' oxford-all | grep recordings \
+      > "$FRAG/pdr-oxford-all.md" || { echo "results: no Oxford recording under $CANYON_OXFORD_DIR" >&2; exit 1; }
   fi
   {
     printf '    '; "$BUILD/tests/methods/pdr_calibration_sim_test" 2>&1 | grep -E '^campus'

@@ -23,8 +23,10 @@ sweep() {  # name, run arguments...
   for it in $ITERATIONS; do
     for sc in $SCALES; do
       for sk in $SKIPS; do
-        r=$("$canyon" run "$@" --stream --smoother-iterations "$it" --relin-scale "$sc" --relin-skip "$sk" \
-          --out "$out/$name.csv" 2> /dev/null)
+        skip=()
+        [[ $sk == 0 ]] || skip=(--relin-skip "$sk")  # 0: the smoother's own default
+        r=$("$canyon" run "$@" --stream --smoother-iterations "$it" --relin-scale "$sc" "${skip[@]}" \
+          --out "$out/$name.csv" 2> "$out/$name.err") || { echo "stream_sweep: $name failed: $(cat "$out/$name.err")" >&2; exit 1; }
         f=$(sed -n 's/^truth filtered: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
         s=$(sed -n 's/^truth smoothed: rmse_m=\([0-9.]*\).*/\1/p' <<< "$r")
         u=$(grep -o 'update_us median=[0-9.]* p95=[0-9.]*' <<< "$r")
