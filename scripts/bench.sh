@@ -5,13 +5,16 @@
 # the factorisation phases, the streaming smoothers' update times, the readers and satellite states,
 # a one-hour walk end to end (time and peak memory) and the compile cost of one translation unit.
 #   scripts/bench.sh [--quick]      (--quick: one repetition instead of five, for a smoke run)
+#   scripts/bench.sh --tables       (only rewrite the tables from the last run's files in OUT)
 # Builds in ${BUILD:-build-bench}/ (Release, benchmarks on); raw Google Benchmark JSON and the
 # fragments in ${OUT:-out/bench}/. Figures are medians of the repetitions; run it on an otherwise idle
 # machine (the machine line of the document is written from /proc/cpuinfo and nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPS=5
+TABLES_ONLY=0
 [[ ${1:-} == --quick ]] && REPS=1
+[[ ${1:-} == --tables ]] && TABLES_ONLY=1
 BUILD=${BUILD:-build-bench}
 OUT=${OUT:-out/bench}
 FRAG=$OUT/fragments
@@ -19,11 +22,12 @@ mkdir -p "$OUT" "$FRAG"
 [[ -f $BUILD/CMakeCache.txt ]] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_BENCHMARKS=ON -DCANYON_BUILD_TESTS=OFF \
         -DCANYON_BUILD_EXAMPLES=ON > /dev/null
-cmake --build "$BUILD" -j2 --target canyon_bench canyon_tool > /dev/null
+[[ $TABLES_ONLY == 1 ]] || cmake --build "$BUILD" -j2 --target canyon_bench canyon_tool > /dev/null
 BENCH=$BUILD/benchmarks/canyon_bench
 CANYON=$BUILD/examples/canyon
 
 run() {  # name, filter: canyon_bench -> OUT/name.json
+  if [[ $TABLES_ONLY == 1 ]]; then [[ -s $OUT/$1.json ]] || { echo "bench: no $OUT/$1.json to reuse" >&2; exit 1; }; return; fi
   "$BENCH" --benchmark_filter="$2" --benchmark_repetitions="$REPS" --benchmark_report_aggregates_only=true \
     --benchmark_out="$OUT/$1.json" --benchmark_out_format=json > /dev/null 2> "$OUT/$1.log"
 }
@@ -33,7 +37,8 @@ median() {  # json, run_name, field
     '[.benchmarks[] | select(.run_name == $n and (.aggregate_name // "median") == "median")][0][$f] // empty' "$1"
 }
 ms() { awk -v t="$1" -v u="$2" 'BEGIN { if (t == "") { print "—"; exit }
-  f = (u == "ns") ? 1e-6 : (u == "us") ? 1e-3 : (u == "s") ? 1e3 : 1; printf "%.3g ms", t * f }'; }
+  f = (u == "ns") ? 1e-6 : (u == "us") ? 1e-3 : (u == "s") ? 1e3 : 1; v = t * f
+  if (v >= 1000) printf "%.2f s", v / 1000; else printf "%.3g ms", v }'; }
 
 {
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(gcc --version | head -1)," \
@@ -44,15 +49,15 @@ ms() { awk -v t="$1" -v u="$2" 'BEGIN { if (t == "") { print "—"; exit }
 echo "bench: batch solve beside Ceres"
 run solve '^(canyon_solve|ceres_solve)/(1000|3600|10000|100000)(/iterations:1)?$'
 {
-  echo "| epochs | factors | canyon LM | LM iterations | Ceres | Ceres iterations | Ceres / canyon | final cost canyon / Ceres |"
-  echo "|---|---|---|---|---|---|---|---|"
+  echo "| epochs | canyon LM | LM iterations | Ceres | Ceres iterations | Ceres / canyon | final cost canyon / Ceres |"
+  echo "|---|---|---|---|---|---|---|"
   for n in 1000 3600 10000 100000; do
     c=canyon_solve/$n p=ceres_solve/$n
     [[ $n == 100000 ]] && { c+=/iterations:1; p+=/iterations:1; }
     ct=$(median "$OUT/solve.json" "$c" real_time) pt=$(median "$OUT/solve.json" "$p" real_time)
     u=$(median "$OUT/solve.json" "$c" time_unit)
     ratio=$(awk -v a="$ct" -v b="$pt" 'BEGIN { if (a > 0 && b > 0) printf "%.1f×", b / a; else print "—" }')
-    printf "| %s | %s | %s | %s | %s | %s | %s | %.0f / %.0f |\n" "$n" "$(median "$OUT/solve.json" "$c" factors)" \
+    printf "| %s | %s | %s | %s | %s | %s | %.0f / %.0f |\n" "$n" \
       "$(ms "$ct" "$u")" "$(median "$OUT/solve.json" "$c" iterations)" "$(ms "$pt" "$u")" \
       "$(median "$OUT/solve.json" "$p" iterations)" "$ratio" \
       "$(median "$OUT/solve.json" "$c" final_cost)" "$(median "$OUT/solve.json" "$p" final_cost)"
@@ -110,9 +115,9 @@ run frontend '^(rinex_obs_read|satellite_states)/'
 } > "$FRAG/bench-frontend.md"
 
 echo "bench: a one-hour walk end to end"
-"$CANYON" simulate --preset dense-urban --nav data/nagoya-septentrio-static/base.nav --out "$OUT/walk1h" \
+[[ $TABLES_ONLY == 1 ]] || "$CANYON" simulate --preset dense-urban --nav data/nagoya-septentrio-static/base.nav --out "$OUT/walk1h" \
   --duration 3600 --seed 7 > /dev/null
-/usr/bin/time -v "$CANYON" run --method FGO-PDR-CV-SMM --log "$OUT/walk1h/gnss_log.txt" \
+[[ $TABLES_ONLY == 1 ]] || /usr/bin/time -v "$CANYON" run --method FGO-PDR-CV-SMM --log "$OUT/walk1h/gnss_log.txt" \
   --nav data/nagoya-septentrio-static/base.nav --out "$OUT/walk1h/track.csv" > "$OUT/walk1h.log" 2> "$OUT/walk1h.time"
 {
   echo "| run | wall | CPU (user + system) | peak RSS |"
@@ -124,7 +129,7 @@ echo "bench: a one-hour walk end to end"
 } > "$FRAG/bench-walk1h.md"
 
 echo "bench: compile cost of one translation unit"
-{
+[[ $TABLES_ONLY == 1 ]] || {
   echo "| translation unit | CPU (user + system) | peak RSS |"
   echo "|---|---|---|"
   flags=(-std=c++17 -O2 -DNDEBUG -Iinclude -I/usr/include/eigen3 -I/usr/include/suitesparse -fsyntax-only)
