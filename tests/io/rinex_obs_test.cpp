@@ -186,7 +186,7 @@ TEST(RinexObs, Rinex304SeptentrioNagoyaMultiFrequency) {
   EXPECT_NE(find(f, 0, {System::BeiDou, 1}, {'7', 'I'}), nullptr);
   EXPECT_NE(find(f, 0, {System::BeiDou, 1}, {'6', 'I'}), nullptr);
 }
-// The brief's speed requirement: a one-hour 1 Hz multi-constellation file in well under a second.
+// A one-hour 1 Hz multi-constellation file parsed whole (its speed: canyon_bench rinex_obs_read/1h).
 // Built here from the Septentrio Nagoya file (5 min at 1 Hz, GPS/GLO/GAL/BDS/QZSS, 2-3 frequencies
 // each, 57 satellites: denser than any phone) by repeating its 301 epochs 12 times with shifted
 // times: 3612 epochs, ~41 MB of text.

@@ -216,7 +216,7 @@ TEST(SimAndroidLog, RoundTripsThroughCanyonsReaderWithinAMillimetre) {
   }
   std::printf("round trip: %zu signals, worst pseudorange %.3g m, rate %.3g m/s, epoch time %.3g s\n",
               r.signal_count(), worst_pr, worst_prr, worst_t);
-  EXPECT_LT(worst_pr, 1e-3);   // the brief's 1 mm; in fact ~1e-6 m (TimeOffsetNanos to 1e-9 ns)
+  EXPECT_LT(worst_pr, 1e-3);   // 1 mm; the log keeps TimeOffsetNanos to 1e-9 ns
   EXPECT_LT(worst_prr, 5.1e-5);  // 4 decimals written
   EXPECT_LT(worst_t, 0.5e-9 + 1e-12);  // half the hardware clock's nanosecond
   for (auto sys : {gnss::System::GPS, gnss::System::GLONASS, gnss::System::Galileo, gnss::System::BeiDou})
