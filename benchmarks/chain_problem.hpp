@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "canyon/factors.hpp"
+#include <canyon/factors.hpp>
 
 namespace canyon::bench {
 

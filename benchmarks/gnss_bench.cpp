@@ -11,9 +11,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "canyon/gnss/satellite_state.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/rinex_obs.hpp"
+#include <canyon/gnss/satellite_state.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/rinex_obs.hpp>
 
 using namespace canyon;
 

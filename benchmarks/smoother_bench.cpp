@@ -32,10 +32,10 @@
 #include <string>
 #include <vector>
 
-#include "canyon/methods/streaming_options.hpp"
-#include "canyon/smoothers/fixed_lag_smoother.hpp"
+#include <canyon/methods/streaming_options.hpp>
+#include <canyon/smoothers/fixed_lag_smoother.hpp>
 #include "alloc_counter.hpp"
-#include "canyon/solvers/optimizer.hpp"
+#include <canyon/solvers/optimizer.hpp>
 #include "streaming_chain.hpp"
 
 namespace {

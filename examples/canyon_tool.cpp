@@ -31,22 +31,22 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/io/observation_order.hpp"
-#include "canyon/io/output_file.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/rinex_obs.hpp"
-#include "canyon/io/smartloc.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/methods/evaluation.hpp"
-#include "canyon/methods/method_config_json.hpp"
-#include "canyon/methods/prepare.hpp"
-#include "canyon/methods/run_method.hpp"
-#include "canyon/methods/solution_io.hpp"
-#include "canyon/methods/streaming.hpp"
-#include "canyon/sim/replay.hpp"
-#include "canyon/sim/simulator.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/io/observation_order.hpp>
+#include <canyon/io/output_file.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/rinex_obs.hpp>
+#include <canyon/io/smartloc.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/methods/evaluation.hpp>
+#include <canyon/methods/method_config_json.hpp>
+#include <canyon/methods/prepare.hpp>
+#include <canyon/methods/run_method.hpp>
+#include <canyon/methods/solution_io.hpp>
+#include <canyon/methods/streaming.hpp>
+#include <canyon/sim/replay.hpp>
+#include <canyon/sim/simulator.hpp>
 #include "report/report.hpp"
 
 using namespace canyon;

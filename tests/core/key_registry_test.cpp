@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "canyon/core/key.hpp"
-#include "canyon/factors/variables.hpp"
+#include <canyon/core/key.hpp>
+#include <canyon/factors/variables.hpp>
 
 namespace {
 using namespace canyon;

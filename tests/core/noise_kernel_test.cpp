@@ -5,8 +5,8 @@
 #include <ostream>
 #include <string>
 
-#include "canyon/core/noise_model.hpp"
-#include "canyon/core/robust_kernel.hpp"
+#include <canyon/core/noise_model.hpp>
+#include <canyon/core/robust_kernel.hpp>
 
 using namespace canyon;
 

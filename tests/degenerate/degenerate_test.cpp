@@ -19,15 +19,15 @@
 #include <string>
 #include <vector>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/io/observation_order.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/rinex_obs.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/methods/evaluation.hpp"
-#include "canyon/methods/prepare.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/io/observation_order.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/rinex_obs.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/methods/evaluation.hpp>
+#include <canyon/methods/prepare.hpp>
 #include "compiled_pipeline.hpp"
 #include "test_data.hpp"
 

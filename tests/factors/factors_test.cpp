@@ -6,7 +6,7 @@
 #include <cmath>
 #include <utility>
 
-#include "canyon/factors.hpp"
+#include <canyon/factors.hpp>
 #include "factor_testing.hpp"
 
 using namespace canyon;

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "random_noise.hpp"
-#include "canyon/factors.hpp"
-#include "canyon/methods/epoch_factors.hpp"
-#include "canyon/solvers/marginals.hpp"
-#include "canyon/solvers/optimizer.hpp"
+#include <canyon/factors.hpp>
+#include <canyon/methods/epoch_factors.hpp>
+#include <canyon/solvers/marginals.hpp>
+#include <canyon/solvers/optimizer.hpp>
 
 using namespace canyon;
 

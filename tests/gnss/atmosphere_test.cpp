@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/ionosphere.hpp"
-#include "canyon/gnss/troposphere.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/weighting.hpp"
-#include "canyon/io/rinex_nav.hpp"
+#include <canyon/gnss/ionosphere.hpp>
+#include <canyon/gnss/troposphere.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/weighting.hpp>
+#include <canyon/io/rinex_nav.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <numeric>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/ionosphere.hpp"
-#include "canyon/gnss/satellite_state.hpp"
-#include "canyon/gnss/troposphere.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/sp3.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/ionosphere.hpp>
+#include <canyon/gnss/satellite_state.hpp>
+#include <canyon/gnss/troposphere.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/sp3.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

@@ -3,7 +3,7 @@
 
 #include <Eigen/Dense>
 
-#include "canyon/gnss/frames.hpp"
+#include <canyon/gnss/frames.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

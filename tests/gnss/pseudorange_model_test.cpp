@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "canyon/gnss/pseudorange_model.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/rinex_obs.hpp"
+#include <canyon/gnss/pseudorange_model.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/rinex_obs.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "canyon/io/rinex_nav.hpp"
+#include <canyon/io/rinex_nav.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

@@ -3,8 +3,8 @@
 
 #include <unordered_set>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/satellite.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/satellite.hpp>
 
 using namespace canyon::gnss;
 

@@ -2,7 +2,7 @@
 // SP3 reader and Lagrange interpolation.
 #include <gtest/gtest.h>
 
-#include "canyon/io/sp3.hpp"
+#include <canyon/io/sp3.hpp>
 #include "gnss_test_util.hpp"
 
 using namespace canyon::gnss;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/time.hpp>
 
 using canyon::gnss::GpsTime;
 using canyon::gnss::TimeScale;

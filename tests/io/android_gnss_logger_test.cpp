@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 #include "test_data.hpp"
-#include "canyon/gnss/constants.hpp"
+#include <canyon/gnss/constants.hpp>
 
 using canyon::ParseError;
 using canyon::gnss::System;

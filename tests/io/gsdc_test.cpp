@@ -14,7 +14,7 @@
 #include <map>
 #include <string>
 #include "test_data.hpp"
-#include "canyon/gnss/constants.hpp"
+#include <canyon/gnss/constants.hpp>
 
 using canyon::ParseError;
 using canyon::gnss::GpsTime;

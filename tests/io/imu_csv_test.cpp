@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "canyon/io/csv.hpp"
-#include "canyon/io/imu_csv.hpp"
+#include <canyon/io/csv.hpp>
+#include <canyon/io/imu_csv.hpp>
 
 using namespace canyon;
 

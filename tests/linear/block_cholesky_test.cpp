@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "canyon/linear/block_cholesky.hpp"
+#include <canyon/linear/block_cholesky.hpp>
 
 using namespace canyon;
 

@@ -11,11 +11,11 @@
 #include <cmath>
 #include <string>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/methods/gnss_models.hpp"
-#include "canyon/methods/prepare.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include <canyon/methods/prepare.hpp>
 #include "compiled_pipeline.hpp"
 #include "test_data.hpp"
 

@@ -9,8 +9,8 @@
 #include <clocale>
 #include <string>
 
-#include "canyon/methods/method_config.hpp"
-#include "canyon/methods/method_config_json.hpp"
+#include <canyon/methods/method_config.hpp>
+#include <canyon/methods/method_config_json.hpp>
 
 namespace {
 using canyon::Error;

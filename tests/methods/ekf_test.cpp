@@ -17,12 +17,12 @@
 #include <Eigen/Geometry>
 
 #include "random_noise.hpp"
-#include "canyon/factors/doppler_factor.hpp"
-#include "canyon/factors/pseudorange_factor.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/methods/ekf_pdr.hpp"
-#include "canyon/methods/fgo.hpp"
-#include "canyon/methods/streaming.hpp"
+#include <canyon/factors/doppler_factor.hpp>
+#include <canyon/factors/pseudorange_factor.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/methods/ekf_pdr.hpp>
+#include <canyon/methods/fgo.hpp>
+#include <canyon/methods/streaming.hpp>
 
 namespace {
 using canyon::test::in_order;

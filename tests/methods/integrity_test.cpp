@@ -12,9 +12,9 @@
 #include <sstream>
 #include <string>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/methods/integrity.hpp"
-#include "canyon/methods/solution_io.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/methods/integrity.hpp>
+#include <canyon/methods/solution_io.hpp>
 
 namespace {
 using namespace canyon;

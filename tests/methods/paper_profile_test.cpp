@@ -13,12 +13,12 @@
 #include <sstream>
 #include <string>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/observation_order.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/methods/gnss_models.hpp"
-#include "canyon/methods/prepare.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/observation_order.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include <canyon/methods/prepare.hpp>
 #include "compiled_pipeline.hpp"
 #include "test_data.hpp"
 

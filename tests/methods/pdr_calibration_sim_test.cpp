@@ -16,12 +16,12 @@
 #include <filesystem>
 #include <string>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/methods/evaluation.hpp"
-#include "canyon/methods/prepare.hpp"
-#include "canyon/sim/simulator.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/methods/evaluation.hpp>
+#include <canyon/methods/prepare.hpp>
+#include <canyon/sim/simulator.hpp>
 #include "compiled_pipeline.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 // methods/streaming_options.hpp: the smoother settings `canyon run --stream` gives each smoother.
 #include <gtest/gtest.h>
 
-#include "canyon/methods/streaming_options.hpp"
+#include <canyon/methods/streaming_options.hpp>
 
 namespace canyon::methods {
 namespace {

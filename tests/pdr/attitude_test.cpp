@@ -10,8 +10,8 @@
 #include <random>
 #include <vector>
 
-#include "canyon/pdr/attitude_filter.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/pdr/attitude_filter.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 #include "synthetic_walk.hpp"
 
 using canyon::pdr::AttitudeFilter;

@@ -8,13 +8,13 @@
 
 #include <Eigen/Geometry>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/pdr/imu_preprocess.hpp"
-#include "canyon/pdr/low_pass.hpp"
-#include "canyon/pdr/magnetic_model.hpp"
-#include "canyon/pdr/orientation.hpp"
-#include "canyon/pdr/pdr_track.hpp"
-#include "canyon/pdr/stride_length.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/pdr/imu_preprocess.hpp>
+#include <canyon/pdr/low_pass.hpp>
+#include <canyon/pdr/magnetic_model.hpp>
+#include <canyon/pdr/orientation.hpp>
+#include <canyon/pdr/pdr_track.hpp>
+#include <canyon/pdr/stride_length.hpp>
 #include "test_data.hpp"
 
 using namespace canyon;

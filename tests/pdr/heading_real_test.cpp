@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/io/rtklib_pos.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/io/rtklib_pos.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 using namespace canyon;
 

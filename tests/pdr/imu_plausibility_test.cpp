@@ -9,8 +9,8 @@
 #include <cmath>
 #include <string>
 
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 #include "test_data.hpp"
 
 namespace {

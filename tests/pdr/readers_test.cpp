@@ -6,11 +6,11 @@
 #include <fstream>
 #include <string>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/io/rtklib_pos.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/io/rtklib_pos.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 #include "test_data.hpp"
 
 using namespace canyon;

@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
-#include "canyon/pdr/gait.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
-#include "canyon/pdr/stationarity.hpp"
+#include <canyon/pdr/gait.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
+#include <canyon/pdr/stationarity.hpp>
 
 using namespace canyon;
 

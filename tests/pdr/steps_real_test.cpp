@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 using namespace canyon;
 

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/pdr/pdr_pipeline.hpp>
 #include "synthetic_walk.hpp"
 #include "test_data.hpp"
 

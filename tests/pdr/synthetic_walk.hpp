@@ -18,7 +18,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "canyon/pdr/imu_sample.hpp"
+#include <canyon/pdr/imu_sample.hpp>
 
 namespace canyon::pdr::test {
 

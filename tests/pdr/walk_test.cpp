@@ -24,9 +24,9 @@
 #include <numeric>
 #include <vector>
 
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/io/rtklib_pos.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/io/rtklib_pos.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 using namespace canyon;
 

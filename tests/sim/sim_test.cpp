@@ -18,14 +18,14 @@
 
 #include <Eigen/Dense>
 
-#include "canyon/gnss/satellite_state.hpp"
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/rinex_obs.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/sim/replay.hpp"
-#include "canyon/sim/simulator.hpp"
+#include <canyon/gnss/satellite_state.hpp>
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/rinex_obs.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/sim/replay.hpp>
+#include <canyon/sim/simulator.hpp>
 
 namespace fs = std::filesystem;
 using namespace canyon;

@@ -3,10 +3,10 @@
 // canyon_test_pipeline.
 #include "compiled_pipeline.hpp"
 
-#include "canyon/methods/prepare.hpp"
-#include "canyon/methods/run_method.hpp"
-#include "canyon/methods/streaming.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/methods/prepare.hpp>
+#include <canyon/methods/run_method.hpp>
+#include <canyon/methods/streaming.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 namespace canyon::test {
 

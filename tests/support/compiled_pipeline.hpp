@@ -9,14 +9,14 @@
 /// the same name.
 
 // headers for the types only: what they define inline is compiled only where it is called
-#include "canyon/gnss/ephemeris_store.hpp"
-#include "canyon/gnss/observation.hpp"
-#include "canyon/gnss/spp.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/method.hpp"
-#include "canyon/methods/method_config.hpp"
-#include "canyon/methods/streaming_options.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/gnss/ephemeris_store.hpp>
+#include <canyon/gnss/observation.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/method.hpp>
+#include <canyon/methods/method_config.hpp>
+#include <canyon/methods/streaming_options.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 namespace canyon::test {
 

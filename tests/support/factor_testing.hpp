@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "canyon/core/dynamic_factor.hpp"
-#include "canyon/core/factor.hpp"
+#include <canyon/core/dynamic_factor.hpp>
+#include <canyon/core/factor.hpp>
 
 namespace canyon::testing {
 

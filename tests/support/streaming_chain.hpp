@@ -12,7 +12,7 @@
 #include <random>
 #include <vector>
 
-#include "canyon/factors.hpp"
+#include <canyon/factors.hpp>
 
 namespace canyon::test {
 

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "canyon/engine.hpp"
+#include <canyon/engine.hpp>
 
 namespace canyon::test {
 

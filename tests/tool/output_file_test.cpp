@@ -15,10 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include "canyon/io/csv.hpp"
-#include "canyon/io/output_file.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/io/csv.hpp>
+#include <canyon/io/output_file.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/util/error.hpp>
 
 namespace fs = std::filesystem;
 using namespace canyon;

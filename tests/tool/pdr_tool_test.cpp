@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/io/csv.hpp"
-#include "canyon/io/imu_csv.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/csv.hpp>
+#include <canyon/io/imu_csv.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 namespace fs = std::filesystem;
 using namespace canyon;

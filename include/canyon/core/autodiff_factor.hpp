@@ -22,7 +22,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "canyon/core/factor.hpp"
+#include <canyon/core/factor.hpp>
 
 namespace canyon {
 

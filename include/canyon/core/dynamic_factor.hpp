@@ -30,13 +30,13 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/factor.hpp"
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/key.hpp"
-#include "canyon/core/noise_model.hpp"
-#include "canyon/core/robust_kernel.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/factor.hpp>
+#include <canyon/core/factor_graph.hpp>
+#include <canyon/core/key.hpp>
+#include <canyon/core/noise_model.hpp>
+#include <canyon/core/robust_kernel.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

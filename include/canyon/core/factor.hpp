@@ -23,10 +23,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/key.hpp"
-#include "canyon/core/noise_model.hpp"
-#include "canyon/core/robust_kernel.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/key.hpp>
+#include <canyon/core/noise_model.hpp>
+#include <canyon/core/robust_kernel.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

@@ -21,10 +21,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/factor.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/util/error.hpp"
-#include "canyon/util/huge_page_allocator.hpp"
+#include <canyon/core/factor.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/util/error.hpp>
+#include <canyon/util/huge_page_allocator.hpp>
 
 namespace canyon {
 

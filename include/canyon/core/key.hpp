@@ -13,8 +13,8 @@
 #include <mutex>
 #include <string>
 
-#include "canyon/core/variable.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/variable.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

@@ -25,7 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
-#include "canyon/core/dynamic_factor.hpp"
+#include <canyon/core/dynamic_factor.hpp>
 
 namespace canyon {
 

@@ -13,7 +13,7 @@
 #include <Eigen/LU>
 #include <Eigen/Core>
 
-#include "canyon/util/error.hpp"
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

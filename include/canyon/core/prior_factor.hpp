@@ -5,8 +5,8 @@
 /// (e = (x_j − x_i) − z) in core/between_factor.hpp, included here for the code that finds both
 /// in this header. They are the engine's own building blocks and test fixtures.
 
-#include "canyon/core/between_factor.hpp"
-#include "canyon/core/factor.hpp"
+#include <canyon/core/between_factor.hpp>
+#include <canyon/core/factor.hpp>
 
 namespace canyon {
 

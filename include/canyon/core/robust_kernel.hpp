@@ -28,7 +28,7 @@
 #include <string>
 #include <system_error>
 
-#include "canyon/util/error.hpp"
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

@@ -17,8 +17,8 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/key.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/key.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

@@ -7,9 +7,9 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/between_factor.hpp"
-#include "canyon/core/factor.hpp"
-#include "canyon/factors/variables.hpp"
+#include <canyon/core/between_factor.hpp>
+#include <canyon/core/factor.hpp>
+#include <canyon/factors/variables.hpp>
 
 namespace canyon {
 

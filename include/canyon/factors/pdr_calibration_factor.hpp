@@ -22,8 +22,8 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/factor.hpp"
-#include "canyon/factors/variables.hpp"
+#include <canyon/core/factor.hpp>
+#include <canyon/factors/variables.hpp>
 
 namespace canyon {
 

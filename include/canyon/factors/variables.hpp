@@ -12,8 +12,8 @@
 
 #include <cstdint>
 
-#include "canyon/core/key.hpp"
-#include "canyon/core/variable.hpp"
+#include <canyon/core/key.hpp>
+#include <canyon/core/variable.hpp>
 
 namespace canyon {
 

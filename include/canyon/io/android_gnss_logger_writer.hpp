@@ -28,11 +28,11 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/android_gnss_logger.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 

@@ -36,12 +36,13 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/csv.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/pdr/imu_sample.hpp"
-#include "canyon/pdr/orientation.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/csv.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/pdr/imu_sample.hpp>
+#include <canyon/pdr/orientation.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 
@@ -59,7 +60,7 @@ struct ImuReadResult {
   ImuReadCounts counts;
 };
 
-namespace detail_imu {
+namespace detail {
 
 inline bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -77,7 +78,7 @@ inline std::optional<Eigen::Vector3d> read3(const CsvReader& csv, const std::arr
   return Eigen::Vector3d(csv.required_number(c[0]), csv.required_number(c[1]), csv.required_number(c[2]));
 }
 
-}  // namespace detail_imu
+}  // namespace detail
 
 /// GSDC `device_imu.csv` (see the file comment) already opened as `csv`. Every series' origin is the
 /// first row's time.
@@ -85,8 +86,8 @@ inline ImuReadResult read_gsdc_device_imu(CsvReader& csv) {
   ImuReadResult res;
   const std::size_t c_type = csv.column("MessageType");
   const std::size_t c_ms = csv.column("utcTimeMillis");
-  const auto c_m = detail_imu::columns3(csv, "MeasurementX", "MeasurementY", "MeasurementZ");
-  const auto c_b = detail_imu::find3(csv, "BiasX", "BiasY", "BiasZ");
+  const auto c_m = detail::columns3(csv, "MeasurementX", "MeasurementY", "MeasurementZ");
+  const auto c_b = detail::find3(csv, "BiasX", "BiasY", "BiasZ");
   std::optional<gnss::GpsTime> origin;
   while (csv.next()) {
     ++res.counts.rows;
@@ -115,14 +116,14 @@ inline ImuReadResult read_gsdc_device_imu(CsvReader& csv) {
       origin = t;
       res.log.accel_mps2.origin = res.log.mag_ut.origin = res.log.gyro_radps.origin = t;
     }
-    const std::optional<Eigen::Vector3d> v = detail_imu::read3(csv, c_m);
+    const std::optional<Eigen::Vector3d> v = detail::read3(csv, c_m);
     if (!v) {
       ++res.counts.truncated_rows;
       continue;
     }
     std::optional<Eigen::Vector3d> b;
-    if (c_b) b = detail_imu::read3(csv, *c_b);
-    if (!detail_imu::finite3(*v) || (b && !detail_imu::finite3(*b))) {
+    if (c_b) b = detail::read3(csv, *c_b);
+    if (!detail::finite3(*v) || (b && !detail::finite3(*b))) {
       ++res.counts.non_finite_rows;
       continue;
     }
@@ -149,25 +150,25 @@ inline ImuReadResult read_plain_imu_csv(CsvReader& csv, const PlainImuOptions& o
   ImuReadResult res;
   const std::size_t c_t = csv.column("t_s");
   double acc_scale = 1.0, gyro_scale = 1.0;
-  auto c_a = detail_imu::find3(csv, "ax_mps2", "ay_mps2", "az_mps2");
+  auto c_a = detail::find3(csv, "ax_mps2", "ay_mps2", "az_mps2");
   if (!c_a) {
-    c_a = detail_imu::find3(csv, "ax_g", "ay_g", "az_g");
+    c_a = detail::find3(csv, "ax_g", "ay_g", "az_g");
     acc_scale = pdr::kStandardGravity_mps2;
   }
   if (!c_a) throw ParseError(csv.file(), csv.header_line(), "ax_mps2", "missing accelerometer columns (ax_mps2.. or ax_g..)");
-  const auto c_m = detail_imu::find3(csv, "mx_ut", "my_ut", "mz_ut");
-  auto c_g = detail_imu::find3(csv, "gx_radps", "gy_radps", "gz_radps");
+  const auto c_m = detail::find3(csv, "mx_ut", "my_ut", "mz_ut");
+  auto c_g = detail::find3(csv, "gx_radps", "gy_radps", "gz_radps");
   if (!c_g) {
-    c_g = detail_imu::find3(csv, "gx_dps", "gy_dps", "gz_dps");
-    gyro_scale = M_PI / 180.0;
+    c_g = detail::find3(csv, "gx_dps", "gy_dps", "gz_dps");
+    gyro_scale = gnss::kPi / 180.0;
   }
   res.log.accel_mps2.origin = res.log.mag_ut.origin = res.log.gyro_radps.origin = opt.origin;
   while (csv.next()) {
     ++res.counts.rows;
     const double t = csv.required_number(c_t);
-    const auto a = detail_imu::read3(csv, *c_a);
-    const auto m = c_m ? detail_imu::read3(csv, *c_m) : std::nullopt;
-    const auto g = c_g ? detail_imu::read3(csv, *c_g) : std::nullopt;
+    const auto a = detail::read3(csv, *c_a);
+    const auto m = c_m ? detail::read3(csv, *c_m) : std::nullopt;
+    const auto g = c_g ? detail::read3(csv, *c_g) : std::nullopt;
     if (!std::isfinite(t) || (a && !a->allFinite()) || (m && !m->allFinite()) || (g && !g->allFinite())) {
       ++res.counts.non_finite_rows;
       continue;
@@ -195,7 +196,7 @@ inline ImuReadResult read_plain_imu_csv(const std::string& path, const PlainImuO
 struct WalkImuOptions {
   gnss::GpsTime origin{};  ///< time of t_ms == 0 (the device clock's zero; unknown upstream)
   double accel_unit_mps2 = pdr::kStandardGravity_mps2;  ///< the file's accelerometer is in g
-  double gyro_unit_radps = M_PI / 180.0;                ///< degrees/s (see the file comment)
+  double gyro_unit_radps = gnss::kPi / 180.0;                ///< degrees/s (see the file comment)
 };
 
 /// The walk-imu-rtk `imu_*.csv` (see the file comment) from its text in memory; `path` names it in errors.

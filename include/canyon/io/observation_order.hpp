@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/observation.hpp"
+#include <canyon/gnss/observation.hpp>
 
 namespace canyon::io {
 

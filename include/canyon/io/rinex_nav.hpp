@@ -22,15 +22,15 @@
 #include <string_view>
 #include <vector>
 
-#include "canyon/gnss/ephemeris_store.hpp"
-#include "canyon/gnss/glonass_ephemeris.hpp"
-#include "canyon/gnss/ionosphere.hpp"
-#include "canyon/gnss/kepler_ephemeris.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/read_report.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/ephemeris_store.hpp>
+#include <canyon/gnss/glonass_ephemeris.hpp>
+#include <canyon/gnss/ionosphere.hpp>
+#include <canyon/gnss/kepler_ephemeris.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/read_report.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 

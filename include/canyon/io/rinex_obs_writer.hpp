@@ -17,10 +17,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/observation.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/observation.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 

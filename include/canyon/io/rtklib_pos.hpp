@@ -24,10 +24,11 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 
@@ -59,7 +60,7 @@ struct PosFile {
   std::size_t blank_lines = 0;
 };
 
-namespace detail_pos {
+namespace detail {
 
 inline std::vector<std::string_view> split_ws(std::string_view s) {
   std::vector<std::string_view> out;
@@ -91,11 +92,11 @@ inline double dms_to_deg(std::string_view d, std::string_view m, std::string_vie
 /// Signed square root as RTKLIB writes the off-diagonal sd's: c = sgn(s) s^2.
 inline double signed_square(double s) { return s < 0 ? -s * s : s * s; }
 
-}  // namespace detail_pos
+}  // namespace detail
 
 /// Parses RTKLIB solution text already in memory (`name` is used in errors).
 inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text) {
-  using detail_pos::num;
+  using detail::num;
   PosFile out;
   std::vector<std::string> labels;  // data column labels after the time (position labels expanded)
   bool have_header = false;
@@ -113,25 +114,25 @@ inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text
       if (body.rfind("ref pos", 0) == 0) {
         const auto colon = body.find(':');
         if (colon != std::string_view::npos) {
-          const auto tok = detail_pos::split_ws(body.substr(colon + 1));
+          const auto tok = detail::split_ws(body.substr(colon + 1));
           if (tok.size() == 3) {
             const Eigen::Vector3d v(num(tok[0], name, ln.number, "ref pos"), num(tok[1], name, ln.number, "ref pos"),
                                     num(tok[2], name, ln.number, "ref pos"));
             if (v.norm() > 1e6) {
               out.ref_ecef = v;
             } else {
-              out.ref_ecef = gnss::geodetic_to_ecef({v.x() * M_PI / 180.0, v.y() * M_PI / 180.0, v.z()});
+              out.ref_ecef = gnss::geodetic_to_ecef({v.x() * gnss::kPi / 180.0, v.y() * gnss::kPi / 180.0, v.z()});
             }
           } else if (tok.size() == 7) {
-            const double lat = detail_pos::dms_to_deg(tok[0], tok[1], tok[2], name, ln.number, "ref pos");
-            const double lon = detail_pos::dms_to_deg(tok[3], tok[4], tok[5], name, ln.number, "ref pos");
-            out.ref_ecef = gnss::geodetic_to_ecef({lat * M_PI / 180.0, lon * M_PI / 180.0,
+            const double lat = detail::dms_to_deg(tok[0], tok[1], tok[2], name, ln.number, "ref pos");
+            const double lon = detail::dms_to_deg(tok[3], tok[4], tok[5], name, ln.number, "ref pos");
+            out.ref_ecef = gnss::geodetic_to_ecef({lat * gnss::kPi / 180.0, lon * gnss::kPi / 180.0,
                                                    num(tok[6], name, ln.number, "ref pos")});
           }
         }
         continue;
       }
-      const auto tok = detail_pos::split_ws(body);
+      const auto tok = detail::split_ws(body);
       if (!tok.empty() && (tok[0] == "GPST" || tok[0] == "UTC" || tok[0] == "JST")) {
         out.time_scale = tok[0] == "GPST" ? gnss::TimeScale::GPST : gnss::TimeScale::UTC;
         labels.clear();
@@ -151,7 +152,7 @@ inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text
     if (!have_header) throw ParseError(name, ln.number, "", "data line before the RTKLIB column header");
     const bool jst = !labels.empty() && labels[0] == "#JST";
     const std::size_t l0 = jst ? 1 : 0;
-    const auto tok = detail_pos::split_ws(t);
+    const auto tok = detail::split_ws(t);
     if (tok.size() < 2) throw ParseError(name, ln.number, "time", "truncated line");
     PosRecord r;
     // Time: "yyyy/mm/dd hh:mm:ss.sss" or "week tow".
@@ -183,8 +184,8 @@ inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text
     std::size_t k = 2;
     Eigen::Vector3d p;
     if (out.form == PosForm::llh_dms) {
-      p.x() = detail_pos::dms_to_deg(tok[2], tok[3], tok[4], name, ln.number, labels[l0]);
-      p.y() = detail_pos::dms_to_deg(tok[5], tok[6], tok[7], name, ln.number, labels[l0 + 1]);
+      p.x() = detail::dms_to_deg(tok[2], tok[3], tok[4], name, ln.number, labels[l0]);
+      p.y() = detail::dms_to_deg(tok[5], tok[6], tok[7], name, ln.number, labels[l0 + 1]);
       p.z() = num(tok[8], name, ln.number, labels[l0 + 2]);
       k = 9;
     } else {
@@ -194,7 +195,7 @@ inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text
     switch (out.form) {
       case PosForm::llh_deg:
       case PosForm::llh_dms:
-        r.geodetic = {p.x() * M_PI / 180.0, p.y() * M_PI / 180.0, p.z()};
+        r.geodetic = {p.x() * gnss::kPi / 180.0, p.y() * gnss::kPi / 180.0, p.z()};
         r.ecef_m = gnss::geodetic_to_ecef(r.geodetic);
         break;
       case PosForm::xyz_ecef:
@@ -217,7 +218,7 @@ inline PosFile parse_rtklib_pos(const std::string& name, const std::string& text
       const std::string& lab = labels[li];
       const double v = num(tok[k], name, ln.number, lab);
       auto set_cov = [&](int a, int b, bool offdiag) {
-        const double c = offdiag ? detail_pos::signed_square(v) : v * v;
+        const double c = offdiag ? detail::signed_square(v) : v * v;
         r.cov_m2(a, b) = c;
         r.cov_m2(b, a) = c;
       };

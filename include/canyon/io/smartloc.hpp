@@ -53,13 +53,13 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/spp.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/read_report.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/read_report.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 
@@ -125,7 +125,7 @@ struct SmartLocInput {
 /// summary(report) with the number of pseudoranges stored.
 inline std::string summary(const SmartLocInput& in) { return summary(in.report, in.pseudoranges.size()); }
 
-namespace detail_smartloc {
+namespace detail {
 
 /// Splits a line at blanks into at most N tokens; returns the token count (N + 1 if there are more).
 template <std::size_t N>
@@ -175,12 +175,12 @@ inline gnss::System system_of(std::string_view tok, const std::string& file, std
   }
 }
 
-}  // namespace detail_smartloc
+}  // namespace detail
 
 /// Parses smartLoc input text already in memory (`name` is used in errors). Lines that are blank
 /// or start with '#' are skipped.
 inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_view text) {
-  using detail_smartloc::number;
+  using detail::number;
   SmartLocInput in;
   in.source = name;
   LineReader lines(text);
@@ -203,7 +203,7 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
   while (lines.next(l)) {
     const std::string_view s = trim(l.text);
     if (s.empty() || s.front() == '#') continue;
-    const std::size_t n = detail_smartloc::tokens(s, tok);
+    const std::size_t n = detail::tokens(s, tok);
     if (!terminated && lines.position() >= lines.text().size()) {
       // The last line has no terminator: the file was cut while this line was written, and what is
       // left of its last value would be read as a wrong number. Dropped with the rest of its epoch.
@@ -233,7 +233,7 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
       SmartLocPseudorange p;
       p.line = l.number;
       bool finite = true;
-      p.pseudorange_m = detail_smartloc::number_or_count(tok[2], name, l.number, "pseudorange", rep.non_finite_pseudorange);
+      p.pseudorange_m = detail::number_or_count(tok[2], name, l.number, "pseudorange", rep.non_finite_pseudorange);
       finite = finite && std::isfinite(p.pseudorange_m);
       p.variance_m2 = number(tok[3], name, l.number, "variance");
       if (!(p.variance_m2 > 0.0)) throw ParseError(name, l.number, "variance", "must be positive");
@@ -245,7 +245,7 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
         throw ParseError(name, l.number, "satellite x", "satellite position not at a GNSS orbit radius (10 000 .. 50 000 km)");
       int id = 0;
       if (!parse_int(tok[7], id)) throw ParseError(name, l.number, "satellite id", "not an integer: '" + std::string(tok[7]) + "'");
-      p.sat.system = detail_smartloc::system_of(tok[8], name, l.number);
+      p.sat.system = detail::system_of(tok[8], name, l.number);
       p.sat.prn = id;
       if (id > gnss::kMaxSatNumber[static_cast<int>(p.sat.system)]) {
         // smartLoc writes GLONASS 3xx; its RTKLIB re-processing writes RTKLIB's numbers (GLONASS 33..59 = R01..R27).
@@ -254,10 +254,10 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
       if (!p.sat.valid())
         throw ParseError(name, l.number, "satellite id",
                          "satellite number " + std::to_string(id) + " is not valid for " + std::string(1, gnss::system_char(p.sat.system)));
-      p.elevation_deg = detail_smartloc::number_or_count(tok[9], name, l.number, "elevation", rep.non_finite_elevation);
+      p.elevation_deg = detail::number_or_count(tok[9], name, l.number, "elevation", rep.non_finite_elevation);
       if (std::isfinite(p.elevation_deg) && !(std::fabs(p.elevation_deg) <= 90.0))
         throw ParseError(name, l.number, "elevation", "outside [-90, 90] deg");
-      p.cn0_dbhz = detail_smartloc::number_or_count(tok[10], name, l.number, "cn0", rep.non_finite_cn0);
+      p.cn0_dbhz = detail::number_or_count(tok[10], name, l.number, "cn0", rep.non_finite_cn0);
       if (std::isfinite(p.cn0_dbhz) && !(p.cn0_dbhz >= 0.0 && p.cn0_dbhz < 100.0))
         throw ParseError(name, l.number, "cn0", "outside [0, 100) dB-Hz");
       finite = finite && std::isfinite(p.elevation_deg) && std::isfinite(p.cn0_dbhz);

@@ -21,10 +21,10 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/io/text_file.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/io/text_file.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::io {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "canyon/linear/linear_solver.hpp"
+#include <canyon/linear/linear_solver.hpp>
 
 namespace canyon {
 

@@ -12,7 +12,7 @@
 
 #include <cholmod.h>
 
-#include "canyon/linear/linear_solver.hpp"
+#include <canyon/linear/linear_solver.hpp>
 
 namespace canyon {
 

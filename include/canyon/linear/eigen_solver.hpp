@@ -11,7 +11,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
-#include "canyon/linear/linear_solver.hpp"
+#include <canyon/linear/linear_solver.hpp>
 
 namespace canyon {
 

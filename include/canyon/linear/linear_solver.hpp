@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "canyon/linear/normal_equations.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/linear/normal_equations.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include "canyon/linear/block_cholesky.hpp"
-#include "canyon/linear/cholmod_solver.hpp"
-#include "canyon/linear/eigen_solver.hpp"
+#include <canyon/linear/block_cholesky.hpp>
+#include <canyon/linear/cholmod_solver.hpp>
+#include <canyon/linear/eigen_solver.hpp>
 
 namespace canyon {
 

@@ -21,9 +21,9 @@
 #include <mutex>
 #include <thread>
 
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/factor_graph.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

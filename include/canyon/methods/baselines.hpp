@@ -7,11 +7,11 @@
 
 #include <string>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/methods/epoch_factors.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/integrity.hpp"
-#include "canyon/methods/method_config.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/methods/epoch_factors.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/integrity.hpp>
+#include <canyon/methods/method_config.hpp>
 
 namespace canyon::methods {
 

@@ -55,15 +55,15 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/spp.hpp"
-#include "canyon/methods/epoch_factors.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/gnss_models.hpp"
-#include "canyon/methods/integrity.hpp"
-#include "canyon/methods/method_config.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/methods/epoch_factors.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include <canyon/methods/integrity.hpp>
+#include <canyon/methods/method_config.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::methods {
 
@@ -85,7 +85,7 @@ struct EkfDiagnostics {
   int clock_jumps = 0;
 };
 
-namespace ekf_detail {
+namespace detail {
 
 constexpr int kN = kEkfStateSize;
 constexpr int kPos = 0, kVel = 3, kClk = 6, kDrift = 6 + gnss::kNumSystems;
@@ -355,13 +355,13 @@ inline std::string format(const char* fmt, double a, double b = 0.0) {
   return buf;
 }
 
-}  // namespace ekf_detail
+}  // namespace detail
 
 /// Runs EKF-PDR over `input` (one EpochSolution per input epoch, same order). `diag` (optional)
 /// receives the normalised innovations and the clock estimates. Throws canyon::Error when input.pdr is
 /// neither empty nor one entry per epoch.
 inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& config, EkfDiagnostics* diag = nullptr) {
-  using namespace ekf_detail;
+  using namespace detail;
   const auto t_start = std::chrono::steady_clock::now();
   const std::size_t n = input.epochs.size();
   if (input.has_imu() && input.pdr.size() != n)

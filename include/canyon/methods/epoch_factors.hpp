@@ -26,12 +26,13 @@
 #include <string>
 #include <vector>
 
-#include "canyon/factors.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/gnss_models.hpp"
-#include "canyon/methods/method.hpp"
-#include "canyon/methods/method_config.hpp"
+#include <canyon/factors.hpp>
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include <canyon/methods/method.hpp>
+#include <canyon/methods/method_config.hpp>
 
 namespace canyon::methods {
 
@@ -226,7 +227,7 @@ inline Eigen::Vector3d calibrated_pdr_ecef(const PdrDisplacement& d, const Eigen
 /// The prior of the first block's heading offset.
 struct HeadingOffsetPrior {
   double mean_rad = 0.0;
-  double sigma_rad = M_PI;
+  double sigma_rad = gnss::kPi;
   int samples = 0;         ///< epochs of the circular mean (0: not from GNSS)
   bool device = true;      ///< headings relative to the device (else geographic)
   double resultant = NAN;  ///< their mean resultant length
@@ -391,8 +392,8 @@ inline int add_pdr_calibration_block(FactorGraph& g, std::uint64_t block, const 
 
 /// (−π, π]
 inline double wrap_angle_rad(double a) {
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
+  a = std::remainder(a, 2.0 * gnss::kPi);
+  return a <= -gnss::kPi ? a + 2.0 * gnss::kPi : a;
 }
 
 /// Constant-velocity factor (eq. (15)) between epochs t − 1 and t.

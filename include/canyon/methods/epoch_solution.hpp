@@ -15,8 +15,8 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/spp.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/spp.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::methods {
 

@@ -34,15 +34,15 @@
 #include <string>
 #include <vector>
 
-#include "canyon/factors.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/methods/epoch_factors.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/integrity.hpp"
-#include "canyon/methods/method.hpp"
-#include "canyon/methods/method_config.hpp"
-#include "canyon/solvers/marginals.hpp"
-#include "canyon/solvers/optimizer.hpp"
+#include <canyon/factors.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/methods/epoch_factors.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/integrity.hpp>
+#include <canyon/methods/method.hpp>
+#include <canyon/methods/method_config.hpp>
+#include <canyon/solvers/marginals.hpp>
+#include <canyon/solvers/optimizer.hpp>
 
 namespace canyon::methods {
 

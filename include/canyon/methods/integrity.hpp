@@ -45,11 +45,11 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/spp.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/gnss_models.hpp"
-#include "canyon/methods/method_config.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include <canyon/methods/method_config.hpp>
 
 namespace canyon::methods {
 

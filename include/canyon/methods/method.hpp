@@ -7,7 +7,7 @@
 #include <array>
 #include <string>
 
-#include "canyon/util/error.hpp"
+#include <canyon/util/error.hpp>
 
 namespace canyon::methods {
 

@@ -16,9 +16,9 @@
 #include <utility>
 #include <vector>
 
-#include "canyon/core/robust_kernel.hpp"
-#include "canyon/pdr/stride_length.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/robust_kernel.hpp>
+#include <canyon/pdr/stride_length.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::methods {
 

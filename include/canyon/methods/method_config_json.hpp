@@ -17,8 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "canyon/methods/method_config.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/methods/method_config.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::methods {
 

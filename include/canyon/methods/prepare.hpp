@@ -22,17 +22,18 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/spp.hpp"
-#include "canyon/methods/epoch_solution.hpp"
-#include "canyon/methods/method_config.hpp"
-#include "canyon/pdr/pdr_pipeline.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/spp.hpp>
+#include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/method_config.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 namespace canyon::methods {
 
 /// The SPP settings implied by a method configuration (its masks; everything else SPP's defaults).
 inline gnss::SppSettings spp_settings(const MethodConfig& cfg, const gnss::KlobucharCoefficients& klobuchar) {
   gnss::SppSettings s;
-  s.mask.min_elevation_rad = cfg.elevation_mask_deg * M_PI / 180.0;
+  s.mask.min_elevation_rad = cfg.elevation_mask_deg * gnss::kPi / 180.0;
   s.mask.min_cn0_dbhz = cfg.cn0_mask_dbhz;
   s.klobuchar = klobuchar;
   return s;

@@ -4,9 +4,9 @@
 /// One entry point for every method by its name. Every method applies the integrity checks
 /// (integrity.hpp): a row failing one is `suspect`, MethodResult::integrity counts them.
 
-#include "canyon/methods/baselines.hpp"
-#include "canyon/methods/ekf_pdr.hpp"
-#include "canyon/methods/fgo.hpp"
+#include <canyon/methods/baselines.hpp>
+#include <canyon/methods/ekf_pdr.hpp>
+#include <canyon/methods/fgo.hpp>
 
 namespace canyon::methods {
 

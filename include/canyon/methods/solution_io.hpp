@@ -10,9 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/io/csv.hpp"
-#include "canyon/methods/epoch_solution.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/io/csv.hpp>
+#include <canyon/methods/epoch_solution.hpp>
 
 namespace canyon::methods {
 
@@ -42,7 +43,7 @@ inline void write_solution_row(io::CsvWriter& w, const EpochSolution& s, const d
   w.add(s.time.week()).add(s.time.tow_s()).add(static_cast<std::int64_t>(s.time.to_unix_ms()));
   if (s.status != SolutionStatus::NoSolution && s.position_ecef_m.allFinite()) {
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    w.add(g.lat_rad * 180.0 / M_PI).add(g.lon_rad * 180.0 / M_PI).add(g.height_m);
+    w.add(g.lat_rad * 180.0 / gnss::kPi).add(g.lon_rad * 180.0 / gnss::kPi).add(g.height_m);
     w.add(s.position_ecef_m.x()).add(s.position_ecef_m.y()).add(s.position_ecef_m.z());
   } else {
     for (int k = 0; k < 6; ++k) w.add(NAN);
@@ -90,7 +91,7 @@ inline void write_solution_pos(const std::string& path, const std::vector<EpochS
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
     const double sd = std::isfinite(s.sigma_h_m) ? s.sigma_h_m / std::sqrt(2.0) : 0.0;
     std::snprintf(line, sizeof line, "%4d %10.3f   %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
-                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / M_PI, g.lon_rad * 180.0 / M_PI, g.height_m,
+                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / gnss::kPi, g.lon_rad * 180.0 / gnss::kPi, g.height_m,
                   pos_quality(s.status), s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     f << line;
   }
@@ -106,7 +107,7 @@ inline void write_solution_kml(const std::string& path, const std::vector<EpochS
   for (const auto& s : sol) {
     if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    std::snprintf(line, sizeof line, "%.9f,%.9f,%.3f\n", g.lon_rad * 180.0 / M_PI, g.lat_rad * 180.0 / M_PI, g.height_m);
+    std::snprintf(line, sizeof line, "%.9f,%.9f,%.3f\n", g.lon_rad * 180.0 / gnss::kPi, g.lat_rad * 180.0 / gnss::kPi, g.height_m);
     f << line;
   }
   f << "</coordinates></LineString></Placemark></Document></kml>\n";
@@ -123,7 +124,7 @@ inline void write_solution_geojson(const std::string& path, const std::vector<Ep
   for (const auto& s : sol) {
     if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    std::snprintf(pt, sizeof pt, "%s[%.9f,%.9f,%.3f]", first ? "" : ",", g.lon_rad * 180.0 / M_PI, g.lat_rad * 180.0 / M_PI,
+    std::snprintf(pt, sizeof pt, "%s[%.9f,%.9f,%.3f]", first ? "" : ",", g.lon_rad * 180.0 / gnss::kPi, g.lat_rad * 180.0 / gnss::kPi,
                   g.height_m);
     f << pt;
     first = false;
@@ -147,7 +148,7 @@ inline void write_pdr_calibration_csv(const std::string& path, const std::vector
   for (const PdrCalibrationSample& c : cal) {
     w.add(c.t_begin.week()).add(c.t_begin.tow_s()).add(c.t_end.tow_s() + 604800.0 * (c.t_end.week() - c.t_begin.week()));
     w.add(c.epochs).add(c.stride_scale).add(c.stride_scale_sigma);
-    w.add(c.heading_offset_rad * 180.0 / M_PI).add(c.heading_offset_sigma_rad * 180.0 / M_PI);
+    w.add(c.heading_offset_rad * 180.0 / gnss::kPi).add(c.heading_offset_sigma_rad * 180.0 / gnss::kPi);
     w.end_row();
   }
   w.close();

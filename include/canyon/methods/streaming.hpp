@@ -46,11 +46,11 @@
 #include <string>
 #include <vector>
 
-#include "canyon/methods/fgo.hpp"
-#include "canyon/methods/integrity.hpp"
-#include "canyon/methods/streaming_options.hpp"
-#include "canyon/smoothers/fixed_lag_smoother.hpp"
-#include "canyon/smoothers/incremental_smoother.hpp"
+#include <canyon/methods/fgo.hpp>
+#include <canyon/methods/integrity.hpp>
+#include <canyon/methods/streaming_options.hpp>
+#include <canyon/smoothers/fixed_lag_smoother.hpp>
+#include <canyon/smoothers/incremental_smoother.hpp>
 
 namespace canyon::methods {
 

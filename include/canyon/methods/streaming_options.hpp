@@ -9,9 +9,9 @@
 
 #include <string>
 
-#include "canyon/factors/variables.hpp"
-#include "canyon/smoothers/incremental_smoother.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/factors/variables.hpp>
+#include <canyon/smoothers/incremental_smoother.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::methods {
 

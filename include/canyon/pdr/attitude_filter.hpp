@@ -46,9 +46,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "canyon/pdr/magnetic_model.hpp"
-#include "canyon/pdr/orientation.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/pdr/magnetic_model.hpp>
+#include <canyon/pdr/orientation.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::pdr {
 
@@ -74,7 +75,7 @@ class AttitudeFilter {
     double accel_tolerance_mps2 = 2.0;
     double still_bias_time_constant_s = 1.0;  ///< zero-rate bias update while still
     MagneticDisturbanceSettings disturbance{};
-    double consistency_tolerance_rad = 10.0 * M_PI / 180.0;
+    double consistency_tolerance_rad = 10.0 * gnss::kPi / 180.0;
     double consistency_time_constant_s = 20.0;  ///< gyro drift in 20 s: ~1 deg at 1e-3 rad/s
     double mag_yaw_sigma_rad = 0.10;  ///< yaw 1-sigma from an undisturbed, calibrated magnetometer
     /// Growth of the yaw uncertainty between fixes: residual bias (1 sigma) and a random walk that
@@ -171,7 +172,7 @@ class AttitudeFilter {
   }
 
  private:
-  static double wrap(double a) noexcept { return std::remainder(a, 2.0 * M_PI); }
+  static double wrap(double a) noexcept { return std::remainder(a, 2.0 * gnss::kPi); }
   double yaw_sigma() const {
     const double t = x_.since_fix_s, sb = s_.gyro_bias_sigma_radps * t;
     const double ref = absolute_ ? s_.mag_yaw_sigma_rad : 0.0;

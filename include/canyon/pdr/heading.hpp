@@ -42,15 +42,16 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
-#include "canyon/pdr/step_detector.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/pdr/step_detector.hpp>
 
 namespace canyon::pdr {
 
 /// Wraps an angle to (-pi, pi].
 inline double wrap_pi(double a) noexcept {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
+  a = std::fmod(a + gnss::kPi, 2.0 * gnss::kPi);
+  if (a <= 0.0) a += 2.0 * gnss::kPi;
+  return a - gnss::kPi;
 }
 
 /// Where a step's heading came from.
@@ -93,7 +94,7 @@ class PcaHeadingEstimator {
     int sign_consensus_steps = 4;    ///< neighbours on each side for the sign vote (0: off)
     double sigma_pca_rad = 0.10;     ///< heading 1-sigma of a well-conditioned PCA step (~6 deg)
     double sigma_fallback_rad = 0.25;  ///< device azimuth + learned offset (~14 deg)
-    double sigma_unknown_rad = M_PI / 2.0;  ///< device azimuth without any learned offset
+    double sigma_unknown_rad = gnss::kPi / 2.0;  ///< device azimuth without any learned offset
     /// false (default): every step's heading is the device azimuth + `device_axis_offset_rad` (a
     /// phone held in front, pointing the way the walker goes), or + an offset learned from PCA
     /// (`learn_axis_offset`). On the hand-held walk-imu-rtk recording this follows the RTK course
@@ -233,9 +234,9 @@ class PcaHeadingEstimator {
         if (m < 2) continue;
         const double resultant = r.norm() / m;
         const double consensus = std::atan2(r.x(), r.y());
-        if (resultant > 0.5 && std::abs(wrap_pi(offset[k] - consensus)) > M_PI / 2.0) {
-          flipped[k] = wrap_pi(offset[k] + M_PI);
-          out[k].heading_rad = wrap_pi(out[k].heading_rad + M_PI);
+        if (resultant > 0.5 && std::abs(wrap_pi(offset[k] - consensus)) > gnss::kPi / 2.0) {
+          flipped[k] = wrap_pi(offset[k] + gnss::kPi);
+          out[k].heading_rad = wrap_pi(out[k].heading_rad + gnss::kPi);
           out[k].source = HeadingSource::pca_flipped;
         }
       }

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "canyon/pdr/imu_preprocess.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/pdr/imu_preprocess.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::pdr {
 

@@ -23,7 +23,7 @@
 
 #include <Eigen/Core>
 
-#include "canyon/pdr/imu_sample.hpp"
+#include <canyon/pdr/imu_sample.hpp>
 
 namespace canyon::pdr {
 

@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::pdr {
 

@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-#include "canyon/pdr/imu_preprocess.hpp"
+#include <canyon/pdr/imu_preprocess.hpp>
 
 namespace canyon::pdr {
 

@@ -26,8 +26,9 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/time.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
 
 namespace canyon::pdr {
 
@@ -205,7 +206,7 @@ struct MagneticDisturbanceSettings {
   double strength_tolerance = 0.10;
   /// Dip error below which the field is trusted fully (weight 0 at twice this). The WMM dip is good
   /// to ~0.2 deg; a phone's tilt from gravity while walking is good to ~2-3 deg.
-  double dip_tolerance_rad = 5.0 * M_PI / 180.0;
+  double dip_tolerance_rad = 5.0 * gnss::kPi / 180.0;
 };
 
 /// Weight in [0, 1] of one magnetometer sample for the heading: 1 when its strength and its dip

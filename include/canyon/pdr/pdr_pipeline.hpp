@@ -52,19 +52,19 @@
 
 #include <Eigen/Core>
 
-#include "canyon/pdr/attitude_filter.hpp"
-#include "canyon/pdr/heading.hpp"
-#include "canyon/pdr/imu_plausibility.hpp"
-#include "canyon/pdr/imu_preprocess.hpp"
-#include "canyon/pdr/imu_sample.hpp"
-#include "canyon/pdr/low_pass.hpp"
-#include "canyon/pdr/gait.hpp"
-#include "canyon/pdr/magnetic_model.hpp"
-#include "canyon/pdr/orientation.hpp"
-#include "canyon/pdr/pdr_track.hpp"
-#include "canyon/pdr/stationarity.hpp"
-#include "canyon/pdr/step_detector.hpp"
-#include "canyon/pdr/stride_length.hpp"
+#include <canyon/pdr/attitude_filter.hpp>
+#include <canyon/pdr/gait.hpp>
+#include <canyon/pdr/heading.hpp>
+#include <canyon/pdr/imu_plausibility.hpp>
+#include <canyon/pdr/imu_preprocess.hpp>
+#include <canyon/pdr/imu_sample.hpp>
+#include <canyon/pdr/low_pass.hpp>
+#include <canyon/pdr/magnetic_model.hpp>
+#include <canyon/pdr/orientation.hpp>
+#include <canyon/pdr/pdr_track.hpp>
+#include <canyon/pdr/stationarity.hpp>
+#include <canyon/pdr/step_detector.hpp>
+#include <canyon/pdr/stride_length.hpp>
 
 namespace canyon::pdr {
 

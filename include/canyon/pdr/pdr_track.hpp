@@ -28,9 +28,9 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/pdr/heading.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/pdr/heading.hpp>
 
 namespace canyon::pdr {
 

@@ -44,7 +44,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "canyon/pdr/gait.hpp"
+#include <canyon/pdr/gait.hpp>
 
 namespace canyon::pdr {
 

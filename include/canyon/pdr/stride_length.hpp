@@ -20,7 +20,7 @@
 #include <cmath>
 #include <vector>
 
-#include "canyon/util/error.hpp"
+#include <canyon/util/error.hpp>
 
 namespace canyon::pdr {
 

@@ -26,8 +26,8 @@
 
 #include <Eigen/Core>
 
-#include "canyon/sim/random.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/sim/random.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::sim {
 

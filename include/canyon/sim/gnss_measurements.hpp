@@ -20,16 +20,16 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/constants.hpp"
-#include "canyon/gnss/ephemeris_store.hpp"
-#include "canyon/gnss/frames.hpp"
-#include "canyon/gnss/ionosphere.hpp"
-#include "canyon/gnss/satellite_state.hpp"
-#include "canyon/gnss/troposphere.hpp"
-#include "canyon/sim/city.hpp"
-#include "canyon/sim/random.hpp"
-#include "canyon/sim/settings.hpp"
-#include "canyon/sim/walk.hpp"
+#include <canyon/gnss/constants.hpp>
+#include <canyon/gnss/ephemeris_store.hpp>
+#include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/ionosphere.hpp>
+#include <canyon/gnss/satellite_state.hpp>
+#include <canyon/gnss/troposphere.hpp>
+#include <canyon/sim/city.hpp>
+#include <canyon/sim/random.hpp>
+#include <canyon/sim/settings.hpp>
+#include <canyon/sim/walk.hpp>
 
 namespace canyon::sim {
 

@@ -42,12 +42,12 @@
 
 #include <Eigen/Core>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/io/android_gnss_logger_writer.hpp"
-#include "canyon/io/rtklib_pos.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/pdr/imu_sample.hpp"
-#include "canyon/sim/simulator.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/io/android_gnss_logger_writer.hpp>
+#include <canyon/io/rtklib_pos.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/pdr/imu_sample.hpp>
+#include <canyon/sim/simulator.hpp>
 
 namespace canyon::sim {
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/satellite.hpp"
-#include "canyon/gnss/time.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/gnss/satellite.hpp>
+#include <canyon/gnss/time.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon::sim {
 

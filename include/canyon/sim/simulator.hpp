@@ -27,18 +27,18 @@
 #include <string>
 #include <vector>
 
-#include "canyon/gnss/frames.hpp"
-#include "canyon/io/android_gnss_logger_writer.hpp"
-#include "canyon/io/csv.hpp"
-#include "canyon/io/output_file.hpp"
-#include "canyon/io/rinex_nav.hpp"
-#include "canyon/io/rinex_obs_writer.hpp"
-#include "canyon/io/truth.hpp"
-#include "canyon/pdr/imu_sample.hpp"
-#include "canyon/sim/city.hpp"
-#include "canyon/sim/gnss_measurements.hpp"
-#include "canyon/sim/settings.hpp"
-#include "canyon/sim/walk.hpp"
+#include <canyon/gnss/frames.hpp>
+#include <canyon/io/android_gnss_logger_writer.hpp>
+#include <canyon/io/csv.hpp>
+#include <canyon/io/output_file.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/rinex_obs_writer.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/pdr/imu_sample.hpp>
+#include <canyon/sim/city.hpp>
+#include <canyon/sim/gnss_measurements.hpp>
+#include <canyon/sim/settings.hpp>
+#include <canyon/sim/walk.hpp>
 
 namespace canyon::sim {
 

@@ -28,10 +28,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "canyon/pdr/imu_sample.hpp"
-#include "canyon/sim/city.hpp"
-#include "canyon/sim/random.hpp"
-#include "canyon/sim/settings.hpp"
+#include <canyon/pdr/imu_sample.hpp>
+#include <canyon/sim/city.hpp>
+#include <canyon/sim/random.hpp>
+#include <canyon/sim/settings.hpp>
 
 namespace canyon::sim {
 

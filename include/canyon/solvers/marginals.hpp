@@ -19,11 +19,11 @@
 
 #include <Eigen/Core>
 
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/linear/cholmod_solver.hpp"
-#include "canyon/linear/normal_equations.hpp"
-#include "canyon/solvers/optimizer_summary.hpp"
+#include <canyon/core/factor_graph.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/linear/cholmod_solver.hpp>
+#include <canyon/linear/normal_equations.hpp>
+#include <canyon/solvers/optimizer_summary.hpp>
 
 namespace canyon {
 

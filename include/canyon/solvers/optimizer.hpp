@@ -30,11 +30,11 @@
 #include <string>
 #include <vector>
 
-#include "canyon/core/factor_graph.hpp"
-#include "canyon/core/values.hpp"
-#include "canyon/linear/make_linear_solver.hpp"
-#include "canyon/linear/normal_equations.hpp"
-#include "canyon/solvers/optimizer_summary.hpp"
+#include <canyon/core/factor_graph.hpp>
+#include <canyon/core/values.hpp>
+#include <canyon/linear/make_linear_solver.hpp>
+#include <canyon/linear/normal_equations.hpp>
+#include <canyon/solvers/optimizer_summary.hpp>
 
 #if defined(__GNUG__)
 #include <cxxabi.h>

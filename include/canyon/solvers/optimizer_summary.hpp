@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "canyon/core/key.hpp"
-#include "canyon/util/error.hpp"
+#include <canyon/core/key.hpp>
+#include <canyon/util/error.hpp>
 
 namespace canyon {
 

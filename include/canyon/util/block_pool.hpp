@@ -26,7 +26,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "canyon/util/huge_page_allocator.hpp"
+#include <canyon/util/huge_page_allocator.hpp>
 
 #if defined(CANYON_NO_BLOCK_POOL) || defined(CANYON_MEMORY_SANITIZED)
 #define CANYON_BLOCK_POOL_OFF 1
