@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
+#include <cstdint>
 #include <type_traits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -70,4 +72,32 @@ TEST(Values, ErrorsNameTheKey) {
     EXPECT_NE(std::string(e.what()).find("Point3(1) is not finite (component 1)"), std::string::npos) << e.what();
   }
   EXPECT_THROW(v.erase(Key<Point3>(9)), Error);
+}
+
+// Typed iteration: only the variables of the asked kind, in slot order, with their values; an
+// erased variable disappears and the one reusing its slot appears in its place.
+TEST(Values, ForEachVisitsTheVariablesOfOneKind) {
+  Values v;
+  v.insert(Key<Point2>(4), Eigen::Vector2d(1, 2));
+  v.insert(Key<Point3>(4), Eigen::Vector3d(3, 4, 5));
+  v.insert(Key<Point2>(9), Eigen::Vector2d(6, 7));
+  v.insert(Key<Point2>(2), Eigen::Vector2d(8, 9));
+  std::vector<std::uint64_t> ids;
+  double sum = 0.0;
+  v.for_each<Point2>([&](Key<Point2> k, const auto& x) {
+    ids.push_back(k.id);
+    sum += x.sum();
+  });
+  EXPECT_EQ(ids, (std::vector<std::uint64_t>{4, 9, 2}));
+  EXPECT_DOUBLE_EQ(sum, 1 + 2 + 6 + 7 + 8 + 9);
+  EXPECT_EQ(v.count<Point3>(), 1u);
+  EXPECT_EQ(v.count<Scalar>(), 0u);
+
+  v.erase(Key<Point2>(9));
+  v.insert(Key<Point2>(11), Eigen::Vector2d(0, 0));
+  const auto keys = v.keys<Point2>();
+  ASSERT_EQ(keys.size(), 3u);
+  EXPECT_EQ(keys[0].id, 4u);
+  EXPECT_EQ(keys[1].id, 11u);  // the freed slot of 9
+  EXPECT_EQ(keys[2].id, 2u);
 }

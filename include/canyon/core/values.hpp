@@ -95,6 +95,31 @@ class Values {
     return i;
   }
 
+  /// Calls fn(Key<V>, Eigen::Map<const V::Vector>) for every variable of kind V, in slot order
+  /// (insertion order while nothing is erased; an erased slot is reused by the next insertion of the
+  /// same dimension). A smoother's or a callback's untyped Values is decoded this way. Allocates nothing.
+  template <class V, class Fn>
+  void for_each(Fn&& fn) const {
+    const std::uint8_t kind = detail::kind_index<V>();
+    for (const Slot& s : slots_)
+      if (s.alive && raw_key_kind(s.key) == kind)
+        fn(Key<V>(raw_key_id(s.key)), Eigen::Map<const typename V::Vector>(data_.data() + s.offset));
+  }
+  /// The keys of every variable of kind V, in the order of for_each.
+  template <class V>
+  std::vector<Key<V>> keys() const {
+    std::vector<Key<V>> out;
+    for_each<V>([&](Key<V> k, const auto&) { out.push_back(k); });
+    return out;
+  }
+  /// Number of variables of kind V.
+  template <class V>
+  std::size_t count() const {
+    std::size_t n = 0;
+    for_each<V>([&](Key<V>, const auto&) { ++n; });
+    return n;
+  }
+
   /// All slots, including erased ones (alive == false).
   const std::vector<Slot>& slots() const noexcept { return slots_; }
   std::size_t size() const noexcept { return alive_count_; }
