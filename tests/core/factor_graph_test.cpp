@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: MIT
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "factor_testing.hpp"
@@ -76,4 +78,44 @@ TEST(FactorGraph, BadInputIsCaughtWhereItHappens) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("Point2(3) twice"), std::string::npos) << e.what();
   }
+}
+
+// FactorGraph::error against costs worked out by hand: a prior with σ = 2 off by (3, 4) whitens to
+// (1.5, 2), ½·6.25 = 3.125; a Huber (k = 1) between factor off by 3 costs ½(2·1·3 − 1) = 2.5.
+TEST(FactorGraph, ErrorSumsTheHalfKernelCostsOfEveryFactor) {
+  FactorGraph g;
+  g.add(PriorFactor<Point2>(Key<Point2>(0), Eigen::Vector2d(0, 0), NoiseModel<2>::isotropic(2.0)));
+  g.add(BetweenFactor<Point2>(Key<Point2>(0), Key<Point2>(1), Eigen::Vector2d(1, 0), NoiseModel<2>::isotropic(1.0),
+                              RobustKernel::huber(1.0)));
+  Values v;
+  v.insert(Key<Point2>(0), Eigen::Vector2d(3, 4));
+  v.insert(Key<Point2>(1), Eigen::Vector2d(4, 7));
+  EXPECT_NEAR(g.error(v), 3.125 + 2.5, 1e-12);
+
+  Values missing;
+  missing.insert(Key<Point2>(0), Eigen::Vector2d(3, 4));
+  try {
+    g.error(missing);
+    FAIL() << "a missing variable must throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Point2(1)"), std::string::npos) << e.what();
+  }
+}
+
+// The optimiser reports the same objective that error() computes, before and after the solve.
+TEST(FactorGraph, ErrorIsTheObjectiveTheOptimiserReports) {
+  FactorGraph g;
+  Values v;
+  for (int i = 0; i < 5; ++i) {
+    v.insert(Key<Point2>(i), Eigen::Vector2d(i, 0.3 * i * i));
+    g.add(RangeFactor(Key<Point2>(i), Eigen::Vector2d(0, 10), 10.0 + i, 0.5, RobustKernel::cauchy(1.0)));
+    if (i > 0)
+      g.add(BetweenFactor<Point2>(Key<Point2>(i - 1), Key<Point2>(i), Eigen::Vector2d(1, 0), NoiseModel<2>::isotropic(0.2)));
+  }
+  g.add(PriorFactor<Point2>(Key<Point2>(0), Eigen::Vector2d(0, 0), NoiseModel<2>::isotropic(0.1)));
+  const double before = g.error(v);
+  const auto summary = optimize_levenberg_marquardt(g, v);
+  EXPECT_NEAR(summary.initial_cost, before, 1e-12 * before);
+  EXPECT_NEAR(summary.final_cost, g.error(v), 1e-12 * before);
+  EXPECT_LT(g.error(v), before);
 }
