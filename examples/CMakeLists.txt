@@ -10,6 +10,9 @@ target_compile_definitions(canyon_tool PRIVATE CANYON_VERSION="${PROJECT_VERSION
 target_link_libraries(canyon_tool PRIVATE canyon::canyon canyon_report canyon_dev_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS canyon_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+if(NOT CANYON_BUILD_EXAMPLE_PROGRAMS)
+  return()
+endif()
 # Small programs a user can copy, each on the component it needs; ctest runs them (on bundled data).
 function(canyon_example name component)
   add_executable(${name} ${name}.cpp)

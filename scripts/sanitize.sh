@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CANYON_SANITIZE=ON): every
-# test executable and the `canyon` tool (the tool tests run the sanitized binary), no benchmarks. Any
+# test executable and the `canyon` tool (the tool tests run the sanitized binary); no benchmarks and
+# no example programs (they call the same library code as the tool tests; scripts/test.sh runs them). Any
 # sanitizer report fails the test that triggered it (-fno-sanitize-recover, halt_on_error). Then,
 # unless FUZZ_SECONDS=0, a short smoke run of every libFuzzer target (scripts/fuzz.sh, clang).
 # Called by .ci/run after scripts/test.sh. Environment: BUILD (default build-asan), SANITIZE_CXX
@@ -28,7 +29,8 @@ if [ -f "$BUILD/CMakeCache.txt" ] && ! grep -q "^CMAKE_CXX_COMPILER:.*$(command 
 fi
 CXX=$SANITIZE_CXX CC=$SANITIZE_CC cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" -DCANYON_SANITIZE=ON -DCANYON_WARNINGS_AS_ERRORS=OFF \
-      -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
+      -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON -DCANYON_BUILD_EXAMPLE_PROGRAMS=OFF \
+      -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
 echo "sanitize: $SANITIZE_CXX, targets: $TARGETS"
 start=$SECONDS
 if [ "$TARGETS" = all ]; then
