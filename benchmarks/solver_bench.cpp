@@ -2,7 +2,8 @@
 // canyon_bench: per-phase and per-iteration timings of canyon's solvers on the GNSS-like chain.
 // Names are stable for scripts: assembly/<N>, symbolic/<backend>/<N>, numeric/<backend>/<N>,
 // solve/<backend>/<N>, lm_iteration/<backend>/<N>, gn_iteration/<backend>/<N>, canyon_solve/<N>,
-// block_cholesky_zeros/<percent>/3600, and (when Ceres is found) ceres_solve/<N>.
+// block_cholesky_zeros/<percent>/3600, and (when Ceres is found) ceres_solve/<N>; the realistic
+// GNSS graphs' canyon_solve_gnss/<N>, ceres_solve_gnss/<N>, *_solve_smartloc: gnss_graph_bench.cpp.
 #include <map>
 #include <memory>
 #include <string>
@@ -167,6 +168,7 @@ void bm_canyon_solve(benchmark::State& state, int n) {
     OptimizerSettings s;
     s.check_rank = false;
     s.relative_cost_tolerance = 1e-10;
+    s.threads = 1;  // as Ceres
     sum = Optimizer(OptimizerType::LevenbergMarquardt, s).optimize(p.graph, v);
   }
   state.counters["iterations"] = static_cast<double>(sum.iterations.size());
@@ -177,6 +179,7 @@ void bm_canyon_solve(benchmark::State& state, int n) {
 }  // namespace
 
 void register_ceres_benchmarks(const std::vector<int>& sizes);
+void register_gnss_graph_benchmarks();
 
 int main(int argc, char** argv) {
   install_suitesparse_counter();
@@ -203,6 +206,7 @@ int main(int argc, char** argv) {
     if (n >= 100000) cs->Iterations(1);
   }
   register_ceres_benchmarks(sizes);
+  register_gnss_graph_benchmarks();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
