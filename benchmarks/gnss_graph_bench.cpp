@@ -6,7 +6,8 @@
 // also report its setup: bind_ms (NormalEquations::bind: the variable layout, the block AMD
 // ordering and the Hessian pattern, timed on its own after the solves), symbolic_ms (the linear
 // solver's symbolic analysis inside the solve), solve_ms (the whole optimize()) and
-// setup_share = (bind_ms + symbolic_ms) / solve_ms.
+// setup_share = (bind_ms + symbolic_ms) / solve_ms; and, summed over the LM iterations, their time
+// (iterations_ms), numeric factorisations (numeric_ms) and linearisations (assembly_ms).
 #include <chrono>
 #include <map>
 #include <memory>
@@ -67,6 +68,15 @@ void bm_canyon_solve_gnss(benchmark::State& state, int n) {
   state.counters["symbolic_ms"] = sum.symbolic_s * 1e3;
   state.counters["solve_ms"] = sum.total_s * 1e3;
   state.counters["setup_share"] = (bind_s + sum.symbolic_s) / sum.total_s;
+  double iterations_s = 0, numeric_s = 0, assembly_s = 0;
+  for (const IterationSummary& is : sum.iterations) {
+    iterations_s += is.total_s;
+    numeric_s += is.numeric_s;
+    assembly_s += is.assembly_s;
+  }
+  state.counters["iterations_ms"] = iterations_s * 1e3;
+  state.counters["numeric_ms"] = numeric_s * 1e3;
+  state.counters["assembly_ms"] = assembly_s * 1e3;
 }
 
 #ifdef CANYON_HAVE_CERES
