@@ -1,20 +1,37 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Runs canyon's benchmarks and writes every table of docs/benchmarks.md into its generated blocks
-# (scripts/fill-doc.sh): batch solve beside Ceres at each size, one LM iteration per linear backend,
-# the factorisation phases, the streaming smoothers' update times, the readers and satellite states,
-# a one-hour walk end to end (time and peak memory) and the compile cost of one translation unit.
+# (scripts/fill-doc.sh): batch solve beside Ceres at each size (the chain; the realistic GNSS graphs:
+# a simulated dense-urban walk and the smartLoc drive, with canyon's setup share), one LM iteration
+# per linear backend, the factorisation phases, the streaming smoothers' update times, the readers
+# and satellite states, a one-hour walk end to end (time and peak memory) and the compile cost of
+# one translation unit.
 #   scripts/bench.sh [--quick]      (--quick: one repetition instead of five, for a smoke run)
 #   scripts/bench.sh --tables       (only rewrite the tables from the last run's files in OUT)
+#   scripts/bench.sh [--quick] --only SECTION...   (only these tables: solve solve-gnss backends
+#                                   smoothers frontend walk1h compile; the machine line is kept)
+# REPS=N overrides the number of repetitions.
 # Builds in ${BUILD:-build-bench}/ (Release, benchmarks on); raw Google Benchmark JSON and the
 # fragments in ${OUT:-out/bench}/. Figures are medians of the repetitions; run it on an otherwise idle
 # machine (the machine line of the document is written from /proc/cpuinfo and nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-REPS=5
+REPS=${REPS:-5}
 TABLES_ONLY=0
-[[ ${1:-} == --quick ]] && REPS=1
-[[ ${1:-} == --tables ]] && TABLES_ONLY=1
+ONLY=()
+while (($#)); do
+  case $1 in
+    --quick) REPS=1 ;;
+    --tables) TABLES_ONLY=1 ;;
+    --only) shift; while (($#)) && [[ $1 != --* ]]; do ONLY+=("$1"); shift; done; continue ;;
+    *) echo "bench: unknown argument '$1' (--quick, --tables, --only SECTION...)" >&2; exit 2 ;;
+  esac
+  shift
+done
+want() {  # section: run it unless --only names others
+  ((${#ONLY[@]} == 0)) && return 0
+  local s; for s in "${ONLY[@]}"; do [[ $s == "$1" ]] && return 0; done; return 1
+}
 BUILD=${BUILD:-build-bench}
 OUT=${OUT:-out/bench}
 FRAG=$OUT/fragments
@@ -22,12 +39,15 @@ mkdir -p "$OUT" "$FRAG"
 [[ -f $BUILD/CMakeCache.txt ]] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_BENCHMARKS=ON -DCANYON_BUILD_TESTS=OFF \
         -DCANYON_BUILD_EXAMPLES=ON > /dev/null
-[[ $TABLES_ONLY == 1 ]] || cmake --build "$BUILD" -j2 --target canyon_bench canyon_tool > /dev/null
+targets=(canyon_bench)
+want walk1h && targets+=(canyon_tool)
+[[ $TABLES_ONLY == 1 ]] || cmake --build "$BUILD" -j2 --target "${targets[@]}" > /dev/null
 BENCH=$BUILD/benchmarks/canyon_bench
 CANYON=$BUILD/examples/canyon
 
-run() {  # name, filter: canyon_bench -> OUT/name.json
+run() {  # name, filter: canyon_bench -> OUT/name.json (and the machine's load in OUT/name.load)
   if [[ $TABLES_ONLY == 1 ]]; then [[ -s $OUT/$1.json ]] || { echo "bench: no $OUT/$1.json to reuse" >&2; exit 1; }; return; fi
+  echo "$REPS repetitions; $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) at the start" > "$OUT/$1.load"
   "$BENCH" --benchmark_filter="$2" --benchmark_repetitions="$REPS" --benchmark_report_aggregates_only=true \
     --benchmark_out="$OUT/$1.json" --benchmark_out_format=json > /dev/null 2> "$OUT/$1.log"
 }
@@ -36,16 +56,18 @@ median() {  # json, run_name, field
   jq -r --arg n "$2" --arg f "$3" \
     '[.benchmarks[] | select(.run_name == $n and (.aggregate_name // "median") == "median")][0][$f] // empty' "$1"
 }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a > 0 && b > 0) printf "%.1f×", b / a; else print "—" }'; }  # canyon, Ceres
 ms() { awk -v t="$1" -v u="$2" 'BEGIN { if (t == "") { print "—"; exit }
   f = (u == "ns") ? 1e-6 : (u == "us") ? 1e-3 : (u == "s") ? 1e3 : 1; v = t * f
   if (v >= 1000) printf "%.2f s", v / 1000; else printf "%.3g ms", v }'; }
 
-{
+want machine && {
   echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(gcc --version | head -1)," \
        "CMake Release, $( (dpkg-query -W -f='SuiteSparse ${Version}' libsuitesparse-dev 2>/dev/null) || echo 'SuiteSparse'), " \
        "$( (dpkg-query -W -f='Ceres ${Version}' libceres-dev 2>/dev/null) || echo 'no Ceres'). Medians of $REPS repetitions."
 } > "$FRAG/bench-machine.md"
 
+if want solve; then
 echo "bench: batch solve beside Ceres"
 run solve '^(canyon_solve|ceres_solve)/(1000|3600|10000|100000)(/iterations:1)?$'
 {
@@ -63,7 +85,36 @@ run solve '^(canyon_solve|ceres_solve)/(1000|3600|10000|100000)(/iterations:1)?$
       "$(median "$OUT/solve.json" "$c" final_cost)" "$(median "$OUT/solve.json" "$p" final_cost)"
   done
 } > "$FRAG/bench-solve.md"
+fi
 
+if want solve-gnss; then
+echo "bench: batch solve of the realistic GNSS graphs beside Ceres"
+run solve-gnss '^(canyon|ceres)_solve_(gnss/(600|3600|36000)|smartloc)(/iterations:1)?$'
+{
+  j=$OUT/solve-gnss.json
+  echo "| problem | epochs | factors | pseudoranges per epoch | NLOS | canyon LM | LM iterations | Ceres | Ceres iterations | Ceres / canyon | Ceres / canyon, CPU time | final cost canyon / Ceres | canyon setup share |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  for n in gnss/600 gnss/3600 gnss/36000 smartloc; do
+    c=canyon_solve_$n p=ceres_solve_$n
+    [[ $n == gnss/36000 ]] && { c+=/iterations:1; p+=/iterations:1; }
+    ct=$(median "$j" "$c" real_time) pt=$(median "$j" "$p" real_time) u=$(median "$j" "$c" time_unit)
+    cc=$(median "$j" "$c" cpu_time) pc=$(median "$j" "$p" cpu_time)
+    [[ -n $ct ]] || continue
+    nlos=$(median "$j" "$c" nlos_fraction)
+    printf "| %s | %s | %s | %.1f | %s | %s | %s | %s | %s | %s | %s | %.1f / %.1f | %s |\n" \
+      "$([[ $n == smartloc ]] && echo "smartLoc Berlin drive" || echo "dense-urban walk")" \
+      "$(median "$j" "$c" epochs)" "$(median "$j" "$c" factors)" "$(median "$j" "$c" satellites_per_epoch)" \
+      "$([[ -n $nlos ]] && awk -v f="$nlos" 'BEGIN { printf "%.0f %%", 100 * f }' || echo "—")" \
+      "$(ms "$ct" "$u")" "$(median "$j" "$c" iterations)" "$(ms "$pt" "$u")" "$(median "$j" "$p" iterations)" \
+      "$(ratio "$ct" "$pt")" "$(ratio "$cc" "$pc")" "$(median "$j" "$c" final_cost)" "$(median "$j" "$p" final_cost)" \
+      "$(awk -v f="$(median "$j" "$c" setup_share)" 'BEGIN { printf "%.0f %%", 100 * f }')"
+  done
+  echo
+  echo "Medians over $(cat "$OUT/solve-gnss.load") (36 000 epochs: one solve per repetition)."
+} > "$FRAG/bench-solve-gnss.md"
+fi
+
+if want backends; then
 echo "bench: linear backends"
 backends=(block_cholesky cholmod cholmod_simplicial cholmod_supernodal cholmod_supernodal_metis eigen_ldlt)
 run backends "^(lm_iteration|numeric|solve|symbolic)/($(IFS='|'; echo "${backends[*]}"))/3600(/manual_time)?\$"
@@ -81,7 +132,9 @@ run backends "^(lm_iteration|numeric|solve|symbolic)/($(IFS='|'; echo "${backend
       "$(median "$j" "numeric/$b/3600" nnz_L)"
   done
 } > "$FRAG/bench-backends.md"
+fi
 
+if want smoothers; then
 echo "bench: streaming smoothers"
 run smoothers '^smoother_update/(incremental|fixed_lag)/(1000|10000|100000)/'
 {
@@ -97,7 +150,9 @@ run smoothers '^smoother_update/(incremental|fixed_lag)/(1000|10000|100000)/'
     done
   done
 } > "$FRAG/bench-smoothers.md"
+fi
 
+if want frontend; then
 echo "bench: front end"
 run frontend '^(rinex_obs_read|satellite_states)/'
 {
@@ -113,7 +168,9 @@ run frontend '^(rinex_obs_read|satellite_states)/'
     echo "| $r | $what | $(ms "$(median "$j" "$r" real_time)" "$(median "$j" "$r" time_unit)") |"
   done
 } > "$FRAG/bench-frontend.md"
+fi
 
+if want walk1h; then
 echo "bench: a one-hour walk end to end"
 [[ $TABLES_ONLY == 1 ]] || "$CANYON" simulate --preset dense-urban --nav data/nagoya-septentrio-static/base.nav --out "$OUT/walk1h" \
   --duration 3600 --seed 7 > /dev/null
@@ -127,7 +184,9 @@ echo "bench: a one-hour walk end to end"
               END { printf "| canyon run --method FGO-PDR-CV-SMM, 3 601 epochs | %s | %.2f s | %.0f MB |\n", w, u + s, r / 1024 }' \
     "$OUT/walk1h.time"
 } > "$FRAG/bench-walk1h.md"
+fi
 
+if want compile; then
 echo "bench: compile cost of one translation unit"
 [[ $TABLES_ONLY == 1 ]] || {
   echo "| translation unit | CPU (user + system) | peak RSS |"
@@ -145,6 +204,7 @@ echo "bench: compile cost of one translation unit"
        END { printf "| #include <canyon/canyon.hpp> alone (-fsyntax-only) | %.1f s | %.0f MB |\n", u + s, r / 1024 }' \
     "$OUT/compile.time"
 } > "$FRAG/bench-compile.md"
+fi
 
 bash scripts/fill-doc.sh docs/benchmarks.md "$FRAG"
 echo "bench: fragments in $FRAG, docs/benchmarks.md updated"
