@@ -44,6 +44,7 @@
 /// 0.5) x 0.5 if a sample of the step was saturated x (1 for a PCA heading, 0.7 for device + learned
 /// or configured offset, 0.4 for a bare device azimuth).
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -53,6 +54,7 @@
 #include <Eigen/Core>
 
 #include <canyon/pdr/attitude_filter.hpp>
+#include <canyon/pdr/detail/pdr_grid.hpp>
 #include <canyon/pdr/gait.hpp>
 #include <canyon/pdr/heading.hpp>
 #include <canyon/pdr/imu_plausibility.hpp>
@@ -117,6 +119,123 @@ struct PdrResult {
   PdrSignals signals;
 };
 
+namespace detail {
+
+/// Empty signals on the grid of `a` (every grid point as valid as the accelerometer there).
+inline void init_signals(const UniformSeries& a, PdrSignals& sig) {
+  const std::size_t n = a.size();
+  sig.origin = a.origin;
+  sig.t0_s = a.t0_s;
+  sig.dt_s = a.dt_s;
+  sig.valid = a.valid;
+  sig.accel_enu_mps2.assign(n, Eigen::Vector3d::Zero());
+  sig.vertical_mps2.assign(n, 0.0);
+  sig.device_azimuth_rad.assign(n, 0.0);
+}
+
+/// ENU acceleration and device azimuth from the attitude filter's frame (gyro-propagated, gravity-
+/// and magnetometer-corrected); a grid point counts as magnetic where the magnetometer weight is
+/// at least 0.5.
+inline void orient_by_attitude(const AttitudeTrack& att, const PdrGrid& grid, PdrSignals& sig, PdrReport& rep) {
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!grid.accel_raw.valid[i]) continue;
+    const Eigen::Matrix3d r = att.device_to_enu[i].toRotationMatrix();
+    sig.accel_enu_mps2[i] = r * grid.accel_filtered.value[i];
+    sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
+    sig.device_azimuth_rad[i] = att.yaw_rad[i];
+    sig.device_azimuth_sigma_rad[i] = att.yaw_sigma_rad[i];
+    ++rep.attitude_filter_samples;
+    ++(att.mag_weight[i] >= 0.5 ? rep.magnetic_frame_samples : rep.gravity_frame_samples);
+  }
+}
+
+/// ENU acceleration and device azimuth without a gyroscope: getRotationMatrix of gravity and the
+/// eq. (9) field (declination applied) where the magnetometer sample is valid and the rotation
+/// succeeds; else the gravity-only frame turned by the yaw of the last good magnetic frame; a grid
+/// point with neither (free fall) is made invalid.
+inline void orient_by_rotation_matrix(const PdrGrid& grid, const std::optional<double>& declination, PdrSignals& sig,
+                                      PdrReport& rep) {
+  std::optional<Eigen::Matrix3d> last_yaw;  // R_mag * R_grav^T at the last good magnetic sample
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!grid.accel_raw.valid[i]) continue;
+    const std::optional<Eigen::Matrix3d> rg = gravity_only_rotation(grid.gravity[i], grid.reference_axis);
+    std::optional<Eigen::Matrix3d> r;
+    if (grid.have_mag && grid.mag_filtered.valid[i]) {
+      r = rotation_matrix(grid.gravity[i], grid.mag_filtered.value[i]);
+      if (!r) ++rep.rotation_failures;
+    }
+    if (r) {
+      if (declination) *r = apply_declination(*r, *declination);
+      if (rg) last_yaw = *r * rg->transpose();
+      ++rep.magnetic_frame_samples;
+    } else if (rg) {
+      r = last_yaw ? Eigen::Matrix3d(*last_yaw * *rg) : *rg;
+      ++rep.gravity_frame_samples;
+    } else {
+      sig.valid[i] = 0;  // free fall / degenerate: no frame
+      continue;
+    }
+    sig.accel_enu_mps2[i] = *r * grid.accel_filtered.value[i];
+    sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
+    const Eigen::Vector3d ax = *r * grid.reference_axis;
+    sig.device_azimuth_rad[i] = std::atan2(ax.x(), ax.y());
+  }
+}
+
+/// What the heading estimator reads of the signals.
+inline HeadingSignals heading_signals(const PdrSignals& sig, bool azimuth_tracks_rotation) {
+  HeadingSignals hs;
+  hs.t0_s = sig.t0_s;
+  hs.dt_s = sig.dt_s;
+  hs.horizontal_mps2.resize(sig.accel_enu_mps2.size());
+  for (std::size_t i = 0; i < sig.accel_enu_mps2.size(); ++i) hs.horizontal_mps2[i] = sig.accel_enu_mps2[i].head<2>();
+  hs.device_azimuth_rad = sig.device_azimuth_rad;
+  hs.device_azimuth_sigma_rad = sig.device_azimuth_sigma_rad;
+  hs.valid = sig.valid;
+  hs.device_azimuth_tracks_rotation = azimuth_tracks_rotation;
+  return hs;
+}
+
+/// A step's times (absolute, from `origin`), eq. (10) length and Weinberg feature and saturation;
+/// quality, sigmas and heading are left at their defaults.
+inline Step step_from_detection(const DetectedStep& d, gnss::GpsTime origin, const WeinbergStrideLength& stride) {
+  Step st;
+  st.t = origin + d.t_s;
+  st.t_begin = origin + d.t_begin_s;
+  st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);  // eq. (10)
+  st.feature = WeinbergStrideLength::feature(d.a_max_mps2, d.a_min_mps2);
+  st.saturated = d.saturated;
+  return st;
+}
+
+/// The quality factor of a heading source (1 PCA, 0.7 device + offset, 0.4 bare device azimuth),
+/// counted in `rep`.
+inline double heading_quality(HeadingSource source, PdrReport& rep) {
+  switch (source) {
+    case HeadingSource::pca: ++rep.pca_headings; return 1.0;
+    case HeadingSource::pca_flipped: ++rep.pca_headings; ++rep.flipped_headings; return 1.0;
+    case HeadingSource::device_offset: ++rep.fallback_headings; return 0.7;
+    case HeadingSource::device_only: ++rep.fallback_headings; return 0.4;
+    case HeadingSource::device_axis: return 0.7;
+  }
+  return 1.0;
+}
+
+/// The suppressed candidates as steps of quality 0 (not in the track).
+inline std::vector<Step> suppressed_steps(const std::vector<DetectedStep>& suppressed, gnss::GpsTime origin,
+                                          const WeinbergStrideLength& stride) {
+  std::vector<Step> out;
+  out.reserve(suppressed.size());
+  for (const DetectedStep& d : suppressed) {
+    Step st = detail::step_from_detection(d, origin, stride);
+    st.quality = 0.0;
+    out.push_back(st);
+  }
+  return out;
+}
+
+}  // namespace detail
+
 class PdrPipeline {
  public:
   struct Settings {
@@ -167,239 +286,178 @@ class PdrPipeline {
   PdrResult run(const ImuSeries& accel, const ImuSeries* mag = nullptr, const ImuSeries* gyro = nullptr) const {
     PdrResult res;
     PdrReport& rep = res.report;
-    SanitizeSettings accel_sanitize = s_.sanitize;
-    accel_sanitize.max_abs_value = s_.plausibility.max_accel_mps2;
-    const CleanSeries acc = sanitize(accel, rep.accel, accel_sanitize);
-    rep.processing_rate_hz = s_.processing_rate_hz;
-    rep.plausibility = assess_accelerometer(rep.accel, acc, s_.plausibility);
-    if (acc.size() < 2 || !rep.plausibility.usable) {
+    detail::PdrGrid grid;
+    if (!clean_accelerometer(accel, grid, rep)) {
       res.track = PdrTrack::unusable(s_.track);  // never read as a stand-still
       return res;
     }
-    UniformSeries a_raw = resample_uniform(acc, s_.processing_rate_hz, s_.sanitize.max_gap_s);
-    const std::size_t n = a_raw.size();
-    rep.grid_samples = n;
-    for (std::size_t i = 0; i < n; ++i) rep.invalid_grid_samples += a_raw.valid[i] ? 0 : 1;
-
-    // Magnetometer and gyroscope on the accelerometer's grid; false if the series has < 2 samples.
-    auto to_grid = [&](const ImuSeries& in, SanitizeReport& report, double max_gap_s, UniformSeries& out) {
-      CleanSeries c = sanitize(in, report, s_.sanitize);
-      const double shift = c.origin - acc.origin;
-      for (double& t : c.t_s) t += shift;
-      c.origin = acc.origin;
-      out = resample_uniform(c, s_.processing_rate_hz, max_gap_s, a_raw.t0_s, a_raw.t_s(n - 1));
-      out.valid.resize(n, 0);
-      out.value.resize(n, Eigen::Vector3d::Zero());
-      return c.size() >= 2;
-    };
-    UniformSeries m_f;
-    bool have_mag = false;
-    if (mag != nullptr && !mag->empty()) {
-      // Magnetometers run slower (often 50 Hz or less): allow a wider hole before calling it a gap.
-      have_mag = to_grid(*mag, rep.mag, std::max(s_.sanitize.max_gap_s, 0.5), m_f);
-      ExponentialLowPass(s_.mag_filter).apply(m_f);  // eq. (9)
-    }
-    UniformSeries g_u;
-    const bool have_gyro = s_.use_gyroscope && gyro != nullptr && !gyro->empty() &&
-                           to_grid(*gyro, rep.gyro, s_.sanitize.max_gap_s, g_u);
-
-    // Gravity: zero-phase first-order low-pass of the raw acceleration.
-    std::vector<Eigen::Vector3d> grav = a_raw.value;
-    {
-      const double ag = std::exp(-a_raw.dt_s / s_.gravity_time_constant_s);
-      for (int pass = 0; pass < 2; ++pass) {
-        bool have = false;
-        Eigen::Vector3d st = Eigen::Vector3d::Zero();
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::size_t i = pass == 0 ? k : n - 1 - k;
-          if (!a_raw.valid[i]) {
-            have = false;
-            continue;
-          }
-          st = have ? Eigen::Vector3d(ag * st + (1.0 - ag) * grav[i]) : grav[i];
-          have = true;
-          grav[i] = st;
-        }
-      }
-    }
-    Eigen::Vector3d mean_g = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i)
-      if (a_raw.valid[i]) mean_g += grav[i];
-    const Eigen::Vector3d ref_axis = pick_reference_axis(mean_g.norm() > 0 ? mean_g : Eigen::Vector3d::UnitZ());
-
-    // eq. (8)
-    UniformSeries a_f = a_raw;
-    ExponentialLowPass(s_.accel_filter).apply(a_f);
-
-    // Orientation and ENU acceleration.
+    put_on_grid(mag, gyro, grid, rep);
     PdrSignals sig;
-    sig.origin = a_raw.origin;
-    sig.t0_s = a_raw.t0_s;
-    sig.dt_s = a_raw.dt_s;
-    sig.valid = a_raw.valid;
-    sig.accel_enu_mps2.assign(n, Eigen::Vector3d::Zero());
-    sig.vertical_mps2.assign(n, 0.0);
-    sig.device_azimuth_rad.assign(n, 0.0);
-    std::optional<double> declination = s_.declination_rad;
-    if (!declination && s_.position_ecef_m)
-      declination = WorldMagneticModel::declination_rad(*s_.position_ecef_m, a_raw.origin + a_raw.t0_s);
-    rep.declination_rad = declination;
-    std::optional<Eigen::Matrix3d> last_yaw;  // R_mag * R_grav^T at the last good magnetic sample
-    std::optional<AttitudeTrack> att;
-    if (have_gyro) {
-      AttitudeInputs ai;
-      ai.dt_s = a_raw.dt_s;
-      ai.accel_mps2 = &a_raw.value;
-      ai.accel_valid = &a_raw.valid;
-      ai.gyro_radps = &g_u.value;
-      ai.gyro_valid = &g_u.valid;
-      if (have_mag) {
-        ai.mag_ut = &m_f.value;
-        ai.mag_valid = &m_f.valid;
-      }
-      ai.declination_rad = declination.value_or(0.0);
-      if (s_.position_ecef_m)
-        ai.expected_field = ExpectedField::from_model(
-            WorldMagneticModel::field(gnss::ecef_to_geodetic(*s_.position_ecef_m), a_raw.origin + a_raw.t0_s));
-      ai.reference_axis = ref_axis;
-      att = estimate_attitude(ai, s_.attitude, s_.stillness);
-      rep.still_samples = att->still_samples;
-      rep.disturbed_mag_samples = att->disturbed_samples;
-      rep.gyro_bias_radps = att->initial_gyro_bias_radps;
-      sig.device_azimuth_sigma_rad.assign(n, 0.0);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!a_raw.valid[i]) continue;
-      if (att) {  // attitude filter: gyro-propagated, gravity- and magnetometer-corrected
-        const Eigen::Matrix3d r = att->device_to_enu[i].toRotationMatrix();
-        sig.accel_enu_mps2[i] = r * a_f.value[i];
-        sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
-        sig.device_azimuth_rad[i] = att->yaw_rad[i];
-        sig.device_azimuth_sigma_rad[i] = att->yaw_sigma_rad[i];
-        ++rep.attitude_filter_samples;
-        ++(att->mag_weight[i] >= 0.5 ? rep.magnetic_frame_samples : rep.gravity_frame_samples);
-        continue;
-      }
-      const std::optional<Eigen::Matrix3d> rg = gravity_only_rotation(grav[i], ref_axis);
-      std::optional<Eigen::Matrix3d> r;
-      if (have_mag && m_f.valid[i]) {
-        r = rotation_matrix(grav[i], m_f.value[i]);
-        if (!r) ++rep.rotation_failures;
-      }
-      if (r) {
-        if (declination) *r = apply_declination(*r, *declination);
-        if (rg) last_yaw = *r * rg->transpose();
-        ++rep.magnetic_frame_samples;
-      } else if (rg) {
-        r = last_yaw ? Eigen::Matrix3d(*last_yaw * *rg) : *rg;
-        ++rep.gravity_frame_samples;
-      } else {
-        sig.valid[i] = 0;  // free fall / degenerate: no frame
-        continue;
-      }
-      sig.accel_enu_mps2[i] = *r * a_f.value[i];
-      sig.vertical_mps2[i] = sig.accel_enu_mps2[i].z();
-      const Eigen::Vector3d ax = *r * ref_axis;
-      sig.device_azimuth_rad[i] = std::atan2(ax.x(), ax.y());
-    }
-    const bool magnetic = att ? att->absolute
-                              : rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
-    rep.heading_reference = !magnetic ? HeadingReference::device
-                            : declination ? HeadingReference::true_north
-                                                 : HeadingReference::magnetic_north;
-
-    // Steps, lengths, headings.
-    const StepDetector detector(s_.steps);
-    std::vector<DetectedStep> suppressed;
-    if (s_.steps.adaptive && s_.gait_rules) {
-      const std::vector<std::uint8_t> still = stationary_samples(a_raw, gyro);
-      const GaitPeriodEstimator periodicity(s_.gait);
-      const GaitPeriods gait = periodicity.estimate(sig.vertical_mps2, sig.dt_s, sig.valid);
-      GaitSteps g = detector.detect_gait(sig.vertical_mps2, sig.t0_s, sig.dt_s, gait, periodicity, still, sig.valid,
-                                         a_raw.saturated);
-      res.detections = std::move(g.accepted);
-      suppressed = std::move(g.suppressed);
-    } else {
-      res.detections = detector.detect(sig.vertical_mps2, sig.t0_s, sig.dt_s, sig.valid, a_raw.saturated);
-    }
-    HeadingSignals hs;
-    hs.t0_s = sig.t0_s;
-    hs.dt_s = sig.dt_s;
-    hs.horizontal_mps2.resize(n);
-    for (std::size_t i = 0; i < n; ++i) hs.horizontal_mps2[i] = sig.accel_enu_mps2[i].head<2>();
-    hs.device_azimuth_rad = sig.device_azimuth_rad;
-    hs.device_azimuth_sigma_rad = sig.device_azimuth_sigma_rad;
-    hs.valid = sig.valid;
-    hs.device_azimuth_tracks_rotation = magnetic || att.has_value();
-    res.headings = PcaHeadingEstimator(s_.heading).estimate(res.detections, hs);
-
+    const bool azimuth_tracks_rotation = orient(grid, sig, rep);
+    const std::vector<DetectedStep> suppressed = detect_steps(grid, gyro, sig, res.detections);
+    res.headings = PcaHeadingEstimator(s_.heading).estimate(res.detections,
+                                                            detail::heading_signals(sig, azimuth_tracks_rotation));
     const WeinbergStrideLength stride(s_.stride);
-    std::vector<Step> steps;
-    steps.reserve(res.detections.size());
-    for (std::size_t k = 0; k < res.detections.size(); ++k) {
-      const DetectedStep& d = res.detections[k];
-      const StepHeading& h = res.headings[k];
-      Step st;
-      st.t = sig.origin + d.t_s;
-      st.t_begin = sig.origin + d.t_begin_s;
-      st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);  // eq. (10)
-      st.feature = WeinbergStrideLength::feature(d.a_max_mps2, d.a_min_mps2);
-      st.length_sigma_m = s_.stride_sigma_rel * st.length_m + s_.stride_sigma_abs_m;
-      st.heading_rad = h.heading_rad;
-      st.heading_sigma_rad = h.sigma_rad;
-      st.heading_source = h.source;
-      st.saturated = d.saturated;
-      double q = d.threshold_depth_mps2 > 0 ? std::min(1.0, d.depth_mps2 / (2.0 * d.threshold_depth_mps2)) : 1.0;
-      if (d.saturated) {
-        q *= 0.5;
-        st.length_sigma_m *= 2.0;  // a clipped peak makes a_max, hence l, too small
-        ++rep.saturated_steps;
-      }
-      switch (h.source) {
-        case HeadingSource::pca: ++rep.pca_headings; break;
-        case HeadingSource::pca_flipped: ++rep.pca_headings; ++rep.flipped_headings; break;
-        case HeadingSource::device_offset: q *= 0.7; ++rep.fallback_headings; break;
-        case HeadingSource::device_only: q *= 0.4; ++rep.fallback_headings; break;
-        case HeadingSource::device_axis: q *= 0.7; break;
-      }
-      st.quality = q;
-      steps.push_back(st);
-    }
-    res.suppressed_steps.reserve(suppressed.size());
-    for (const DetectedStep& d : suppressed) {
-      Step st;
-      st.t = sig.origin + d.t_s;
-      st.t_begin = sig.origin + d.t_begin_s;
-      st.length_m = stride.length_m(d.a_max_mps2, d.a_min_mps2);
-      st.feature = WeinbergStrideLength::feature(d.a_max_mps2, d.a_min_mps2);
-      st.quality = 0.0;
-      st.saturated = d.saturated;
-      res.suppressed_steps.push_back(st);
-    }
+    std::vector<Step> steps = counted_steps(res.detections, res.headings, sig.origin, stride, rep);
+    res.suppressed_steps = detail::suppressed_steps(suppressed, sig.origin, stride);
     res.track = PdrTrack(std::move(steps), rep.heading_reference, s_.track);
     if (s_.keep_signals) res.signals = std::move(sig);
     return res;
   }
 
  private:
+  /// Sanitizes the accelerometer (samples above the plausibility limit dropped) into `grid.accel`
+  /// and judges it (PdrReport::plausibility). False: the series is refused whole.
+  bool clean_accelerometer(const ImuSeries& accel, detail::PdrGrid& grid, PdrReport& rep) const {
+    SanitizeSettings accel_sanitize = s_.sanitize;
+    accel_sanitize.max_abs_value = s_.plausibility.max_accel_mps2;
+    grid.accel = sanitize(accel, rep.accel, accel_sanitize);
+    rep.processing_rate_hz = s_.processing_rate_hz;
+    rep.plausibility = assess_accelerometer(rep.accel, grid.accel, s_.plausibility);
+    return grid.accel.size() >= 2 && rep.plausibility.usable;
+  }
+
+  /// The accelerometer, magnetometer and gyroscope on the processing grid, the eq. (8) and (9)
+  /// filters, gravity and the reference axis. A magnetometer or gyroscope series with fewer than
+  /// two samples counts as absent.
+  void put_on_grid(const ImuSeries* mag, const ImuSeries* gyro, detail::PdrGrid& grid, PdrReport& rep) const {
+    grid.accel_raw = resample_uniform(grid.accel, s_.processing_rate_hz, s_.sanitize.max_gap_s);
+    const std::size_t n = grid.size();
+    rep.grid_samples = n;
+    for (std::size_t i = 0; i < n; ++i) rep.invalid_grid_samples += grid.accel_raw.valid[i] ? 0 : 1;
+    auto to_grid = [&](const ImuSeries& in, SanitizeReport& report, double max_gap_s, UniformSeries& out) {
+      CleanSeries c = sanitize(in, report, s_.sanitize);
+      const bool enough = c.size() >= 2;
+      out = detail::onto_grid(std::move(c), grid.accel_raw, s_.processing_rate_hz, max_gap_s);
+      return enough;
+    };
+    if (mag != nullptr && !mag->empty()) {
+      // Magnetometers run slower (often 50 Hz or less): allow a wider hole before calling it a gap.
+      grid.have_mag = to_grid(*mag, rep.mag, std::max(s_.sanitize.max_gap_s, 0.5), grid.mag_filtered);
+      ExponentialLowPass(s_.mag_filter).apply(grid.mag_filtered);  // eq. (9)
+    }
+    grid.have_gyro = s_.use_gyroscope && gyro != nullptr && !gyro->empty() &&
+                     to_grid(*gyro, rep.gyro, s_.sanitize.max_gap_s, grid.gyro);
+    grid.gravity = detail::zero_phase_gravity(grid.accel_raw, s_.gravity_time_constant_s);
+    grid.reference_axis = detail::reference_axis(grid.gravity, grid.accel_raw.valid);
+    grid.accel_filtered = grid.accel_raw;
+    ExponentialLowPass(s_.accel_filter).apply(grid.accel_filtered);  // eq. (8)
+  }
+
+  /// The configured declination, else WMM2025's at the configured position and the first sample.
+  std::optional<double> declination(const UniformSeries& a) const {
+    if (!s_.declination_rad && s_.position_ecef_m)
+      return WorldMagneticModel::declination_rad(*s_.position_ecef_m, a.origin + a.t0_s);
+    return s_.declination_rad;
+  }
+
+  /// The attitude filter over the grid (gyroscope required); its still and disturbed counts and
+  /// initial gyro bias go into `rep`.
+  AttitudeTrack attitude(const detail::PdrGrid& grid, const std::optional<double>& declination,
+                         PdrReport& rep) const {
+    const UniformSeries& a = grid.accel_raw;
+    AttitudeInputs ai;
+    ai.dt_s = a.dt_s;
+    ai.accel_mps2 = &a.value;
+    ai.accel_valid = &a.valid;
+    ai.gyro_radps = &grid.gyro.value;
+    ai.gyro_valid = &grid.gyro.valid;
+    if (grid.have_mag) {
+      ai.mag_ut = &grid.mag_filtered.value;
+      ai.mag_valid = &grid.mag_filtered.valid;
+    }
+    ai.declination_rad = declination.value_or(0.0);
+    if (s_.position_ecef_m)
+      ai.expected_field = ExpectedField::from_model(
+          WorldMagneticModel::field(gnss::ecef_to_geodetic(*s_.position_ecef_m), a.origin + a.t0_s));
+    ai.reference_axis = grid.reference_axis;
+    AttitudeTrack att = estimate_attitude(ai, s_.attitude, s_.stillness);
+    rep.still_samples = att.still_samples;
+    rep.disturbed_mag_samples = att.disturbed_samples;
+    rep.gyro_bias_radps = att.initial_gyro_bias_radps;
+    return att;
+  }
+
+  /// Orientation and ENU acceleration on the grid: the attitude filter's frame with a gyroscope,
+  /// else getRotationMatrix or the gravity-only frame (see the file comment). Sets the frame counts,
+  /// the declination and the heading reference of `rep`. Returns whether the device azimuth
+  /// follows the device's turns.
+  bool orient(const detail::PdrGrid& grid, PdrSignals& sig, PdrReport& rep) const {
+    detail::init_signals(grid.accel_raw, sig);
+    const std::optional<double> decl = declination(grid.accel_raw);
+    rep.declination_rad = decl;
+    std::optional<AttitudeTrack> att;
+    if (grid.have_gyro) {
+      att = attitude(grid, decl, rep);
+      sig.device_azimuth_sigma_rad.assign(grid.size(), 0.0);
+      detail::orient_by_attitude(*att, grid, sig, rep);
+    } else {
+      detail::orient_by_rotation_matrix(grid, decl, sig, rep);
+    }
+    const bool magnetic = att ? att->absolute
+                              : rep.magnetic_frame_samples > 0 && rep.magnetic_frame_samples >= rep.gravity_frame_samples;
+    rep.heading_reference = !magnetic ? HeadingReference::device
+                            : decl    ? HeadingReference::true_north
+                                      : HeadingReference::magnetic_north;
+    return magnetic || att.has_value();
+  }
+
+  /// Steps on a_V: with `steps.adaptive` and `gait_rules` the gait rules (stationarity, gait
+  /// periodicity, cadence), else the threshold rule alone. The counted steps go into `detections`;
+  /// returns the suppressed candidates.
+  std::vector<DetectedStep> detect_steps(const detail::PdrGrid& grid, const ImuSeries* gyro, const PdrSignals& sig,
+                                         std::vector<DetectedStep>& detections) const {
+    const StepDetector detector(s_.steps);
+    const UniformSeries& a = grid.accel_raw;
+    if (!(s_.steps.adaptive && s_.gait_rules)) {
+      detections = detector.detect(sig.vertical_mps2, sig.t0_s, sig.dt_s, sig.valid, a.saturated);
+      return {};
+    }
+    const std::vector<std::uint8_t> still = stationary_samples(a, gyro);
+    const GaitPeriodEstimator periodicity(s_.gait);
+    const GaitPeriods gait = periodicity.estimate(sig.vertical_mps2, sig.dt_s, sig.valid);
+    GaitSteps g = detector.detect_gait(sig.vertical_mps2, sig.t0_s, sig.dt_s, gait, periodicity, still, sig.valid,
+                                       a.saturated);
+    detections = std::move(g.accepted);
+    return std::move(g.suppressed);
+  }
+
+  /// The counted steps: eq. (10) length and its sigma, heading, quality (file comment); counts the
+  /// saturated steps and the heading sources in `rep`.
+  std::vector<Step> counted_steps(const std::vector<DetectedStep>& detections, const std::vector<StepHeading>& headings,
+                                  gnss::GpsTime origin, const WeinbergStrideLength& stride, PdrReport& rep) const {
+    std::vector<Step> steps;
+    steps.reserve(detections.size());
+    for (std::size_t k = 0; k < detections.size(); ++k) {
+      const DetectedStep& d = detections[k];
+      const StepHeading& h = headings[k];
+      Step st = detail::step_from_detection(d, origin, stride);
+      st.length_sigma_m = s_.stride_sigma_rel * st.length_m + s_.stride_sigma_abs_m;
+      st.heading_rad = h.heading_rad;
+      st.heading_sigma_rad = h.sigma_rad;
+      st.heading_source = h.source;
+      double q = d.threshold_depth_mps2 > 0 ? std::min(1.0, d.depth_mps2 / (2.0 * d.threshold_depth_mps2)) : 1.0;
+      if (d.saturated) {
+        q *= 0.5;
+        st.length_sigma_m *= 2.0;  // a clipped peak makes a_max, hence l, too small
+        ++rep.saturated_steps;
+      }
+      st.quality = q * detail::heading_quality(h.source, rep);
+      steps.push_back(st);
+    }
+    return steps;
+  }
+
   /// Stationarity on the grid of `a_raw`, with the gyroscope resampled onto it when there is one.
   std::vector<std::uint8_t> stationary_samples(const UniformSeries& a_raw, const ImuSeries* gyro) const {
     UniformSeries g;
     if (gyro != nullptr && gyro->size() >= 2) {
       SanitizeReport rep;
       CleanSeries gc = sanitize(*gyro, rep, s_.sanitize);
-      if (gc.size() >= 2) {
-        const double shift = gc.origin - a_raw.origin;
-        for (double& t : gc.t_s) t += shift;
-        gc.origin = a_raw.origin;
-        g = resample_uniform(gc, s_.processing_rate_hz, s_.sanitize.max_gap_s, a_raw.t0_s, a_raw.t_s(a_raw.size() - 1));
-        g.valid.resize(a_raw.size(), 0);
-        g.value.resize(a_raw.size(), Eigen::Vector3d::Zero());
-      }
+      if (gc.size() >= 2) g = detail::onto_grid(std::move(gc), a_raw, s_.processing_rate_hz, s_.sanitize.max_gap_s);
     }
     return StationarityDetector(s_.stationarity).detect(a_raw.value, a_raw.dt_s, a_raw.valid, g.value, g.valid);
   }
-
   Settings s_{};
 };
 
