@@ -72,6 +72,28 @@ struct OptimizerSettings {
   std::function<void(const IterationSummary&)> callback;
 };
 
+namespace detail {
+
+/// State of one Optimizer::optimize call that its steps share.
+struct OptimizerRun {
+  bool lm = true;                       ///< Levenberg-Marquardt (else Gauss-Newton)
+  double cost = 0.0;                    ///< F at the current estimate
+  double lambda = 0.0, nu = 2.0;        ///< LM damping and its growth factor
+  bool nonfinite_since_accept = false;  ///< a trial since the last accepted step was not finite
+  std::string nonfinite_detail;         ///< what the last non-finite trial met
+};
+
+/// The trial point x + δ of one iteration (the point itself is in the optimiser's buffer).
+struct TrialStep {
+  double norm = 0.0;                    ///< ‖δ‖
+  double x2 = 0.0;                      ///< ‖x‖² over the solved columns
+  double xmax = 0.0, xmax_value = 0.0;  ///< largest |x + δ| component and its value
+  int xmax_col = -1;                    ///< its column
+  bool finite = false;                  ///< solved, and every δ_j finite
+};
+
+}  // namespace detail
+
 enum class OptimizerType { GaussNewton, LevenbergMarquardt };
 
 class Optimizer {
@@ -86,221 +108,306 @@ class Optimizer {
   /// Optimises `values` in place. Returns the summary; throws IndeterminateSystemError when the
   /// problem does not determine some variables, canyon::Error on inconsistent input.
   OptimizerSummary optimize(const FactorGraph& graph, Values& values) {
-    using clock = std::chrono::steady_clock;
-    const auto t_start = clock::now();
+    const auto t_start = std::chrono::steady_clock::now();
     OptimizerSummary sum;
-    sum.solver = std::string(type_ == OptimizerType::GaussNewton ? "gauss_newton" : "levenberg_marquardt") + "/" +
-                 to_string(settings_.linear_solver) + "/" + to_string(settings_.ordering);
-    if (values.empty()) throw Error("canyon: nothing to optimise (no variables)");
-    ensure_bound(graph, values, sum);
-    const int n = ne_.n();
-    sum.num_variables = static_cast<int>(values.size());
-    sum.num_factors = static_cast<int>(graph.size());
-    sum.dimension = n;
-
-    double cost = ne_.assemble(graph, values);
-    sum.initial_cost = cost;
-    sum.final_cost = cost;
-    auto finish = [&] {
-      sum.final_cost = cost;
-      sum.factor_nnz = solver_->factor_nnz();
-      sum.total_s = seconds(t_start, clock::now());
-      if (settings_.verbose) std::fputs(sum.report().c_str(), stderr);
-      return sum;
-    };
-    if (!std::isfinite(cost) || !all_finite(ne_.gradient())) {
-      sum.termination = Termination::NonFinite;
-      sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
-      return finish();
-    }
-    const bool lm = type_ == OptimizerType::LevenbergMarquardt;
-    double lambda = settings_.initial_lambda, nu = 2.0;
-    bool nonfinite_since_accept = false;  // a trial since the last accepted step was not finite
-    std::string nonfinite_detail;
+    start_summary(graph, values, sum);
+    detail::OptimizerRun run;
+    run.lm = type_ == OptimizerType::LevenbergMarquardt;
+    run.cost = ne_.assemble(graph, values);
+    run.lambda = settings_.initial_lambda;
+    sum.initial_cost = run.cost;
+    sum.final_cost = run.cost;
+    if (!initial_point_usable(graph, values, sum)) return finish_summary(sum, run.cost, t_start);
     sum.iterations.reserve(static_cast<std::size_t>(std::max(0, settings_.max_iterations)));
-
-    if (settings_.check_rank && lm) {  // GN finds out in its first factorisation
-      const auto st = solver_->factorize(ne_.hessian());
-      if (!st.ok) {
-        if (!hessian_finite()) {
-          sum.termination = Termination::NonFinite;
-          sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
-          return finish();
-        }
-        throw_indeterminate(values, st);
-      }
-    }
-
+    if (settings_.check_rank && run.lm && !initial_rank_check(graph, values, sum))  // GN finds out in its first factorisation
+      return finish_summary(sum, run.cost, t_start);
     for (int it = 0; it < settings_.max_iterations; ++it) {
-      IterationSummary is;
-      is.iteration = it + 1;
-      const auto t_it = clock::now();
-      const auto& g = ne_.gradient();
-      double gmax = 0.0;
-      for (int j = 0; j < n; ++j) {
-        gmax = std::max(gmax, std::fabs(g[j]));
-        rhs_[j] = -g[j];
-      }
-      is.gradient_max_norm = gmax;
-      if (gmax <= settings_.gradient_tolerance) {
-        sum.termination = Termination::GradientConverged;
-        break;
-      }
-
-      // Damping (LM): write H_jj + λ D_jj into the diagonal, remember the undamped values.
-      double* Hx = ne_.hessian_values();
-      if (lm) {
-        for (int j = 0; j < n; ++j) {
-          double& h = Hx[ne_.diagonal_index(j)];
-          diag_[j] = h;
-          const double d = settings_.diagonal_scaling
-                               ? std::clamp(h, settings_.min_diagonal, settings_.max_diagonal)
-                               : 1.0;
-          damp_[j] = d;
-          h += lambda * d;
-        }
-      }
-      auto t0 = clock::now();
-      const auto st = solver_->factorize(ne_.hessian());
-      auto t1 = clock::now();
-      is.numeric_s = seconds(t0, t1);
-      if (!st.ok && !hessian_finite()) {  // e.g. a Jacobian entry overflowed although g is finite
-        if (lm)
-          for (int j = 0; j < n; ++j) Hx[ne_.diagonal_index(j)] = diag_[j];
-        is.accepted = false;
-        finish_iteration(sum, is, t_it, cost);
-        sum.termination = Termination::NonFinite;
-        sum.message = "the normal equations at the current estimate are not finite: " +
-                      describe_non_finite(graph, values, values.data());
-        break;
-      }
-      if (lm)
-        for (int j = 0; j < n; ++j) Hx[ne_.diagonal_index(j)] = diag_[j];
-      bool solved = st.ok;
-      if (!st.ok && !lm) throw_indeterminate(values, st);
-      if (solved) {
-        solver_->solve(rhs_.data(), delta_.data());
-        is.solve_s = seconds(t1, clock::now());
-      }
-      // Trial point x + δ; its system is assembled into the second buffer, so an accepted step
-      // needs no further assembly.
-      double step2 = 0.0, x2 = 0.0, xmax = 0.0, xmax_value = 0.0;
-      int xmax_col = -1;
-      bool finite_step = solved;
-      if (solved) {
-        trial_.resize(values.buffer_size());
-        std::copy(values.data(), values.data() + values.buffer_size(), trial_.begin());
-        const auto& layout = ne_.layout();
-        const auto& slots = values.slots();
-        for (int j = 0; j < n; ++j) {
-          const std::uint32_t s = layout.col_slot[j];
-          const std::size_t pos = slots[s].offset + static_cast<std::size_t>(j - layout.slot_col[s]);
-          if (!std::isfinite(delta_[j])) finite_step = false;
-          trial_[pos] += delta_[j];
-          step2 += delta_[j] * delta_[j];
-          x2 += values.data()[pos] * values.data()[pos];
-          if (std::fabs(trial_[pos]) > xmax) xmax = std::fabs(trial_[pos]), xmax_value = trial_[pos], xmax_col = j;
-        }
-      }
-      const double step_norm = std::sqrt(step2);
-      is.step_norm = step_norm;
-      if (finite_step && settings_.divergence_threshold > 0 && xmax > settings_.divergence_threshold) {
-        is.accepted = false;
-        is.lambda = lm ? lambda : 0.0;
-        finish_iteration(sum, is, t_it, cost);
-        sum.termination = Termination::Diverged;
-        sum.message = "the step would take " + ne_.describe_column(values, xmax_col) + " to " +
-                      format_double(xmax_value) + " (divergence threshold " +
-                      format_double(settings_.divergence_threshold) +
-                      "): the problem has a direction in which the cost keeps falling";
-        break;
-      }
-      // predicted decrease of the (damped) quadratic model, ½ δᵀ(λ D δ − g), before g is replaced
-      double pred = 0.0;
-      if (lm && finite_step)
-        for (int j = 0; j < n; ++j) pred += delta_[j] * (lambda * damp_[j] * delta_[j] - g[j]);
-      pred *= 0.5;
-      const auto tc = clock::now();
-      double trial_cost = finite_step ? ne_.assemble_trial(graph, trial_.data()) : INFINITY;
-      is.assembly_s = seconds(tc, clock::now());  // linearisation at the trial point, cost included
-      // A trial point with a non-finite cost or gradient (a factor undefined there) is rejected.
-      const bool finite_trial = finite_step && std::isfinite(trial_cost) && all_finite(ne_.trial_gradient());
-      if (!finite_trial) {
-        ++sum.nonfinite_rejections;
-        nonfinite_detail = finite_step ? "at the last trial point: " + describe_non_finite(graph, values, trial_.data())
-                                       : std::string("the linear solve gave a non-finite step");
-        trial_cost = INFINITY;
-      }
-      if (!finite_trial) nonfinite_since_accept = true;
-      is.trial_cost = trial_cost;
-      is.lambda = lm ? lambda : 0.0;
-
-      bool accept;
-      if (lm) {
-        const double actual = cost - trial_cost;
-        const double rho = (finite_trial && pred > 0) ? actual / pred : -1.0;
-        is.gain_ratio = rho;
-        accept = rho > 0.0 && actual >= 0.0;
-        if (accept) {
-          const double r = 2.0 * rho - 1.0;
-          lambda = std::max(settings_.min_lambda, lambda * std::max(1.0 / 3.0, 1.0 - r * r * r));
-          nu = 2.0;
-        } else {
-          lambda *= nu;
-          nu *= 2.0;
-        }
-      } else {
-        if (!finite_trial) {
-          is.accepted = false;
-          finish_iteration(sum, is, t_it, cost);
-          sum.termination = Termination::NonFinite;
-          sum.message = nonfinite_detail;
-          break;
-        }
-        accept = trial_cost <= cost;
-        if (!accept) {
-          is.accepted = false;
-          finish_iteration(sum, is, t_it, cost);
-          sum.termination = Termination::CostIncreased;
-          break;
-        }
-      }
-      is.accepted = accept;
-      if (accept) nonfinite_since_accept = false;
-      if (accept) {
-        std::copy(trial_.begin(), trial_.end(), values.data());
-        ne_.accept_trial();
-        const double old_cost = cost;
-        cost = trial_cost;
-        finish_iteration(sum, is, t_it, cost);
-        if (old_cost - cost <= settings_.relative_cost_tolerance * old_cost) {
-          sum.termination = Termination::CostConverged;
-          break;
-        }
-        if (step_norm <= settings_.step_tolerance * (std::sqrt(x2) + settings_.step_tolerance)) {
-          sum.termination = Termination::StepConverged;
-          break;
-        }
-      } else {
-        finish_iteration(sum, is, t_it, cost);
-        if (lambda > settings_.max_lambda) {
-          // Rejected up to the largest damping: at a minimum, or stuck in front of a region where
-          // the steps meet non-finite values (the shortest ones then only round to no change).
-          sum.termination = nonfinite_since_accept ? Termination::NonFinite : Termination::LambdaTooLarge;
-          if (nonfinite_since_accept) sum.message = "no step avoids non-finite values; " + nonfinite_detail;
-          break;
-        }
-      }
+      if (!iterate(graph, values, it, run, sum)) break;
       if (it + 1 == settings_.max_iterations) sum.termination = Termination::MaxIterations;
     }
     if (settings_.max_iterations <= 0) sum.termination = Termination::MaxIterations;
-    return finish();
+    return finish_summary(sum, run.cost, t_start);
   }
 
   /// The bound normal equations (after optimize): H and g at the last assembled point.
   const NormalEquations& normal_equations() const noexcept { return ne_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
+
+  /// Binds the system (symbolic analysis when the structure changed) and names the run.
+  void start_summary(const FactorGraph& graph, const Values& values, OptimizerSummary& sum) {
+    sum.solver = std::string(type_ == OptimizerType::GaussNewton ? "gauss_newton" : "levenberg_marquardt") + "/" +
+                 to_string(settings_.linear_solver) + "/" + to_string(settings_.ordering);
+    if (values.empty()) throw Error("canyon: nothing to optimise (no variables)");
+    ensure_bound(graph, values, sum);
+    sum.num_variables = static_cast<int>(values.size());
+    sum.num_factors = static_cast<int>(graph.size());
+    sum.dimension = ne_.n();
+  }
+
+  /// The final cost, factor size and time; prints the table when verbose.
+  OptimizerSummary finish_summary(OptimizerSummary& sum, double cost, Clock::time_point t_start) const {
+    sum.final_cost = cost;
+    sum.factor_nnz = solver_->factor_nnz();
+    sum.total_s = seconds(t_start, Clock::now());
+    if (settings_.verbose) std::fputs(sum.report().c_str(), stderr);
+    return sum;
+  }
+
+  /// False (Termination::NonFinite) when the cost or gradient at the initial estimate is not finite.
+  bool initial_point_usable(const FactorGraph& graph, const Values& values, OptimizerSummary& sum) const {
+    if (std::isfinite(sum.initial_cost) && all_finite(ne_.gradient())) return true;
+    sum.termination = Termination::NonFinite;
+    sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
+    return false;
+  }
+
+  /// LM's rank check before iterating: throws IndeterminateSystemError naming the undetermined
+  /// variables; false (Termination::NonFinite) when H itself is not finite.
+  bool initial_rank_check(const FactorGraph& graph, const Values& values, OptimizerSummary& sum) {
+    const auto st = solver_->factorize(ne_.hessian());
+    if (st.ok) return true;
+    if (!hessian_finite()) {
+      sum.termination = Termination::NonFinite;
+      sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
+      return false;
+    }
+    throw_indeterminate(values, st);
+  }
+
+  /// One iteration: gradient test, damped factorisation and solve, trial point, its assembly, then
+  /// the GN or LM decision. False when it ends the optimisation (sum.termination set). Allocates
+  /// nothing except on the paths that stop with a message.
+  bool iterate(const FactorGraph& graph, Values& values, int it, detail::OptimizerRun& run, OptimizerSummary& sum) {
+    IterationSummary is;
+    is.iteration = it + 1;
+    const auto t_it = Clock::now();
+    is.gradient_max_norm = gradient_into_rhs();
+    if (is.gradient_max_norm <= settings_.gradient_tolerance) {
+      sum.termination = Termination::GradientConverged;
+      return false;
+    }
+    bool solved = false;
+    if (!solve_damped(graph, values, run, is, t_it, sum, solved)) return false;
+    const detail::TrialStep step = form_trial(values, solved);
+    is.step_norm = step.norm;
+    if (diverges(values, step, run, is, t_it, sum)) return false;
+    // predicted decrease of the (damped) quadratic model, ½ δᵀ(λ D δ − g), before g is replaced
+    const double pred = run.lm && step.finite ? predicted_decrease(run.lambda) : 0.0;
+    const double trial_cost = evaluate_trial(graph, values, step.finite, run, is, sum);
+    const bool finite_trial = std::isfinite(trial_cost);
+    is.trial_cost = trial_cost;
+    is.lambda = run.lm ? run.lambda : 0.0;
+    bool accept = true;
+    if (run.lm) {
+      accept = lm_decision(run, trial_cost, pred, finite_trial, is);
+    } else if (!gn_decision(run, trial_cost, finite_trial, is, t_it, sum)) {
+      return false;
+    }
+    is.accepted = accept;
+    if (accept) {
+      run.nonfinite_since_accept = false;
+      return accept_trial(values, run, step, is, t_it, sum);
+    }
+    finish_iteration(sum, is, t_it, run.cost);
+    return !damping_exhausted(run, sum);
+  }
+
+  /// rhs = −g; returns max |g_j|.
+  double gradient_into_rhs() {
+    const auto& g = ne_.gradient();
+    double gmax = 0.0;
+    for (int j = 0; j < ne_.n(); ++j) {
+      gmax = std::max(gmax, std::fabs(g[j]));
+      rhs_[j] = -g[j];
+    }
+    return gmax;
+  }
+
+  /// Factorises H (LM: H + λ D, the diagonal restored afterwards) and solves for δ (`solved`: the
+  /// factorisation succeeded). False (Termination::NonFinite) when H is not finite; GN throws
+  /// IndeterminateSystemError when H is singular.
+  bool solve_damped(const FactorGraph& graph, const Values& values, const detail::OptimizerRun& run,
+                    IterationSummary& is, Clock::time_point t_it, OptimizerSummary& sum, bool& solved) {
+    double* Hx = ne_.hessian_values();
+    if (run.lm) damp_diagonal(Hx, run.lambda);
+    const auto t0 = Clock::now();
+    const auto st = solver_->factorize(ne_.hessian());
+    const auto t1 = Clock::now();
+    is.numeric_s = seconds(t0, t1);
+    if (!st.ok && !hessian_finite()) {  // e.g. a Jacobian entry overflowed although g is finite
+      if (run.lm) restore_diagonal(Hx);
+      is.accepted = false;
+      finish_iteration(sum, is, t_it, run.cost);
+      sum.termination = Termination::NonFinite;
+      sum.message = "the normal equations at the current estimate are not finite: " +
+                    describe_non_finite(graph, values, values.data());
+      return false;
+    }
+    if (run.lm) restore_diagonal(Hx);
+    solved = st.ok;
+    if (!st.ok && !run.lm) throw_indeterminate(values, st);
+    if (solved) {
+      solver_->solve(rhs_.data(), delta_.data());
+      is.solve_s = seconds(t1, Clock::now());
+    }
+    return true;
+  }
+
+  /// Damping (LM): writes H_jj + λ D_jj into the diagonal, remembering the undamped values.
+  void damp_diagonal(double* Hx, double lambda) {
+    for (int j = 0; j < ne_.n(); ++j) {
+      double& h = Hx[ne_.diagonal_index(j)];
+      diag_[j] = h;
+      const double d = settings_.diagonal_scaling ? std::clamp(h, settings_.min_diagonal, settings_.max_diagonal) : 1.0;
+      damp_[j] = d;
+      h += lambda * d;
+    }
+  }
+  void restore_diagonal(double* Hx) const {
+    for (int j = 0; j < ne_.n(); ++j) Hx[ne_.diagonal_index(j)] = diag_[j];
+  }
+
+  /// Trial point x + δ in trial_ (when `solved`), with ‖δ‖, ‖x‖² and the largest |component|.
+  detail::TrialStep form_trial(const Values& values, bool solved) {
+    detail::TrialStep step;
+    step.finite = solved;
+    if (solved) {
+      trial_.resize(values.buffer_size());
+      std::copy(values.data(), values.data() + values.buffer_size(), trial_.begin());
+      const auto& layout = ne_.layout();
+      const auto& slots = values.slots();
+      double step2 = 0.0;
+      for (int j = 0; j < ne_.n(); ++j) {
+        const std::uint32_t s = layout.col_slot[j];
+        const std::size_t pos = slots[s].offset + static_cast<std::size_t>(j - layout.slot_col[s]);
+        if (!std::isfinite(delta_[j])) step.finite = false;
+        trial_[pos] += delta_[j];
+        step2 += delta_[j] * delta_[j];
+        step.x2 += values.data()[pos] * values.data()[pos];
+        if (std::fabs(trial_[pos]) > step.xmax)
+          step.xmax = std::fabs(trial_[pos]), step.xmax_value = trial_[pos], step.xmax_col = j;
+      }
+      step.norm = std::sqrt(step2);
+    }
+    return step;
+  }
+
+  /// True (Termination::Diverged) when the finite step would take a component beyond
+  /// ±divergence_threshold.
+  bool diverges(const Values& values, const detail::TrialStep& step, const detail::OptimizerRun& run,
+                IterationSummary& is, Clock::time_point t_it, OptimizerSummary& sum) const {
+    if (!(step.finite && settings_.divergence_threshold > 0 && step.xmax > settings_.divergence_threshold)) return false;
+    is.accepted = false;
+    is.lambda = run.lm ? run.lambda : 0.0;
+    finish_iteration(sum, is, t_it, run.cost);
+    sum.termination = Termination::Diverged;
+    sum.message = "the step would take " + ne_.describe_column(values, step.xmax_col) + " to " +
+                  format_double(step.xmax_value) + " (divergence threshold " +
+                  format_double(settings_.divergence_threshold) +
+                  "): the problem has a direction in which the cost keeps falling";
+    return true;
+  }
+
+  /// ½ δᵀ(λ D δ − g): the decrease the damped quadratic model predicts.
+  double predicted_decrease(double lambda) const {
+    const auto& g = ne_.gradient();
+    double pred = 0.0;
+    for (int j = 0; j < ne_.n(); ++j) pred += delta_[j] * (lambda * damp_[j] * delta_[j] - g[j]);
+    return pred * 0.5;
+  }
+
+  /// The cost at the trial point, its system assembled into the second buffer (an accepted step
+  /// needs no further assembly). A trial point with a non-finite step, cost or gradient (a factor
+  /// undefined there) costs +inf and is counted.
+  double evaluate_trial(const FactorGraph& graph, const Values& values, bool finite_step, detail::OptimizerRun& run,
+                        IterationSummary& is, OptimizerSummary& sum) {
+    const auto tc = Clock::now();
+    double trial_cost = finite_step ? ne_.assemble_trial(graph, trial_.data()) : INFINITY;
+    is.assembly_s = seconds(tc, Clock::now());  // linearisation at the trial point, cost included
+    const bool finite_trial = finite_step && std::isfinite(trial_cost) && all_finite(ne_.trial_gradient());
+    if (!finite_trial) {
+      ++sum.nonfinite_rejections;
+      run.nonfinite_detail = finite_step ? "at the last trial point: " + describe_non_finite(graph, values, trial_.data())
+                                         : std::string("the linear solve gave a non-finite step");
+      trial_cost = INFINITY;
+      run.nonfinite_since_accept = true;
+    }
+    return trial_cost;
+  }
+
+  /// LM: accept when the gain ratio ϱ = actual / predicted decrease is positive and the cost did
+  /// not rise; then the trust-region update of λ and ν (Nielsen, file comment).
+  bool lm_decision(detail::OptimizerRun& run, double trial_cost, double pred, bool finite_trial,
+                   IterationSummary& is) const {
+    const double actual = run.cost - trial_cost;
+    const double rho = (finite_trial && pred > 0) ? actual / pred : -1.0;
+    is.gain_ratio = rho;
+    const bool accept = rho > 0.0 && actual >= 0.0;
+    update_damping(run, accept, rho);
+    return accept;
+  }
+
+  /// Nielsen's update: after an accepted step λ ← max(min_lambda, λ max(1/3, 1 − (2ϱ − 1)³)),
+  /// ν ← 2; after a rejected one λ ← λ ν, ν ← 2ν.
+  void update_damping(detail::OptimizerRun& run, bool accepted, double rho) const {
+    if (accepted) {
+      const double r = 2.0 * rho - 1.0;
+      run.lambda = std::max(settings_.min_lambda, run.lambda * std::max(1.0 / 3.0, 1.0 - r * r * r));
+      run.nu = 2.0;
+    } else {
+      run.lambda *= run.nu;
+      run.nu *= 2.0;
+    }
+  }
+
+  /// GN: the step is taken unless the trial is not finite (Termination::NonFinite) or costs more
+  /// (Termination::CostIncreased); false stops the optimisation.
+  bool gn_decision(const detail::OptimizerRun& run, double trial_cost, bool finite_trial, IterationSummary& is,
+                   Clock::time_point t_it, OptimizerSummary& sum) const {
+    if (finite_trial && trial_cost <= run.cost) return true;
+    is.accepted = false;
+    finish_iteration(sum, is, t_it, run.cost);
+    sum.termination = finite_trial ? Termination::CostIncreased : Termination::NonFinite;
+    if (!finite_trial) sum.message = run.nonfinite_detail;
+    return false;
+  }
+
+  /// Moves to the trial point, records the iteration and applies the convergence tests; false
+  /// when one of them stops the optimisation.
+  bool accept_trial(Values& values, detail::OptimizerRun& run, const detail::TrialStep& step, IterationSummary& is,
+                    Clock::time_point t_it, OptimizerSummary& sum) {
+    std::copy(trial_.begin(), trial_.end(), values.data());
+    ne_.accept_trial();
+    const double old_cost = run.cost;
+    run.cost = is.trial_cost;
+    finish_iteration(sum, is, t_it, run.cost);
+    return !converged(old_cost, run.cost, step, sum);
+  }
+
+  /// The convergence tests after an accepted step: relative cost decrease, then step size.
+  bool converged(double old_cost, double cost, const detail::TrialStep& step, OptimizerSummary& sum) const {
+    if (old_cost - cost <= settings_.relative_cost_tolerance * old_cost) {
+      sum.termination = Termination::CostConverged;
+      return true;
+    }
+    if (step.norm <= settings_.step_tolerance * (std::sqrt(step.x2) + settings_.step_tolerance)) {
+      sum.termination = Termination::StepConverged;
+      return true;
+    }
+    return false;
+  }
+
+  /// After a rejected LM step: true when λ passed max_lambda, i.e. at a minimum
+  /// (Termination::LambdaTooLarge) or stuck in front of a region where the steps meet non-finite
+  /// values, the shortest ones then only rounding to no change (Termination::NonFinite).
+  bool damping_exhausted(const detail::OptimizerRun& run, OptimizerSummary& sum) const {
+    if (!(run.lambda > settings_.max_lambda)) return false;
+    sum.termination = run.nonfinite_since_accept ? Termination::NonFinite : Termination::LambdaTooLarge;
+    if (run.nonfinite_since_accept) sum.message = "no step avoids non-finite values; " + run.nonfinite_detail;
+    return true;
+  }
   static double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
   }
