@@ -27,6 +27,47 @@
 
 namespace canyon {
 
+namespace detail {
+
+/// 1. Elimination tree of an upper CSC (column j holds the rows i ≤ j of H), Liu's algorithm
+///    with path compression; parent[j] = -1 at a root.
+inline std::vector<int> elimination_tree(const SymmetricCsc& A) {
+  const int n = A.n;
+  std::vector<int> parent(n, -1), ancestor(n, -1);
+  for (int j = 0; j < n; ++j)
+    for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p)
+      for (int i = A.rowidx[p]; i != -1 && i < j;) {
+        const int next = ancestor[i];
+        ancestor[i] = j;
+        if (next == -1) parent[i] = j;
+        i = next;
+      }
+  return parent;
+}
+
+/// Visits the columns i < j of row j of L (its row subtree): from every entry H(i, j), i < j, up
+/// the tree until a node already marked for j. `mark` (size n) must hold no j before the call.
+template <class Visit>
+void for_each_in_row_subtree(const SymmetricCsc& A, const std::vector<int>& parent, std::vector<int>& mark, int j,
+                             Visit&& visit) {
+  mark[j] = j;
+  for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p)
+    for (int i = A.rowidx[p]; i < j && mark[i] != j; i = parent[i]) {
+      mark[i] = j;
+      visit(i);
+    }
+}
+
+/// 2. Column counts |L(:, i)| (diagonal included) from the row subtrees. `mark` (size n, all -1)
+///    is scratch.
+inline std::vector<int> column_counts(const SymmetricCsc& A, const std::vector<int>& parent, std::vector<int>& mark) {
+  std::vector<int> count(A.n, 1);
+  for (int j = 0; j < A.n; ++j) for_each_in_row_subtree(A, parent, mark, j, [&](int i) { ++count[i]; });
+  return count;
+}
+
+}  // namespace detail
+
 class BlockCholeskySolver final : public LinearSolver {
  public:
   explicit BlockCholeskySolver(Ordering ordering) {
@@ -40,148 +81,18 @@ class BlockCholeskySolver final : public LinearSolver {
   void analyze(const SymmetricCsc& A) override {
     const int n = A.n;
     n_ = n;
-    // 1. Elimination tree of the upper CSC (column j holds the rows i ≤ j of H).
-    std::vector<int> parent(n, -1), ancestor(n, -1);
-    for (int j = 0; j < n; ++j)
-      for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p)
-        for (int i = A.rowidx[p]; i != -1 && i < j;) {
-          const int next = ancestor[i];
-          ancestor[i] = j;
-          if (next == -1) parent[i] = j;
-          i = next;
-        }
-    // 2. Column counts from the row subtrees: row j of L holds column i when i is reached from an
-    //    entry H(i, j), i < j, walking up the tree until a node already marked for j.
-    std::vector<int> count(n, 1), mark(n, -1);
-    auto row_subtree = [&](int j, auto&& visit) {
-      mark[j] = j;
-      for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p)
-        for (int i = A.rowidx[p]; i < j && mark[i] != j; i = parent[i]) {
-          mark[i] = j;
-          visit(i);
-        }
-    };
-    for (int j = 0; j < n; ++j) row_subtree(j, [&](int i) { ++count[i]; });
-    // 3. Supernodes: column j joins j − 1 when L(:, j−1) = {j−1} ∪ L(:, j).
-    super_of_.assign(n, 0);
-    first_.clear();
-    for (int j = 0; j < n; ++j) {
-      if (j == 0 || parent[j - 1] != j || count[j - 1] != count[j] + 1) first_.push_back(j);
-      super_of_[j] = static_cast<int>(first_.size()) - 1;
-    }
-    first_.push_back(n);
-    // 3b. Relaxed amalgamation: a supernode s is merged with s + 1 when s + 1 holds the parent
-    //     of s's last column; the merged panel has the rows of s + 1 and the columns of both, so
-    //     it stores explicit zeros. Merging goes on while those stay under max_zero_fraction of
-    //     the panel (and the panel at most max_width columns wide): wider panels make longer
-    //     dense loops and fewer, larger updates.
-    {
-      std::vector<int> merged{0};
-      long true_nnz = 0;  // of the current group
-      auto trapezoid = [](long nc, long nr) { return nc * (nc + 1) / 2 + nc * (nr - nc); };
-      const int nf = static_cast<int>(first_.size()) - 1;
-      for (int s = 0; s < nf; ++s) {
-        const int a = first_[s], b = first_[s + 1];
-        long nnz_s = 0;
-        for (int j = a; j < b; ++j) nnz_s += count[j];
-        const int g0 = merged.back();
-        if (a > g0) {  // try to append s to the group [g0, a)
-          const int p = parent[a - 1];
-          const long nc = b - g0, nr = (b - g0) + count[b - 1] - 1;
-          const long total = trapezoid(nc, nr);
-          if (p >= a && p < b && nc <= max_width &&
-              static_cast<double>(total - true_nnz - nnz_s) <= max_zero_fraction * static_cast<double>(total)) {
-            true_nnz += nnz_s;
-            continue;
-          }
-          merged.push_back(a);
-        }
-        true_nnz = nnz_s;
-      }
-      if (nf > 0) merged.push_back(n);
-      first_.swap(merged);
-      for (int s = 0; s + 1 < static_cast<int>(first_.size()); ++s)
-        for (int j = first_[s]; j < first_[s + 1]; ++j) super_of_[j] = s;
-    }
-    const int ns = static_cast<int>(first_.size()) - 1;
-    // 4. Row lists of the supernodes: their own columns, then the rows below (sorted, since j
-    //    increases), and the panel offsets.
-    rowptr_.assign(ns + 1, 0);
-    px_.assign(ns + 1, 0);
-    for (int s = 0; s < ns; ++s) {
-      const int nc = first_[s + 1] - first_[s];
-      const int nr = nc + count[first_[s + 1] - 1] - 1;
-      rowptr_[s + 1] = rowptr_[s] + nr;
-      px_[s + 1] = px_[s] + static_cast<long>(nr) * nc;
-    }
-    rows_.assign(rowptr_[ns], 0);
-    std::vector<int> fill(ns);
-    for (int s = 0; s < ns; ++s) {
-      fill[s] = rowptr_[s];
-      for (int j = first_[s]; j < first_[s + 1]; ++j) rows_[fill[s]++] = j;
-    }
-    std::fill(mark.begin(), mark.end(), -1);
-    std::vector<int> last_row(ns, -1);
-    for (int j = 0; j < n; ++j)
-      row_subtree(j, [&](int i) {
-        const int s = super_of_[i];
-        if (j >= first_[s + 1] && last_row[s] != j) {
-          last_row[s] = j;
-          rows_[fill[s]++] = j;
-        }
-      });
-    for (int s = 0; s < ns; ++s)
-      if (fill[s] != rowptr_[s + 1]) throw Error("canyon: internal error in the block Cholesky analysis (row count)");
-    auto position = [&](int s, int row) {  // index of `row` in the row list of supernode s
-      const int* b = rows_.data() + rowptr_[s];
-      const int* e = rows_.data() + rowptr_[s + 1];
-      const int* it = std::lower_bound(b, e, row);
-      if (it == e || *it != row) throw Error("canyon: internal error in the block Cholesky analysis (row missing)");
-      return static_cast<int>(it - b);
-    };
-    // 5. Where each entry H(i, j), i ≤ j, goes: L(j, i), in the panel of i's supernode.
-    const int nnz = A.nnz();
-    amap_.resize(nnz);
-    diag_pos_.assign(n, -1);
-    for (int j = 0; j < n; ++j)
-      for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p) {
-        const int i = A.rowidx[p];
-        const int s = super_of_[i];
-        const int nr = rowptr_[s + 1] - rowptr_[s];
-        amap_[p] = px_[s] + static_cast<long>(i - first_[s]) * nr + position(s, j);
-        if (i == j) diag_pos_[j] = p;
-      }
-    for (int j = 0; j < n; ++j)
-      if (diag_pos_[j] < 0)
-        throw Error("canyon: block_cholesky needs every diagonal entry in the pattern (column " + std::to_string(j) +
-                    " has none)");
-    // 6. Updates: the rows of supernode s below its columns fall, in runs, into the columns of
-    //    ancestor supernodes t; run [q0, q0 + g) updates g columns of t, on the rows q0.. of s,
-    //    whose positions in t's row list are stored in rel_.
-    upd_begin_.assign(ns + 1, 0);
-    updates_.clear();
-    rel_.clear();
-    std::size_t work = 1;
-    for (int s = 0; s < ns; ++s) {
-      const int nc = first_[s + 1] - first_[s];
-      const int nr = rowptr_[s + 1] - rowptr_[s];
-      const int* r = rows_.data() + rowptr_[s];
-      for (int q0 = nc; q0 < nr;) {
-        const int t = super_of_[r[q0]];
-        int q1 = q0;
-        while (q1 < nr && r[q1] < first_[t + 1]) ++q1;
-        updates_.push_back({t, q0, q1 - q0, static_cast<int>(rel_.size())});
-        for (int q = q0; q < nr; ++q) rel_.push_back(position(t, r[q]));
-        work = std::max(work, static_cast<std::size_t>(nr - q0) * static_cast<std::size_t>(q1 - q0));
-        q0 = q1;
-      }
-      upd_begin_[s + 1] = static_cast<int>(updates_.size());
-    }
-    Lx_.assign(static_cast<std::size_t>(px_[ns]), 0.0);
-    work_.assign(work, 0.0);
+    const std::vector<int> parent = detail::elimination_tree(A);
+    std::vector<int> mark(n, -1);
+    const std::vector<int> count = detail::column_counts(A, parent, mark);
+    fundamental_supernodes(parent, count);
+    amalgamate(parent, count);
+    supernode_rows(A, parent, count, mark);
+    map_entries(A);
+    plan_updates();
+    Lx_.assign(static_cast<std::size_t>(px_.back()), 0.0);
     y_.assign(n, 0.0);
     nnz_ = 0;
-    for (int s = 0; s < ns; ++s) {
+    for (int s = 0; s + 1 < static_cast<int>(first_.size()); ++s) {
       const long nc = first_[s + 1] - first_[s], nr = rowptr_[s + 1] - rowptr_[s];
       nnz_ += nc * (nc + 1) / 2 + nc * (nr - nc);
     }
@@ -291,6 +202,142 @@ class BlockCholeskySolver final : public LinearSolver {
   int num_supernodes() const noexcept { return first_.empty() ? 0 : static_cast<int>(first_.size()) - 1; }
 
  private:
+  /// 3. Supernodes: column j joins j − 1 when L(:, j−1) = {j−1} ∪ L(:, j).
+  void fundamental_supernodes(const std::vector<int>& parent, const std::vector<int>& count) {
+    const int n = static_cast<int>(parent.size());
+    super_of_.assign(n, 0);
+    first_.clear();
+    for (int j = 0; j < n; ++j) {
+      if (j == 0 || parent[j - 1] != j || count[j - 1] != count[j] + 1) first_.push_back(j);
+      super_of_[j] = static_cast<int>(first_.size()) - 1;
+    }
+    first_.push_back(n);
+  }
+
+  /// 3b. Relaxed amalgamation: a supernode s is merged with s + 1 when s + 1 holds the parent of
+  /// s's last column; the merged panel has the rows of s + 1 and the columns of both, so it stores
+  /// explicit zeros. Merging goes on while those stay under max_zero_fraction of the panel (and
+  /// the panel at most max_width columns wide): wider panels make longer dense loops and fewer,
+  /// larger updates.
+  void amalgamate(const std::vector<int>& parent, const std::vector<int>& count) {
+    const int n = static_cast<int>(parent.size());
+    std::vector<int> merged{0};
+    long true_nnz = 0;  // of the current group
+    auto trapezoid = [](long nc, long nr) { return nc * (nc + 1) / 2 + nc * (nr - nc); };
+    const int nf = static_cast<int>(first_.size()) - 1;
+    for (int s = 0; s < nf; ++s) {
+      const int a = first_[s], b = first_[s + 1];
+      long nnz_s = 0;
+      for (int j = a; j < b; ++j) nnz_s += count[j];
+      const int g0 = merged.back();
+      if (a > g0) {  // try to append s to the group [g0, a)
+        const int p = parent[a - 1];
+        const long nc = b - g0, nr = (b - g0) + count[b - 1] - 1;
+        const long total = trapezoid(nc, nr);
+        if (p >= a && p < b && nc <= max_width &&
+            static_cast<double>(total - true_nnz - nnz_s) <= max_zero_fraction * static_cast<double>(total)) {
+          true_nnz += nnz_s;
+          continue;
+        }
+        merged.push_back(a);
+      }
+      true_nnz = nnz_s;
+    }
+    if (nf > 0) merged.push_back(n);
+    first_.swap(merged);
+    for (int s = 0; s + 1 < static_cast<int>(first_.size()); ++s)
+      for (int j = first_[s]; j < first_[s + 1]; ++j) super_of_[j] = s;
+  }
+
+  /// 4. Row lists of the supernodes: their own columns, then the rows below (sorted, since j
+  ///    increases, from the row subtrees), and the panel offsets. `mark` is scratch of size n.
+  void supernode_rows(const SymmetricCsc& A, const std::vector<int>& parent, const std::vector<int>& count,
+                      std::vector<int>& mark) {
+    const int n = A.n, ns = static_cast<int>(first_.size()) - 1;
+    rowptr_.assign(ns + 1, 0);
+    px_.assign(ns + 1, 0);
+    for (int s = 0; s < ns; ++s) {
+      const int nc = first_[s + 1] - first_[s];
+      const int nr = nc + count[first_[s + 1] - 1] - 1;
+      rowptr_[s + 1] = rowptr_[s] + nr;
+      px_[s + 1] = px_[s] + static_cast<long>(nr) * nc;
+    }
+    rows_.assign(rowptr_[ns], 0);
+    std::vector<int> fill(ns);
+    for (int s = 0; s < ns; ++s) {
+      fill[s] = rowptr_[s];
+      for (int j = first_[s]; j < first_[s + 1]; ++j) rows_[fill[s]++] = j;
+    }
+    std::fill(mark.begin(), mark.end(), -1);
+    std::vector<int> last_row(ns, -1);
+    for (int j = 0; j < n; ++j)
+      detail::for_each_in_row_subtree(A, parent, mark, j, [&](int i) {
+        const int s = super_of_[i];
+        if (j >= first_[s + 1] && last_row[s] != j) {
+          last_row[s] = j;
+          rows_[fill[s]++] = j;
+        }
+      });
+    for (int s = 0; s < ns; ++s)
+      if (fill[s] != rowptr_[s + 1]) throw Error("canyon: internal error in the block Cholesky analysis (row count)");
+  }
+
+  /// Index of `row` in the row list of supernode s.
+  int row_position(int s, int row) const {
+    const int* b = rows_.data() + rowptr_[s];
+    const int* e = rows_.data() + rowptr_[s + 1];
+    const int* it = std::lower_bound(b, e, row);
+    if (it == e || *it != row) throw Error("canyon: internal error in the block Cholesky analysis (row missing)");
+    return static_cast<int>(it - b);
+  }
+
+  /// 5. Where each entry H(i, j), i ≤ j, goes: L(j, i), in the panel of i's supernode; and where
+  ///    the diagonal entries are in H (every one must be in the pattern).
+  void map_entries(const SymmetricCsc& A) {
+    const int n = A.n;
+    amap_.resize(A.nnz());
+    diag_pos_.assign(n, -1);
+    for (int j = 0; j < n; ++j)
+      for (int p = A.colptr[j]; p < A.colptr[j + 1]; ++p) {
+        const int i = A.rowidx[p];
+        const int s = super_of_[i];
+        const int nr = rowptr_[s + 1] - rowptr_[s];
+        amap_[p] = px_[s] + static_cast<long>(i - first_[s]) * nr + row_position(s, j);
+        if (i == j) diag_pos_[j] = p;
+      }
+    for (int j = 0; j < n; ++j)
+      if (diag_pos_[j] < 0)
+        throw Error("canyon: block_cholesky needs every diagonal entry in the pattern (column " + std::to_string(j) +
+                    " has none)");
+  }
+
+  /// 6. Updates: the rows of supernode s below its columns fall, in runs, into the columns of
+  ///    ancestor supernodes t; run [q0, q0 + g) updates g columns of t, on the rows q0.. of s,
+  ///    whose positions in t's row list are stored in rel_. Sizes the workspace for the largest.
+  void plan_updates() {
+    const int ns = static_cast<int>(first_.size()) - 1;
+    upd_begin_.assign(ns + 1, 0);
+    updates_.clear();
+    rel_.clear();
+    std::size_t work = 1;
+    for (int s = 0; s < ns; ++s) {
+      const int nc = first_[s + 1] - first_[s];
+      const int nr = rowptr_[s + 1] - rowptr_[s];
+      const int* r = rows_.data() + rowptr_[s];
+      for (int q0 = nc; q0 < nr;) {
+        const int t = super_of_[r[q0]];
+        int q1 = q0;
+        while (q1 < nr && r[q1] < first_[t + 1]) ++q1;
+        updates_.push_back({t, q0, q1 - q0, static_cast<int>(rel_.size())});
+        for (int q = q0; q < nr; ++q) rel_.push_back(row_position(t, r[q]));
+        work = std::max(work, static_cast<std::size_t>(nr - q0) * static_cast<std::size_t>(q1 - q0));
+        q0 = q1;
+      }
+      upd_begin_[s + 1] = static_cast<int>(updates_.size());
+    }
+    work_.assign(work, 0.0);
+  }
+
   struct Update {
     int t;   // target supernode
     int q0;  // first row (in the source's row list) of the run inside t's columns
