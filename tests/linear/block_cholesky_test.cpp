@@ -193,3 +193,21 @@ TEST(BlockCholesky, EmptyMatrixAndMissingDiagonal) {
     EXPECT_NE(std::string(e.what()).find("column 1"), std::string::npos) << e.what();
   }
 }
+
+TEST(BlockCholesky, EliminationTreeAndColumnCountsOfSmallPatterns) {
+  // Upper CSC of a 3 × 3 pattern with H(0, 1) and H(0, 2) but no H(1, 2): eliminating column 0
+  // fills L(2, 1), so the tree is the chain 0 → 1 → 2 and the column counts are 3, 2, 1.
+  const int colptr[4] = {0, 1, 3, 5};
+  const int rowidx[5] = {0, 0, 1, 0, 2};
+  const SymmetricCsc fill{3, colptr, rowidx, nullptr};
+  EXPECT_EQ(detail::elimination_tree(fill), (std::vector<int>{1, 2, -1}));
+  std::vector<int> mark(3, -1);
+  EXPECT_EQ(detail::column_counts(fill, detail::elimination_tree(fill), mark), (std::vector<int>{3, 2, 1}));
+  // An arrow (every column coupled to the last only): a star with the last column as root, no fill.
+  const int acolptr[5] = {0, 1, 2, 3, 7};
+  const int arowidx[7] = {0, 1, 2, 0, 1, 2, 3};
+  const SymmetricCsc arrow{4, acolptr, arowidx, nullptr};
+  EXPECT_EQ(detail::elimination_tree(arrow), (std::vector<int>{3, 3, 3, -1}));
+  std::vector<int> amark(4, -1);
+  EXPECT_EQ(detail::column_counts(arrow, detail::elimination_tree(arrow), amark), (std::vector<int>{2, 2, 2, 1}));
+}
