@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The supernodal block Cholesky backend against a dense reference: random sparse SPD matrices of
 // several structures (chains of blocks, random couplings, a dense one), with and without relaxed
-// amalgamation, repeated factorisations, and the columns it reports as not determined.
+// amalgamation, repeated factorisations, the columns it reports as not determined, and the
+// elimination tree and column counts of its analysis on patterns small enough to work out by hand.
 #include <random>
 #include <string>
 #include <vector>
