@@ -393,7 +393,7 @@ class NormalEquations {
   int current_ = 0;
   bool bound_ = false;
   bool fill_reducing_ = false;
-  int threads_ = 2;
+  int threads_ = 1;
   std::unique_ptr<Worker> worker_;
   std::uint64_t graph_version_ = 0, values_version_ = 0;
   const FactorGraph* graph_ptr_ = nullptr;

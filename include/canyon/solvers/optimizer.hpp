@@ -34,11 +34,8 @@
 #include <canyon/core/values.hpp>
 #include <canyon/linear/make_linear_solver.hpp>
 #include <canyon/linear/normal_equations.hpp>
+#include <canyon/solvers/detail/optimizer_diagnostics.hpp>
 #include <canyon/solvers/optimizer_summary.hpp>
-
-#if defined(__GNUG__)
-#include <cxxabi.h>
-#endif
 
 namespace canyon {
 
@@ -63,7 +60,7 @@ struct OptimizerSettings {
   double min_lambda = 1e-12;  ///< floor of the damping after successful steps
   bool diagonal_scaling = true;  ///< false: D = I
   bool verbose = false;          ///< print the summary table to stderr as it goes
-  int threads = 2;               ///< threads of the assembly (1 or 2; see NormalEquations::set_threads)
+  int threads = 1;               ///< threads of the assembly: 1 (as Ceres) or 2, for graphs of >= 20 000 factors (NormalEquations::set_threads)
   /// Stop with Termination::Diverged when a step would take any state component beyond ±this
   /// (0: no limit). 1e15 is far above any quantity canyon estimates (ECEF coordinates are ~6.4e6 m)
   /// and where a double's resolution is already 0.125.
@@ -159,7 +156,7 @@ class Optimizer {
   bool initial_point_usable(const FactorGraph& graph, const Values& values, OptimizerSummary& sum) const {
     if (std::isfinite(sum.initial_cost) && all_finite(ne_.gradient())) return true;
     sum.termination = Termination::NonFinite;
-    sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
+    sum.message = "at the initial estimate: " + detail::describe_non_finite(graph, values, values.data());
     return false;
   }
 
@@ -170,7 +167,7 @@ class Optimizer {
     if (st.ok) return true;
     if (!hessian_finite()) {
       sum.termination = Termination::NonFinite;
-      sum.message = "at the initial estimate: " + describe_non_finite(graph, values, values.data());
+      sum.message = "at the initial estimate: " + detail::describe_non_finite(graph, values, values.data());
       return false;
     }
     throw_indeterminate(values, st);
@@ -242,7 +239,7 @@ class Optimizer {
       finish_iteration(sum, is, t_it, run.cost);
       sum.termination = Termination::NonFinite;
       sum.message = "the normal equations at the current estimate are not finite: " +
-                    describe_non_finite(graph, values, values.data());
+                    detail::describe_non_finite(graph, values, values.data());
       return false;
     }
     if (run.lm) restore_diagonal(Hx);
@@ -304,8 +301,8 @@ class Optimizer {
     finish_iteration(sum, is, t_it, run.cost);
     sum.termination = Termination::Diverged;
     sum.message = "the step would take " + ne_.describe_column(values, step.xmax_col) + " to " +
-                  format_double(step.xmax_value) + " (divergence threshold " +
-                  format_double(settings_.divergence_threshold) +
+                  detail::format_double(step.xmax_value) + " (divergence threshold " +
+                  detail::format_double(settings_.divergence_threshold) +
                   "): the problem has a direction in which the cost keeps falling";
     return true;
   }
@@ -329,7 +326,7 @@ class Optimizer {
     const bool finite_trial = finite_step && std::isfinite(trial_cost) && all_finite(ne_.trial_gradient());
     if (!finite_trial) {
       ++sum.nonfinite_rejections;
-      run.nonfinite_detail = finite_step ? "at the last trial point: " + describe_non_finite(graph, values, trial_.data())
+      run.nonfinite_detail = finite_step ? "at the last trial point: " + detail::describe_non_finite(graph, values, trial_.data())
                                          : std::string("the linear solve gave a non-finite step");
       trial_cost = INFINITY;
       run.nonfinite_since_accept = true;
@@ -422,76 +419,6 @@ class Optimizer {
     bool ok = true;
     for (int k = 0; k < H.nnz(); ++k) ok &= std::isfinite(x[k]);
     return ok;
-  }
-  static std::string format_double(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
-    return b;
-  }
-  static std::string readable_type(const char* mangled) {
-#if defined(__GNUG__)
-    int status = 0;
-    char* d = abi::__cxa_demangle(mangled, nullptr, nullptr, &status);
-    if (status == 0 && d) {
-      std::string s(d);
-      std::free(d);
-      return s;
-    }
-#endif
-    return mangled;
-  }
-
-  /// Names the first factor whose cost, whitened residual or Jacobian is not finite at x (a
-  /// buffer with the layout of `values`), and the variable of a non-finite Jacobian block. Runs
-  /// only on the error path: one linearisation of every factor, with allocation.
-  static std::string describe_non_finite(const FactorGraph& graph, const Values& values, const double* x) {
-    std::vector<RawKey> keys;
-    std::vector<const double*> ptrs;
-    std::vector<double> A, b;
-    const auto& stores = graph.stores();
-    for (const auto& st : stores) {
-      if (!st || !st->alive_count()) continue;
-      for (std::size_t i = 0; i < st->capacity(); ++i) {
-        if (!st->alive(i)) continue;
-        const int n = st->arity_of(i), r = st->residual_dim_of(i);
-        keys.resize(static_cast<std::size_t>(n));
-        ptrs.resize(static_cast<std::size_t>(n));
-        st->keys_into(i, keys.data());
-        int width = 0;
-        for (int j = 0; j < n; ++j) {
-          ptrs[j] = x + values.slots()[values.checked_slot(keys[j])].offset;
-          width += st->var_dim_of(i, j);
-        }
-        A.assign(static_cast<std::size_t>(r) * width, 0.0);
-        b.assign(static_cast<std::size_t>(r), 0.0);
-        const double c = st->linearize_one(i, ptrs.data(), A.data(), b.data());
-        std::string what;
-        if (!all_finite(b)) what = "residual";
-        else if (!std::isfinite(c)) what = "cost";
-        int col = 0;
-        for (int j = 0; j < n && what.empty(); ++j) {
-          const int d = st->var_dim_of(i, j);
-          for (int q = col * r; q < (col + d) * r; ++q)
-            if (!std::isfinite(A[q])) {
-              what = "Jacobian with respect to " + key_to_string(keys[j]);
-              break;
-            }
-          col += d;
-        }
-        if (what.empty()) continue;
-        std::string on;
-        for (int j = 0; j < n; ++j) on += (j ? ", " : "") + key_to_string(keys[j]);
-        std::string at;
-        for (int j = 0; j < n; ++j) {
-          at += (j ? "; " : "") + key_to_string(keys[j]) + " = (";
-          for (int k = 0; k < st->var_dim_of(i, j); ++k) at += (k ? ", " : "") + format_double(ptrs[j][k]);
-          at += ")";
-        }
-        return "factor " + readable_type(st->type_name()) + " #" + std::to_string(i) + " on " + on +
-               " has a non-finite " + what + " at " + at;
-      }
-    }
-    return "no single factor is non-finite (their sum overflowed)";
   }
   void finish_iteration(OptimizerSummary& sum, IterationSummary& is, std::chrono::steady_clock::time_point t_it,
                         double cost) const {
