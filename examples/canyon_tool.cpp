@@ -909,9 +909,9 @@ int cmd_simulate_replay(const std::string& preset, const std::string& nav, const
   r.trajectory_name = fs::path(ra.trajectory).filename().string();
   const sim::ImuAlignment& al = r.alignment;
   if (al.estimated) {
-    std::printf("IMU offset: trajectory time = IMU time + %.3f s (estimated: motion energy vs speed correlation %.2f over "
+    std::printf("IMU offset: trajectory time = IMU time + %.3f s (estimated: %s correlation %.2f over "
                 "%.1f s; give --imu-offset to set it)\n",
-                al.offset_s, al.correlation, al.overlap_s);
+                al.offset_s, al.method.c_str(), al.correlation, al.overlap_s);
     if (al.correlation < 0.5)
       warn("the IMU-to-trajectory alignment is weak (correlation " + std::to_string(al.correlation) +
            " < 0.5): check it, or give --imu-offset");

@@ -23,10 +23,16 @@
 /// The IMU samples are the recording's: values (and bias columns) unchanged, times moved onto the
 /// scenario's clock with the offset `trajectory time = IMU time + imu_offset_s`. A recording on a device
 /// clock (the walk-imu-rtk CSV counts milliseconds from an unknown zero) needs that offset: given, or
-/// estimated by estimate_imu_offset: the lag that maximises the correlation of the IMU's motion energy
-/// (standard deviation of |a| over 1 s) with the trajectory's speed (over 1 s), both on a 0.1 s grid,
-/// searched over every lag at which the two overlap by at least half the shorter one (0.1 s resolution:
-/// 0.14 m of walking at 1.4 m/s).
+/// estimated. With a gyroscope, estimate_imu_offset_from_turns: the lag that maximises the correlation
+/// of the device's yaw rate (gyroscope about the accelerometer's mean direction, i.e. about Up) with
+/// the trajectory's course rate. A PDR heading is the device yaw, so this is the alignment at which
+/// the steps' directions follow the course; and a turn is a short event, so the correlation is sharp. Without a gyroscope,
+/// estimate_imu_offset: the lag that maximises the correlation of the IMU's motion energy (standard
+/// deviation of |a| over 1 s) with the trajectory's speed (over 1 s). Motion energy changes little
+/// from one step to the next, so its maximum is broad and may sit a second or more from the turns'
+/// alignment (walk-imu-rtk: 1.2 s, tests/sim SimReplay), which on a walk that turns often points whole
+/// epochs of steps off the path. Both search on a 0.1 s grid over every lag at which the
+/// two series overlap by at least half the shorter one (0.1 s: 0.14 m of walking at 1.4 m/s).
 
 #include <algorithm>
 #include <cctype>
@@ -82,9 +88,10 @@ inline io::TruthTrack read_trajectory(const std::string& path) {
 /// The time offset between an IMU recording and a trajectory: trajectory time = IMU time + offset_s.
 struct ImuAlignment {
   double offset_s = 0.0;
-  double correlation = NAN;   ///< of motion energy and speed at that lag (NaN when given)
+  double correlation = NAN;   ///< of the two series the estimate correlates, at that lag (NaN when given)
   double overlap_s = 0.0;     ///< time both cover at that lag
   bool estimated = false;
+  std::string method;         ///< how it was estimated (empty when given)
 };
 
 namespace detail {
@@ -107,54 +114,53 @@ inline std::pair<gnss::GpsTime, gnss::GpsTime> series_span(const pdr::ImuSeries&
 }
 }  // namespace detail
 
-/// Estimates the offset of `accel` (any clock) against `traj` (GPS time): see the file comment.
-/// canyon::Error if the recording or the trajectory is shorter than 10 s or the series is flat.
-inline ImuAlignment estimate_imu_offset(const pdr::ImuSeries& accel, const io::TruthTrack& traj) {
-  constexpr double kGrid_s = 0.1, kHalfWindow_s = 0.5;
-  if (accel.size() < 2) throw Error("estimate_imu_offset: the accelerometer has fewer than two samples");
-  // Motion energy: std of |a| over +-0.5 s on a 0.1 s grid (prefix sums over the time-sorted samples).
-  std::vector<std::size_t> idx(accel.size());
+namespace detail {
+/// A sensor series resampled on a regular grid: the mean of each component over ±half_window_s
+/// about t0 + j·grid_s, j = 0..n−1 (prefix sums over the time-sorted samples; NaN where fewer than
+/// three samples fall in the window). `f` maps a sample index to the quantity averaged.
+template <int N, class F>
+std::vector<Eigen::Matrix<double, N, 1>> windowed_means(const pdr::ImuSeries& s, double t0, double grid_s, std::size_t n,
+                                                        double half_window_s, F f) {
+  using V = Eigen::Matrix<double, N, 1>;
+  std::vector<std::size_t> idx(s.size());
   std::iota(idx.begin(), idx.end(), std::size_t{0});
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return accel.t_s[a] < accel.t_s[b]; });
-  std::vector<double> ts(idx.size()), s1(idx.size() + 1, 0.0), s2(idx.size() + 1, 0.0);
+  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return s.t_s[a] < s.t_s[b]; });
+  std::vector<double> ts(idx.size());
+  std::vector<V> sum(idx.size() + 1, V::Zero());
   for (std::size_t k = 0; k < idx.size(); ++k) {
-    ts[k] = accel.t_s[idx[k]];
-    const double m = accel.calibrated(idx[k]).norm();
-    s1[k + 1] = s1[k] + m;
-    s2[k + 1] = s2[k] + m * m;
+    ts[k] = s.t_s[idx[k]];
+    sum[k + 1] = sum[k] + f(idx[k]);
   }
-  const double imu_len_s = ts.back() - ts.front(), traj_len_s = traj.points.back().time - traj.points.front().time;
-  if (!(imu_len_s >= 10.0) || !(traj_len_s >= 10.0))
-    throw Error("estimate_imu_offset: the IMU recording (" + std::to_string(imu_len_s) + " s) and the trajectory (" +
-                std::to_string(traj_len_s) + " s) must both be at least 10 s long to align them; give the offset");
-  const std::size_t ni = static_cast<std::size_t>(imu_len_s / kGrid_s) + 1, nt = static_cast<std::size_t>(traj_len_s / kGrid_s) + 1;
-  std::vector<double> energy(ni, NAN), speed(nt, NAN);
-  for (std::size_t j = 0; j < ni; ++j) {
-    const double t = ts.front() + static_cast<double>(j) * kGrid_s;
-    const std::size_t a = static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t - kHalfWindow_s) - ts.begin());
-    const std::size_t b = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t + kHalfWindow_s) - ts.begin());
-    if (b < a + 3) continue;
-    const double n = static_cast<double>(b - a), mean = (s1[b] - s1[a]) / n;
-    energy[j] = std::sqrt(std::max(0.0, (s2[b] - s2[a]) / n - mean * mean));
+  std::vector<V> out(n, V::Constant(NAN));
+  for (std::size_t j = 0; j < n; ++j) {
+    const double t = t0 + static_cast<double>(j) * grid_s;
+    const auto a = static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t - half_window_s) - ts.begin());
+    const auto b = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t + half_window_s) - ts.begin());
+    if (b >= a + 3) out[j] = (sum[b] - sum[a]) / static_cast<double>(b - a);
   }
-  const gnss::GpsTime t0 = traj.points.front().time;
-  for (std::size_t k = 0; k < nt; ++k) {
-    const gnss::GpsTime t = t0 + static_cast<double>(k) * kGrid_s;
-    speed[k] = (detail::trajectory_position(traj, t + kHalfWindow_s) - detail::trajectory_position(traj, t - kHalfWindow_s)).norm() /
-               (2.0 * kHalfWindow_s);
-  }
-  // trajectory grid index k = j + lag for IMU grid index j.
-  const long min_overlap = static_cast<long>(std::min(ni, nt) / 2);
-  double best = -2.0;
-  long best_lag = 0, best_n = 0;
-  for (long lag = -static_cast<long>(ni) + 1; lag < static_cast<long>(nt); ++lag) {
-    const long j0 = std::max(0L, -lag), j1 = std::min(static_cast<long>(ni), static_cast<long>(nt) - lag);
+  return out;
+}
+
+/// The lag (in grid steps: trajectory grid index = IMU grid index + lag) that maximises the Pearson
+/// correlation of `imu` with `traj`, over every lag at which they overlap by at least half the shorter
+/// series (NaN entries of `imu` skipped). `best_r` < −1.5 when no lag has both series varying.
+struct GridLag {
+  long lag = 0;
+  long overlap = 0;
+  double best_r = -2.0;
+};
+inline GridLag best_correlation_lag(const std::vector<double>& imu, const std::vector<double>& traj) {
+  const long ni = static_cast<long>(imu.size()), nt = static_cast<long>(traj.size());
+  const long min_overlap = std::min(ni, nt) / 2;
+  GridLag best;
+  for (long lag = -ni + 1; lag < nt; ++lag) {
+    const long j0 = std::max(0L, -lag), j1 = std::min(ni, nt - lag);
     if (j1 - j0 < min_overlap) continue;
     double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
     long n = 0;
     for (long j = j0; j < j1; ++j) {
-      const double a = energy[static_cast<std::size_t>(j)], b = speed[static_cast<std::size_t>(j + lag)];
-      if (std::isnan(a)) continue;
+      const double a = imu[static_cast<std::size_t>(j)], b = traj[static_cast<std::size_t>(j + lag)];
+      if (std::isnan(a) || std::isnan(b)) continue;
       sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
       ++n;
     }
@@ -163,29 +169,118 @@ inline ImuAlignment estimate_imu_offset(const pdr::ImuSeries& accel, const io::T
     const double va = saa - sa * sa / dn, vb = sbb - sb * sb / dn;
     if (!(va > 0.0) || !(vb > 0.0)) continue;
     const double r = (sab - sa * sb / dn) / std::sqrt(va * vb);
-    if (r > best) {
-      best = r;
-      best_lag = lag;
-      best_n = n;
-    }
+    if (r > best.best_r) best = {lag, n, r};
   }
-  if (best < -1.5)
-    throw Error("estimate_imu_offset: no lag with both the IMU's motion and the trajectory's speed varying (a recording "
-                "without motion, or a trajectory standing still); give the offset");
+  return best;
+}
+
+/// First and last sample time of `s` relative to its origin; canyon::Error naming `what` when it
+/// has fewer than two samples or spans less than 10 s, or when the trajectory does.
+inline std::pair<double, double> alignment_span(const pdr::ImuSeries& s, const io::TruthTrack& traj, const char* what) {
+  if (s.size() < 2) throw Error(std::string("estimate_imu_offset: the ") + what + " has fewer than two samples");
+  const auto [lo, hi] = std::minmax_element(s.t_s.begin(), s.t_s.end());
+  const double imu_len_s = *hi - *lo, traj_len_s = traj.points.back().time - traj.points.front().time;
+  if (!(imu_len_s >= 10.0) || !(traj_len_s >= 10.0))
+    throw Error("estimate_imu_offset: the IMU recording (" + std::to_string(imu_len_s) + " s) and the trajectory (" +
+                std::to_string(traj_len_s) + " s) must both be at least 10 s long to align them; give the offset");
+  return {*lo, *hi};
+}
+
+/// The ImuAlignment of a grid lag: IMU grid time t0 + j·grid (on `origin`) ↔ trajectory grid time
+/// traj_t0 + (j + lag)·grid.
+inline ImuAlignment alignment_of(const GridLag& g, const gnss::GpsTime& origin, double t0, const io::TruthTrack& traj,
+                                 double grid_s, const char* method) {
   ImuAlignment al;
   al.estimated = true;
-  al.correlation = best;
-  al.overlap_s = static_cast<double>(best_n) * kGrid_s;
-  // IMU grid time ts0 + j dt (on accel.origin) <-> trajectory t0 + (j + lag) dt.
-  al.offset_s = (t0 - (accel.origin + ts.front())) + static_cast<double>(best_lag) * kGrid_s;
+  al.correlation = g.best_r;
+  al.overlap_s = static_cast<double>(g.overlap) * grid_s;
+  al.offset_s = (traj.points.front().time - (origin + t0)) + static_cast<double>(g.lag) * grid_s;
+  al.method = method;
   return al;
+}
+}  // namespace detail
+
+/// Estimates the offset of `accel` (any clock) against `traj` (GPS time) from motion energy against
+/// speed (file comment). canyon::Error if the recording or the trajectory is shorter than 10 s or
+/// the series is flat.
+inline ImuAlignment estimate_imu_offset(const pdr::ImuSeries& accel, const io::TruthTrack& traj) {
+  constexpr double kGrid_s = 0.1, kHalfWindow_s = 0.5;
+  const auto [t0, t1] = detail::alignment_span(accel, traj, "accelerometer");
+  const double traj_len_s = traj.points.back().time - traj.points.front().time;
+  const std::size_t ni = static_cast<std::size_t>((t1 - t0) / kGrid_s) + 1, nt = static_cast<std::size_t>(traj_len_s / kGrid_s) + 1;
+  // Motion energy: std of |a| over ±0.5 s, from the means of |a| and |a|².
+  const auto m = detail::windowed_means<2>(accel, t0, kGrid_s, ni, kHalfWindow_s, [&](std::size_t i) {
+    const double a = accel.calibrated(i).norm();
+    return Eigen::Vector2d(a, a * a);
+  });
+  std::vector<double> energy(ni, NAN), speed(nt, NAN);
+  for (std::size_t j = 0; j < ni; ++j)
+    if (m[j].allFinite()) energy[j] = std::sqrt(std::max(0.0, m[j].y() - m[j].x() * m[j].x()));
+  const gnss::GpsTime tr0 = traj.points.front().time;
+  for (std::size_t k = 0; k < nt; ++k) {
+    const gnss::GpsTime t = tr0 + static_cast<double>(k) * kGrid_s;
+    speed[k] = (detail::trajectory_position(traj, t + kHalfWindow_s) - detail::trajectory_position(traj, t - kHalfWindow_s)).norm() /
+               (2.0 * kHalfWindow_s);
+  }
+  const detail::GridLag g = detail::best_correlation_lag(energy, speed);
+  if (g.best_r < -1.5)
+    throw Error("estimate_imu_offset: no lag with both the IMU's motion and the trajectory's speed varying (a recording "
+                "without motion, or a trajectory standing still); give the offset");
+  return detail::alignment_of(g, accel.origin, t0, traj, kGrid_s, "motion energy vs speed");
+}
+
+/// Estimates the offset of a recording with a gyroscope against `traj` from the turns (file
+/// comment): the lag that maximises the correlation of the device's yaw rate, −ω̄·ā/|ā| (the
+/// gyroscope's mean over ±0.5 s projected on the accelerometer's mean over ±1 s, i.e. on Up; minus:
+/// a heading grows clockwise), with the trajectory's course rate (the change of the course of the
+/// ±0.5 s displacement over 0.1 s, 0 where the trajectory moves slower than 0.3 m/s), both on a 0.1 s
+/// grid. Turning is what PDR headings are made of, and a turn is a short event: the correlation peaks
+/// within a few tenths of a second where motion energy, which changes little between steps, gives a
+/// broad maximum. canyon::Error if a series is shorter than 10 s or no lag has both rates varying.
+inline ImuAlignment estimate_imu_offset_from_turns(const pdr::ImuSeries& accel, const pdr::ImuSeries& gyro,
+                                                   const io::TruthTrack& traj) {
+  constexpr double kGrid_s = 0.1, kHalfWindow_s = 0.5, kGravityHalfWindow_s = 1.0, kMinSpeed_mps = 0.3;
+  detail::alignment_span(accel, traj, "accelerometer");
+  const auto [t0, t1] = detail::alignment_span(gyro, traj, "gyroscope");
+  const double traj_len_s = traj.points.back().time - traj.points.front().time;
+  const std::size_t ni = static_cast<std::size_t>((t1 - t0) / kGrid_s) + 1, nt = static_cast<std::size_t>(traj_len_s / kGrid_s) + 1;
+  // Both series on the gyroscope's grid (times relative to the gyroscope's origin).
+  const double shift = accel.origin - gyro.origin;
+  pdr::ImuSeries a = accel;
+  for (double& t : a.t_s) t += shift;
+  const auto up = detail::windowed_means<3>(a, t0, kGrid_s, ni, kGravityHalfWindow_s, [&](std::size_t i) { return a.calibrated(i); });
+  const auto w = detail::windowed_means<3>(gyro, t0, kGrid_s, ni, kHalfWindow_s, [&](std::size_t i) { return gyro.calibrated(i); });
+  std::vector<double> yaw_rate(ni, NAN), course_rate(nt, 0.0);
+  for (std::size_t j = 0; j < ni; ++j)
+    if (up[j].allFinite() && w[j].allFinite() && up[j].norm() > 0.0) yaw_rate[j] = -w[j].dot(up[j].normalized());
+  const gnss::GpsTime tr0 = traj.points.front().time;
+  auto displacement = [&](const gnss::GpsTime& t) {
+    return Eigen::Vector3d(detail::trajectory_position(traj, t + kHalfWindow_s) - detail::trajectory_position(traj, t - kHalfWindow_s));
+  };
+  const Eigen::Vector3d ref = traj.points.front().ecef_m;
+  const gnss::Geodetic g0 = gnss::ecef_to_geodetic(ref);
+  const Eigen::Matrix3d r_enu = gnss::ecef_to_enu_rotation(g0.lat_rad, g0.lon_rad);
+  for (std::size_t k = 0; k < nt; ++k) {
+    const gnss::GpsTime t = tr0 + static_cast<double>(k) * kGrid_s;
+    const Eigen::Vector3d d0 = r_enu * displacement(t - 0.5 * kGrid_s), d1 = r_enu * displacement(t + 0.5 * kGrid_s);
+    const double v_min = kMinSpeed_mps * 2.0 * kHalfWindow_s;
+    if (d0.head<2>().norm() < v_min || d1.head<2>().norm() < v_min) continue;
+    const double dc = std::remainder(std::atan2(d1.x(), d1.y()) - std::atan2(d0.x(), d0.y()), 2.0 * gnss::kPi);
+    course_rate[k] = dc / kGrid_s;
+  }
+  const detail::GridLag g = detail::best_correlation_lag(yaw_rate, course_rate);
+  if (g.best_r < -1.5)
+    throw Error("estimate_imu_offset_from_turns: no lag with both the device's yaw rate and the trajectory's course rate "
+                "varying (a walk without turns); give the offset");
+  return detail::alignment_of(g, gyro.origin, t0, traj, kGrid_s, "yaw rate vs course rate");
 }
 
 /// What a replay takes besides the recording and the trajectory.
 struct ReplaySettings {
   /// City, site, start time, GNSS settings, seed and navigation file: a scenario_preset().
   ScenarioSettings scenario;
-  /// trajectory time = IMU time + this; estimated (estimate_imu_offset) when absent.
+  /// trajectory time = IMU time + this; estimated when absent (estimate_imu_offset_from_turns with a
+  /// gyroscope, else estimate_imu_offset).
   std::optional<double> imu_offset_s;
   /// The trajectory is turned by this about its centroid (azimuths grow by it), then its centroid is
   /// put at `anchor_en_m` (city ENU; default replay_anchor_en_m of the preset).
@@ -225,7 +320,9 @@ inline ReplayResult simulate_replay(const ReplaySettings& rs, const pdr::ImuLog&
   if (traj.points.size() < 2 || !traj.is_sorted()) throw Error("simulate_replay: the trajectory needs two or more points in time order");
   if (!std::isfinite(rs.rotation_deg)) throw Error("simulate_replay: the rotation is not a finite number of degrees");
   ReplayResult out;
-  out.alignment = rs.imu_offset_s ? ImuAlignment{*rs.imu_offset_s, NAN, 0.0, false} : estimate_imu_offset(imu.accel_mps2, traj);
+  if (rs.imu_offset_s) out.alignment = ImuAlignment{*rs.imu_offset_s, NAN, 0.0, false, {}};
+  else if (imu.gyro_radps.size() >= 2) out.alignment = estimate_imu_offset_from_turns(imu.accel_mps2, imu.gyro_radps, traj);
+  else out.alignment = estimate_imu_offset(imu.accel_mps2, traj);
   if (!std::isfinite(out.alignment.offset_s)) throw Error("simulate_replay: the IMU offset is not a finite number of seconds");
   const auto [imu_a, imu_b] = detail::series_span(imu.accel_mps2);
   const gnss::GpsTime a = imu_a + out.alignment.offset_s, b = imu_b + out.alignment.offset_s;
@@ -360,7 +457,7 @@ inline void write_replay_outputs(const ReplayResult& rr, const std::string& dir)
   std::snprintf(offset, sizeof offset, "%.3f", rr.alignment.offset_s);
   o << "replay_imu " << rr.imu_name << "\nimu_offset_s " << offset << " ("
     << (rr.alignment.estimated ? "estimated" : "given");
-  if (rr.alignment.estimated) o << ", correlation " << rr.alignment.correlation << " over " << rr.alignment.overlap_s << " s";
+  if (rr.alignment.estimated) o << " from " << rr.alignment.method << ", correlation " << rr.alignment.correlation << " over " << rr.alignment.overlap_s << " s";
   o << ")\ntrajectory " << rr.trajectory_name << "\ntrajectory_start " << rr.trajectory_start.to_string(gnss::TimeScale::GPST, 3)
     << "\nrotation_deg " << rr.rotation_deg << "\nanchor_en_m " << rr.anchor_en_m.x() << " " << rr.anchor_en_m.y()
     << "\naccel_samples " << rr.imu.accel_mps2.size() << "\ngyro_samples " << rr.imu.gyro_radps.size() << "\nmag_samples "
