@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -729,16 +730,18 @@ TEST(SimReplay, OpenSkySinglePointPositioningLandsOnTheTrajectory) {
   EXPECT_LT(st.worst_clock_m, 15.0);
 }
 
-TEST(SimReplay, EstimatedOffsetPutsTheWalksFinalStopAtTheSameTimeInBoth) {
+TEST(SimReplay, MotionEnergyOffsetPutsTheWalksFinalStopAtTheSameTimeInBoth) {
   const Replayed& v = replayed_open_sky();
-  ASSERT_TRUE(v.r.alignment.estimated);
-  EXPECT_GT(v.r.alignment.correlation, 0.5);
+  const sim::ImuAlignment energy = sim::estimate_imu_offset(v.imu.log.accel_mps2, v.traj);
+  ASSERT_TRUE(energy.estimated);
+  EXPECT_EQ(energy.method, "motion energy vs speed");
+  EXPECT_GT(energy.correlation, 0.5);
   // An edge, not a correlation: the walk ends with 18 s standing still. The last moment the RTK track
   // moves (> 0.3 m over 1 s) and the last moment the accelerometer moves (std of |a| > 0.3 m/s^2 over
   // 1 s; standing still it is 0.01, walking 0.5-1.5) agree at the estimated offset. Both use 1 s
   // windows, which blur each edge by up to 0.5 s: the tolerance.
   const pdr::ImuSeries& A = v.imu.log.accel_mps2;
-  const double offset = v.r.alignment.offset_s;
+  const double offset = energy.offset_s;
   auto imu_moving = [&](const gnss::GpsTime& t) {
     double s1 = 0, s2 = 0;
     int n = 0;
@@ -761,6 +764,105 @@ TEST(SimReplay, EstimatedOffsetPutsTheWalksFinalStopAtTheSameTimeInBoth) {
   shifted.origin = shifted.origin + 1234.56;
   const sim::ImuAlignment b = sim::estimate_imu_offset(shifted, v.traj);
   EXPECT_NEAR(b.offset_s, offset - 1234.56, 0.1 + 1e-6);
+}
+
+namespace {
+/// Per-second PDR displacement against the trajectory's at a given IMU offset: the residual of the
+/// best fit truth ≈ s·R(ψ)·pdr (one complex factor over the walk) and that s.
+struct PdrFit {
+  double scale = NAN, residual_m2 = NAN;
+};
+PdrFit pdr_fit_at(const Replayed& v, const pdr::PdrTrack& track, double offset_s) {
+  const gnss::GpsTime t0 = v.traj.points.front().time;
+  const double len = v.traj.points.back().time - t0;
+  std::complex<double> num = 0.0, zz = 0.0;
+  std::vector<std::pair<std::complex<double>, std::complex<double>>> pairs;
+  const Eigen::Vector3d ref = v.traj.points.front().ecef_m;
+  auto enu = [&](const gnss::GpsTime& t) { return gnss::ecef_to_enu(sim::detail::trajectory_position(v.traj, t), ref); };
+  for (double t = 1.0; t <= len; t += 1.0) {
+    // IMU time = trajectory time - offset
+    const pdr::Displacement d = track.displacement(t0 + (t - 1.0 - offset_s), t0 + (t - offset_s));
+    const Eigen::Vector3d dt = enu(t0 + t) - enu(t0 + (t - 1.0));
+    const std::complex<double> p(d.delta_m.x(), d.delta_m.y()), q(dt.x(), dt.y());
+    num += std::conj(p) * q, zz += std::norm(p);
+    pairs.emplace_back(p, q);
+  }
+  PdrFit f;
+  const std::complex<double> a = num / zz;
+  f.scale = std::abs(a);
+  f.residual_m2 = 0.0;
+  for (const auto& [p, q] : pairs) f.residual_m2 += std::norm(q - a * p);
+  return f;
+}
+}  // namespace
+
+TEST(SimReplay, TurnsOffsetMakesTheStepsFollowTheCourse) {
+  // The replay aligns the recording by its turns (yaw rate vs course rate). Checked on what the
+  // alignment is for and the estimator does not use: the PDR's steps (step detector, lengths, headings)
+  // per second against the RTK track's displacement, fitted with one scale and one heading offset.
+  const Replayed& v = replayed_open_sky();
+  ASSERT_TRUE(v.r.alignment.estimated);
+  EXPECT_EQ(v.r.alignment.method, "yaw rate vs course rate");
+  EXPECT_GT(v.r.alignment.correlation, 0.8);
+  const sim::ImuAlignment energy = sim::estimate_imu_offset(v.imu.log.accel_mps2, v.traj);
+  const pdr::PdrResult pdr = pdr::PdrPipeline().run(v.imu.log);
+  const PdrFit turns = pdr_fit_at(v, pdr.track, v.r.alignment.offset_s);
+  const PdrFit by_energy = pdr_fit_at(v, pdr.track, energy.offset_s);
+  std::printf("replay alignment: yaw rate vs course rate %.3f s (correlation %.2f), motion energy vs speed %.3f s "
+              "(correlation %.2f): %.1f s apart\n",
+              v.r.alignment.offset_s, v.r.alignment.correlation, energy.offset_s, energy.correlation,
+              v.r.alignment.offset_s - energy.offset_s);
+  std::printf("replay alignment: PDR per second vs RTK, one scale and offset fitted: at the turns' offset scale %.3f, "
+              "residual %.1f m^2; at the energy offset scale %.3f, residual %.1f m^2\n",
+              turns.scale, turns.residual_m2, by_energy.scale, by_energy.residual_m2);
+  EXPECT_LT(turns.residual_m2, 0.5 * by_energy.residual_m2);
+  EXPECT_GT(turns.scale, 0.85);
+  // Shifting the recording's clock by a known amount shifts the estimate by the same amount.
+  pdr::ImuSeries a = v.imu.log.accel_mps2, g = v.imu.log.gyro_radps;
+  a.origin = a.origin + 1234.56, g.origin = g.origin + 1234.56;
+  EXPECT_NEAR(sim::estimate_imu_offset_from_turns(a, g, v.traj).offset_s, v.r.alignment.offset_s - 1234.56, 0.1 + 1e-6);
+}
+
+TEST(SimReplay, TurnsOffsetRecoversAKnownLagWithTheHeadingConvention) {
+  // A synthetic walk at 1.2 m/s on a 4 Hz trajectory: every 24 s a right turn (clockwise, the heading
+  // grows) of 90 deg over 2 s and a left turn of 90 deg over 3 s. The device is held level (specific
+  // force +z, up) and turns with the walker, so its gyroscope z is minus the course rate
+  // (counter-clockwise positive); 100 Hz, with step-like accelerations; trajectory time = IMU time +
+  // 37.3 s. Taking the gyroscope's sign the other way would correlate the left turns with the right.
+  const double offset_s = 37.3;
+  auto course_rate = [](double t) {  // rad/s, clockwise
+    const double u = std::fmod(t, 24.0);
+    if (u >= 5.0 && u < 7.0) return 0.25 * gnss::kPi;
+    if (u >= 17.0 && u < 20.0) return -gnss::kPi / 6.0;
+    return 0.0;
+  };
+  const Eigen::Vector3d ref = gnss::geodetic_to_ecef({0.6, 2.0, 30.0});
+  const gnss::GpsTime t0 = gnss::GpsTime::from_week_tow(2300, 1000.0);
+  io::TruthTrack traj;
+  double e = 0.0, n = 0.0, c = 0.3;
+  for (int k = 0; k <= 4 * 130; ++k) {
+    const double t = 0.25 * k;
+    traj.points.push_back(sim::truth_point(t0 + t, gnss::enu_to_ecef(Eigen::Vector3d(e, n, 0.0), ref)));
+    for (int s = 0; s < 25; ++s) {  // 0.01 s steps to the next point
+      c += course_rate(t + 0.01 * s) * 0.01;
+      e += 1.2 * std::sin(c) * 0.01, n += 1.2 * std::cos(c) * 0.01;
+    }
+  }
+  pdr::ImuSeries acc, gyr;
+  acc.origin = gyr.origin = t0;
+  for (int i = 0; i < 100 * 80; ++i) {  // IMU times 0-80 s: trajectory times 37.3-117.3 s after t0
+    const double t = 0.01 * i;
+    acc.push_back(t, Eigen::Vector3d(0.3 * std::sin(12.0 * t), 0.0, 9.81 + 0.5 * std::sin(12.6 * t)));
+    gyr.push_back(t, Eigen::Vector3d(0.0, 0.0, -course_rate(t + offset_s)));
+  }
+  const sim::ImuAlignment al = sim::estimate_imu_offset_from_turns(acc, gyr, traj);
+  std::printf("synthetic turns: offset %.3f s (true %.3f s), correlation %.3f\n", al.offset_s, offset_s, al.correlation);
+  EXPECT_NEAR(al.offset_s, offset_s, 0.1 + 1e-6);
+  EXPECT_GT(al.correlation, 0.9);
+  // a walk without turns has nothing to align
+  pdr::ImuSeries still = gyr;
+  for (auto& w : still.value) w.setZero();
+  EXPECT_THROW(sim::estimate_imu_offset_from_turns(acc, still, traj), Error);
 }
 
 TEST(SimReplay, LogCarriesTheRecordingsImuValuesUnchanged) {
@@ -792,7 +894,7 @@ TEST(SimReplay, LogCarriesTheRecordingsImuValuesUnchanged) {
   EXPECT_FALSE(fs::exists(d / "steps.csv"));
   const std::string sc = slurp(d / "scenario.txt");
   EXPECT_NE(sc.find("imu_offset_s "), std::string::npos);
-  EXPECT_NE(sc.find("(estimated, correlation"), std::string::npos);
+  EXPECT_NE(sc.find("(estimated from yaw rate vs course rate, correlation"), std::string::npos);
 }
 
 TEST(SimReplay, RecordingAndTrajectoryThatDoNotOverlapAreRefused) {
