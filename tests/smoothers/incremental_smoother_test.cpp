@@ -83,9 +83,10 @@ TEST(IncrementalSmoother, LinearChainEqualsBatchAfterEveryUpdate) {
 TEST(IncrementalSmoother, NonlinearRobustChainMatchesBatchWithinOneCentimetre) {
   constexpr int kEpochs = 300;
   Twin tw(kEpochs, IncrementalSmootherSettings{});
-  // finish(): relinearise with thresholds scaled to 5 mm until nothing moves, as an app does at the end.
+  // finish(): relinearise with the thresholds scaled by finish_threshold_factor until nothing moves,
+  // as an app does at the end; it must stop because nothing moved, not at the round cap.
   const int rounds = tw.smoother.finish();
-  EXPECT_LT(rounds, 10);
+  EXPECT_LT(rounds, IncrementalSmootherSettings{}.finish_max_rounds);
   tw.solve_batch();
   const double d = max_position_difference(tw.smoother.estimate(), tw.values, kEpochs);
   EXPECT_LT(d, 0.01);

@@ -41,8 +41,9 @@ struct StreamingOptions {
   /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
   /// RMSE unchanged to 10 µm (docs/smoothers.md).
   double wildfire_threshold = 0.01;
-  double finish_threshold_factor = 0.001;  ///< thresholds × this in the final relinearisation
-  int finish_max_rounds = 200;
+  /// The final relinearisation (IncrementalSmoother::finish): thresholds × this, at most this many rounds.
+  double finish_threshold_factor = IncrementalSmootherSettings{}.finish_threshold_factor;
+  int finish_max_rounds = IncrementalSmootherSettings{}.finish_max_rounds;
   /// Incremental only: also solve the smoother's final graph in batch with LM from the same initial
   /// values and report the largest position difference (StreamingResult::batch_max_difference_m).
   bool check_batch = false;

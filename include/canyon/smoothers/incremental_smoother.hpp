@@ -80,6 +80,12 @@ struct IncrementalSmootherSettings {
   /// threshold (mostly the new epoch's, linearised at their initial values) are relinearised and
   /// the changed rows solved again, so the newest estimate is converged rather than one step.
   int iterations_per_update = 2;
+  /// finish() without arguments: at most this many relinearisation rounds, with the thresholds
+  /// scaled by finish_threshold_factor (0.001: a 0.5 m position threshold becomes 0.5 mm), so the
+  /// whole track reaches the batch optimum also on long streams. `canyon run --stream` uses the same
+  /// (methods/streaming_options.hpp).
+  int finish_max_rounds = 200;
+  double finish_threshold_factor = 0.001;
   /// Largest max_node_dim (the dense workspaces have this fixed capacity: no allocation per row).
   static constexpr int kMaxNodeDim = 64;
 
@@ -142,7 +148,8 @@ class IncrementalSmoother {
   /// Ends a stream: relinearises, with the thresholds scaled by `threshold_factor`, until no variable
   /// moves beyond them (at most `max_updates` rounds, each an update without new factors), so the
   /// whole track reaches the batch optimum. Returns the number of rounds.
-  int finish(int max_updates = 10, double threshold_factor = 0.05) {
+  int finish() { return finish(settings_.finish_max_rounds, settings_.finish_threshold_factor); }
+  int finish(int max_updates, double threshold_factor) {
     threshold_factor_ = threshold_factor;
     int n = 0;
     try {
