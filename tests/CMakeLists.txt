@@ -66,3 +66,7 @@ foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods t
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# The size limits of include/ (no header over 500 lines, no function over 100) hold, or the
+# exception is listed with its reason in scripts/size-exceptions.txt.
+add_test(NAME repo.sizes COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/sizes.sh")
