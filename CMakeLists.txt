@@ -25,6 +25,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CHOLMOD)   # the engine's sparse Cholesky; without it only the Eigen-only components exist
 find_package(Threads)   # the assembly's worker thread
 find_package(nlohmann_json 3 QUIET)  # only for methods/method_config_json.hpp (canyon::methods_json)
+find_package(ZLIB QUIET)     # only for io_compressed/ (canyon::io_compressed: .gz and .xz inputs)
+find_package(LibLZMA QUIET)
 
 # The library in components a user can take one at a time (cmake/canyonComponents.cmake); each is
 # an INTERFACE target canyon::<name> over the same include/ tree, bringing the components and
@@ -33,6 +35,9 @@ canyon_component(gnss PACKAGES "Eigen3 3.3 NO_MODULE" LINK Eigen3::Eigen)
 canyon_component(pdr COMPONENTS gnss)
 canyon_component(io COMPONENTS gnss pdr)
 canyon_component(sim COMPONENTS gnss pdr io)
+if(ZLIB_FOUND AND LibLZMA_FOUND)
+  canyon_component(io_compressed COMPONENTS io PACKAGES ZLIB LibLZMA LINK ZLIB::ZLIB LibLZMA::LibLZMA)
+endif()
 if(CHOLMOD_FOUND AND Threads_FOUND)
   canyon_component(engine PACKAGES "Eigen3 3.3 NO_MODULE" CHOLMOD Threads
                    LINK Eigen3::Eigen CHOLMOD::CHOLMOD Threads::Threads)

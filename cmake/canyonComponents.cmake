@@ -4,8 +4,9 @@
 # find_package(canyon COMPONENTS ...) finds exactly the packages of the components asked for.
 
 # Every component canyon can define, in dependency order. A build defines those whose packages it
-# found (engine and above need CHOLMOD and Threads; methods_json needs nlohmann_json).
-set(CANYON_KNOWN_COMPONENTS gnss pdr io sim engine factors methods methods_json canyon)
+# found (engine and above need CHOLMOD and Threads; methods_json needs nlohmann_json; io_compressed
+# needs zlib and liblzma).
+set(CANYON_KNOWN_COMPONENTS gnss pdr io io_compressed sim engine factors methods methods_json canyon)
 
 # canyon_component(<name> [COMPONENTS <components>...] [PACKAGES <find_package arguments>...]
 #                  [LINK <targets>...])

@@ -3,6 +3,11 @@
 # drive; the Pixel 5 RINEX is decompressed at configure time, tests/CMakeLists.txt).
 # Safe output files, unreadable inputs, control characters in messages (library level).
 canyon_add_test(output_file_test output_file_test.cpp)
+# gzip/xz text by content (canyon::io_compressed), when zlib and liblzma were found
+if(TARGET canyon::io_compressed)
+  canyon_add_test(compressed_text_test compressed_text_test.cpp)
+  target_link_libraries(compressed_text_test PRIVATE canyon::io_compressed)
+endif()
 if(TARGET canyon_tool)
   canyon_decompress_data(_tool_have_xz "gsdc2021-pixel5/Pixel5_GnssLog.21o.xz")
   set(_pixel5 "${CANYON_TEST_XZ_DIR}/Pixel5_GnssLog.21o")
@@ -25,6 +30,13 @@ if(TARGET canyon_tool)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/safety_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_safety_${_case})
     set_tests_properties(tool.safety_${_case} PROPERTIES TIMEOUT 300)
+  endforeach()
+  # inputs: gzip/xz by content, refused compressions, --gsdc, the time window, --out/--format/--method
+  foreach(_case compressed compressed_errors gsdc time_window out_options)
+    add_test(NAME tool.inputs_${_case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inputs_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/out_inputs_${_case})
+    set_tests_properties(tool.inputs_${_case} PROPERTIES TIMEOUT 600 COST 20)
   endforeach()
   # canyon pdr and canyon simulate --replay-imu; compare on the bundled replay scenarios (data/sim/replay-*)
   canyon_add_test(pdr_tool_test pdr_tool_test.cpp)
