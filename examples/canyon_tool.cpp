@@ -3,7 +3,11 @@
 //   canyon run --method NAME (--log ANDROID_LOG | --obs RINEX_OBS) [--nav FILE]... [--imu FILE] [--config FILE]
 //              [--set key=value]... --out FILE [--format csv|pos|kml|geojson]
 //   canyon run/compare --smartloc SMARTLOC_INPUT.txt ...   (corrected pseudoranges with satellite positions; no --nav)
+//   canyon run/compare --gsdc device_gnss.csv --nav FILE ...   (GSDC 2022/2023; device_imu.csv and
+//              ground_truth.csv of its folder used as --imu and --truth unless given)
 //   canyon compare [inputs as above] --truth FILE --out DIR [--methods A,B,...]
+//   run and compare: [--time-start T] [--time-end T]   (WEEK:TOW, TOW or ISO UTC 2021-04-28T19:00:00Z)
+//   Every input may be gzip or xz compressed (recognised by content, whatever its name).
 //   canyon simulate --preset campus|dense-urban|open-sky --nav FILE --out DIR [--seed N] [--duration S]
 //   canyon simulate --replay-imu IMU_FILE --trajectory POS_OR_TRUTH --preset P --nav FILE --out DIR
 //                   [--imu-offset S] [--rotate-deg D] [--seed N]   (a real IMU, GNSS simulated along its trajectory)
@@ -48,6 +52,8 @@
 #include <canyon/sim/replay.hpp>
 #include <canyon/sim/simulator.hpp>
 #include "report/report.hpp"
+#include "tool_inputs.hpp"
+#include "tool_time_window.hpp"
 
 using namespace canyon;
 namespace fs = std::filesystem;
@@ -68,13 +74,14 @@ struct Progress {
 };
 
 struct Inputs {
-  std::string log, obs, imu, config, truth, smartloc;
+  std::string log, obs, imu, config, truth, smartloc, gsdc;
   std::vector<std::string> nav, set;
+  std::string time_start, time_end;  ///< --time-start / --time-end as given (empty: open)
 
   /// Every input file with the option that named it (for the output checks).
   std::vector<io::NamedPath> named() const {
     std::vector<io::NamedPath> v{{"--log", log}, {"--obs", obs}, {"--smartloc", smartloc}, {"--imu", imu},
-                                 {"--config", config}, {"--truth", truth}};
+                                 {"--config", config}, {"--truth", truth}, {"--gsdc", gsdc}};
     for (const auto& n : nav) v.push_back({"--nav", n});
     return v;
   }
@@ -88,7 +95,15 @@ void add_input_options(CLI::App* app, Inputs& in) {
   g->add_option("--smartloc", in.smartloc,
                 "smartLoc *_Input.txt (TU Chemnitz; pseudoranges already corrected, with satellite positions; no --nav)")
       ->check(CLI::ExistingFile);
+  g->add_option("--gsdc", in.gsdc,
+                "GSDC 2022/2023 device_gnss.csv (with --nav); device_imu.csv and ground_truth.csv of its folder are "
+                "taken as --imu and --truth when those are not given")
+      ->check(CLI::ExistingFile);
   g->require_option(1);
+  app->add_option("--time-start", in.time_start,
+                  "drop epochs before this GPS time: WEEK:TOW, TOW seconds (the log's first week) or ISO UTC "
+                  "2021-04-28T19:00:00Z (as rnx2rtkp -ts)");
+  app->add_option("--time-end", in.time_end, "drop epochs after this time (forms as --time-start)");
   app->add_option("--nav", in.nav, "RINEX navigation file (repeatable; merged; required with --log/--obs)")
       ->check(CLI::ExistingFile);
   app->add_option("--imu", in.imu, "IMU file: GSDC device_imu.csv or canyon plain CSV (t_s,ax,ay,az[,mx,my,mz])")
@@ -100,7 +115,7 @@ void add_input_options(CLI::App* app, Inputs& in) {
 methods::MethodConfig load_config(const Inputs& in) {
   methods::MethodConfig cfg;
   std::vector<std::pair<std::string, std::string>> file, sets;
-  if (!in.config.empty()) file = methods::read_config_json(io::read_text_file(in.config), in.config);
+  if (!in.config.empty()) file = methods::read_config_json(tool::read_input_text(in.config), in.config);
   for (const auto& kv : in.set) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw Error("--set " + kv + ": expected key=value");
@@ -176,10 +191,12 @@ Loaded load_smartloc(const Inputs& in, const methods::MethodConfig& cfg, bool ne
   if (!in.nav.empty()) throw Error("--smartloc: the file's pseudoranges are already corrected; give no --nav");
   if (!in.imu.empty()) throw Error("--smartloc with --imu: the smartLoc epochs carry no time base an IMU file could share");
   if (need_imu) throw Error("this method needs IMU data: the smartLoc data set has vehicle odometry but no IMU");
+  if (!in.time_start.empty() || !in.time_end.empty())
+    throw Error("--time-start/--time-end: not available with --smartloc (give them with --log, --obs or --gsdc)");
   Loaded L;
   const auto t_read = std::chrono::steady_clock::now();
   prog.say("reading smartLoc measurements");
-  const io::SmartLocInput s = io::read_smartloc_input(in.smartloc);
+  const io::SmartLocInput s = tool::read_smartloc(in.smartloc);
   warn_truncation(s.report.truncation);
   warn_non_finite(in.smartloc, {{&s.report.non_finite_pseudorange, "pseudoranges"},
                                 {&s.report.non_finite_elevation, "elevations"},
@@ -198,15 +215,48 @@ Loaded load_smartloc(const Inputs& in, const methods::MethodConfig& cfg, bool ne
   return L;
 }
 
+/// --time-start / --time-end: removes the epochs of `log` outside the window and says how many on stdout.
+void apply_time_window(const Inputs& in, const std::string& obs_file, gnss::ObservationLog& log) {
+  if (in.time_start.empty() && in.time_end.empty()) return;
+  const int week = log.epochs.front().time.week();
+  std::optional<gnss::GpsTime> start, end;
+  if (!in.time_start.empty()) start = tool::parse_time_bound("--time-start", in.time_start, week);
+  if (!in.time_end.empty()) end = tool::parse_time_bound("--time-end", in.time_end, week);
+  if (start && end && *end < *start)
+    throw Error("--time-end " + in.time_end + " is before --time-start " + in.time_start);
+  const std::string span = log.epochs.front().time.to_string(gnss::TimeScale::GPST, 1) + " to " +
+                           log.epochs.back().time.to_string(gnss::TimeScale::GPST, 1);
+  const std::size_t total = log.size();
+  const std::size_t removed = tool::keep_epochs_in_window(log, start, end);
+  const std::string window = (start ? start->to_string(gnss::TimeScale::GPST, 1) : std::string("start")) + " to " +
+                             (end ? end->to_string(gnss::TimeScale::GPST, 1) : std::string("end"));
+  if (log.empty())
+    throw Error(obs_file + ": no epoch inside the time window " + window + " (the log spans " + span + ")");
+  std::printf("time window %s: %zu of the %zu epochs of %s removed, %zu kept\n", window.c_str(), removed, total,
+              obs_file.c_str(), log.size());
+}
+
+/// The observations of a GSDC device_gnss.csv (pseudoranges from the raw fields, as for a GnssLogger log).
+gnss::ObservationLog read_gsdc_log(const std::string& path) {
+  io::CsvReader csv = tool::open_input_csv(path);
+  io::AndroidLogOptions opt;
+  opt.skip_malformed_rows = true;
+  io::GsdcDeviceGnss g = io::read_gsdc_device_gnss(csv, opt);
+  if (g.pseudoranges_from_google)
+    warn(path + ": " + std::to_string(g.pseudoranges_from_google) +
+         " pseudorange(s) taken from RawPseudorangeMeters (FullBiasNanos not an exact integer)");
+  return std::move(g.log);
+}
+
 Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need_imu, const Progress& prog) {
   if (!in.smartloc.empty()) return load_smartloc(in, cfg, need_imu, prog);
-  if (in.nav.empty()) throw Error("--nav is required with --log and --obs (RINEX navigation file)");
+  if (in.nav.empty()) throw Error("--nav is required with --log, --obs and --gsdc (RINEX navigation file)");
   Loaded L;
   const auto t_read = std::chrono::steady_clock::now();
   prog.say("reading navigation data");
   io::RinexNavData nav;
   for (std::size_t i = 0; i < in.nav.size(); ++i) {
-    io::RinexNavData n = io::read_rinex_nav(in.nav[i]);
+    io::RinexNavData n = tool::read_nav(in.nav[i]);
     warn_truncation(n.truncation);
     if (i == 0) nav = std::move(n);
     else nav.merge(n);
@@ -218,7 +268,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   if (!in.log.empty()) {
     io::AndroidLogOptions opt;
     opt.skip_malformed_rows = true;
-    io::AndroidLog a = io::read_android_gnss_log(in.log, opt);
+    io::AndroidLog a = tool::read_android_log(in.log, opt);
     if (!a.malformed_rows.empty())
       warn(in.log + ": " + std::to_string(a.malformed_rows.size()) + " malformed row(s) skipped; first: " +
            a.malformed_rows.front().what() +
@@ -250,8 +300,11 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
       have_imu = true;
     }
     L.description = in.log;
+  } else if (!in.gsdc.empty()) {
+    log = read_gsdc_log(in.gsdc);
+    L.description = in.gsdc;
   } else {
-    io::RinexObsFile r = io::read_rinex_obs(in.obs);
+    io::RinexObsFile r = tool::read_obs(in.obs);
     warn_truncation(r.counts.truncation);
     warn_non_finite(in.obs, {{&r.counts.non_finite_pseudorange, "pseudoranges"},
                              {&r.counts.non_finite_phase, "carrier phases"},
@@ -260,13 +313,14 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
     log = std::move(r.log);
     L.description = in.obs;
   }
-  const std::string obs_file = in.log.empty() ? in.obs : in.log;
+  const std::string obs_file = !in.log.empty() ? in.log : !in.gsdc.empty() ? in.gsdc : in.obs;
   if (log.size() == 0) throw Error(obs_file + ": no observation epochs (empty time range)");
   const io::EpochOrderReport order = io::sort_and_merge_epochs(log);
   if (order.changed()) warn(obs_file + ": " + io::summary(order));
+  apply_time_window(in, obs_file, log);
   if (!in.imu.empty()) {
-    io::CsvReader probe = io::CsvReader::open(in.imu);
-    imu = probe.has_column("MessageType") ? io::read_gsdc_device_imu(in.imu).log : io::read_plain_imu_csv(in.imu).log;
+    io::CsvReader csv = tool::open_input_csv(in.imu);
+    imu = csv.has_column("MessageType") ? io::read_gsdc_device_imu(csv).log : io::read_plain_imu_csv(csv).log;
     have_imu = !imu.accel_mps2.t_s.empty();
     if (!have_imu) throw Error(in.imu + ": no accelerometer samples");
   }
@@ -334,22 +388,28 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
 }
 
 /// The track formats; the format of `out` when --format is not given: from the extension (.pos, .kml,
-/// .geojson, .csv; any other: csv).
+/// .geojson or .json, .csv; any other: csv). A --format that contradicts the extension is kept, with a warning.
 constexpr const char* kFormats[] = {"csv", "pos", "kml", "geojson"};
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 std::string track_format(const std::string& given, const std::string& out) {
+  const std::string ext = lower(fs::path(out).extension().string());
+  std::string from_ext;
+  for (const char* f : kFormats)
+    if (ext == std::string(".") + f) from_ext = f;
+  if (ext == ".json") from_ext = "geojson";
   if (!given.empty()) {
     for (const char* f : kFormats)
-      if (lower(given) == f) return f;
+      if (lower(given) == f) {
+        if (!from_ext.empty() && from_ext != f)
+          warn("--format " + given + " writes " + f + " into '" + out + "', whose extension " + ext + " says " + from_ext);
+        return f;
+      }
     throw Error("--format " + given + ": expected csv, pos, kml or geojson");
   }
-  const std::string ext = lower(fs::path(out).extension().string());
-  for (const char* f : kFormats)
-    if (ext == std::string(".") + f) return f;
-  return "csv";
+  return from_ext.empty() ? "csv" : from_ext;
 }
 
 /// Writes a track (complete or not at all) in a format checked by track_format().
@@ -377,10 +437,10 @@ struct RunOutputs {
 };
 RunOutputs check_run_outputs(const Inputs& in, const std::string& out, const std::string& format,
                              const std::string* filtered_out) {
-  RunOutputs o{io::check_output(out, "--out"), std::nullopt, track_format(format, out)};
+  RunOutputs o{io::check_output(out, "--out", true), std::nullopt, track_format(format, out)};
   std::vector<io::OutputTarget> all{o.out};
   if (filtered_out) {
-    o.filtered = io::check_output(*filtered_out, "--filtered-out");
+    o.filtered = io::check_output(*filtered_out, "--filtered-out", true);
     all.push_back(*o.filtered);
   }
   io::check_not_inputs(all, in.named());
@@ -404,7 +464,7 @@ void require_truth_covers(const io::TruthTrack& truth, const std::string& truth_
 /// The truth is read before the run (a bad file fails at once, not after a long solve).
 std::optional<io::TruthTrack> read_run_truth(const Inputs& in) {
   if (in.truth.empty()) return std::nullopt;
-  io::TruthTrack t = io::read_truth(in.truth);
+  io::TruthTrack t = tool::read_truth_file(in.truth);
   if (t.points.empty()) throw Error(in.truth + ": no ground-truth points");
   return t;
 }
@@ -586,7 +646,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   const std::vector<methods::Method> ms = compare_methods(only);
   check_compare_outputs(in, out_dir, ms);
   const methods::MethodConfig cfg = load_config(in);
-  const io::TruthTrack truth = io::read_truth(in.truth);
+  const io::TruthTrack truth = tool::read_truth_file(in.truth);
   if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
   Loaded L = load_inputs(in, cfg, false, prog);
   require_truth_covers(truth, in.truth, L);
@@ -740,19 +800,14 @@ struct ImuFile {
   std::string kind;
 };
 ImuFile read_imu_file(const std::string& path) {
-  std::string head(65536, '\0');
-  {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw Error(path + ": cannot open the IMU file");
-    f.read(head.data(), static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<std::size_t>(f.gcount()));
-  }
+  const std::string text = tool::read_input_text(path);
+  const std::string head = text.substr(0, 65536);
   ImuFile out;
   if (head.find("# Raw,") != std::string::npos || head.find("\nUncalAccel,") != std::string::npos ||
       head.find("\nAccel,") != std::string::npos) {
     io::AndroidLogOptions opt;
     opt.skip_malformed_rows = true;
-    io::AndroidLog a = io::read_android_gnss_log(path, opt);
+    io::AndroidLog a = io::parse_android_gnss_log(text, path, opt);
     out.log = imu_of_android_log(a);
     out.kind = "GnssLogger log";
     return out;
@@ -770,17 +825,17 @@ ImuFile read_imu_file(const std::string& path) {
   }
   const char c = i < head.size() ? head[i] : '\0';
   if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
-    io::ImuReadResult r = io::read_walk_imu_csv(path);
+    io::ImuReadResult r = io::parse_walk_imu_csv(text, path);
     out.log = std::move(r.log);
     out.kind = "headerless accelerometer(g)/gyroscope/milliseconds CSV (walk-imu-rtk layout)";
     return out;
   }
-  io::CsvReader probe = io::CsvReader::open(path);
-  if (probe.has_column("MessageType")) {
-    out.log = io::read_gsdc_device_imu(path).log;
+  io::CsvReader csv(path, text);
+  if (csv.has_column("MessageType")) {
+    out.log = io::read_gsdc_device_imu(csv).log;
     out.kind = "GSDC device_imu.csv";
   } else {
-    out.log = io::read_plain_imu_csv(path).log;
+    out.log = io::read_plain_imu_csv(csv).log;
     out.kind = "plain IMU CSV";
   }
   return out;
@@ -814,7 +869,7 @@ int cmd_pdr(const PdrArgs& a) {
   } else {
     io::AndroidLogOptions opt;
     opt.skip_malformed_rows = true;
-    io::AndroidLog l = io::read_android_gnss_log(a.log, opt);
+    io::AndroidLog l = tool::read_android_log(a.log, opt);
     imu = imu_of_android_log(l);
   }
   if (imu.accel_mps2.empty()) throw Error(in + ": no accelerometer samples");
@@ -935,6 +990,25 @@ int cmd_simulate_replay(const std::string& preset, const std::string& nav, const
 
 }  // namespace
 
+/// --gsdc: the device_imu.csv and ground_truth.csv of the device_gnss.csv's folder stand in for --imu
+/// and --truth when those are not given (said on stdout). compare needs a truth: refused without one.
+void gsdc_companions(Inputs& in, bool truth_required) {
+  if (!in.gsdc.empty()) {
+    const fs::path dir = fs::path(in.gsdc).parent_path();
+    const auto take = [&](std::string& slot, const char* name, const char* option) {
+      const fs::path p = dir / name;
+      std::error_code ec;
+      if (!slot.empty() || !fs::is_regular_file(p, ec)) return;
+      slot = p.string();
+      std::printf("--gsdc: %s %s from its folder\n", option, slot.c_str());
+    };
+    take(in.imu, "device_imu.csv", "--imu");
+    take(in.truth, "ground_truth.csv", "--truth");
+  }
+  if (truth_required && in.truth.empty())
+    throw Error("--truth is required (or --gsdc with a ground_truth.csv in its folder)");
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"canyon: smartphone GNSS/PDR positioning in urban canyons (Zhong, Wen and Hsu's FGO methods)"};
   app.require_subcommand(1);
@@ -974,8 +1048,10 @@ int main(int argc, char** argv) {
 
   auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
   add_input_options(cmp, cmp_in);
-  cmp->add_option("--truth", cmp_in.truth, "ground truth: GSDC ground_truth.csv or canyon truth CSV")
-      ->check(CLI::ExistingFile)->required();
+  cmp->add_option("--truth", cmp_in.truth,
+                  "ground truth: GSDC ground_truth.csv or canyon truth CSV (required; with --gsdc: default the "
+                  "ground_truth.csv beside it)")
+      ->check(CLI::ExistingFile);
   cmp->add_option("--out", out_dir, "output directory")->required();
   cmp->add_option("--methods", only, "only these methods (comma separated, any case)")->delimiter(',');
 
@@ -1026,6 +1102,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("canyon ") + CANYON_VERSION);
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*run) gsdc_companions(run_in, false);
+    if (*cmp) gsdc_companions(cmp_in, true);
     if (*run) {
       if (!stream.on && (!stream.filtered_out.empty() || stream.check_batch || run->count("--smoother") || run->count("--lag") ||
                          run->count("--smoother-iterations") || run->count("--relin-scale") || run->count("--relin-skip")))

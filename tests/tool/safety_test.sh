@@ -137,7 +137,9 @@ output_options)
   [ -z "$(ls -A "$out/cwd")" ] || fail "--out '' left $(ls -A "$out/cwd")"
   refused "--filtered-out: empty file name" run --method FGO --log "$log" --nav "$nav" --stream --filtered-out "" \
     --out "$out/s.csv"
-  refused "does not exist" "${L[@]}" --out "$out/no/such/dir/t.csv"
+  # a missing folder of --out is created
+  accepted "${L[@]}" --out "$out/no/such/dir/t.csv"
+  [ -s "$out/no/such/dir/t.csv" ] || fail "--out in a missing folder: nothing written"
   refused "--out: empty directory name" compare --log "$log" --nav "$nav" --truth "$truth" --out ""
   # an unwritable directory: as an unprivileged user (root may write anywhere)
   mkdir -p "$out/ro"; chmod 555 "$out/ro"
