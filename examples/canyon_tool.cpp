@@ -104,7 +104,7 @@ void add_input_options(CLI::App* app, Inputs& in) {
                   "drop epochs before this GPS time: WEEK:TOW, TOW seconds (the log's first week) or ISO UTC "
                   "2021-04-28T19:00:00Z (as rnx2rtkp -ts)");
   app->add_option("--time-end", in.time_end, "drop epochs after this time (forms as --time-start)");
-  app->add_option("--nav", in.nav, "RINEX navigation file (repeatable; merged; required with --log/--obs)")
+  app->add_option("--nav", in.nav, "RINEX navigation file (repeatable; merged; required with --log, --obs or --gsdc)")
       ->check(CLI::ExistingFile);
   app->add_option("--imu", in.imu, "IMU file: GSDC device_imu.csv or canyon plain CSV (t_s,ax,ay,az[,mx,my,mz])")
       ->check(CLI::ExistingFile);
