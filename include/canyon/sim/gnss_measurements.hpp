@@ -125,114 +125,203 @@ class GnssMeasurementSimulator {
 
   /// The epoch at true time t (seconds dt_s after the previous call: clock propagation).
   SimEpoch epoch(const gnss::GpsTime& t, const Eigen::Vector3d& pos_enu, const Eigen::Vector3d& vel_enu, double dt_s) {
-    const auto& g = s_.gnss;
-    if (dt_s > 0.0) {
-      // Clock: offset integrates the drift; the drift is a random walk.
-      const double drift0 = clock_drift_sps_;
-      clock_drift_sps_ += clock_rng_.normal(g.clock_drift_walk_nsps_per_sqrt_s * 1e-9 * std::sqrt(dt_s));
-      clock_bias_s_ += 0.5 * (drift0 + clock_drift_sps_) * dt_s;
-    }
+    if (dt_s > 0.0) propagate_clock(dt_s);
+    SimEpoch e = receiver_clock_at(t);
+    const ReceiverAt rx = receiver_at(t, pos_enu, vel_enu);
+    e.position_ecef_m = rx.ecef_m;
+    e.velocity_ecef_mps = rx.vel_ecef_mps;
+    for (gnss::SatId sat : sats_) add_satellite(e, sat, rx);
+    return e;
+  }
+
+ private:
+  /// The receiver at one epoch, in the frames the signal model needs.
+  struct ReceiverAt {
+    gnss::GpsTime t;  ///< true time of reception
+    Eigen::Vector3d pos_enu, vel_enu, ecef_m, vel_ecef_mps;
+    gnss::Geodetic geo;
+    Eigen::Matrix3d r_enu;  ///< ECEF -> local ENU at the receiver
+  };
+
+  /// One satellite seen from the receiver: orbit and clock at the transmit time, the range with the
+  /// Sagnac term, the direction, the city's verdict on the path and the range rate.
+  struct SatelliteView {
+    gnss::EphemerisRef eph;
+    double omega_radps = 0.0;  ///< the system's Earth rotation rate
+    gnss::GpsTime t_tx;
+    gnss::SatelliteOrbitClock oc;
+    double range_m = 0.0;
+    gnss::AzEl ae;
+    bool los = false;
+    std::optional<Reflection> reflection;
+    double range_rate_mps = 0.0;  ///< without the clocks
+    double sin_el = 0.1;          ///< sin(elevation), at least 0.1 (multipath scaling)
+  };
+
+  /// Clock: the offset integrates the drift over dt_s; the drift is a random walk.
+  void propagate_clock(double dt_s) {
+    const double drift0 = clock_drift_sps_;
+    clock_drift_sps_ += clock_rng_.normal(s_.gnss.clock_drift_walk_nsps_per_sqrt_s * 1e-9 * std::sqrt(dt_s));
+    clock_bias_s_ += 0.5 * (drift0 + clock_drift_sps_) * dt_s;
+  }
+
+  /// A new epoch at t carrying the receiver clock and the phone's reported (noisy) drift.
+  SimEpoch receiver_clock_at(const gnss::GpsTime& t) {
     SimEpoch e;
     e.time = t;
     e.clock_bias_s = clock_bias_s_;
     e.clock_drift_sps = clock_drift_sps_;
     e.reported_drift_nsps = clock_drift_sps_ * 1e9 + clock_rng_.normal(0.5);
-    const Eigen::Vector3d rx = enu_to_ecef(pos_enu), vr = enu_to_ecef_vector(vel_enu);
-    e.position_ecef_m = rx;
-    e.velocity_ecef_mps = vr;
-    const gnss::Geodetic rx_geo = gnss::ecef_to_geodetic(rx);
-    const Eigen::Matrix3d r_enu = gnss::ecef_to_enu_rotation(rx_geo.lat_rad, rx_geo.lon_rad);
-    constexpr double c = gnss::kSpeedOfLight_mps;
-    for (gnss::SatId sat : sats_) {
-      const gnss::EphemerisRef eph = store_.find(sat, t);
-      if (!eph) continue;
-      const double omega = gnss::earth_rotation_rate(sat.system);
-      // Transmit time by iteration on the geometric range (satellite clock applied to the signal's sv time).
-      double tau = 0.07;
-      gnss::SatelliteOrbitClock oc;
-      gnss::GpsTime t_tx;
-      for (int it = 0; it < 4; ++it) {
-        t_tx = t - tau;
-        oc = gnss::evaluate(eph, t_tx);
-        tau = gnss::geometric_range_m(oc.position_m, rx, omega) / c;
-      }
-      const double range = gnss::geometric_range_m(oc.position_m, rx, omega);
-      const gnss::AzEl ae = gnss::azimuth_elevation(rx, rx_geo, oc.position_m);
-      if (ae.elevation_rad < g.elevation_mask_deg * gnss::kDegToRad) continue;
-      ++e.visible;
-      const Eigen::Vector3d u_enu = (r_enu * (oc.position_m - rx)).normalized();
-      SatelliteChannel& ch = channel(sat);
-      const bool los = city_.line_of_sight(pos_enu, u_enu);
-      const std::optional<Reflection> refl = city_.reflection(pos_enu, u_enu, vel_enu);
-      if (!los && !refl) {
-        ++e.blocked_lost;
-        continue;
-      }
-      // Range rate (paper eq. (6) without the clocks).
-      const Eigen::Vector3d los_ecef = (oc.position_m - rx).normalized();
-      const double rr = los_ecef.dot(oc.velocity_mps - vr) +
-                        omega / c *
-                            (oc.velocity_mps.y() * rx.x() + oc.position_m.y() * vr.x() - oc.velocity_mps.x() * rx.y() -
-                             oc.position_m.x() * vr.y());
-      const double sin_el = std::max(std::sin(ae.elevation_rad), 0.1);
-      const int nb = g.dual_frequency && detail::second_band(sat.system) ? 2 : 1;
-      bool any = false;
-      for (int bi = 0; bi < nb; ++bi) {
-        const gnss::Band band = bi == 0 ? detail::primary_band(sat.system) : *detail::second_band(sat.system);
-        int k = 0;
-        if (sat.system == gnss::System::GLONASS) k = store_.glonass_channel(sat).value_or(0);
-        const double f = gnss::band_frequency_hz(band, k);
-        SimSignal sg;
-        sg.sat = sat;
-        sg.band = band;
-        sg.carrier_frequency_hz = f;
-        sg.glonass_channel = k;
-        sg.transmit_time = t_tx;
-        sg.elevation_deg = ae.elevation_rad * gnss::kRadToDeg;
-        sg.azimuth_deg = ae.azimuth_rad * gnss::kRadToDeg;
-        sg.range_m = range;
-        sg.satellite_clock_m = c * (oc.clock_bias_s - gnss::group_delay_s(eph, band));
-        sg.iono_m = g.ionosphere ? gnss::scale_iono_delay(gnss::klobuchar_delay_m(iono_, rx_geo, ae, t), gnss::kFreqL1_hz, f) : 0.0;
-        sg.tropo_m = g.troposphere ? gnss::saastamoinen_delay_m(rx_geo, ae.elevation_rad) : 0.0;
-        // C/N0.
-        double cn0 = g.cn0_los_min_dbhz + (g.cn0_los_max_dbhz - g.cn0_los_min_dbhz) * std::sin(ae.elevation_rad) +
-                     ch.cn0_offset_db + ch.cn0[bi].step(rng_, g.cn0_noise_db, 2.0, 1.0 / g.rate_hz);
-        if (bi == 1) cn0 += g.cn0_l5_offset_db;
-        if (sat.system == gnss::System::BeiDou) cn0 += g.cn0_beidou_offset_db;
-        if (los) {
-          sg.propagation = refl ? Propagation::los_multipath : Propagation::los;
-        } else {
-          sg.propagation = Propagation::nlos;
-          cn0 -= ch.nlos_loss_db;
-          sg.nlos_delay_m = refl->extra_path_m;
-          sg.nlos_delay_rate_mps = refl->extra_path_rate_mps;
-        }
-        if (cn0 < g.tracking_threshold_dbhz) continue;
-        sg.cn0_dbhz = std::round(cn0 * 100.0) / 100.0;  // as the log holds it (2 decimals)
-        cn0 = sg.cn0_dbhz;
-        const double scale = std::pow(10.0, (45.0 - cn0) / 20.0);
-        sg.pseudorange_sigma_m = std::min(g.code_sigma_at_45_m * scale, g.code_sigma_max_m);
-        sg.pseudorange_rate_sigma_mps = std::min(g.doppler_sigma_at_45_mps * scale, g.doppler_sigma_max_mps);
-        const double mp_sigma =
-            g.multipath_sigma_at_45_m * scale / sin_el * (sg.propagation == Propagation::los ? 1.0 : 2.0);
-        sg.multipath_m = ch.multipath[bi].step(rng_, mp_sigma, g.multipath_tau_s, 1.0 / g.rate_hz);
-        sg.noise_m = rng_.normal(sg.pseudorange_sigma_m);
-        if (sg.propagation == Propagation::nlos) sg.noise_m += rng_.normal(g.nlos_extra_sigma_m);
-        sg.doppler_noise_mps = rng_.normal(sg.pseudorange_rate_sigma_mps);
-        if (sg.propagation == Propagation::nlos) sg.doppler_noise_mps += rng_.normal(g.nlos_doppler_extra_sigma_mps);
-        sg.pseudorange_m = range + c * e.clock_bias_s - sg.satellite_clock_m + sg.iono_m + sg.tropo_m + sg.nlos_delay_m +
-                           sg.multipath_m + sg.noise_m;
-        sg.pseudorange_rate_mps =
-            rr + c * (e.clock_drift_sps - oc.clock_drift_sps) + sg.nlos_delay_rate_mps + sg.doppler_noise_mps;
-        e.signals.push_back(sg);
-        any = true;
-      }
-      if (!any) ++e.weak_lost;
-    }
     return e;
   }
 
- private:
+  ReceiverAt receiver_at(const gnss::GpsTime& t, const Eigen::Vector3d& pos_enu, const Eigen::Vector3d& vel_enu) const {
+    ReceiverAt rx;
+    rx.t = t;
+    rx.pos_enu = pos_enu;
+    rx.vel_enu = vel_enu;
+    rx.ecef_m = enu_to_ecef(pos_enu);
+    rx.vel_ecef_mps = enu_to_ecef_vector(vel_enu);
+    rx.geo = gnss::ecef_to_geodetic(rx.ecef_m);
+    rx.r_enu = gnss::ecef_to_enu_rotation(rx.geo.lat_rad, rx.geo.lon_rad);
+    return rx;
+  }
+
+  /// The satellite's orbit at its transmit time, found by iterating on the geometric range
+  /// (satellite clock applied to the signal's sv time); nullopt without an ephemeris.
+  std::optional<SatelliteView> satellite_view(gnss::SatId sat, const ReceiverAt& rx) const {
+    constexpr double c = gnss::kSpeedOfLight_mps;
+    SatelliteView v;
+    v.eph = store_.find(sat, rx.t);
+    if (!v.eph) return std::nullopt;
+    v.omega_radps = gnss::earth_rotation_rate(sat.system);
+    double tau = 0.07;
+    for (int it = 0; it < 4; ++it) {
+      v.t_tx = rx.t - tau;
+      v.oc = gnss::evaluate(v.eph, v.t_tx);
+      tau = gnss::geometric_range_m(v.oc.position_m, rx.ecef_m, v.omega_radps) / c;
+    }
+    v.range_m = gnss::geometric_range_m(v.oc.position_m, rx.ecef_m, v.omega_radps);
+    v.ae = gnss::azimuth_elevation(rx.ecef_m, rx.geo, v.oc.position_m);
+    return v;
+  }
+
+  /// Range rate (paper eq. (6) without the clocks): LOS projection of the relative velocity plus
+  /// the Sagnac rate.
+  static double range_rate_mps(const SatelliteView& v, const ReceiverAt& rx) {
+    constexpr double c = gnss::kSpeedOfLight_mps;
+    const Eigen::Vector3d& r = rx.ecef_m;
+    const Eigen::Vector3d& vr = rx.vel_ecef_mps;
+    const Eigen::Vector3d los_ecef = (v.oc.position_m - r).normalized();
+    return los_ecef.dot(v.oc.velocity_mps - vr) +
+           v.omega_radps / c *
+               (v.oc.velocity_mps.y() * r.x() + v.oc.position_m.y() * vr.x() - v.oc.velocity_mps.x() * r.y() -
+                v.oc.position_m.x() * vr.y());
+  }
+
+  /// The signals of one satellite above the mask: counted as visible, then lost to the buildings,
+  /// lost as too weak on every band, or added to `e`.
+  void add_satellite(SimEpoch& e, gnss::SatId sat, const ReceiverAt& rx) {
+    const auto& g = s_.gnss;
+    std::optional<SatelliteView> v = satellite_view(sat, rx);
+    if (!v) return;
+    if (v->ae.elevation_rad < g.elevation_mask_deg * gnss::kDegToRad) return;
+    ++e.visible;
+    const Eigen::Vector3d u_enu = (rx.r_enu * (v->oc.position_m - rx.ecef_m)).normalized();
+    SatelliteChannel& ch = channel(sat);
+    v->los = city_.line_of_sight(rx.pos_enu, u_enu);
+    v->reflection = city_.reflection(rx.pos_enu, u_enu, rx.vel_enu);
+    if (!v->los && !v->reflection) {
+      ++e.blocked_lost;
+      return;
+    }
+    v->range_rate_mps = range_rate_mps(*v, rx);
+    v->sin_el = std::max(std::sin(v->ae.elevation_rad), 0.1);
+    const int nb = g.dual_frequency && detail::second_band(sat.system) ? 2 : 1;
+    bool any = false;
+    for (int bi = 0; bi < nb; ++bi) {
+      std::optional<SimSignal> sg = band_signal(e, sat, bi, *v, rx, ch);
+      if (!sg) continue;
+      e.signals.push_back(*sg);
+      any = true;
+    }
+    if (!any) ++e.weak_lost;
+  }
+
+  /// The deterministic terms of the signal on band `bi` (0 primary, 1 second): carrier, range,
+  /// satellite clock minus group delay, ionosphere scaled to the carrier, troposphere.
+  SimSignal signal_terms(gnss::SatId sat, int bi, const SatelliteView& v, const ReceiverAt& rx) const {
+    const auto& g = s_.gnss;
+    constexpr double c = gnss::kSpeedOfLight_mps;
+    const gnss::Band band = bi == 0 ? detail::primary_band(sat.system) : *detail::second_band(sat.system);
+    int k = 0;
+    if (sat.system == gnss::System::GLONASS) k = store_.glonass_channel(sat).value_or(0);
+    const double f = gnss::band_frequency_hz(band, k);
+    SimSignal sg;
+    sg.sat = sat;
+    sg.band = band;
+    sg.carrier_frequency_hz = f;
+    sg.glonass_channel = k;
+    sg.transmit_time = v.t_tx;
+    sg.elevation_deg = v.ae.elevation_rad * gnss::kRadToDeg;
+    sg.azimuth_deg = v.ae.azimuth_rad * gnss::kRadToDeg;
+    sg.range_m = v.range_m;
+    sg.satellite_clock_m = c * (v.oc.clock_bias_s - gnss::group_delay_s(v.eph, band));
+    sg.iono_m = g.ionosphere ? gnss::scale_iono_delay(gnss::klobuchar_delay_m(iono_, rx.geo, v.ae, rx.t), gnss::kFreqL1_hz, f) : 0.0;
+    sg.tropo_m = g.troposphere ? gnss::saastamoinen_delay_m(rx.geo, v.ae.elevation_rad) : 0.0;
+    return sg;
+  }
+
+  /// C/N0 before tracking (elevation profile, satellite offset, correlated noise, band and system
+  /// offsets, NLOS loss); sets the propagation and, for NLOS, the reflected path's delay and rate.
+  double received_cn0_dbhz(SimSignal& sg, int bi, const SatelliteView& v, SatelliteChannel& ch) {
+    const auto& g = s_.gnss;
+    double cn0 = g.cn0_los_min_dbhz + (g.cn0_los_max_dbhz - g.cn0_los_min_dbhz) * std::sin(v.ae.elevation_rad) +
+                 ch.cn0_offset_db + ch.cn0[bi].step(rng_, g.cn0_noise_db, 2.0, 1.0 / g.rate_hz);
+    if (bi == 1) cn0 += g.cn0_l5_offset_db;
+    if (sg.sat.system == gnss::System::BeiDou) cn0 += g.cn0_beidou_offset_db;
+    if (v.los) {
+      sg.propagation = v.reflection ? Propagation::los_multipath : Propagation::los;
+    } else {
+      sg.propagation = Propagation::nlos;
+      cn0 -= ch.nlos_loss_db;
+      sg.nlos_delay_m = v.reflection->extra_path_m;
+      sg.nlos_delay_rate_mps = v.reflection->extra_path_rate_mps;
+    }
+    return cn0;
+  }
+
+  /// Sigmas from the logged C/N0, then the multipath, code noise and Doppler noise draws.
+  void draw_errors(SimSignal& sg, int bi, const SatelliteView& v, SatelliteChannel& ch) {
+    const auto& g = s_.gnss;
+    const double scale = std::pow(10.0, (45.0 - sg.cn0_dbhz) / 20.0);
+    sg.pseudorange_sigma_m = std::min(g.code_sigma_at_45_m * scale, g.code_sigma_max_m);
+    sg.pseudorange_rate_sigma_mps = std::min(g.doppler_sigma_at_45_mps * scale, g.doppler_sigma_max_mps);
+    const double mp_sigma = g.multipath_sigma_at_45_m * scale / v.sin_el * (sg.propagation == Propagation::los ? 1.0 : 2.0);
+    sg.multipath_m = ch.multipath[bi].step(rng_, mp_sigma, g.multipath_tau_s, 1.0 / g.rate_hz);
+    sg.noise_m = rng_.normal(sg.pseudorange_sigma_m);
+    if (sg.propagation == Propagation::nlos) sg.noise_m += rng_.normal(g.nlos_extra_sigma_m);
+    sg.doppler_noise_mps = rng_.normal(sg.pseudorange_rate_sigma_mps);
+    if (sg.propagation == Propagation::nlos) sg.doppler_noise_mps += rng_.normal(g.nlos_doppler_extra_sigma_mps);
+  }
+
+  /// The signal on band `bi` as the log holds it (paper eqs. (3) and (6)); nullopt when its C/N0 is
+  /// below the tracking threshold.
+  std::optional<SimSignal> band_signal(const SimEpoch& e, gnss::SatId sat, int bi, const SatelliteView& v,
+                                       const ReceiverAt& rx, SatelliteChannel& ch) {
+    constexpr double c = gnss::kSpeedOfLight_mps;
+    SimSignal sg = signal_terms(sat, bi, v, rx);
+    const double cn0 = received_cn0_dbhz(sg, bi, v, ch);
+    if (cn0 < s_.gnss.tracking_threshold_dbhz) return std::nullopt;
+    sg.cn0_dbhz = std::round(cn0 * 100.0) / 100.0;  // as the log holds it (2 decimals)
+    draw_errors(sg, bi, v, ch);
+    sg.pseudorange_m = v.range_m + c * e.clock_bias_s - sg.satellite_clock_m + sg.iono_m + sg.tropo_m + sg.nlos_delay_m +
+                       sg.multipath_m + sg.noise_m;
+    sg.pseudorange_rate_mps =
+        v.range_rate_mps + c * (e.clock_drift_sps - v.oc.clock_drift_sps) + sg.nlos_delay_rate_mps + sg.doppler_noise_mps;
+    return sg;
+  }
+
   SatelliteChannel& channel(gnss::SatId sat) {
     auto it = channels_.find(sat);
     if (it != channels_.end()) return it->second;

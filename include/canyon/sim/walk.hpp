@@ -66,23 +66,20 @@ struct WalkTruth {
   }
 };
 
-/// Generates the walk over [0, duration_s].
-inline WalkTruth simulate_walk(const ScenarioSettings& s) {
-  const auto& w = s.walk;
-  if (w.path.size() < 2) throw Error("simulate_walk: the path needs at least two waypoints");
-  Rng rng(s.seed, 201);
-  WalkTruth out;
-  const double dt = out.dt_s;
-  const std::size_t n = static_cast<std::size_t>(std::lround(s.duration_s / dt)) + 1;
-  // Raw (unsmoothed) polyline walk: per grid point position, walking flag, cadence, stride.
-  struct Raw {
-    Eigen::Vector2d p;
-    bool walking;
-    double f, l;
-  };
-  std::vector<Raw> raw;
+namespace detail {
+
+/// One grid point of the raw (unsmoothed) polyline walk.
+struct RawWalkPoint {
+  Eigen::Vector2d p;  ///< east, north (m)
+  bool walking;
+  double f, l;  ///< cadence (Hz) and leg stride (m); 0 when standing
+};
+
+/// The raw polyline walk on the grid dt_s, at least n points: standing at the start, each leg at a
+/// speed drawn per leg (cadence rising with it), the stops, standing at the end.
+inline std::vector<RawWalkPoint> raw_polyline_walk(const ScenarioSettings::Walk& w, double dt, std::size_t n, Rng& rng) {
+  std::vector<RawWalkPoint> raw;
   raw.reserve(n + 1000);
-  const double height = w.placement == PhonePlacement::hand ? w.phone_height_hand_m : w.phone_height_pocket_m;
   auto push_still = [&](const Eigen::Vector2d& p, double dur) {
     const std::size_t k = static_cast<std::size_t>(std::lround(dur / dt));
     for (std::size_t i = 0; i < k; ++i) raw.push_back({p, false, 0.0, 0.0});
@@ -101,8 +98,11 @@ inline WalkTruth simulate_walk(const ScenarioSettings& s) {
   }
   push_still(Eigen::Vector2d(w.path.back().east_m, w.path.back().north_m), w.still_end_s);
   while (raw.size() < n) raw.push_back({raw.back().p, false, 0.0, 0.0});
-  // Moving average of the path (odd window).
-  const int half = std::max(0, static_cast<int>(std::lround(w.corner_smoothing_s / dt / 2)));
+  return raw;
+}
+
+/// Moving average of the raw path over 2 half + 1 points (indices clamped at the ends).
+inline std::vector<Eigen::Vector2d> smoothed_path(const std::vector<RawWalkPoint>& raw, std::size_t n, int half) {
   std::vector<Eigen::Vector2d> sm(n);
   for (std::size_t i = 0; i < n; ++i) {
     Eigen::Vector2d acc = Eigen::Vector2d::Zero();
@@ -112,6 +112,14 @@ inline WalkTruth simulate_walk(const ScenarioSettings& s) {
     }
     sm[i] = acc / (2 * half + 1);
   }
+  return sm;
+}
+
+/// Position (at phone height), velocity (central differences), acceleration (second differences,
+/// 0 at the ends) and walked distance of the smoothed path; sizes every per-point series of `out`.
+inline void fill_path_kinematics(WalkTruth& out, const std::vector<Eigen::Vector2d>& sm, double height) {
+  const std::size_t n = sm.size();
+  const double dt = out.dt_s;
   out.pos_enu_m.resize(n);
   out.vel_enu_mps.resize(n);
   out.acc_enu_mps2.resize(n);
@@ -129,18 +137,60 @@ inline WalkTruth simulate_walk(const ScenarioSettings& s) {
     out.acc_enu_mps2[i] = Eigen::Vector3d(acc.x(), acc.y(), 0.0);
     if (i > 0) out.walked_distance_m += (sm[i] - sm[i - 1]).norm();
   }
-  // Heading: direction of travel, held while (nearly) still.
-  double hd = 0.0;
-  {
-    const Eigen::Vector2d d0(w.path[1].east_m - w.path[0].east_m, w.path[1].north_m - w.path[0].north_m);
-    hd = std::atan2(d0.x(), d0.y());
-  }
-  for (std::size_t i = 0; i < n; ++i) {
+}
+
+/// Heading: direction of travel (from the first leg before moving), held while (nearly) still.
+inline void fill_heading(WalkTruth& out, const std::vector<Waypoint>& path) {
+  const Eigen::Vector2d d0(path[1].east_m - path[0].east_m, path[1].north_m - path[0].north_m);
+  double hd = std::atan2(d0.x(), d0.y());
+  for (std::size_t i = 0; i < out.size(); ++i) {
     const Eigen::Vector3d& v = out.vel_enu_mps[i];
     if (std::hypot(v.x(), v.y()) > 0.2) hd = std::atan2(v.x(), v.y());
     out.heading_rad[i] = hd;
   }
-  // Step phase per walking bout; whole steps only.
+}
+
+/// Step phase, bounce amplitude and cadence over the walking bout [i, j) and its true steps (one
+/// per dip at phase k + 1/2); whole steps only, the remainder of the last one is a glide.
+inline void add_walking_bout(WalkTruth& out, const std::vector<RawWalkPoint>& raw, std::size_t i, std::size_t j,
+                             const ScenarioSettings::Walk& w, Rng& rng) {
+  const double dt = out.dt_s;
+  std::vector<double> ph(j - i);
+  double phi = 0.0;
+  for (std::size_t k = i; k < j; ++k) {
+    ph[k - i] = phi;
+    phi += raw[k].f * dt;
+  }
+  const double whole = std::floor(phi);
+  double amp = 0.0;
+  long last_step = -1;
+  for (std::size_t k = i; k < j; ++k) {
+    const double pk = ph[k - i];
+    if (pk >= whole) break;
+    const long step = static_cast<long>(std::floor(pk));
+    if (step != last_step) {
+      last_step = step;
+      const double l = raw[k].l * (1.0 + w.stride_variability * rng.normal());
+      amp = 0.5 * std::pow(std::max(l, 0.05) / w.weinberg_k, 4.0);
+    }
+    out.phase[k] = pk;
+    out.bounce_mps2[k] = amp;
+    out.cadence_hz[k] = raw[k].f;
+    // Dip of this step at phase step + 0.5.
+    if (pk <= step + 0.5 && pk + raw[k].f * dt > step + 0.5) {
+      TrueStep st;
+      st.t_s = static_cast<double>(k) * dt + (step + 0.5 - pk) / raw[k].f;
+      st.length_m = raw[k].l;
+      st.heading_rad = out.heading_rad[k];
+      st.en_m = out.pos_enu_m[k].head<2>();
+      out.steps.push_back(st);
+    }
+  }
+}
+
+/// Every walking bout of the first out.size() raw points, in time order.
+inline void add_steps(WalkTruth& out, const std::vector<RawWalkPoint>& raw, const ScenarioSettings::Walk& w, Rng& rng) {
+  const std::size_t n = out.size();
   std::size_t i = 0;
   while (i < n) {
     if (!raw[i].walking) {
@@ -149,40 +199,27 @@ inline WalkTruth simulate_walk(const ScenarioSettings& s) {
     }
     std::size_t j = i;
     while (j < n && raw[j].walking) ++j;
-    // Phase over the bout [i, j).
-    std::vector<double> ph(j - i);
-    double phi = 0.0;
-    for (std::size_t k = i; k < j; ++k) {
-      ph[k - i] = phi;
-      phi += raw[k].f * dt;
-    }
-    const double whole = std::floor(phi);
-    double amp = 0.0;
-    long last_step = -1;
-    for (std::size_t k = i; k < j; ++k) {
-      const double pk = ph[k - i];
-      if (pk >= whole) break;
-      const long step = static_cast<long>(std::floor(pk));
-      if (step != last_step) {
-        last_step = step;
-        const double l = raw[k].l * (1.0 + w.stride_variability * rng.normal());
-        amp = 0.5 * std::pow(std::max(l, 0.05) / w.weinberg_k, 4.0);
-      }
-      out.phase[k] = pk;
-      out.bounce_mps2[k] = amp;
-      out.cadence_hz[k] = raw[k].f;
-      // Dip of this step at phase step + 0.5.
-      if (pk <= step + 0.5 && pk + raw[k].f * dt > step + 0.5) {
-        TrueStep st;
-        st.t_s = static_cast<double>(k) * dt + (step + 0.5 - pk) / raw[k].f;
-        st.length_m = raw[k].l;
-        st.heading_rad = out.heading_rad[k];
-        st.en_m = out.pos_enu_m[k].head<2>();
-        out.steps.push_back(st);
-      }
-    }
+    add_walking_bout(out, raw, i, j, w, rng);
     i = j;
   }
+}
+
+}  // namespace detail
+
+/// Generates the walk over [0, duration_s].
+inline WalkTruth simulate_walk(const ScenarioSettings& s) {
+  const auto& w = s.walk;
+  if (w.path.size() < 2) throw Error("simulate_walk: the path needs at least two waypoints");
+  Rng rng(s.seed, 201);
+  WalkTruth out;
+  const double dt = out.dt_s;
+  const std::size_t n = static_cast<std::size_t>(std::lround(s.duration_s / dt)) + 1;
+  const std::vector<detail::RawWalkPoint> raw = detail::raw_polyline_walk(w, dt, n, rng);
+  const double height = w.placement == PhonePlacement::hand ? w.phone_height_hand_m : w.phone_height_pocket_m;
+  const int half = std::max(0, static_cast<int>(std::lround(w.corner_smoothing_s / dt / 2)));
+  detail::fill_path_kinematics(out, detail::smoothed_path(raw, n, half), height);
+  detail::fill_heading(out, w.path);
+  detail::add_steps(out, raw, w, rng);
   return out;
 }
 
