@@ -106,160 +106,236 @@ struct GsdcDeviceGnss {
   std::map<std::string, std::size_t> signal_types;  ///< rows per SignalType
 };
 
+namespace detail {
+
+/// Columns of device_gnss.csv: the required ones (looked up first, a missing one is an error), then
+/// the optional ones.
+struct GsdcColumns {
+  std::size_t tn, fb, sv, state, rst, ct, sig;
+  std::optional<std::size_t> bias, bias_unc, toff, rstu, cn0, prr, prru, adrs, adr, adru, f, mp, code, drift, driftu, disc,
+      rpr, rpru, rstg, px, py, pz, vx, vy, vz, el, az, cb, cd, isrb, iono, tropo, wx, wy, wz;
+
+  explicit GsdcColumns(const CsvReader& csv)
+      : tn(csv.column("TimeNanos")), fb(csv.column("FullBiasNanos")), sv(csv.column("Svid")), state(csv.column("State")),
+        rst(csv.column("ReceivedSvTimeNanos")), ct(csv.column("ConstellationType")), sig(csv.column("SignalType")),
+        bias(csv.find_column("BiasNanos")), bias_unc(csv.find_column("BiasUncertaintyNanos")),
+        toff(csv.find_column("TimeOffsetNanos")), rstu(csv.find_column("ReceivedSvTimeUncertaintyNanos")),
+        cn0(csv.find_column("Cn0DbHz")), prr(csv.find_column("PseudorangeRateMetersPerSecond")),
+        prru(csv.find_column("PseudorangeRateUncertaintyMetersPerSecond")), adrs(csv.find_column("AccumulatedDeltaRangeState")),
+        adr(csv.find_column("AccumulatedDeltaRangeMeters")), adru(csv.find_column("AccumulatedDeltaRangeUncertaintyMeters")),
+        f(csv.find_column("CarrierFrequencyHz")), mp(csv.find_column("MultipathIndicator")), code(csv.find_column("CodeType")),
+        drift(csv.find_column("DriftNanosPerSecond")), driftu(csv.find_column("DriftUncertaintyNanosPerSecond")),
+        disc(csv.find_column("HardwareClockDiscontinuityCount")), rpr(csv.find_column("RawPseudorangeMeters")),
+        rpru(csv.find_column("RawPseudorangeUncertaintyMeters")), rstg(csv.find_column("ReceivedSvTimeNanosSinceGpsEpoch")),
+        px(csv.find_column("SvPositionXEcefMeters")), py(csv.find_column("SvPositionYEcefMeters")),
+        pz(csv.find_column("SvPositionZEcefMeters")), vx(csv.find_column("SvVelocityXEcefMetersPerSecond")),
+        vy(csv.find_column("SvVelocityYEcefMetersPerSecond")), vz(csv.find_column("SvVelocityZEcefMetersPerSecond")),
+        el(csv.find_column("SvElevationDegrees")), az(csv.find_column("SvAzimuthDegrees")),
+        cb(csv.find_column("SvClockBiasMeters")), cd(csv.find_column("SvClockDriftMetersPerSecond")),
+        isrb(csv.find_column("IsrbMeters")), iono(csv.find_column("IonosphericDelayMeters")),
+        tropo(csv.find_column("TroposphericDelayMeters")), wx(csv.find_column("WlsPositionXEcefMeters")),
+        wy(csv.find_column("WlsPositionYEcefMeters")), wz(csv.find_column("WlsPositionZEcefMeters")) {}
+};
+
+/// The value of an optional column, NaN when the file has no such column.
+inline double gsdc_value(const CsvReader& csv, const std::optional<std::size_t>& c) {
+  return c ? csv.number(*c) : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The receiver clock of the epoch in progress (from its first row).
+struct GsdcEpochClock {
+  std::int64_t full_bias_ns = 0;
+  double bias_ns = 0.0;
+  bool approximate = false;  ///< FullBiasNanos printed as a float (see the file comment)
+};
+
+/// FullBiasNanos and BiasNanos of the row starting an epoch at TimeNanos `tn`, checked to give a
+/// GPS time; counts an approximate FullBiasNanos in `out`.
+inline GsdcEpochClock gsdc_epoch_clock(const CsvReader& csv, const GsdcColumns& c, std::int64_t tn, GsdcDeviceGnss& out) {
+  GsdcEpochClock k;
+  // FullBiasNanos: exact integer, or a float print (approximate, see the file comment).
+  std::int64_t fb = 0;
+  k.approximate = !parse_int64(csv.str(c.fb), fb) || csv.str(c.fb).find_first_of("eE") != std::string_view::npos;
+  if (k.approximate) {
+    const double d = csv.required_number(c.fb);
+    fb = static_cast<std::int64_t>(std::llround(d));
+    ++out.epochs_with_approximate_time;
+  }
+  k.full_bias_ns = fb;
+  k.bias_ns = c.bias && !csv.blank(*c.bias) ? csv.number(*c.bias) : 0.0;
+  if (!(std::fabs(k.bias_ns) < 1.0e9)) csv.bad(*c.bias, "BiasNanos outside (-1e9, 1e9)");
+  std::int64_t gps_ns = 0;
+  if (__builtin_sub_overflow(tn, fb, &gps_ns) || !plausible_timestamp_ns(gps_ns))
+    csv.bad(c.fb, "TimeNanos - FullBiasNanos is not a GPS time");
+  return k;
+}
+
+/// Opens the epoch of TimeNanos `tn` in `out`: its GPS time, clock drift, discontinuity count, an
+/// empty rejection row and Google's WLS position.
+inline void begin_gsdc_epoch(const CsvReader& csv, const GsdcColumns& c, std::int64_t tn, const GsdcEpochClock& k,
+                             GsdcDeviceGnss& out) {
+  gnss::ObsEpoch e;
+  const double bf = std::floor(k.bias_ns);
+  e.time = gnss::GpsTime::from_gps_nanos(tn - k.full_bias_ns - static_cast<std::int64_t>(bf)) + (-(k.bias_ns - bf)) * 1e-9;
+  e.source_line = csv.line();
+  e.receiver_clock_drift = gsdc_value(csv, c.drift) * 1e-9;
+  e.receiver_clock_drift_sigma = gsdc_value(csv, c.driftu) * 1e-9;
+  e.receiver_clock_bias_sigma_s = gsdc_value(csv, c.bias_unc) * 1e-9;
+  if (c.disc && !csv.blank(*c.disc)) e.clock_discontinuity_count = static_cast<std::int32_t>(csv.integer(*c.disc));
+  out.log.begin_epoch(e);
+  out.report.per_epoch.emplace_back();
+  out.report.per_epoch.back().fill(0);
+  out.wls_position_ecef_m.emplace_back(gsdc_value(csv, c.wx), gsdc_value(csv, c.wy), gsdc_value(csv, c.wz));
+}
+
+/// Counts one rejection of the current epoch's row.
+inline void count_gsdc_reject(GsdcDeviceGnss& out, AndroidReject why) {
+  ++out.report.per_epoch.back()[static_cast<int>(why)];
+  ++out.report.total[static_cast<int>(why)];
+}
+
+/// The row's signal: from SignalType when it names the row's system, else (no usable SignalType)
+/// the band from the carrier frequency `fc` as for GnssLogger logs; nullopt if neither tells it.
+inline std::optional<GsdcSignal> gsdc_row_signal(const std::string& sig_name, const std::optional<gnss::System>& sys, double fc,
+                                                 GsdcDeviceGnss& out) {
+  auto sig = gsdc_signal(sig_name);
+  if (sys && (!sig || sig->system != *sys)) {
+    int k = 0;
+    const char band = band_of_frequency(*sys, fc, k);
+    if (band != '?') {
+      sig = GsdcSignal{*sys, gnss::SignalCode{band, default_attribute(*sys, band)}};
+      ++out.signal_from_raw_fields;
+    } else {
+      sig.reset();
+    }
+  }
+  return sig;
+}
+
+/// The row's observation without its pseudorange and its sigma: code (CodeType, or flagged as
+/// guessed for 2021/2022 names), carrier, tracking state, C/N0, pseudorange rate and Doppler,
+/// multipath, accumulated delta range (cycle slips flagged).
+inline gnss::SignalObservation gsdc_observation(const CsvReader& csv, const GsdcColumns& c, gnss::SatId sat,
+                                                const GsdcSignal& sig, const std::string& sig_name, double fc) {
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  gnss::SignalObservation o;
+  o.sat = sat;
+  o.code = sig.code;
+  if (c.code && csv.str(*c.code).size() == 1) o.code.attribute = csv.str(*c.code)[0];
+  else if (sig_name.size() <= 7) o.flags |= gnss::kObsCodeGuessed;  // 2021/2022 names carry no code
+  int glo_k = gnss::kNoGlonassChannel;
+  if (std::isfinite(fc)) (void)band_of_frequency(sat.system, fc, glo_k);
+  o.glonass_channel = static_cast<std::int16_t>(glo_k);
+  o.carrier_frequency_hz = std::isfinite(fc) ? fc : gnss::carrier_frequency_hz(sat.system, o.code.band, glo_k);
+  o.tracking_state = static_cast<std::uint32_t>(csv.integer(c.state));
+  o.cn0_dbhz = gsdc_value(csv, c.cn0);
+  o.pseudorange_rate_mps = gsdc_value(csv, c.prr);
+  const double prru = gsdc_value(csv, c.prru);
+  o.pseudorange_rate_sigma_mps = prru < 1.0e8 ? prru : kNan;
+  if (std::isfinite(o.pseudorange_rate_mps)) o.doppler_hz = -o.pseudorange_rate_mps / o.wavelength_m();
+  if (c.mp && !csv.blank(*c.mp)) o.multipath = static_cast<std::uint8_t>(csv.integer(*c.mp));
+  if (c.adrs && !csv.blank(*c.adrs)) {
+    o.adr_state = static_cast<std::uint16_t>(csv.integer(*c.adrs));
+    const double adr = gsdc_value(csv, c.adr);
+    if ((o.adr_state & android_adr::kValid) && std::isfinite(adr)) {
+      o.carrier_phase_cycles = adr / o.wavelength_m();
+      const double u = gsdc_value(csv, c.adru);
+      o.carrier_phase_sigma_cycles = u < 1.0e30 ? u / o.wavelength_m() : kNan;
+    }
+    if (o.adr_state & (android_adr::kReset | android_adr::kCycleSlip)) {
+      o.flags |= gnss::kObsCycleSlip;
+      o.lli[1] |= 1;
+    }
+  }
+  return o;
+}
+
+/// Google's derived satellite state of the row.
+inline GsdcSatState gsdc_sat_state(const CsvReader& csv, const GsdcColumns& c) {
+  GsdcSatState s;
+  s.raw_pseudorange_m = gsdc_value(csv, c.rpr);
+  s.raw_pseudorange_sigma_m = gsdc_value(csv, c.rpru);
+  s.received_sv_time_gps_ns = gsdc_value(csv, c.rstg);
+  s.sv_position_ecef_m = Eigen::Vector3d(gsdc_value(csv, c.px), gsdc_value(csv, c.py), gsdc_value(csv, c.pz));
+  s.sv_velocity_ecef_mps = Eigen::Vector3d(gsdc_value(csv, c.vx), gsdc_value(csv, c.vy), gsdc_value(csv, c.vz));
+  s.sv_elevation_deg = gsdc_value(csv, c.el);
+  s.sv_azimuth_deg = gsdc_value(csv, c.az);
+  s.sv_clock_bias_m = gsdc_value(csv, c.cb);
+  s.sv_clock_drift_mps = gsdc_value(csv, c.cd);
+  s.isrb_m = gsdc_value(csv, c.isrb);
+  s.iono_delay_m = gsdc_value(csv, c.iono);
+  s.tropo_delay_m = gsdc_value(csv, c.tropo);
+  return s;
+}
+
+/// Pseudorange of the row: State checks as for GnssLogger logs (a rejection flagged and counted);
+/// the value from the raw fields when the epoch's time is exact, else Google's RawPseudorangeMeters.
+inline void set_gsdc_pseudorange(const CsvReader& csv, const GsdcColumns& c, std::int64_t tn, const GsdcEpochClock& k,
+                                 double sv_unc_ns, const GsdcSatState& s, const AndroidLogOptions& opt,
+                                 gnss::SignalObservation& o, GsdcDeviceGnss& out) {
+  const double toff = c.toff && !csv.blank(*c.toff) ? csv.number(*c.toff) : 0.0;
+  if (!(std::fabs(toff) < 1.0e9)) csv.bad(*c.toff, "TimeOffsetNanos outside (-1e9, 1e9)");
+  const AndroidPseudorange pr = android_pseudorange(o.sat.system, o.tracking_state, tn, k.full_bias_ns, k.bias_ns, toff,
+                                                    csv.integer(c.rst), sv_unc_ns, opt);
+  if (pr.rejected) {
+    o.flags |= gnss::kObsPseudorangeRejected;
+    count_gsdc_reject(out, *pr.rejected);
+  } else if (k.approximate) {
+    o.pseudorange_m = s.raw_pseudorange_m;
+    ++out.pseudoranges_from_google;
+  } else {
+    o.pseudorange_m = pr.pseudorange_m;
+  }
+}
+
+/// One row of the epoch in progress: its signal and satellite (rows that tell neither are
+/// counted and skipped), observation, satellite state and pseudorange, added to `out`.
+inline void read_gsdc_row(const CsvReader& csv, const GsdcColumns& c, std::int64_t tn, const GsdcEpochClock& k,
+                          const std::string& sig_name, const AndroidLogOptions& opt, GsdcDeviceGnss& out) {
+  ++out.report.raw_rows;
+  const auto sys = android_system(csv.integer(c.ct));
+  const double fc = gsdc_value(csv, c.f);
+  const std::optional<GsdcSignal> sig = gsdc_row_signal(sig_name, sys, fc, out);
+  if (!sig || !sys) {
+    ++out.skipped_unknown_signal_type;
+    count_gsdc_reject(out, AndroidReject::kUnknownConstellation);
+    return;
+  }
+  const auto sat = gnss::sat_from_svid(*sys, static_cast<int>(csv.integer(c.sv)));
+  if (!sat) {
+    count_gsdc_reject(out, AndroidReject::kUnknownSatellite);
+    return;
+  }
+  gnss::SignalObservation o = gsdc_observation(csv, c, *sat, *sig, sig_name, fc);
+  const double sv_unc = gsdc_value(csv, c.rstu);
+  o.pseudorange_sigma_m = sv_unc * 1e-9 * gnss::kSpeedOfLight_mps;
+  const GsdcSatState s = gsdc_sat_state(csv, c);
+  set_gsdc_pseudorange(csv, c, tn, k, sv_unc, s, opt, o, out);
+  if (std::isfinite(o.pseudorange_m)) ++out.report.with_pseudorange;
+  out.log.add(o);
+  out.sat.push_back(s);
+  ++out.report.measurements;
+}
+
+}  // namespace detail
+
 /// Reads a GSDC 2022/2023 device_gnss.csv already opened as `csv` (a file, or text in memory).
 inline GsdcDeviceGnss read_gsdc_device_gnss(CsvReader& csv, const AndroidLogOptions& opt = {}) {
-  using gnss::GpsTime;
-  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   GsdcDeviceGnss out;
-  const auto c_tn = csv.column("TimeNanos"), c_fb = csv.column("FullBiasNanos"), c_sv = csv.column("Svid"),
-             c_state = csv.column("State"), c_rst = csv.column("ReceivedSvTimeNanos"),
-             c_ct = csv.column("ConstellationType"), c_sig = csv.column("SignalType");
-  auto opt_col = [&](const char* n) { return csv.find_column(n); };
-  const auto c_bias = opt_col("BiasNanos"), c_toff = opt_col("TimeOffsetNanos"), c_rstu = opt_col("ReceivedSvTimeUncertaintyNanos"),
-             c_cn0 = opt_col("Cn0DbHz"), c_prr = opt_col("PseudorangeRateMetersPerSecond"),
-             c_prru = opt_col("PseudorangeRateUncertaintyMetersPerSecond"), c_adrs = opt_col("AccumulatedDeltaRangeState"),
-             c_adr = opt_col("AccumulatedDeltaRangeMeters"), c_adru = opt_col("AccumulatedDeltaRangeUncertaintyMeters"),
-             c_f = opt_col("CarrierFrequencyHz"), c_mp = opt_col("MultipathIndicator"), c_code = opt_col("CodeType"),
-             c_drift = opt_col("DriftNanosPerSecond"), c_driftu = opt_col("DriftUncertaintyNanosPerSecond"),
-             c_disc = opt_col("HardwareClockDiscontinuityCount"), c_rpr = opt_col("RawPseudorangeMeters"),
-             c_rpru = opt_col("RawPseudorangeUncertaintyMeters"), c_rstg = opt_col("ReceivedSvTimeNanosSinceGpsEpoch"),
-             c_px = opt_col("SvPositionXEcefMeters"), c_py = opt_col("SvPositionYEcefMeters"), c_pz = opt_col("SvPositionZEcefMeters"),
-             c_vx = opt_col("SvVelocityXEcefMetersPerSecond"), c_vy = opt_col("SvVelocityYEcefMetersPerSecond"),
-             c_vz = opt_col("SvVelocityZEcefMetersPerSecond"), c_el = opt_col("SvElevationDegrees"), c_az = opt_col("SvAzimuthDegrees"),
-             c_cb = opt_col("SvClockBiasMeters"), c_cd = opt_col("SvClockDriftMetersPerSecond"), c_isrb = opt_col("IsrbMeters"),
-             c_iono = opt_col("IonosphericDelayMeters"), c_tropo = opt_col("TroposphericDelayMeters"),
-             c_wx = opt_col("WlsPositionXEcefMeters"), c_wy = opt_col("WlsPositionYEcefMeters"), c_wz = opt_col("WlsPositionZEcefMeters");
-  auto val = [&](const std::optional<std::size_t>& c) { return c ? csv.number(*c) : kNan; };
-
+  const detail::GsdcColumns c(csv);
   std::optional<std::int64_t> cur_tn;
-  bool approx = false;
-  std::int64_t fb_int = 0;
-  double bias_ns = 0;
+  detail::GsdcEpochClock clock;
   while (csv.next()) {
     ++out.rows;
-    const std::int64_t tn = csv.integer(c_tn);
-    const std::string sig_name(csv.str(c_sig));
+    const std::int64_t tn = csv.integer(c.tn);
+    const std::string sig_name(csv.str(c.sig));
     ++out.signal_types[sig_name];
     if (!cur_tn || *cur_tn != tn) {
       cur_tn = tn;
-      // FullBiasNanos: exact integer, or a float print (approximate, see the file comment).
-      std::int64_t fb = 0;
-      approx = !parse_int64(csv.str(c_fb), fb) || csv.str(c_fb).find_first_of("eE") != std::string_view::npos;
-      if (approx) {
-        const double d = csv.required_number(c_fb);
-        fb = static_cast<std::int64_t>(std::llround(d));
-        ++out.epochs_with_approximate_time;
-      }
-      fb_int = fb;
-      bias_ns = c_bias && !csv.blank(*c_bias) ? csv.number(*c_bias) : 0.0;
-      if (!(std::fabs(bias_ns) < 1.0e9)) csv.bad(*c_bias, "BiasNanos outside (-1e9, 1e9)");
-      std::int64_t gps_ns = 0;
-      if (__builtin_sub_overflow(tn, fb, &gps_ns) || !plausible_timestamp_ns(gps_ns))
-        csv.bad(c_fb, "TimeNanos - FullBiasNanos is not a GPS time");
-      gnss::ObsEpoch e;
-      const double bf = std::floor(bias_ns);
-      e.time = GpsTime::from_gps_nanos(tn - fb - static_cast<std::int64_t>(bf)) + (-(bias_ns - bf)) * 1e-9;
-      e.source_line = csv.line();
-      e.receiver_clock_drift = val(c_drift) * 1e-9;
-      e.receiver_clock_drift_sigma = val(c_driftu) * 1e-9;
-      e.receiver_clock_bias_sigma_s = val(opt_col("BiasUncertaintyNanos")) * 1e-9;
-      if (c_disc && !csv.blank(*c_disc)) e.clock_discontinuity_count = static_cast<std::int32_t>(csv.integer(*c_disc));
-      out.log.begin_epoch(e);
-      out.report.per_epoch.emplace_back();
-      out.report.per_epoch.back().fill(0);
-      out.wls_position_ecef_m.emplace_back(val(c_wx), val(c_wy), val(c_wz));
+      clock = detail::gsdc_epoch_clock(csv, c, tn, out);
+      detail::begin_gsdc_epoch(csv, c, tn, clock, out);
     }
-    ++out.report.raw_rows;
-    auto& rej = out.report.per_epoch.back();
-    const auto sys = detail::android_system(csv.integer(c_ct));
-    auto sig = gsdc_signal(sig_name);
-    const double fc = val(c_f);
-    if (sys && (!sig || sig->system != *sys)) {
-      // No usable SignalType: band from the carrier frequency, as for GnssLogger logs.
-      int k = 0;
-      const char band = detail::band_of_frequency(*sys, fc, k);
-      if (band != '?') {
-        sig = GsdcSignal{*sys, gnss::SignalCode{band, detail::default_attribute(*sys, band)}};
-        ++out.signal_from_raw_fields;
-      } else {
-        sig.reset();
-      }
-    }
-    if (!sig || !sys) {
-      ++out.skipped_unknown_signal_type;
-      ++rej[static_cast<int>(AndroidReject::kUnknownConstellation)];
-      ++out.report.total[static_cast<int>(AndroidReject::kUnknownConstellation)];
-      continue;
-    }
-    const auto sat = gnss::sat_from_svid(*sys, static_cast<int>(csv.integer(c_sv)));
-    if (!sat) {
-      ++rej[static_cast<int>(AndroidReject::kUnknownSatellite)];
-      ++out.report.total[static_cast<int>(AndroidReject::kUnknownSatellite)];
-      continue;
-    }
-    gnss::SignalObservation o;
-    o.sat = *sat;
-    o.code = sig->code;
-    if (c_code && csv.str(*c_code).size() == 1) o.code.attribute = csv.str(*c_code)[0];
-    else if (sig_name.size() <= 7) o.flags |= gnss::kObsCodeGuessed;  // 2021/2022 names carry no code
-    int glo_k = gnss::kNoGlonassChannel;
-    if (std::isfinite(fc)) (void)detail::band_of_frequency(*sys, fc, glo_k);
-    o.glonass_channel = static_cast<std::int16_t>(glo_k);
-    o.carrier_frequency_hz = std::isfinite(fc) ? fc : gnss::carrier_frequency_hz(*sys, o.code.band, glo_k);
-    o.tracking_state = static_cast<std::uint32_t>(csv.integer(c_state));
-    o.cn0_dbhz = val(c_cn0);
-    o.pseudorange_rate_mps = val(c_prr);
-    const double prru = val(c_prru);
-    o.pseudorange_rate_sigma_mps = prru < 1.0e8 ? prru : kNan;
-    if (std::isfinite(o.pseudorange_rate_mps)) o.doppler_hz = -o.pseudorange_rate_mps / o.wavelength_m();
-    if (c_mp && !csv.blank(*c_mp)) o.multipath = static_cast<std::uint8_t>(csv.integer(*c_mp));
-    if (c_adrs && !csv.blank(*c_adrs)) {
-      o.adr_state = static_cast<std::uint16_t>(csv.integer(*c_adrs));
-      const double adr = val(c_adr);
-      if ((o.adr_state & android_adr::kValid) && std::isfinite(adr)) {
-        o.carrier_phase_cycles = adr / o.wavelength_m();
-        const double u = val(c_adru);
-        o.carrier_phase_sigma_cycles = u < 1.0e30 ? u / o.wavelength_m() : kNan;
-      }
-      if (o.adr_state & (android_adr::kReset | android_adr::kCycleSlip)) {
-        o.flags |= gnss::kObsCycleSlip;
-        o.lli[1] |= 1;
-      }
-    }
-    const double sv_unc = val(c_rstu);
-    o.pseudorange_sigma_m = sv_unc * 1e-9 * gnss::kSpeedOfLight_mps;
-    GsdcSatState s;
-    s.raw_pseudorange_m = val(c_rpr);
-    s.raw_pseudorange_sigma_m = val(c_rpru);
-    s.received_sv_time_gps_ns = val(c_rstg);
-    s.sv_position_ecef_m = Eigen::Vector3d(val(c_px), val(c_py), val(c_pz));
-    s.sv_velocity_ecef_mps = Eigen::Vector3d(val(c_vx), val(c_vy), val(c_vz));
-    s.sv_elevation_deg = val(c_el);
-    s.sv_azimuth_deg = val(c_az);
-    s.sv_clock_bias_m = val(c_cb);
-    s.sv_clock_drift_mps = val(c_cd);
-    s.isrb_m = val(c_isrb);
-    s.iono_delay_m = val(c_iono);
-    s.tropo_delay_m = val(c_tropo);
-    // Pseudorange: State checks as for GnssLogger logs; value from the raw fields when exact.
-    const double toff = c_toff && !csv.blank(*c_toff) ? csv.number(*c_toff) : 0.0;
-    if (!(std::fabs(toff) < 1.0e9)) csv.bad(*c_toff, "TimeOffsetNanos outside (-1e9, 1e9)");
-    const AndroidPseudorange pr = android_pseudorange(*sys, o.tracking_state, tn, fb_int, bias_ns, toff,
-                                                      csv.integer(c_rst), sv_unc, opt);
-    if (pr.rejected) {
-      o.flags |= gnss::kObsPseudorangeRejected;
-      ++rej[static_cast<int>(*pr.rejected)];
-      ++out.report.total[static_cast<int>(*pr.rejected)];
-    } else if (approx) {
-      o.pseudorange_m = s.raw_pseudorange_m;
-      ++out.pseudoranges_from_google;
-    } else {
-      o.pseudorange_m = pr.pseudorange_m;
-    }
-    if (std::isfinite(o.pseudorange_m)) ++out.report.with_pseudorange;
-    out.log.add(o);
-    out.sat.push_back(s);
-    ++out.report.measurements;
+    detail::read_gsdc_row(csv, c, tn, clock, sig_name, opt, out);
   }
   return out;
 }
