@@ -175,126 +175,136 @@ inline gnss::System system_of(std::string_view tok, const std::string& file, std
   }
 }
 
-}  // namespace detail
+/// Tokens of one record line (at most 16 kept; the count says 17 when there are more).
+using SmartLocTokens = std::array<std::string_view, 16>;
 
-/// Parses smartLoc input text already in memory (`name` is used in errors). Lines that are blank
-/// or start with '#' are skipped.
-inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_view text) {
-  using detail::number;
-  SmartLocInput in;
-  in.source = name;
-  LineReader lines(text);
-  TextLine l;
-  std::array<std::string_view, 16> tok;
-  SmartLocReport& rep = in.report;
-  const bool terminated = ends_with_line_terminator(text);
-  std::string_view last_epoch_time_token;  // the time as written in the last stored epoch's records
-  // The epoch of a pseudorange3 time stamp (a new one unless it is the last epoch's).
-  auto open_epoch = [&](const gnss::GpsTime& time, std::size_t line) {
-    if (!in.epochs.empty() && in.epochs.back().time == time) return;
-    if (!in.epochs.empty() && time < in.epochs.back().time)
-      throw ParseError(name, line, "time", "time stamp before the previous pseudorange3 record's (must be in time order)");
-    SmartLocEpoch e;
-    e.time = time;
-    e.first = in.pseudoranges.size();
-    e.line = line;
-    in.epochs.push_back(e);
-  };
-  while (lines.next(l)) {
-    const std::string_view s = trim(l.text);
-    if (s.empty() || s.front() == '#') continue;
-    const std::size_t n = detail::tokens(s, tok);
-    if (!terminated && lines.position() >= lines.text().size()) {
-      // The last line has no terminator: the file was cut while this line was written, and what is
-      // left of its last value would be read as a wrong number. Dropped with the rest of its epoch.
-      std::string what = "the file's last line has no line terminator (cut): that record";
-      // It may belong to the last epoch if it is (the start of) a pseudorange3 record whose time is
-      // that epoch's (or the start of it, when the line ends inside the time).
-      auto starts = [](std::string_view a, std::string_view prefix) { return a.substr(0, prefix.size()) == prefix; };
-      const bool of_last_epoch = !in.epochs.empty() && starts("pseudorange3", tok[0]) &&
-                                 (n < 2 || (n == 2 ? starts(last_epoch_time_token, tok[1]) : tok[1] == last_epoch_time_token));
-      if (of_last_epoch) {
-        const std::size_t k = in.epochs.back().count;
-        in.pseudoranges.resize(in.epochs.back().first);
-        in.epochs.pop_back();
-        what += " and the " + std::to_string(k) + " other pseudorange3 records of its epoch (t = " +
-                std::string(last_epoch_time_token) + " s)";
-      }
-      rep.truncation = make_truncation(name, l.number, what + " dropped");
-      break;
-    }
-    if (tok[0] == "pseudorange3") {
-      ++rep.pseudorange_records;
-      if (n != 11)
-        throw ParseError(name, l.number, n < 11 ? std::string("") : std::string("cn0"),
-                         "pseudorange3 needs 11 fields (t, pseudorange, variance, x, y, z, id, system, elevation, C/N0), found " +
-                             (n > 16 ? std::string("more than 16") : std::to_string(n)));
-      const double t = number(tok[1], name, l.number, "time");
-      SmartLocPseudorange p;
-      p.line = l.number;
-      bool finite = true;
-      p.pseudorange_m = detail::number_or_count(tok[2], name, l.number, "pseudorange", rep.non_finite_pseudorange);
-      finite = finite && std::isfinite(p.pseudorange_m);
-      p.variance_m2 = number(tok[3], name, l.number, "variance");
-      if (!(p.variance_m2 > 0.0)) throw ParseError(name, l.number, "variance", "must be positive");
-      p.satellite_ecef_m = Eigen::Vector3d(number(tok[4], name, l.number, "satellite x"),
-                                           number(tok[5], name, l.number, "satellite y"),
-                                           number(tok[6], name, l.number, "satellite z"));
-      const double r = p.satellite_ecef_m.norm();
-      if (!(r > 1.0e7 && r < 5.0e7))
-        throw ParseError(name, l.number, "satellite x", "satellite position not at a GNSS orbit radius (10 000 .. 50 000 km)");
-      int id = 0;
-      if (!parse_int(tok[7], id)) throw ParseError(name, l.number, "satellite id", "not an integer: '" + std::string(tok[7]) + "'");
-      p.sat.system = detail::system_of(tok[8], name, l.number);
-      p.sat.prn = id;
-      if (id > gnss::kMaxSatNumber[static_cast<int>(p.sat.system)]) {
-        // smartLoc writes GLONASS 3xx; its RTKLIB re-processing writes RTKLIB's numbers (GLONASS 33..59 = R01..R27).
-        p.sat.prn = p.sat.system == gnss::System::GLONASS && id > 32 && id < 60 ? id - 32 : id % 100;
-      }
-      if (!p.sat.valid())
-        throw ParseError(name, l.number, "satellite id",
-                         "satellite number " + std::to_string(id) + " is not valid for " + std::string(1, gnss::system_char(p.sat.system)));
-      p.elevation_deg = detail::number_or_count(tok[9], name, l.number, "elevation", rep.non_finite_elevation);
-      if (std::isfinite(p.elevation_deg) && !(std::fabs(p.elevation_deg) <= 90.0))
-        throw ParseError(name, l.number, "elevation", "outside [-90, 90] deg");
-      p.cn0_dbhz = detail::number_or_count(tok[10], name, l.number, "cn0", rep.non_finite_cn0);
-      if (std::isfinite(p.cn0_dbhz) && !(p.cn0_dbhz >= 0.0 && p.cn0_dbhz < 100.0))
-        throw ParseError(name, l.number, "cn0", "outside [0, 100) dB-Hz");
-      finite = finite && std::isfinite(p.elevation_deg) && std::isfinite(p.cn0_dbhz);
-      open_epoch(smartloc_time(t, name, l.number), l.number);
-      last_epoch_time_token = tok[1];
-      if (!finite) {
-        ++rep.skipped_non_finite_records;  // the epoch stays (with its other records)
-        continue;
-      }
-      in.pseudoranges.push_back(p);
-      ++in.epochs.back().count;
-    } else if (tok[0] == "odom3") {
-      ++rep.odometry_records;
-      if (n != 14)
-        throw ParseError(name, l.number, "", "odom3 needs 14 fields (t, velocity x/y/z, turn rate x/y/z, 6 variances), found " +
-                                                 (n > 16 ? std::string("more than 16") : std::to_string(n)));
-      SmartLocOdometry o;
-      o.line = l.number;
-      o.time = smartloc_time(number(tok[1], name, l.number, "time"), name, l.number);
-      if (!in.odometry.empty() && o.time < in.odometry.back().time)
-        throw ParseError(name, l.number, "time", "time stamp before the previous odom3 record's (must be in time order)");
-      static const char* const kNames[12] = {"velocity x", "velocity y", "velocity z", "turn rate x", "turn rate y", "turn rate z",
-                                             "var velocity x", "var velocity y", "var velocity z", "var turn rate x",
-                                             "var turn rate y", "var turn rate z"};
-      double v[12];
-      for (int k = 0; k < 12; ++k) v[k] = number(tok[2 + k], name, l.number, kNames[k]);
-      o.velocity_mps = Eigen::Vector3d(v[0], v[1], v[2]);
-      o.turn_rate_radps = Eigen::Vector3d(v[3], v[4], v[5]);
-      for (int k = 0; k < 6; ++k) o.variances[static_cast<std::size_t>(k)] = v[6 + k];
-      in.odometry.push_back(o);
-    } else {
-      throw ParseError(name, l.number, "type",
-                       "unknown record type '" + std::string(tok[0]) + "' (expected pseudorange3 or odom3" +
-                           (tok[0] == "point3" ? "; point3 is ground truth: give this file as --truth)" : ")"));
-    }
+/// "found N" of a field-count message ("more than 16" when the line had more tokens than kept).
+inline std::string smartloc_found(std::size_t n) { return n > 16 ? std::string("more than 16") : std::to_string(n); }
+
+/// The epoch of a pseudorange3 time stamp: the last epoch's if it is the same time, else a new one
+/// (a time before the last epoch's is a ParseError).
+inline void open_smartloc_epoch(SmartLocInput& in, const gnss::GpsTime& time, const std::string& name, std::size_t line) {
+  if (!in.epochs.empty() && in.epochs.back().time == time) return;
+  if (!in.epochs.empty() && time < in.epochs.back().time)
+    throw ParseError(name, line, "time", "time stamp before the previous pseudorange3 record's (must be in time order)");
+  SmartLocEpoch e;
+  e.time = time;
+  e.first = in.pseudoranges.size();
+  e.line = line;
+  in.epochs.push_back(e);
+}
+
+/// The file's last line has no terminator: it was cut while written, and what is left of its last
+/// value would be read as a wrong number. The record is dropped, with the rest of the last epoch
+/// when it is (the start of) a pseudorange3 record of that epoch's time (or of the start of it,
+/// when the line ends inside the time); reported in in.report.truncation.
+inline void drop_cut_last_line(SmartLocInput& in, const SmartLocTokens& tok, std::size_t n, std::string_view last_epoch_time_token,
+                               const std::string& name, std::size_t line) {
+  std::string what = "the file's last line has no line terminator (cut): that record";
+  auto starts = [](std::string_view a, std::string_view prefix) { return a.substr(0, prefix.size()) == prefix; };
+  const bool of_last_epoch = !in.epochs.empty() && starts("pseudorange3", tok[0]) &&
+                             (n < 2 || (n == 2 ? starts(last_epoch_time_token, tok[1]) : tok[1] == last_epoch_time_token));
+  if (of_last_epoch) {
+    const std::size_t k = in.epochs.back().count;
+    in.pseudoranges.resize(in.epochs.back().first);
+    in.epochs.pop_back();
+    what += " and the " + std::to_string(k) + " other pseudorange3 records of its epoch (t = " +
+            std::string(last_epoch_time_token) + " s)";
   }
-  // Odometry time stamps without pseudoranges become epochs without GNSS (merged in time order).
+  in.report.truncation = make_truncation(name, line, what + " dropped");
+}
+
+/// The satellite of a pseudorange3 record from its id and system code. smartLoc writes GLONASS
+/// 3xx; its RTKLIB re-processing writes RTKLIB's numbers (GLONASS 33..59 = R01..R27).
+inline gnss::SatId smartloc_satellite(std::string_view id_tok, std::string_view sys_tok, const std::string& name, std::size_t line) {
+  int id = 0;
+  if (!parse_int(id_tok, id)) throw ParseError(name, line, "satellite id", "not an integer: '" + std::string(id_tok) + "'");
+  gnss::SatId sat;
+  sat.system = system_of(sys_tok, name, line);
+  sat.prn = id;
+  if (id > gnss::kMaxSatNumber[static_cast<int>(sat.system)]) {
+    sat.prn = sat.system == gnss::System::GLONASS && id > 32 && id < 60 ? id - 32 : id % 100;
+  }
+  if (!sat.valid())
+    throw ParseError(name, line, "satellite id",
+                     "satellite number " + std::to_string(id) + " is not valid for " + std::string(1, gnss::system_char(sat.system)));
+  return sat;
+}
+
+/// The fields of a pseudorange3 record after its time, checked; `finite` is false when the
+/// pseudorange, elevation or C/N0 is written "nan"/"inf" (counted in `rep`).
+inline SmartLocPseudorange pseudorange3_fields(const SmartLocTokens& tok, const std::string& name, std::size_t line,
+                                               SmartLocReport& rep, bool& finite) {
+  SmartLocPseudorange p;
+  p.line = line;
+  p.pseudorange_m = number_or_count(tok[2], name, line, "pseudorange", rep.non_finite_pseudorange);
+  finite = std::isfinite(p.pseudorange_m);
+  p.variance_m2 = number(tok[3], name, line, "variance");
+  if (!(p.variance_m2 > 0.0)) throw ParseError(name, line, "variance", "must be positive");
+  p.satellite_ecef_m = Eigen::Vector3d(number(tok[4], name, line, "satellite x"), number(tok[5], name, line, "satellite y"),
+                                       number(tok[6], name, line, "satellite z"));
+  const double r = p.satellite_ecef_m.norm();
+  if (!(r > 1.0e7 && r < 5.0e7))
+    throw ParseError(name, line, "satellite x", "satellite position not at a GNSS orbit radius (10 000 .. 50 000 km)");
+  p.sat = smartloc_satellite(tok[7], tok[8], name, line);
+  p.elevation_deg = number_or_count(tok[9], name, line, "elevation", rep.non_finite_elevation);
+  if (std::isfinite(p.elevation_deg) && !(std::fabs(p.elevation_deg) <= 90.0))
+    throw ParseError(name, line, "elevation", "outside [-90, 90] deg");
+  p.cn0_dbhz = number_or_count(tok[10], name, line, "cn0", rep.non_finite_cn0);
+  if (std::isfinite(p.cn0_dbhz) && !(p.cn0_dbhz >= 0.0 && p.cn0_dbhz < 100.0))
+    throw ParseError(name, line, "cn0", "outside [0, 100) dB-Hz");
+  finite = finite && std::isfinite(p.elevation_deg) && std::isfinite(p.cn0_dbhz);
+  return p;
+}
+
+/// A pseudorange3 record (n tokens): opens or extends its epoch; a record with a non-finite value
+/// is counted and not stored (its epoch stays, with its other records).
+inline void add_pseudorange3(SmartLocInput& in, const SmartLocTokens& tok, std::size_t n, const std::string& name,
+                             std::size_t line, std::string_view& last_epoch_time_token) {
+  SmartLocReport& rep = in.report;
+  ++rep.pseudorange_records;
+  if (n != 11)
+    throw ParseError(name, line, n < 11 ? std::string("") : std::string("cn0"),
+                     "pseudorange3 needs 11 fields (t, pseudorange, variance, x, y, z, id, system, elevation, C/N0), found " +
+                         smartloc_found(n));
+  const double t = number(tok[1], name, line, "time");
+  bool finite = true;
+  const SmartLocPseudorange p = pseudorange3_fields(tok, name, line, rep, finite);
+  open_smartloc_epoch(in, smartloc_time(t, name, line), name, line);
+  last_epoch_time_token = tok[1];
+  if (!finite) {
+    ++rep.skipped_non_finite_records;
+    return;
+  }
+  in.pseudoranges.push_back(p);
+  ++in.epochs.back().count;
+}
+
+/// An odom3 record (n tokens): time (in order), velocity, turn rate and their 6 variances.
+inline void add_odom3(SmartLocInput& in, const SmartLocTokens& tok, std::size_t n, const std::string& name, std::size_t line) {
+  ++in.report.odometry_records;
+  if (n != 14)
+    throw ParseError(name, line, "", "odom3 needs 14 fields (t, velocity x/y/z, turn rate x/y/z, 6 variances), found " +
+                                         smartloc_found(n));
+  SmartLocOdometry o;
+  o.line = line;
+  o.time = smartloc_time(number(tok[1], name, line, "time"), name, line);
+  if (!in.odometry.empty() && o.time < in.odometry.back().time)
+    throw ParseError(name, line, "time", "time stamp before the previous odom3 record's (must be in time order)");
+  static const char* const kNames[12] = {"velocity x", "velocity y", "velocity z", "turn rate x", "turn rate y", "turn rate z",
+                                         "var velocity x", "var velocity y", "var velocity z", "var turn rate x",
+                                         "var turn rate y", "var turn rate z"};
+  double v[12];
+  for (int k = 0; k < 12; ++k) v[k] = number(tok[2 + k], name, line, kNames[k]);
+  o.velocity_mps = Eigen::Vector3d(v[0], v[1], v[2]);
+  o.turn_rate_radps = Eigen::Vector3d(v[3], v[4], v[5]);
+  for (int k = 0; k < 6; ++k) o.variances[static_cast<std::size_t>(k)] = v[6 + k];
+  in.odometry.push_back(o);
+}
+
+/// Odometry time stamps without pseudoranges become epochs without GNSS (merged in time order;
+/// a repeated odometry time stamp gives one epoch).
+inline void add_odometry_epochs(SmartLocInput& in) {
   std::vector<SmartLocEpoch> merged;
   merged.reserve(in.epochs.size());
   std::size_t k = 0;
@@ -310,6 +320,39 @@ inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_v
   }
   while (k < in.epochs.size()) merged.push_back(in.epochs[k++]);
   in.epochs = std::move(merged);
+}
+
+}  // namespace detail
+
+/// Parses smartLoc input text already in memory (`name` is used in errors). Lines that are blank
+/// or start with '#' are skipped.
+inline SmartLocInput parse_smartloc_input(const std::string& name, std::string_view text) {
+  SmartLocInput in;
+  in.source = name;
+  LineReader lines(text);
+  TextLine l;
+  detail::SmartLocTokens tok;
+  const bool terminated = ends_with_line_terminator(text);
+  std::string_view last_epoch_time_token;  // the time as written in the last stored epoch's records
+  while (lines.next(l)) {
+    const std::string_view s = trim(l.text);
+    if (s.empty() || s.front() == '#') continue;
+    const std::size_t n = detail::tokens(s, tok);
+    if (!terminated && lines.position() >= lines.text().size()) {
+      detail::drop_cut_last_line(in, tok, n, last_epoch_time_token, name, l.number);
+      break;
+    }
+    if (tok[0] == "pseudorange3") {
+      detail::add_pseudorange3(in, tok, n, name, l.number, last_epoch_time_token);
+    } else if (tok[0] == "odom3") {
+      detail::add_odom3(in, tok, n, name, l.number);
+    } else {
+      throw ParseError(name, l.number, "type",
+                       "unknown record type '" + std::string(tok[0]) + "' (expected pseudorange3 or odom3" +
+                           (tok[0] == "point3" ? "; point3 is ground truth: give this file as --truth)" : ")"));
+    }
+  }
+  detail::add_odometry_epochs(in);
   return in;
 }
 
