@@ -118,6 +118,20 @@ class Sp3Orbit {
   }
 
  private:
+  /// The SP3 header up to the first epoch line (left unread in `r`): version line, ## interval,
+  /// + satellite list, %c time system; then the columns of the valid listed satellites, storage
+  /// reserved for the announced epochs.
+  void read_header(LineReader& r, const std::string& name);
+  /// Satellite ids of one "+ " header line into `header_sats` (the count of the list is read from
+  /// the first such line; blank and zero ids skipped, at most the count kept).
+  static void read_satellite_list_line(std::string_view s, std::size_t line, const std::string& name, int& declared_sats,
+                                       std::size_t& sat_lines, std::vector<gnss::SatId>& header_sats);
+  /// An epoch line "*  yyyy mm dd hh mm ss.ssssssss" in the file's time system: a new row of NaN.
+  void add_epoch(std::string_view s, std::size_t line, const std::string& name);
+  /// A "P" record of the last epoch: position (km -> m; 0 0 0 or blank = missing) and clock
+  /// (us -> s; 999999 or blank = missing). Satellites not in the header list are ignored.
+  void add_position(std::string_view s, std::size_t line, const std::string& name);
+
   int column(gnss::SatId s) const noexcept {
     const int d = gnss::dense_index(s);
     return d < 0 ? -1 : col_of_slot_[static_cast<std::size_t>(d)];
@@ -129,56 +143,61 @@ class Sp3Orbit {
   std::vector<double> clk_;           // [epoch][sat], s
 };
 
-inline Sp3Orbit Sp3Orbit::parse(std::string_view text, const std::string& name) {
-  using namespace gnss;
-  Sp3Orbit o;
-  LineReader r(text);
-  TextLine l;
-  auto num = [&](std::string_view s, std::size_t pos, std::size_t len, const char* field) {
-    std::string_view f = trim(column_slice(s, pos, len));
-    double v = 0.0;
-    if (f.empty()) return std::numeric_limits<double>::quiet_NaN();
-    if (!parse_double(f, v)) throw ParseError(name, l.number, field, "not a number: '" + std::string(f) + "'");
-    return v;
-  };
-  if (!r.next(l) || l.text.size() < 2 || l.text[0] != '#') throw ParseError(name, 1, "version", "not an SP3 file");
-  o.version = l.text[1];
-  if (o.version != 'c' && o.version != 'd' && o.version != 'b' && o.version != 'a') {
-    throw ParseError(name, 1, "version", std::string("unsupported SP3 version '") + o.version + "'");
+namespace detail {
+
+/// A fixed-column SP3 number; blank -> NaN, anything else that is not a number a ParseError.
+inline double sp3_number(std::string_view s, std::size_t pos, std::size_t len, const char* field, const std::string& name,
+                         std::size_t line) {
+  std::string_view f = trim(column_slice(s, pos, len));
+  double v = 0.0;
+  if (f.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (!parse_double(f, v)) throw ParseError(name, line, field, "not a number: '" + std::string(f) + "'");
+  return v;
+}
+
+}  // namespace detail
+
+inline void Sp3Orbit::read_satellite_list_line(std::string_view s, std::size_t line, const std::string& name, int& declared_sats,
+                                               std::size_t& sat_lines, std::vector<gnss::SatId>& header_sats) {
+  if (sat_lines == 0 || declared_sats < 0) {
+    const double n = detail::sp3_number(s, 3, 3, "number of satellites", name, line);
+    if (!std::isfinite(n) || n < 0) throw ParseError(name, line, "number of satellites", "missing");
+    if (declared_sats < 0) declared_sats = static_cast<int>(n);
   }
-  o.coordinate_system = std::string(trim(column_slice(l.text, 46, 5)));
-  o.agency = std::string(trim(column_slice(l.text, 56, 4)));
+  ++sat_lines;
+  for (int k = 0; k < 17; ++k) {
+    if (static_cast<int>(header_sats.size()) >= declared_sats) break;
+    const std::string_view id = column_slice(s, 9 + 3 * static_cast<std::size_t>(k), 3);
+    if (trim(id).empty() || trim(id) == "0" || trim(id) == "00") continue;
+    const auto sat = gnss::parse_sat_id(id, gnss::System::GPS);  // SP3-a: blank system = GPS
+    header_sats.push_back(sat.value_or(gnss::SatId{gnss::System::GPS, 0}));
+  }
+}
+
+inline void Sp3Orbit::read_header(LineReader& r, const std::string& name) {
+  TextLine l;
+  if (!r.next(l) || l.text.size() < 2 || l.text[0] != '#') throw ParseError(name, 1, "version", "not an SP3 file");
+  version = l.text[1];
+  if (version != 'c' && version != 'd' && version != 'b' && version != 'a') {
+    throw ParseError(name, 1, "version", std::string("unsupported SP3 version '") + version + "'");
+  }
+  coordinate_system = std::string(trim(column_slice(l.text, 46, 5)));
+  agency = std::string(trim(column_slice(l.text, 56, 4)));
   int declared_sats = -1;
-  std::vector<SatId> header_sats;
+  std::vector<gnss::SatId> header_sats;
   std::size_t sat_lines = 0;
   bool time_system_seen = false;
-  std::vector<bool> keep;  // header column kept (valid satellite id)
-  std::size_t expected_epochs = 0;
-  {
-    const double ne = num(l.text, 32, 7, "number of epochs");
-    expected_epochs = std::isfinite(ne) && ne > 0 ? static_cast<std::size_t>(ne) : 0;
-  }
+  const double ne = detail::sp3_number(l.text, 32, 7, "number of epochs", name, l.number);
+  const std::size_t expected_epochs = std::isfinite(ne) && ne > 0 ? static_cast<std::size_t>(ne) : 0;
   while (r.next(l)) {
     const std::string_view s = l.text;
     if (s.rfind("##", 0) == 0) {
-      o.interval_s = num(s, 24, 14, "epoch interval");
+      interval_s = detail::sp3_number(s, 24, 14, "epoch interval", name, l.number);
     } else if (s.rfind("+ ", 0) == 0 && s.rfind("++", 0) != 0) {
-      if (sat_lines == 0 || declared_sats < 0) {
-        const double n = num(s, 3, 3, "number of satellites");
-        if (!std::isfinite(n) || n < 0) throw ParseError(name, l.number, "number of satellites", "missing");
-        if (declared_sats < 0) declared_sats = static_cast<int>(n);
-      }
-      ++sat_lines;
-      for (int k = 0; k < 17; ++k) {
-        if (static_cast<int>(header_sats.size()) >= declared_sats) break;
-        const std::string_view id = column_slice(s, 9 + 3 * static_cast<std::size_t>(k), 3);
-        if (trim(id).empty() || trim(id) == "0" || trim(id) == "00") continue;
-        const auto sat = parse_sat_id(id, System::GPS);  // SP3-a: blank system = GPS
-        header_sats.push_back(sat.value_or(SatId{System::GPS, 0}));
-      }
+      read_satellite_list_line(s, l.number, name, declared_sats, sat_lines, header_sats);
     } else if (s.rfind("%c", 0) == 0 && !time_system_seen) {
-      o.time_system = std::string(trim(column_slice(s, 9, 3)));
-      if (o.time_system.empty() || o.time_system == "ccc") o.time_system = "GPS";
+      time_system = std::string(trim(column_slice(s, 9, 3)));
+      if (time_system.empty() || time_system == "ccc") time_system = "GPS";
       time_system_seen = true;
     } else if (s.rfind("*", 0) == 0) {
       r.unread(l);
@@ -186,53 +205,64 @@ inline Sp3Orbit Sp3Orbit::parse(std::string_view text, const std::string& name) 
     }
   }
   // Columns: only valid satellites.
-  for (const SatId& s : header_sats) {
-    if (s.valid() && o.col_of_slot_[static_cast<std::size_t>(dense_index(s))] < 0) {
-      o.col_of_slot_[static_cast<std::size_t>(dense_index(s))] = static_cast<int>(o.sats_.size());
-      o.sats_.push_back(s);
+  for (const gnss::SatId& sat : header_sats) {
+    if (sat.valid() && col_of_slot_[static_cast<std::size_t>(gnss::dense_index(sat))] < 0) {
+      col_of_slot_[static_cast<std::size_t>(gnss::dense_index(sat))] = static_cast<int>(sats_.size());
+      sats_.push_back(sat);
     }
   }
-  const std::size_t ns = o.sats_.size();
-  o.epochs_.reserve(expected_epochs);
-  o.pos_.reserve(expected_epochs * ns);
-  o.clk_.reserve(expected_epochs * ns);
+  epochs_.reserve(expected_epochs);
+  pos_.reserve(expected_epochs * sats_.size());
+  clk_.reserve(expected_epochs * sats_.size());
+}
+
+inline void Sp3Orbit::add_epoch(std::string_view s, std::size_t line, const std::string& name) {
+  using gnss::TimeScale;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int y = static_cast<int>(detail::sp3_number(s, 3, 4, "epoch year", name, line));
+  const int mo = static_cast<int>(detail::sp3_number(s, 8, 2, "epoch month", name, line));
+  const int d = static_cast<int>(detail::sp3_number(s, 11, 2, "epoch day", name, line));
+  const int h = static_cast<int>(detail::sp3_number(s, 14, 2, "epoch hour", name, line));
+  const int mi = static_cast<int>(detail::sp3_number(s, 17, 2, "epoch minute", name, line));
+  const double sec = detail::sp3_number(s, 20, 11, "epoch second", name, line);
+  TimeScale scale = TimeScale::GPST;
+  if (time_system == "UTC") scale = TimeScale::UTC;
+  else if (time_system == "BDT") scale = TimeScale::BDT;
+  else if (time_system == "GLO") scale = TimeScale::GLONASST;
+  gnss::GpsTime t = gnss::GpsTime::from_calendar(y, mo, d, h, mi, sec, scale);
+  if (time_system == "TAI") t -= 19.0;  // GPST = TAI - 19 s
+  epochs_.push_back(t);
+  pos_.resize(epochs_.size() * sats_.size(), Eigen::Vector3d::Constant(nan));
+  clk_.resize(epochs_.size() * sats_.size(), nan);
+}
+
+inline void Sp3Orbit::add_position(std::string_view s, std::size_t line, const std::string& name) {
+  if (epochs_.empty()) throw ParseError(name, line, "P record", "position before the first epoch");
+  const auto sat = gnss::parse_sat_id(column_slice(s, 1, 3), gnss::System::GPS);
+  if (!sat) return;
+  const int c = column(*sat);
+  if (c < 0) return;  // not in the header list: ignored
+  const double x = detail::sp3_number(s, 4, 14, "x", name, line), yv = detail::sp3_number(s, 18, 14, "y", name, line),
+               z = detail::sp3_number(s, 32, 14, "z", name, line);
+  const double ck = detail::sp3_number(s, 46, 14, "clock", name, line);
+  const std::size_t idx = (epochs_.size() - 1) * sats_.size() + static_cast<std::size_t>(c);
+  if (std::isfinite(x) && std::isfinite(yv) && std::isfinite(z) && !(x == 0.0 && yv == 0.0 && z == 0.0)) {
+    pos_[idx] = Eigen::Vector3d(x, yv, z) * 1e3;
+  }
+  if (std::isfinite(ck) && ck < 999999.0) clk_[idx] = ck * 1e-6;
+}
+
+inline Sp3Orbit Sp3Orbit::parse(std::string_view text, const std::string& name) {
+  Sp3Orbit o;
+  LineReader r(text);
+  o.read_header(r, name);
+  TextLine l;
   while (r.next(l)) {
     const std::string_view s = l.text;
     if (s.empty()) continue;
     if (s.rfind("EOF", 0) == 0) break;
-    if (s[0] == '*') {
-      const int y = static_cast<int>(num(s, 3, 4, "epoch year"));
-      const int mo = static_cast<int>(num(s, 8, 2, "epoch month"));
-      const int d = static_cast<int>(num(s, 11, 2, "epoch day"));
-      const int h = static_cast<int>(num(s, 14, 2, "epoch hour"));
-      const int mi = static_cast<int>(num(s, 17, 2, "epoch minute"));
-      const double sec = num(s, 20, 11, "epoch second");
-      TimeScale scale = TimeScale::GPST;
-      if (o.time_system == "UTC") scale = TimeScale::UTC;
-      else if (o.time_system == "BDT") scale = TimeScale::BDT;
-      else if (o.time_system == "GLO") scale = TimeScale::GLONASST;
-      GpsTime t = GpsTime::from_calendar(y, mo, d, h, mi, sec, scale);
-      if (o.time_system == "TAI") t -= 19.0;  // GPST = TAI - 19 s
-      o.epochs_.push_back(t);
-      o.pos_.resize(o.epochs_.size() * ns, Eigen::Vector3d::Constant(nan));
-      o.clk_.resize(o.epochs_.size() * ns, nan);
-      continue;
-    }
-    if (s[0] == 'P') {
-      if (o.epochs_.empty()) throw ParseError(name, l.number, "P record", "position before the first epoch");
-      const auto sat = parse_sat_id(column_slice(s, 1, 3), System::GPS);
-      if (!sat) continue;
-      const int c = o.column(*sat);
-      if (c < 0) continue;  // not in the header list: ignored
-      const double x = num(s, 4, 14, "x"), yv = num(s, 18, 14, "y"), z = num(s, 32, 14, "z");
-      const double ck = num(s, 46, 14, "clock");
-      const std::size_t idx = (o.epochs_.size() - 1) * ns + static_cast<std::size_t>(c);
-      if (std::isfinite(x) && std::isfinite(yv) && std::isfinite(z) && !(x == 0.0 && yv == 0.0 && z == 0.0)) {
-        o.pos_[idx] = Eigen::Vector3d(x, yv, z) * 1e3;
-      }
-      if (std::isfinite(ck) && ck < 999999.0) o.clk_[idx] = ck * 1e-6;
-    }
+    if (s[0] == '*') o.add_epoch(s, l.number, name);
+    else if (s[0] == 'P') o.add_position(s, l.number, name);
     // 'V' (velocity) and 'E' (correlation) records are not needed: velocity comes from the interpolant.
   }
   return o;
