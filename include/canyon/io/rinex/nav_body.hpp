@@ -176,7 +176,7 @@ class RinexNavBodyReader {
     if (!sat) return;
     const NavEpoch ep = record_epoch(rec.lines[0]);
     const bool glo = sat->system == gnss::System::GLONASS;
-    const NavRecordValues v = read_record_values(rec, *sat, glo, first_col_, cont_col_, name_);
+    const NavRecordValues v = read_nav_record_values(rec, *sat, glo, first_col_, cont_col_, name_);
     const std::size_t orbit_lines = rec.count - 1;
     if (glo) {
       if (last_record && orbit_lines < 3) {

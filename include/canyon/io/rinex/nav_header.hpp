@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <canyon/io/rinex/detail/nav_fields.hpp>
 #include <canyon/io/rinex/nav_file.hpp>
@@ -60,25 +61,26 @@ inline void nav_ionospheric_corr(std::string_view l, std::size_t n, const std::s
   else if (type == "GAL ") h.gal_iono.ai = {v[0], v[1], v[2]};
 }
 
-/// RINEX 3 TIME SYSTEM CORR.
-inline TimeSystemCorrection nav_time_system_corr(std::string_view l, std::size_t n, const std::string& name) {
-  TimeSystemCorrection c;
-  c.type = std::string(column_slice(l, 0, 4));
-  c.a0_s = rinex_number(l, 5, 17, name, n, "TIME SYSTEM CORR a0");
-  c.a1_sps = rinex_number(l, 22, 16, name, n, "TIME SYSTEM CORR a1");
-  c.ref_time_s = rinex_int(l, 38, 7, name, n, "TIME SYSTEM CORR T");
-  c.ref_week = rinex_int(l, 45, 5, name, n, "TIME SYSTEM CORR W");
-  return c;
-}
+/// Where a0, a1, the reference time T and week W stand on a time-correction line (start column,
+/// width) and the field names of their errors.
+struct TimeCorrectionColumns {
+  std::size_t a0, a0_len, a1, a1_len, t, t_len, w, w_len;
+  const char *a0_field, *a1_field, *t_field, *w_field;
+};
+inline constexpr TimeCorrectionColumns kTimeSystemCorrColumns{
+    5, 17, 22, 16, 38, 7, 45, 5, "TIME SYSTEM CORR a0", "TIME SYSTEM CORR a1", "TIME SYSTEM CORR T", "TIME SYSTEM CORR W"};
+inline constexpr TimeCorrectionColumns kDeltaUtcColumns{
+    3, 19, 22, 19, 41, 9, 50, 9, "DELTA-UTC A0", "DELTA-UTC A1", "DELTA-UTC T", "DELTA-UTC W"};
 
-/// RINEX 2 DELTA-UTC: A0,A1,T,W (GPS to UTC).
-inline TimeSystemCorrection nav_delta_utc(std::string_view l, std::size_t n, const std::string& name) {
+/// RINEX 3 TIME SYSTEM CORR (type in columns 1-4) or RINEX 2 DELTA-UTC: A0,A1,T,W (type "GPUT").
+inline TimeSystemCorrection nav_time_correction(std::string_view l, std::size_t n, const std::string& name, std::string type,
+                                                const TimeCorrectionColumns& k) {
   TimeSystemCorrection c;
-  c.type = "GPUT";
-  c.a0_s = rinex_number(l, 3, 19, name, n, "DELTA-UTC A0");
-  c.a1_sps = rinex_number(l, 22, 19, name, n, "DELTA-UTC A1");
-  c.ref_time_s = rinex_int(l, 41, 9, name, n, "DELTA-UTC T");
-  c.ref_week = rinex_int(l, 50, 9, name, n, "DELTA-UTC W");
+  c.type = std::move(type);
+  c.a0_s = rinex_number(l, k.a0, k.a0_len, name, n, k.a0_field);
+  c.a1_sps = rinex_number(l, k.a1, k.a1_len, name, n, k.a1_field);
+  c.ref_time_s = rinex_int(l, k.t, k.t_len, name, n, k.t_field);
+  c.ref_week = rinex_int(l, k.w, k.w_len, name, n, k.w_field);
   return c;
 }
 
@@ -102,9 +104,10 @@ inline bool nav_header_line(const TextLine& line, const std::string& name, Rinex
   } else if (label == "IONOSPHERIC CORR") {
     nav_ionospheric_corr(l, line.number, name, h);
   } else if (label == "TIME SYSTEM CORR") {
-    h.time_corrections.push_back(nav_time_system_corr(l, line.number, name));
+    h.time_corrections.push_back(
+        nav_time_correction(l, line.number, name, std::string(column_slice(l, 0, 4)), kTimeSystemCorrColumns));
   } else if (label == "DELTA-UTC: A0,A1,T,W") {
-    h.time_corrections.push_back(nav_delta_utc(l, line.number, name));
+    h.time_corrections.push_back(nav_time_correction(l, line.number, name, "GPUT", kDeltaUtcColumns));
   } else if (label == "CORR TO SYSTEM TIME") {
     h.time_corrections.push_back(nav_corr_to_system_time(l, line.number, name));
   } else if (label == "LEAP SECONDS") {

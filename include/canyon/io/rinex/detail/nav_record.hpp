@@ -49,7 +49,7 @@ struct NavRecordValues {
 
 /// Reads every value of `rec` (19 columns each, from `first_col` on the epoch line and `cont_col`
 /// on the orbit lines); a bad number is a ParseError naming its field and `sat`.
-inline NavRecordValues read_record_values(const RecordLines& rec, const gnss::SatId& sat, bool glonass, std::size_t first_col,
+inline NavRecordValues read_nav_record_values(const RecordLines& rec, const gnss::SatId& sat, bool glonass, std::size_t first_col,
                                           std::size_t cont_col, const std::string& name) {
   NavRecordValues out;
   out.glonass = glonass;
