@@ -150,8 +150,8 @@ inline void write_rinex_obs_value(std::ostream& out, double v) {
 
 /// The line of satellite `sat` in epoch `ep`: code, Doppler (Hz; from the pseudorange rate when
 /// the log has none) and C/N0 of each of its system's codes, blank where the epoch lacks it.
-inline void write_rinex_obs_satellite(std::ostream& out, const gnss::ObservationLog& log, const gnss::ObsEpoch& ep, gnss::SatId sat,
-                                      const RinexSystemCodes& codes) {
+inline void write_rinex_obs_satellite(std::ostream& out, const gnss::ObservationLog& log, const gnss::ObsEpoch& ep,
+                                      gnss::SatId sat, const RinexSystemCodes& codes) {
   out << sat.to_string();
   for (const auto& sc : codes[static_cast<int>(sat.system)]) {
     const gnss::SignalObservation* o = nullptr;

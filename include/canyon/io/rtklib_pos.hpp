@@ -99,7 +99,8 @@ inline void read_pos_ref_pos(std::string_view body, const std::string& name, std
   if (colon == std::string_view::npos) return;
   const auto tok = split_ws(body.substr(colon + 1));
   if (tok.size() == 3) {
-    const Eigen::Vector3d v(num(tok[0], name, line, "ref pos"), num(tok[1], name, line, "ref pos"), num(tok[2], name, line, "ref pos"));
+    const Eigen::Vector3d v(num(tok[0], name, line, "ref pos"), num(tok[1], name, line, "ref pos"),
+                            num(tok[2], name, line, "ref pos"));
     if (v.norm() > 1e6) {
       out.ref_ecef = v;
     } else {
@@ -134,8 +135,8 @@ inline bool read_pos_column_header(const std::vector<std::string_view>& tok, con
 
 /// The time of a data line: "yyyy/mm/dd hh:mm:ss.sss" or "week tow" in the header's scale (JST
 /// shifted by 9 h; RTKLIB writes UTC week/tow as GPST shifted by the leap seconds).
-inline gnss::GpsTime pos_record_time(const std::vector<std::string_view>& tok, bool jst, const std::string& name, std::size_t line,
-                                 PosFile& out) {
+inline gnss::GpsTime pos_record_time(const std::vector<std::string_view>& tok, bool jst, const std::string& name,
+                                     std::size_t line, PosFile& out) {
   gnss::GpsTime t;
   if (tok[0].find('/') != std::string_view::npos) {
     int y = 0, mo = 0, d = 0, h = 0, mi = 0;

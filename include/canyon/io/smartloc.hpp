@@ -198,8 +198,8 @@ inline void open_smartloc_epoch(SmartLocInput& in, const gnss::GpsTime& time, co
 /// value would be read as a wrong number. The record is dropped, with the rest of the last epoch
 /// when it is (the start of) a pseudorange3 record of that epoch's time (or of the start of it,
 /// when the line ends inside the time); reported in in.report.truncation.
-inline void drop_cut_last_line(SmartLocInput& in, const SmartLocTokens& tok, std::size_t n, std::string_view last_epoch_time_token,
-                               const std::string& name, std::size_t line) {
+inline void drop_cut_last_line(SmartLocInput& in, const SmartLocTokens& tok, std::size_t n,
+                               std::string_view last_epoch_time_token, const std::string& name, std::size_t line) {
   std::string what = "the file's last line has no line terminator (cut): that record";
   auto starts = [](std::string_view a, std::string_view prefix) { return a.substr(0, prefix.size()) == prefix; };
   const bool of_last_epoch = !in.epochs.empty() && starts("pseudorange3", tok[0]) &&
@@ -216,7 +216,8 @@ inline void drop_cut_last_line(SmartLocInput& in, const SmartLocTokens& tok, std
 
 /// The satellite of a pseudorange3 record from its id and system code. smartLoc writes GLONASS
 /// 3xx; its RTKLIB re-processing writes RTKLIB's numbers (GLONASS 33..59 = R01..R27).
-inline gnss::SatId smartloc_satellite(std::string_view id_tok, std::string_view sys_tok, const std::string& name, std::size_t line) {
+inline gnss::SatId smartloc_satellite(std::string_view id_tok, std::string_view sys_tok, const std::string& name,
+                                      std::size_t line) {
   int id = 0;
   if (!parse_int(id_tok, id)) throw ParseError(name, line, "satellite id", "not an integer: '" + std::string(id_tok) + "'");
   gnss::SatId sat;
@@ -227,7 +228,8 @@ inline gnss::SatId smartloc_satellite(std::string_view id_tok, std::string_view 
   }
   if (!sat.valid())
     throw ParseError(name, line, "satellite id",
-                     "satellite number " + std::to_string(id) + " is not valid for " + std::string(1, gnss::system_char(sat.system)));
+                     "satellite number " + std::to_string(id) + " is not valid for " +
+                         std::string(1, gnss::system_char(sat.system)));
   return sat;
 }
 

@@ -267,7 +267,8 @@ class GnssMeasurementSimulator {
     sg.azimuth_deg = v.ae.azimuth_rad * gnss::kRadToDeg;
     sg.range_m = v.range_m;
     sg.satellite_clock_m = c * (v.oc.clock_bias_s - gnss::group_delay_s(v.eph, band));
-    sg.iono_m = g.ionosphere ? gnss::scale_iono_delay(gnss::klobuchar_delay_m(iono_, rx.geo, v.ae, rx.t), gnss::kFreqL1_hz, f) : 0.0;
+    sg.iono_m =
+        g.ionosphere ? gnss::scale_iono_delay(gnss::klobuchar_delay_m(iono_, rx.geo, v.ae, rx.t), gnss::kFreqL1_hz, f) : 0.0;
     sg.tropo_m = g.troposphere ? gnss::saastamoinen_delay_m(rx.geo, v.ae.elevation_rad) : 0.0;
     return sg;
   }

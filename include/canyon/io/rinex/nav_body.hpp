@@ -183,7 +183,8 @@ class RinexNavBodyReader {
         drop_last_record(rec, std::to_string(orbit_lines) + " of 3 orbit lines");
         return;
       }
-      if (orbit_lines < 3) throw ParseError(name_, n0, "record", "GLONASS record needs 3 orbit lines, found " + std::to_string(orbit_lines));
+      if (orbit_lines < 3)
+        throw ParseError(name_, n0, "record", "GLONASS record needs 3 orbit lines, found " + std::to_string(orbit_lines));
       out_.ephemerides.add(glonass_ephemeris(*sat, ep, v, rec, v3_));
     } else {
       if (last_record && orbit_lines < 7) {
@@ -191,7 +192,8 @@ class RinexNavBodyReader {
         return;
       }
       if (orbit_lines < 6) {
-        throw ParseError(name_, n0, "record", "broadcast orbit record needs at least 6 orbit lines, found " + std::to_string(orbit_lines));
+        throw ParseError(name_, n0, "record",
+                         "broadcast orbit record needs at least 6 orbit lines, found " + std::to_string(orbit_lines));
       }
       out_.ephemerides.add(kepler_ephemeris(*sat, ep, v, rec));
     }
