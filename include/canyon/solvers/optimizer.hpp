@@ -35,6 +35,7 @@
 #include <canyon/linear/make_linear_solver.hpp>
 #include <canyon/linear/normal_equations.hpp>
 #include <canyon/solvers/detail/optimizer_diagnostics.hpp>
+#include <canyon/solvers/detail/optimizer_run.hpp>
 #include <canyon/solvers/optimizer_summary.hpp>
 
 namespace canyon {
@@ -70,28 +71,6 @@ struct OptimizerSettings {
   /// Called after every iteration (progress displays, instrumentation); may be empty.
   std::function<void(const IterationSummary&)> callback;
 };
-
-namespace detail {
-
-/// State of one Optimizer::optimize call that its steps share.
-struct OptimizerRun {
-  bool lm = true;                       ///< Levenberg-Marquardt (else Gauss-Newton)
-  double cost = 0.0;                    ///< F at the current estimate
-  double lambda = 0.0, nu = 2.0;        ///< LM damping and its growth factor
-  bool nonfinite_since_accept = false;  ///< a trial since the last accepted step was not finite
-  std::string nonfinite_detail;         ///< what the last non-finite trial met
-};
-
-/// The trial point x + δ of one iteration (the point itself is in the optimiser's buffer).
-struct TrialStep {
-  double norm = 0.0;                    ///< ‖δ‖
-  double x2 = 0.0;                      ///< ‖x‖² over the solved columns
-  double xmax = 0.0, xmax_value = 0.0;  ///< largest |x + δ| component and its value
-  int xmax_col = -1;                    ///< its column
-  bool finite = false;                  ///< solved, and every δ_j finite
-};
-
-}  // namespace detail
 
 enum class OptimizerType { GaussNewton, LevenbergMarquardt };
 
