@@ -28,14 +28,16 @@
 /// no factor at all is dropped (its epoch reported), as an indeterminate one is.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
-#include <set>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <canyon/factors.hpp>
 #include <canyon/gnss/frames.hpp>
+#include <canyon/methods/detail/fgo_common.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/epoch_solution.hpp>
 #include <canyon/methods/integrity.hpp>
@@ -46,315 +48,365 @@
 
 namespace canyon::methods {
 
-/// The calibration blocks' estimates (MethodResult::pdr_calibration) from `values`, with σ from
-/// `marg` (nullptr: NaN); a quantity the mode holds fixed gets NaN σ.
-inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInput& in, double block_s,
-                                                                 const PdrCalibrationMode& cal,
-                                                                 const PdrCalibrationBlocks& blocks, const Values& values,
-                                                                 const Marginals* marg) {
-  std::vector<PdrCalibrationSample> out;
-  if (in.epochs.empty()) return out;
-  for (std::uint64_t i = 0; i < blocks.size(); ++i) {
-    PdrCalibrationSample c;
-    const double b0 = static_cast<double>(blocks.time_block[i]) * block_s;
-    c.t_begin = in.epochs.front().time + b0;
-    c.t_end = in.epochs.front().time + (b0 + block_s);
-    c.epochs = blocks.epochs[i];
-    if (values.exists(stride_scale_key(i))) {
-      c.stride_scale = values.get(stride_scale_key(i))[0];
-      c.heading_offset_rad = wrap_angle_rad(values.get(heading_offset_key(i))[0]);
-      if (marg && cal.scale) c.stride_scale_sigma = std::sqrt(std::max(0.0, marg->covariance(stride_scale_key(i))(0, 0)));
-      if (marg && cal.heading)
-        c.heading_offset_sigma_rad = std::sqrt(std::max(0.0, marg->covariance(heading_offset_key(i))(0, 0)));
-    }
-    out.push_back(c);
+namespace detail {
+
+/// What one batch run holds fixed over its attempts: the plan, the measurement selection of every
+/// epoch, the PDR calibration (epoch_factors.hpp: stride scale and heading offset per block of
+/// epochs) and the initial values.
+struct BatchRun {
+  const MethodInput& in;
+  const FgoPlan& p;
+  RobustKernel kernel;
+  PdrCalibrationMode cal;
+  HeadingOffsetPrior heading_prior;
+  double offset0 = 0.0;  ///< the heading offset's initial value
+  std::vector<EpochSelection> sel;
+  // initial values: SPP where available, else interpolation / propagation
+  std::vector<Eigen::Vector3d> p0, v0;
+  std::vector<std::array<double, gnss::kNumSystems>> b0;
+  std::vector<double> d0;
+  std::size_t size() const { return in.epochs.size(); }
+};
+
+/// Which epochs get which variables in one attempt. Segments: maximal runs of consecutive epochs
+/// closer than max_gap_s (motion factors never span a larger gap).
+struct BatchLayout {
+  std::vector<std::uint8_t> has_pos, has_vel;
+  std::vector<ClockSet> has_clk;
+  std::vector<int> seg_of;
+  /// A clock chain only links epochs that both have a position (plain FGO: isolated epochs).
+  bool linked(std::size_t t) const { return t > 0 && has_pos[t] && has_pos[t - 1] && seg_of[t] == seg_of[t - 1]; }
+};
+
+/// The segment of every epoch not excluded (-1: excluded); returns the number of segments.
+inline int batch_segments(const BatchRun& r, const std::vector<std::uint8_t>& excluded, std::vector<int>& seg_of) {
+  const std::size_t n = r.size();
+  int seg = -1;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (excluded[t]) continue;
+    std::size_t prev = t;
+    while (prev > 0 && excluded[prev - 1]) --prev;
+    const bool new_seg = seg < 0 || prev == 0 || excluded[t - 1] ||
+                         r.in.epochs[t].time - r.in.epochs[t - 1].time > r.p.cfg.max_gap_s ||
+                         !(r.in.epochs[t].time - r.in.epochs[t - 1].time > 0.0);
+    if (new_seg) ++seg;
+    seg_of[t] = seg;
   }
-  return out;
+  return seg + 1;
 }
+
+inline BatchLayout batch_layout(const BatchRun& r, const std::vector<std::uint8_t>& excluded,
+                                const std::vector<std::uint8_t>& no_velocity) {
+  const std::size_t n = r.size();
+  const FgoPlan& p = r.p;
+  BatchLayout L;
+  L.has_pos.assign(n, 0);
+  L.has_vel.assign(n, 0);
+  L.has_clk.resize(n);
+  for (auto& c : L.has_clk) c.fill(0);
+  L.seg_of.assign(n, -1);
+  const int nseg = batch_segments(r, excluded, L.seg_of);
+  // Per segment: does it hold any GNSS at all; which systems.
+  std::vector<int> seg_pr(nseg, 0);
+  std::vector<std::array<int, gnss::kNumSystems>> seg_sys(nseg);
+  for (auto& a : seg_sys) a.fill(0);
+  for (std::size_t t = 0; t < n; ++t)
+    if (L.seg_of[t] >= 0) {
+      seg_pr[L.seg_of[t]] += static_cast<int>(r.sel[t].measurements.size());
+      for (int s = 0; s < gnss::kNumSystems; ++s) seg_sys[L.seg_of[t]][s] += r.sel[t].per_clock[s];
+    }
+  for (std::size_t t = 0; t < n; ++t) {
+    if (L.seg_of[t] < 0) continue;
+    L.has_pos[t] = p.link_pos ? (seg_pr[L.seg_of[t]] >= 4) : r.sel[t].own_fix();
+    if (!L.has_pos[t]) continue;
+    L.has_vel[t] = !p.doppler_between_positions && !no_velocity[t] && (p.link_vel || p.mf.cv || r.sel[t].range_rates >= 4);
+    // a clock without measurements of its own exists only where the clock model carries it
+    for (int s = 0; s < gnss::kNumSystems; ++s)
+      L.has_clk[t][s] = p.link_pos && p.clock_model ? seg_sys[L.seg_of[t]][s] > 0 : r.sel[t].per_clock[s] > 0;
+  }
+  return L;
+}
+
+/// Clocks never seen by SPP at an epoch: the nearest estimate of the same system.
+inline void fill_clock_gaps(std::vector<std::array<double, gnss::kNumSystems>>& b0) {
+  const std::size_t n = b0.size();
+  for (int s = 0; s < gnss::kNumSystems; ++s) {
+    double lastb = NAN;
+    for (std::size_t t = 0; t < n; ++t) {
+      if (std::isfinite(b0[t][s])) lastb = b0[t][s];
+      else b0[t][s] = lastb;
+    }
+    for (int t = static_cast<int>(n) - 1; t >= 0; --t)
+      if (!std::isfinite(b0[t][s])) b0[t][s] = (t + 1 < static_cast<int>(n)) ? b0[t + 1][s] : 0.0;
+    for (std::size_t t = 0; t < n; ++t)
+      if (!std::isfinite(b0[t][s])) b0[t][s] = 0.0;
+  }
+}
+
+/// Initial values: SPP where available, else propagated from the last fix (by the PDR displacement
+/// where there is one); epochs before the first fix back-filled from it. False: no epoch has a fix.
+inline bool batch_initial_values(BatchRun& r) {
+  const std::size_t n = r.size();
+  const MethodInput& in = r.in;
+  r.p0.assign(n, Eigen::Vector3d::Constant(NAN));
+  r.v0.assign(n, Eigen::Vector3d::Zero());
+  r.b0.resize(n);
+  r.d0.assign(n, 0.0);
+  auto &p0 = r.p0, &v0 = r.v0;
+  auto& b0 = r.b0;
+  auto& d0 = r.d0;
+  int last = -1;
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto& e = in.epochs[t];
+    b0[t].fill(NAN);
+    if (e.has_position()) {
+      p0[t] = e.position_ecef_m;
+      b0[t] = e.clock_bias_m;
+      if (e.has_velocity) v0[t] = e.velocity_ecef_mps;
+      if (std::isfinite(e.clock_drift_mps)) d0[t] = e.clock_drift_mps;
+      last = static_cast<int>(t);
+    } else if (last >= 0) {
+      const double dt = e.time - in.epochs[last].time;
+      p0[t] = p0[last] + v0[last] * dt;
+      if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0]))
+        p0[t] = p0[t - 1] + (r.cal.any() ? calibrated_pdr_ecef(in.pdr[t], p0[t - 1], 1.0, r.offset0) : in.pdr[t].delta_ecef_m);
+      v0[t] = v0[last];
+      d0[t] = d0[last];
+      for (int s = 0; s < gnss::kNumSystems; ++s) b0[t][s] = b0[last][s] + d0[last] * dt;
+    }
+  }
+  int first = -1;
+  for (std::size_t t = 0; t < n && first < 0; ++t)
+    if (std::isfinite(p0[t][0])) first = static_cast<int>(t);
+  if (first < 0) return false;
+  for (int t = first - 1; t >= 0; --t) {
+    p0[t] = p0[t + 1];
+    v0[t] = v0[t + 1];
+    b0[t] = b0[t + 1];
+    d0[t] = d0[t + 1];
+  }
+  fill_clock_gaps(b0);
+  return true;
+}
+
+/// One attempt's graph, its initial values, and the factors on each epoch's variables.
+struct BatchGraph {
+  FactorGraph graph;
+  Values values;
+  std::vector<int> gnss_count;
+  std::vector<std::uint8_t> drift_touched;
+  std::vector<int> pos_factors, vel_factors;    ///< factors on Position(t) / Velocity(t)
+  PdrCalibrationBlocks cal_blocks;              ///< calibration blocks in use
+  std::vector<PdrCalibrationBlocks::Use> cal_new;  ///< ... as they were created
+};
+
+/// The variables of every epoch with a position, and their GNSS factors (eqs. (3)-(7)).
+inline void add_batch_epochs(const BatchRun& r, const BatchLayout& L, BatchGraph& g) {
+  const std::size_t n = r.size();
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!L.has_pos[t]) continue;
+    g.values.insert(position_key(t), r.p0[t]);
+    if (L.has_vel[t]) g.values.insert(velocity_key(t), r.v0[t]);
+    if (r.p.with_drift) g.values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(r.d0[t]));
+    for (int s = 0; s < gnss::kNumSystems; ++s)
+      if (L.has_clk[t][s]) g.values.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(r.b0[t][s]));
+  }
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!L.has_pos[t]) continue;
+    const GnssFactorCounts c =
+        add_gnss_factors(g.graph, t, r.in.epochs[t].measurements, r.sel[t], L.has_clk[t], L.has_vel[t], r.p.cfg, r.kernel);
+    g.gnss_count[t] = c.pseudoranges;
+    g.pos_factors[t] += c.pseudoranges;
+    g.vel_factors[t] += c.dopplers;
+    if (c.dopplers > 0) g.drift_touched[t] = 1;
+  }
+}
+
+/// The links of epoch t to t − 1: clock model, [16]'s Doppler velocity, PDR (eq. (13), calibrated
+/// or fixed), CV and SMM.
+inline void add_batch_links(const BatchRun& r, const BatchLayout& L, std::size_t t, BatchGraph& g) {
+  const MethodInput& in = r.in;
+  const FgoPlan& p = r.p;
+  const MethodConfig& cfg = p.cfg;
+  const double dt = in.epochs[t].time - in.epochs[t - 1].time;
+  if (p.clock_model && !in.clock_reset_at(t)) {  // not across a receiver clock restart
+    add_clock_link(g.graph, t, dt, L.has_clk[t - 1], L.has_clk[t], cfg, in.clock_steering_step_m(t - 1, t));
+    g.drift_touched[t] = g.drift_touched[t - 1] = 1;
+  }
+  if (p.doppler_between_positions && in.epochs[t - 1].has_velocity && in.epochs[t - 1].velocity_ecef_mps.allFinite()) {
+    add_doppler_velocity_factor(g.graph, t, dt, in.epochs[t - 1].velocity_ecef_mps, cfg, r.kernel);
+    ++g.pos_factors[t - 1], ++g.pos_factors[t];
+  }
+  if (p.mf.pdr && in.pdr[t].valid) {
+    if (r.cal.any()) {
+      const PdrCalibrationBlocks::Use u = g.cal_blocks.use(in, t, cfg.pdr_calibration_block_s, cfg.max_gap_s);
+      if (u.created) g.cal_new.push_back(u);
+      add_calibrated_pdr_factor(g.graph, t, u.id, in.pdr[t], r.p0[t - 1], r.offset0, cfg);
+    } else {
+      add_pdr_factor(g.graph, t, in.pdr[t], cfg);
+    }
+    ++g.pos_factors[t - 1], ++g.pos_factors[t];
+  }
+  const VelocityLinks v = add_velocity_links(g.graph, t, dt, p.mf, L.has_vel[t] && L.has_vel[t - 1],
+                                             r.sel[t - 1].range_rates, r.sel[t].range_rates, r.p0[t], cfg);
+  if (v.cv) ++g.pos_factors[t - 1], ++g.pos_factors[t], ++g.vel_factors[t - 1], ++g.vel_factors[t];
+  if (v.smm) ++g.vel_factors[t - 1], ++g.vel_factors[t];
+}
+
+/// One attempt's graph: variables, GNSS factors, links, and the calibration blocks' variables and
+/// random walks.
+inline void build_batch_graph(const BatchRun& r, const BatchLayout& L, BatchGraph& g) {
+  const std::size_t n = r.size();
+  g.gnss_count.assign(n, 0);
+  g.drift_touched.assign(n, 0);
+  g.pos_factors.assign(n, 0);
+  g.vel_factors.assign(n, 0);
+  add_batch_epochs(r, L, g);
+  for (std::size_t t = 1; t < n; ++t)
+    if (L.linked(t)) add_batch_links(r, L, t, g);
+  for (const PdrCalibrationBlocks::Use& u : g.cal_new) {
+    g.values.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(1.0));
+    g.values.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(r.offset0));
+    const std::uint64_t prev = u.id - 1;
+    add_pdr_calibration_block(g.graph, u.id, u.tied ? &prev : nullptr, u.dt_s, r.cal, r.heading_prior, r.p.cfg);
+  }
+}
+
+/// A position or velocity in no factor (e.g. its velocity dropped, no GNSS, no PDR): drops it for
+/// the next attempt. True: something was dropped.
+inline bool drop_unconstrained(const BatchLayout& L, const BatchGraph& g, std::vector<std::uint8_t>& excluded,
+                               std::vector<std::uint8_t>& no_velocity) {
+  bool dropped = false;
+  for (std::size_t t = 0; t < L.has_pos.size(); ++t) {
+    if (L.has_pos[t] && g.pos_factors[t] == 0) excluded[t] = 1, dropped = true;
+    else if (L.has_vel[t] && g.vel_factors[t] == 0) no_velocity[t] = 1, dropped = true;
+  }
+  return dropped;
+}
+
+/// Drops what an IndeterminateSystemError names for the next attempt (the epochs are reported).
+/// False: nothing new to drop.
+inline bool drop_indeterminate(const IndeterminateSystemError& e, std::size_t n, std::vector<std::uint8_t>& excluded,
+                               std::vector<std::uint8_t>& no_velocity) {
+  bool changed = false;
+  for (RawKey k : e.keys()) {
+    const std::uint64_t id = raw_key_id(k);
+    const auto kind = raw_key_kind(k);
+    if (kind == raw_key_kind(stride_scale_key(0).raw()) || kind == raw_key_kind(heading_offset_key(0).raw())) {
+      continue;  // the calibration has priors: its positions are what is undetermined
+    } else if (kind == Key<Velocity>(0).raw() >> 56) {
+      if (id < n && !no_velocity[id]) no_velocity[id] = 1, changed = true;
+    } else {
+      const std::size_t t = kind == Key<ClockBias>(0).raw() >> 56 ? id / 8 : id;
+      if (t < n && !excluded[t]) excluded[t] = 1, changed = true;
+    }
+  }
+  return changed;
+}
+
+/// Every row says why when the solver stopped without a solution (docs/reliability.md): the last
+/// finite estimate is not one.
+inline void report_solver_failure(const OptimizerSummary& sum, MethodResult& res) {
+  const std::string why = std::string("solver stopped: ") + to_string(sum.termination) +
+                          (sum.message.empty() ? std::string() : " (" + sum.message + ")");
+  for (EpochSolution& s : res.solutions) {
+    s.status = SolutionStatus::NoSolution;
+    s.detail = why;
+  }
+  res.summary = sum.report();
+}
+
+/// The rows, calibration, integrity, residuals and factor counts of the solved graph.
+inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const BatchGraph& g,
+                                const std::vector<std::uint8_t>& excluded, MethodResult& res) {
+  std::unique_ptr<Marginals> marg;
+  try {
+    marg = std::make_unique<Marginals>(g.graph, g.values);
+  } catch (const Error&) {
+    marg.reset();  // covariances unavailable (e.g. a robust kernel zeroed all weights): sigma_h stays NaN
+  }
+  for (std::size_t t = 0; t < r.size(); ++t) {
+    EpochSolution& s = res.solutions[t];
+    if (!L.has_pos[t]) {
+      s.status = SolutionStatus::NoSolution;
+      s.detail = excluded[t] ? "not determined by the graph (dropped after an indeterminate-system report)"
+                             : (r.p.link_pos ? "segment without GNSS measurements" : "too few measurements for this method");
+      continue;
+    }
+    s.position_ecef_m = g.values.get(position_key(t));
+    if (L.has_vel[t]) s.velocity_ecef_mps = g.values.get(velocity_key(t));
+    set_solved_status(s, g.gnss_count[t]);
+    if (marg) s.sigma_h_m = horizontal_sigma(s.position_ecef_m, marg->covariance(position_key(t)));
+  }
+  res.pdr_calibration =
+      pdr_calibration_samples(r.in, r.p.cfg.pdr_calibration_block_s, r.cal, g.cal_blocks, g.values, marg.get());
+  check_integrity(res, r.in, r.p.cfg, IntegrityMeasurements::Selected);
+  append_gnss_residuals(g.graph, g.values, res.residuals);
+  res.factor_counts = count_factors(g.graph);
+}
+
+inline void set_all_details(MethodResult& res, const char* detail, const char* summary) {
+  for (auto& s : res.solutions) s.detail = detail;
+  res.summary = summary;
+}
+
+}  // namespace detail
 
 inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodConfig& config) {
   using clock = std::chrono::steady_clock;
+  using namespace detail;
   const auto t0 = clock::now();
-  const MethodFactors mf = factors_of(method);
-  // plain FGO may have its own kernel (fgo_kernel; the paper's FGO, ref. [16], uses Huber k = 1)
-  const MethodConfig cfg = method == Method::FGO ? config.for_plain_fgo() : config;
-  // plain FGO as ref. [16]: no velocity, the Doppler velocity between consecutive positions
-  const bool doppler_between_positions = method == Method::FGO && cfg.fgo_doppler_between_positions();
-  const bool clock_model = cfg.clock_model_drift();
-  // a drift variable per epoch for the Doppler factors or the clock model ([16] alone has neither)
-  const bool with_drift = !doppler_between_positions || clock_model;
-  if (!mf.fgo) throw Error(std::string("canyon: ") + method_name(method) + " is not a factor-graph method");
-  if (mf.pdr && !in.has_imu())
-    throw Error(std::string("canyon: ") + method_name(method) + " needs IMU data (--imu or a log with accelerometer records)");
+  const FgoPlan plan = fgo_plan(in, method, config);
+  const MethodConfig& cfg = plan.cfg;
   const std::size_t n = in.epochs.size();
   MethodResult res;
   res.solutions.resize(n);
   for (std::size_t t = 0; t < n; ++t) res.solutions[t].time = in.epochs[t].time;
   if (n == 0) return res;
-  const RobustKernel kernel = cfg.robust_kernel();
-  const bool link_pos = mf.pdr || mf.cv || doppler_between_positions;
-  // PDR calibration (epoch_factors.hpp): stride scale and heading offset per block of epochs.
-  if (mf.pdr) require_geographic_pdr(method, in, cfg);
-  const PdrCalibrationMode cal = mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
-  const HeadingOffsetPrior heading_prior = cal.any() ? heading_offset_prior(in, cfg) : HeadingOffsetPrior{};
-  const double offset0 = cal.heading ? heading_prior.mean_rad : 0.0;
-  const bool link_vel = mf.cv || mf.smm;
+  BatchRun r{in, plan, cfg.robust_kernel(), {}, {}, 0.0, {}, {}, {}, {}, {}};
+  if (plan.mf.pdr) require_geographic_pdr(method, in, cfg);
+  r.cal = plan.mf.pdr ? pdr_calibration_mode(cfg) : PdrCalibrationMode{};
+  r.heading_prior = r.cal.any() ? heading_offset_prior(in, cfg) : HeadingOffsetPrior{};
+  r.offset0 = r.cal.heading ? r.heading_prior.mean_rad : 0.0;
+  r.sel.resize(n);
+  for (std::size_t t = 0; t < n; ++t) r.sel[t] = select_measurements(in.epochs[t].measurements, cfg);
+  if (!batch_initial_values(r)) {
+    set_all_details(res, "no epoch with a single-point fix to start from", "no initial fix");
+    return res;
+  }
 
-  // Usable measurements per epoch and receiver clock (epoch_factors.hpp).
-  std::vector<EpochSelection> sel(n);
-  for (std::size_t t = 0; t < n; ++t) sel[t] = select_measurements(in.epochs[t].measurements, cfg);
-  std::vector<std::uint8_t> excluded(n, 0);
-  std::vector<std::uint8_t> no_velocity(n, 0);
-
+  std::vector<std::uint8_t> excluded(n, 0), no_velocity(n, 0);
   for (int attempt = 0; attempt < 16; ++attempt) {
-    // Segments: maximal runs of consecutive epochs closer than max_gap_s (motion factors never span
-    // a larger gap). Which epochs get which variables:
-    std::vector<std::uint8_t> has_pos(n, 0), has_vel(n, 0);
-    std::vector<ClockSet> has_clk(n);
-    std::vector<int> seg_of(n, -1);
-    int seg = -1;
-    for (std::size_t t = 0; t < n; ++t) {
-      has_clk[t].fill(0);
-      if (excluded[t]) continue;
-      std::size_t prev = t;
-      while (prev > 0 && excluded[prev - 1]) --prev;
-      const bool new_seg = seg < 0 || prev == 0 || excluded[t - 1] ||
-                           in.epochs[t].time - in.epochs[t - 1].time > cfg.max_gap_s ||
-                           !(in.epochs[t].time - in.epochs[t - 1].time > 0.0);
-      if (new_seg) ++seg;
-      seg_of[t] = seg;
-    }
-    // Per segment: does it hold any GNSS at all; which systems.
-    const int nseg = seg + 1;
-    std::vector<int> seg_pr(nseg, 0);
-    std::vector<std::array<int, gnss::kNumSystems>> seg_sys(nseg);
-    for (auto& a : seg_sys) a.fill(0);
-    for (std::size_t t = 0; t < n; ++t)
-      if (seg_of[t] >= 0) {
-        seg_pr[seg_of[t]] += static_cast<int>(sel[t].measurements.size());
-        for (int s = 0; s < gnss::kNumSystems; ++s) seg_sys[seg_of[t]][s] += sel[t].per_clock[s];
-      }
-    for (std::size_t t = 0; t < n; ++t) {
-      if (seg_of[t] < 0) continue;
-      has_pos[t] = link_pos ? (seg_pr[seg_of[t]] >= 4) : sel[t].own_fix();
-      if (!has_pos[t]) continue;
-      has_vel[t] = !doppler_between_positions && !no_velocity[t] && (link_vel || mf.cv || sel[t].range_rates >= 4);
-      // a clock without measurements of its own exists only where the clock model carries it
-      for (int s = 0; s < gnss::kNumSystems; ++s)
-        has_clk[t][s] = link_pos && clock_model ? seg_sys[seg_of[t]][s] > 0 : sel[t].per_clock[s] > 0;
-    }
-    // A clock chain only links epochs that both have a position (plain FGO: isolated epochs).
-    auto linked = [&](std::size_t t) {
-      return t > 0 && has_pos[t] && has_pos[t - 1] && seg_of[t] == seg_of[t - 1];
-    };
-    // ... and not across a receiver clock restart.
-    auto clock_linked = [&](std::size_t t) { return linked(t) && !in.clock_reset_at(t); };
-
-    // ---- initial values: SPP where available, else interpolation / propagation ----
-    std::vector<Eigen::Vector3d> p0(n, Eigen::Vector3d::Constant(NAN)), v0(n, Eigen::Vector3d::Zero());
-    std::vector<std::array<double, gnss::kNumSystems>> b0(n);
-    std::vector<double> d0(n, 0.0);
-    int last = -1;
-    for (std::size_t t = 0; t < n; ++t) {
-      const auto& e = in.epochs[t];
-      b0[t].fill(NAN);
-      if (e.has_position()) {
-        p0[t] = e.position_ecef_m;
-        b0[t] = e.clock_bias_m;
-        if (e.has_velocity) v0[t] = e.velocity_ecef_mps;
-        if (std::isfinite(e.clock_drift_mps)) d0[t] = e.clock_drift_mps;
-        last = static_cast<int>(t);
-      } else if (last >= 0) {
-        const double dt = e.time - in.epochs[last].time;
-        p0[t] = p0[last] + v0[last] * dt;
-        if (in.has_imu() && in.pdr[t].valid && t > 0 && std::isfinite(p0[t - 1][0]))
-          p0[t] = p0[t - 1] + (cal.any() ? calibrated_pdr_ecef(in.pdr[t], p0[t - 1], 1.0, offset0) : in.pdr[t].delta_ecef_m);
-        v0[t] = v0[last];
-        d0[t] = d0[last];
-        for (int s = 0; s < gnss::kNumSystems; ++s) b0[t][s] = b0[last][s] + d0[last] * dt;
-      }
-    }
-    // epochs before the first fix: back-fill from the first fix
-    int first = -1;
-    for (std::size_t t = 0; t < n && first < 0; ++t)
-      if (std::isfinite(p0[t][0])) first = static_cast<int>(t);
-    if (first < 0) {
-      for (auto& s : res.solutions) s.detail = "no epoch with a single-point fix to start from";
-      res.summary = "no initial fix";
-      return res;
-    }
-    for (int t = first - 1; t >= 0; --t) {
-      p0[t] = p0[t + 1];
-      v0[t] = v0[t + 1];
-      b0[t] = b0[t + 1];
-      d0[t] = d0[t + 1];
-    }
-    // clocks never seen by SPP at an epoch: the nearest estimate of the same system
-    for (int s = 0; s < gnss::kNumSystems; ++s) {
-      double lastb = NAN;
-      for (std::size_t t = 0; t < n; ++t) {
-        if (std::isfinite(b0[t][s])) lastb = b0[t][s];
-        else b0[t][s] = lastb;
-      }
-      for (int t = static_cast<int>(n) - 1; t >= 0; --t)
-        if (!std::isfinite(b0[t][s])) b0[t][s] = (t + 1 < static_cast<int>(n)) ? b0[t + 1][s] : 0.0;
-      for (std::size_t t = 0; t < n; ++t)
-        if (!std::isfinite(b0[t][s])) b0[t][s] = 0.0;
-    }
-
-    // ---- graph ----
-    FactorGraph graph;
-    Values values;
-    for (std::size_t t = 0; t < n; ++t) {
-      if (!has_pos[t]) continue;
-      values.insert(position_key(t), p0[t]);
-      if (has_vel[t]) values.insert(velocity_key(t), v0[t]);
-      if (with_drift) values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(d0[t]));
-      for (int s = 0; s < gnss::kNumSystems; ++s)
-        if (has_clk[t][s]) values.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(b0[t][s]));
-    }
-    std::vector<int> gnss_count(n, 0);
-    std::vector<std::uint8_t> drift_touched(n, 0);
-    std::vector<int> pos_factors(n, 0), vel_factors(n, 0);  // factors on Position(t) / Velocity(t)
-    PdrCalibrationBlocks cal_blocks;                          // calibration blocks in use
-    std::vector<PdrCalibrationBlocks::Use> cal_new;           // ... as they were created
-    for (std::size_t t = 0; t < n; ++t) {
-      if (!has_pos[t]) continue;
-      const GnssFactorCounts c =
-          add_gnss_factors(graph, t, in.epochs[t].measurements, sel[t], has_clk[t], has_vel[t], cfg, kernel);
-      gnss_count[t] = c.pseudoranges;
-      pos_factors[t] += c.pseudoranges;
-      vel_factors[t] += c.dopplers;
-      if (c.dopplers > 0) drift_touched[t] = 1;
-    }
-    for (std::size_t t = 1; t < n; ++t) {
-      if (!linked(t)) continue;
-      const double dt = in.epochs[t].time - in.epochs[t - 1].time;
-      if (clock_model && clock_linked(t)) {
-        add_clock_link(graph, t, dt, has_clk[t - 1], has_clk[t], cfg, in.clock_steering_step_m(t - 1, t));
-        drift_touched[t] = drift_touched[t - 1] = 1;
-      }
-      if (doppler_between_positions && in.epochs[t - 1].has_velocity && in.epochs[t - 1].velocity_ecef_mps.allFinite()) {
-        add_doppler_velocity_factor(graph, t, dt, in.epochs[t - 1].velocity_ecef_mps, cfg, kernel);
-        ++pos_factors[t - 1], ++pos_factors[t];
-      }
-      if (mf.pdr && in.pdr[t].valid) {
-        if (cal.any()) {
-          const PdrCalibrationBlocks::Use u = cal_blocks.use(in, t, cfg.pdr_calibration_block_s, cfg.max_gap_s);
-          if (u.created) cal_new.push_back(u);
-          add_calibrated_pdr_factor(graph, t, u.id, in.pdr[t], p0[t - 1], offset0, cfg);
-        } else {
-          add_pdr_factor(graph, t, in.pdr[t], cfg);
-        }
-        ++pos_factors[t - 1], ++pos_factors[t];
-      }
-      if (mf.cv && has_vel[t] && has_vel[t - 1]) {
-        add_cv_factor(graph, t, dt, cfg);
-        ++pos_factors[t - 1], ++pos_factors[t], ++vel_factors[t - 1], ++vel_factors[t];
-      }
-      // FGO-CV: velocities without a Doppler fix of their own are tied by the SMM factor (see top).
-      const bool smm_bridge = mf.cv && !mf.smm && (sel[t].range_rates < 4 || sel[t - 1].range_rates < 4);
-      if ((mf.smm || smm_bridge) && has_vel[t] && has_vel[t - 1]) {
-        add_smm_factor(graph, t, dt, p0[t], cfg);
-        ++vel_factors[t - 1], ++vel_factors[t];
-      }
-    }
-    for (const PdrCalibrationBlocks::Use& u : cal_new) {
-      values.insert(stride_scale_key(u.id), Eigen::Matrix<double, 1, 1>(1.0));
-      values.insert(heading_offset_key(u.id), Eigen::Matrix<double, 1, 1>(offset0));
-      const std::uint64_t prev = u.id - 1;
-      add_pdr_calibration_block(graph, u.id, u.tied ? &prev : nullptr, u.dt_s, cal, heading_prior, cfg);
-    }
-    // A position or velocity in no factor (e.g. its velocity dropped above, no GNSS, no PDR): drop it.
-    bool dropped = false;
-    for (std::size_t t = 0; t < n; ++t) {
-      if (has_pos[t] && pos_factors[t] == 0) excluded[t] = 1, dropped = true;
-      else if (has_vel[t] && vel_factors[t] == 0) no_velocity[t] = 1, dropped = true;
-    }
-    if (dropped) continue;
+    const BatchLayout L = batch_layout(r, excluded, no_velocity);
+    BatchGraph g;
+    build_batch_graph(r, L, g);
+    if (drop_unconstrained(L, g, excluded, no_velocity)) continue;
     // An isolated epoch (plain FGO) whose drift has no Doppler: tie it weakly to its SPP value.
     for (std::size_t t = 0; t < n; ++t)
-      if (has_pos[t] && !drift_touched[t] && with_drift) add_drift_anchor(graph, t, d0[t]);
-    if (values.empty()) {
-      for (auto& s : res.solutions) s.detail = "no epoch has enough measurements for this method";
-      res.summary = "empty graph";
+      if (L.has_pos[t] && !g.drift_touched[t] && plan.with_drift) add_drift_anchor(g.graph, t, r.d0[t]);
+    if (g.values.empty()) {
+      set_all_details(res, "no epoch has enough measurements for this method", "empty graph");
       return res;
     }
-
     OptimizerSettings os;
     os.max_iterations = cfg.max_iterations;
     os.relative_cost_tolerance = cfg.relative_cost_tolerance;
     os.check_rank = true;
     OptimizerSummary sum;
     try {
-      sum = Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(graph, values);
+      sum = Optimizer(OptimizerType::LevenbergMarquardt, os).optimize(g.graph, g.values);
     } catch (const IndeterminateSystemError& e) {
       // Drop what the graph cannot determine and solve again; the epochs are reported.
-      bool changed = false;
-      for (RawKey k : e.keys()) {
-        const std::uint64_t id = raw_key_id(k);
-        const auto kind = raw_key_kind(k);
-        if (kind == raw_key_kind(stride_scale_key(0).raw()) || kind == raw_key_kind(heading_offset_key(0).raw())) {
-          continue;  // the calibration has priors: its positions are what is undetermined
-        } else if (kind == Key<Velocity>(0).raw() >> 56) {
-          if (id < n && !no_velocity[id]) no_velocity[id] = 1, changed = true;
-        } else {
-          const std::size_t t = kind == Key<ClockBias>(0).raw() >> 56 ? id / 8 : id;
-          if (t < n && !excluded[t]) excluded[t] = 1, changed = true;
-        }
-      }
-      if (!changed) throw;
+      if (!drop_indeterminate(e, n, excluded, no_velocity)) throw;
       continue;
     }
-
-    // ---- results ----
     if (sum.termination == Termination::NonFinite || sum.termination == Termination::Diverged) {
-      // the last finite estimate is not a solution: every epoch says why (docs/reliability.md)
-      const std::string why = std::string("solver stopped: ") + to_string(sum.termination) +
-                              (sum.message.empty() ? std::string() : " (" + sum.message + ")");
-      for (std::size_t t = 0; t < n; ++t) {
-        res.solutions[t].status = SolutionStatus::NoSolution;
-        res.solutions[t].detail = why;
-      }
-      res.summary = sum.report();
+      report_solver_failure(sum, res);
       res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();
       return res;
     }
     const auto t_marg = clock::now();
-    std::unique_ptr<Marginals> marg;
-    try {
-      marg = std::make_unique<Marginals>(graph, values);
-    } catch (const Error&) {
-      marg.reset();  // covariances unavailable (e.g. a robust kernel zeroed all weights): sigma_h stays NaN
-    }
-    for (std::size_t t = 0; t < n; ++t) {
-      EpochSolution& s = res.solutions[t];
-      if (!has_pos[t]) {
-        s.status = SolutionStatus::NoSolution;
-        s.detail = excluded[t] ? "not determined by the graph (dropped after an indeterminate-system report)"
-                               : (link_pos ? "segment without GNSS measurements" : "too few measurements for this method");
-        continue;
-      }
-      s.position_ecef_m = values.get(position_key(t));
-      if (has_vel[t]) s.velocity_ecef_mps = values.get(velocity_key(t));
-      s.num_sats = gnss_count[t];
-      s.status = gnss_count[t] > 0 ? SolutionStatus::Ok : SolutionStatus::MotionOnly;
-      if (marg) {
-        const Eigen::Matrix3d R = detail::enu_rotation_at(s.position_ecef_m);
-        const Eigen::Matrix3d C = R * marg->covariance(position_key(t)) * R.transpose();
-        s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
-      }
-    }
-    res.pdr_calibration = pdr_calibration_samples(in, cfg.pdr_calibration_block_s, cal, cal_blocks, values, marg.get());
-    check_integrity(res, in, cfg, IntegrityMeasurements::Selected);
-    // Residuals of the GNSS factors at the solution (Fig. 14).
-    if (const auto* pr = graph.factors<PseudorangeFactor>())
-      for (std::size_t i = 0; i < pr->capacity(); ++i)
-        if (pr->alive(i)) res.residuals.pseudorange_m.push_back((*pr)[i].error(values)[0]);
-    if (const auto* dp = graph.factors<DopplerFactor>())
-      for (std::size_t i = 0; i < dp->capacity(); ++i)
-        if (dp->alive(i)) res.residuals.doppler_mps.push_back((*dp)[i].error(values)[0]);
-    res.factor_counts = count_factors(graph);
+    write_batch_results(r, L, g, excluded, res);
     res.summary = sum.report() + "marginal covariances and results: " +
                   std::to_string(std::chrono::duration<double>(clock::now() - t_marg).count() * 1e3) + " ms\n";
     res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();

@@ -234,6 +234,20 @@ struct UpdateCounts {
   int new_clocks = 0, clock_jumps = 0;
 };
 
+/// One scalar measurement of update(): counted in `tried` (and `accepted`), its ν/√S appended to
+/// `normalised` and a gated one counted in `gated` (both nullptr: no diagnostics).
+inline void apply_measurement(Filter& f, const StateRow& h, double innovation, double sigma, double gate, int& tried,
+                              int& accepted, std::vector<double>* normalised, int* gated) {
+  double z = 0.0;
+  ++tried;
+  const bool ok = scalar_update(f, h, innovation, sigma * sigma, gate, z);
+  if (ok) ++accepted;
+  if (normalised) {
+    if (std::isfinite(z)) normalised->push_back(z);
+    if (!ok && std::isfinite(z)) ++*gated;
+  }
+}
+
 /// Measurement update with the epoch's selected measurements. `spp_used_only`: only those SPP kept.
 inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const MethodConfig& c, bool spp_used_only,
                            std::vector<double>& scratch, EkfDiagnostics* diag) {
@@ -286,15 +300,9 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     h.setZero();
     h.segment<3>(kPos) = Hp;
     h(kClk + sys) = 1.0;
-    const double sig = pseudorange_sigma_m(m, c);
-    double z = 0.0;
-    ++n.pseudoranges;
-    const bool ok = scalar_update(f, h, m.corrected_pseudorange_m - pred, sig * sig, gate, z);
-    if (ok) ++n.pseudoranges_accepted;
-    if (diag) {
-      if (std::isfinite(z)) diag->normalised_pseudorange.push_back(z);
-      if (!ok && std::isfinite(z)) ++diag->gated_pseudoranges;
-    }
+    apply_measurement(f, h, m.corrected_pseudorange_m - pred, pseudorange_sigma_m(m, c), gate, n.pseudoranges,
+                      n.pseudoranges_accepted, diag ? &diag->normalised_pseudorange : nullptr,
+                      diag ? &diag->gated_pseudoranges : nullptr);
   }
   for (const auto& m : M) {
     const double el = elevation(m);
@@ -305,15 +313,9 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     h.segment<3>(kPos) = Hp;
     h.segment<3>(kVel) = Hv;
     h(kDrift) = 1.0;
-    const double sig = range_rate_sigma_mps(m, c);
-    double z = 0.0;
-    ++n.rates;
-    const bool ok = scalar_update(f, h, m.corrected_range_rate_mps - pred, sig * sig, gate, z);
-    if (ok) ++n.rates_accepted;
-    if (diag) {
-      if (std::isfinite(z)) diag->normalised_range_rate.push_back(z);
-      if (!ok && std::isfinite(z)) ++diag->gated_range_rates;
-    }
+    apply_measurement(f, h, m.corrected_range_rate_mps - pred, range_rate_sigma_mps(m, c), gate, n.rates,
+                      n.rates_accepted, diag ? &diag->normalised_range_rate : nullptr,
+                      diag ? &diag->gated_range_rates : nullptr);
   }
   return n;
 }
