@@ -3,6 +3,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # the HTML report of `canyon compare` / `canyon report` (report/, the tool's own: not installed)
 add_subdirectory(report)
+if(NOT TARGET canyon::io_compressed)
+  message(FATAL_ERROR "the canyon tool reads .gz and .xz inputs: it needs zlib and liblzma "
+                      "(Debian: zlib1g-dev liblzma-dev), or configure with -DCANYON_BUILD_EXAMPLES=OFF")
+endif()
 add_executable(canyon_tool canyon_tool.cpp)
 set_target_properties(canyon_tool PROPERTIES OUTPUT_NAME canyon)
 # `canyon --version` prints the project version
