@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -104,48 +105,55 @@ inline void check_lat_lon(const CsvReader& csv, std::size_t c_lat, std::size_t c
 
 }  // namespace detail
 
-/// GSDC 2021 ground_truth.csv (millisSinceGpsEpoch is GPS time in ms).
-inline TruthTrack read_gsdc2021_truth(CsvReader& csv) {
+namespace detail {
+/// Column names of a truth CSV with one geodetic fix per row (the GSDC formats).
+struct GeodeticTruthColumns {
+  const char* time;
+  const char* lat_deg;
+  const char* lon_deg;
+  const char* height_m;
+  const char* speed_mps;   ///< optional column
+  const char* course_deg;  ///< optional column
+};
+/// Reads every row of a geodetic truth CSV; `time_of(ms)` turns the time column's milliseconds into GPS time.
+template <class TimeOfMs>
+TruthTrack read_geodetic_truth(CsvReader& csv, const char* format, const GeodeticTruthColumns& names,
+                               TimeOfMs time_of) {
   TruthTrack t;
   t.source = csv.file();
-  t.format = "gsdc2021";
-  const auto c_t = csv.column("millisSinceGpsEpoch"), c_lat = csv.column("latDeg"), c_lon = csv.column("lngDeg"),
-             c_h = csv.column("heightAboveWgs84EllipsoidM");
-  const auto c_v = csv.find_column("speedMps"), c_c = csv.find_column("courseDegree");
+  t.format = format;
+  const auto c_t = csv.column(names.time), c_lat = csv.column(names.lat_deg), c_lon = csv.column(names.lon_deg),
+             c_h = csv.column(names.height_m);
+  const auto c_v = csv.find_column(names.speed_mps), c_c = csv.find_column(names.course_deg);
   while (csv.next()) {
     TruthPoint p;
     p.line = csv.line();
-    p.time = gnss::GpsTime::from_gps_nanos(csv.timestamp_ms(c_t) * 1000000);
+    p.time = time_of(csv.timestamp_ms(c_t));
     p.lat_deg = csv.required_number(c_lat);
     p.lon_deg = csv.required_number(c_lon);
     p.height_m = csv.number(c_h);
-    detail::check_lat_lon(csv, c_lat, c_lon, p);
-    detail::finish_truth_point(p, c_v ? csv.number(*c_v) : NAN, c_c ? csv.number(*c_c) : NAN);
+    check_lat_lon(csv, c_lat, c_lon, p);
+    finish_truth_point(p, c_v ? csv.number(*c_v) : NAN, c_c ? csv.number(*c_c) : NAN);
     t.points.push_back(p);
   }
   return t;
 }
+}  // namespace detail
+
+/// GSDC 2021 ground_truth.csv (millisSinceGpsEpoch is GPS time in ms).
+inline TruthTrack read_gsdc2021_truth(CsvReader& csv) {
+  return detail::read_geodetic_truth(
+      csv, "gsdc2021",
+      {"millisSinceGpsEpoch", "latDeg", "lngDeg", "heightAboveWgs84EllipsoidM", "speedMps", "courseDegree"},
+      [](std::int64_t ms) { return gnss::GpsTime::from_gps_nanos(ms * 1000000); });
+}
 
 /// GSDC 2022/2023 ground_truth.csv (Fix rows; UnixTimeMillis is UTC).
 inline TruthTrack read_gsdc2022_truth(CsvReader& csv) {
-  TruthTrack t;
-  t.source = csv.file();
-  t.format = "gsdc2022";
-  const auto c_t = csv.column("UnixTimeMillis"), c_lat = csv.column("LatitudeDegrees"),
-             c_lon = csv.column("LongitudeDegrees"), c_h = csv.column("AltitudeMeters");
-  const auto c_v = csv.find_column("SpeedMps"), c_c = csv.find_column("BearingDegrees");
-  while (csv.next()) {
-    TruthPoint p;
-    p.line = csv.line();
-    p.time = gnss::GpsTime::from_unix_ms(csv.timestamp_ms(c_t));
-    p.lat_deg = csv.required_number(c_lat);
-    p.lon_deg = csv.required_number(c_lon);
-    p.height_m = csv.number(c_h);
-    detail::check_lat_lon(csv, c_lat, c_lon, p);
-    detail::finish_truth_point(p, c_v ? csv.number(*c_v) : NAN, c_c ? csv.number(*c_c) : NAN);
-    t.points.push_back(p);
-  }
-  return t;
+  return detail::read_geodetic_truth(
+      csv, "gsdc2022",
+      {"UnixTimeMillis", "LatitudeDegrees", "LongitudeDegrees", "AltitudeMeters", "SpeedMps", "BearingDegrees"},
+      [](std::int64_t ms) { return gnss::GpsTime::from_unix_ms(ms); });
 }
 
 /// canyon's plain truth CSV. Time: `gps_time_s` (continuous GPS seconds since 1980-01-06, read
