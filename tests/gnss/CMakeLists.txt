@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# One executable for the GNSS layer (time, satellites, frames, ephemerides, atmosphere, RINEX nav,
-# SP3, pseudorange and range models): the ctest names are the GoogleTest names, e.g. Ephemeris.*.
+# One executable for the GNSS layer (time, satellites, frames, ephemerides, atmosphere,
+# pseudorange and range models): the ctest names are the GoogleTest names, e.g. Ephemeris.*.
 canyon_add_test(gnss_test time_test.cpp satellite_test.cpp frames_test.cpp ephemeris_test.cpp atmosphere_test.cpp
-                rinex_nav_test.cpp sp3_test.cpp pseudorange_model_test.cpp range_model_test.cpp)
+                pseudorange_model_test.cpp range_model_test.cpp)
