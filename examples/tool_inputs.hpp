@@ -35,12 +35,6 @@ inline io::SmartLocInput read_smartloc(const std::string& path) {
 }
 
 /// Any truth format io::read_truth reads (smartLoc `point3` text, GSDC and canyon truth CSV).
-inline io::TruthTrack read_truth_file(const std::string& path) {
-  std::string text = read_input_text(path);
-  const std::string_view s = io::trim(io::strip_bom(std::string_view(text).substr(0, 64)));
-  if (s.substr(0, 7) == "point3 " || s.substr(0, 7) == "point3\t") return io::parse_smartloc_truth(path, text);
-  io::CsvReader csv(path, std::move(text));
-  return io::read_truth(csv);
-}
+inline io::TruthTrack read_truth_file(const std::string& path) { return io::read_truth_text(path, read_input_text(path)); }
 
 }  // namespace canyon::tool

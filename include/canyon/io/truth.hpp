@@ -269,6 +269,12 @@ inline TruthTrack parse_smartloc_truth(const std::string& name, std::string_view
   return t;
 }
 
+/// True if `text` (a file's contents, or its first bytes) starts, after blanks and a BOM, with a
+/// smartLoc `point3` record.
+inline bool starts_with_point3(std::string_view text) {
+  const std::string_view s = trim(strip_bom(text.substr(0, 64)));
+  return s.substr(0, 7) == "point3 " || s.substr(0, 7) == "point3\t";
+}
 /// True if the file's first non-blank text is a smartLoc `point3` record.
 inline bool is_smartloc_truth(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -276,8 +282,7 @@ inline bool is_smartloc_truth(const std::string& path) {
   char buf[64];
   const std::size_t n = std::fread(buf, 1, sizeof buf, f);
   std::fclose(f);
-  const std::string_view s = trim(std::string_view(buf, n));
-  return s.substr(0, 7) == "point3 " || s.substr(0, 7) == "point3\t";
+  return starts_with_point3(std::string_view(buf, n));
 }
 
 /// Reads a truth file of any of the formats above, chosen by its header; ParseError if none fits.
@@ -288,6 +293,12 @@ inline TruthTrack read_truth(CsvReader& csv) {
     return read_canyon_truth(csv);
   throw ParseError(csv.file(), csv.header_line(), "",
                    "not a known truth format (expected GSDC 2021/2022 ground_truth.csv or gps_time_s,lat_deg,lon_deg,height_m)");
+}
+/// The same from a file's text (`name` is what errors call it), e.g. text decompressed first.
+inline TruthTrack read_truth_text(const std::string& name, std::string text) {
+  if (starts_with_point3(text)) return parse_smartloc_truth(name, text);
+  CsvReader csv(name, std::move(text));
+  return read_truth(csv);
 }
 inline TruthTrack read_truth(const std::string& path) {
   if (is_smartloc_truth(path)) return parse_smartloc_truth(path, read_text_file(path));
