@@ -31,10 +31,7 @@ inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = Met
     s.status = SolutionStatus::Ok;
     s.position_ecef_m = e.position_ecef_m;
     if (e.has_velocity) s.velocity_ecef_mps = e.velocity_ecef_mps;
-    const gnss::Geodetic g = gnss::ecef_to_geodetic(e.position_ecef_m);
-    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
-    const Eigen::Matrix3d C = R * e.position_cov_m2 * R.transpose();
-    if (C.allFinite()) s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
+    s.set_position_covariance_ecef(e.position_cov_m2);
     for (const auto& p : e.measurements) r.residuals.pseudorange_m.push_back(p.used ? p.residual_m : NAN);
     r.residuals.pseudorange_m.erase(std::remove_if(r.residuals.pseudorange_m.begin(), r.residuals.pseudorange_m.end(),
                                                    [](double v) { return !std::isfinite(v); }),
@@ -71,10 +68,7 @@ inline MethodResult run_pdr_only(const MethodInput& in, const MethodConfig& cfg 
     }
     s.status = SolutionStatus::MotionOnly;
     s.position_ecef_m = p;
-    const gnss::Geodetic g = gnss::ecef_to_geodetic(p);
-    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
-    const Eigen::Matrix3d C = R * cov * R.transpose();
-    s.sigma_h_m = std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
+    s.set_position_covariance_ecef(cov);
   }
   check_integrity(r, in, cfg, IntegrityMeasurements::Selected);
   return r;

@@ -169,10 +169,7 @@ inline void ekf_write_solution(EkfRun& r, EkfEpoch& e, EpochSolution& sol, Resid
 
   sol.position_ecef_m = r.f.x.segment<3>(kPos);
   sol.velocity_ecef_mps = r.f.x.segment<3>(kVel);
-  const gnss::Geodetic geo = gnss::ecef_to_geodetic(sol.position_ecef_m);
-  const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(geo.lat_rad, geo.lon_rad);
-  const Eigen::Matrix3d Penu = R * r.f.P.block<3, 3>(kPos, kPos) * R.transpose();
-  sol.sigma_h_m = std::sqrt(std::max(0.0, Penu(0, 0)) + std::max(0.0, Penu(1, 1)));
+  sol.set_position_covariance_ecef(r.f.P.block<3, 3>(kPos, kPos));
   sol.num_sats = e.spp_taken ? e.ep.num_used : u.pseudoranges_accepted;
   if (e.spp_taken) {
     sol.status = SolutionStatus::Ok;

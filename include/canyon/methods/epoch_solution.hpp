@@ -4,6 +4,7 @@
 /// What every method returns: one row per input epoch, with a status where it had no solution,
 /// and the inputs all methods share (the prepared GNSS epochs and the PDR displacements).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <canyon/gnss/frames.hpp>
 #include <canyon/gnss/spp.hpp>
 #include <canyon/gnss/time.hpp>
 
@@ -46,8 +48,23 @@ struct EpochSolution {
   Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d velocity_ecef_mps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double sigma_h_m = std::numeric_limits<double>::quiet_NaN();  ///< horizontal 1-σ (√(σ_E² + σ_N²))
-  int num_sats = 0;                                             ///< GNSS measurements used at this epoch
-  std::string detail;                                           ///< why a status is not Ok
+  /// The position's covariance (m²) in the local East-North-Up frame at `position_ecef_m`; NaN where
+  /// the method has none. sigma_h_m is √(C_EE + C_NN) of it.
+  Eigen::Matrix3d covariance_enu_m2 = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  int num_sats = 0;    ///< GNSS measurements used at this epoch
+  std::string detail;  ///< why a status is not Ok
+
+  /// Sets covariance_enu_m2 and sigma_h_m from an ECEF position covariance, rotated to ENU at
+  /// position_ecef_m (which must be set first). A covariance that is not finite leaves both NaN.
+  void set_position_covariance_ecef(const Eigen::Matrix3d& cov_ecef_m2) {
+    if (!cov_ecef_m2.allFinite() || !position_ecef_m.allFinite()) return;
+    const gnss::Geodetic g = gnss::ecef_to_geodetic(position_ecef_m);
+    const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    covariance_enu_m2 = R * cov_ecef_m2 * R.transpose();
+    sigma_h_m = std::sqrt(std::max(0.0, covariance_enu_m2(0, 0) + covariance_enu_m2(1, 1)));
+  }
+  /// Vertical 1-σ (√C_UU), NaN without a covariance.
+  double sigma_up_m() const { return std::sqrt(std::max(0.0, covariance_enu_m2(2, 2))); }
 };
 
 /// The PDR displacement between GNSS epoch k−1 and k (eq. (11)), in ECEF, with its covariance,

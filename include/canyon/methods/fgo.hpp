@@ -336,7 +336,7 @@ inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const B
     s.position_ecef_m = g.values.get(position_key(t));
     if (L.has_vel[t]) s.velocity_ecef_mps = g.values.get(velocity_key(t));
     set_solved_status(s, g.gnss_count[t]);
-    if (marg) s.sigma_h_m = horizontal_sigma(s.position_ecef_m, marg->covariance(position_key(t)));
+    if (marg) s.set_position_covariance_ecef(marg->covariance(position_key(t)));
   }
   res.pdr_calibration =
       pdr_calibration_samples(r.in, r.p.cfg.pdr_calibration_block_s, r.cal, g.cal_blocks, g.values, marg.get());

@@ -122,7 +122,7 @@ inline void keep_what_leaves_the_window(StreamRun& r) {
       EpochSolution& e = r.res.smoothed.solutions[t];
       e.position_ecef_m = Eigen::Map<const Eigen::Vector3d>(left.data() + s.offset);
       if (left.exists(velocity_key(t))) e.velocity_ecef_mps = left.get(velocity_key(t));
-      e.sigma_h_m = horizontal_sigma(e.position_ecef_m, fl->marginal_covariance(position_key(t)));
+      e.set_position_covariance_ecef(fl->marginal_covariance(position_key(t)));
     }
     for (const Slot& s : left.slots()) {
       if (!s.alive || raw_key_kind(s.key) != raw_key_kind(stride_scale_key(0).raw())) continue;
@@ -255,7 +255,7 @@ inline void update_stream_epoch(StreamRun& r, std::size_t t) {
   out.position_ecef_m = st.sm->estimate(position_key(t));
   if (st.has_vel[t]) out.velocity_ecef_mps = st.sm->estimate(velocity_key(t));
   set_solved_status(out, st.gnss_count[t]);
-  out.sigma_h_m = horizontal_sigma(out.position_ecef_m, st.sm->marginal_covariance(position_key(t)));
+  out.set_position_covariance_ecef(st.sm->marginal_covariance(position_key(t)));
   r.filtered_check.check(out, &ep);
 }
 
@@ -296,8 +296,8 @@ inline void write_smoothed_rows(StreamRun& r, const SmoothedEstimate& e) {
     if (e.est.exists(position_key(t))) {
       s.position_ecef_m = e.est.get(position_key(t));
       if (e.est.exists(velocity_key(t))) s.velocity_ecef_mps = e.est.get(velocity_key(t));
-      if (e.marg) s.sigma_h_m = horizontal_sigma(s.position_ecef_m, e.marg->covariance(position_key(t)));
-      else if (st.fl) s.sigma_h_m = horizontal_sigma(s.position_ecef_m, st.fl->marginal_covariance(position_key(t)));
+      if (e.marg) s.set_position_covariance_ecef(e.marg->covariance(position_key(t)));
+      else if (st.fl) s.set_position_covariance_ecef(st.fl->marginal_covariance(position_key(t)));
     }
   }
 }

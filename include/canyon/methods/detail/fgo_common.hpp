@@ -80,13 +80,6 @@ inline FgoPlan fgo_plan(const MethodInput& in, Method method, const MethodConfig
   return p;
 }
 
-/// Horizontal 1-σ from an ECEF position covariance.
-inline double horizontal_sigma(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov) {
-  const Eigen::Matrix3d R = enu_rotation_at(p);
-  const Eigen::Matrix3d C = R * cov * R.transpose();
-  return std::sqrt(std::max(0.0, C(0, 0) + C(1, 1)));
-}
-
 /// The velocity links of epoch t to t − 1 when both have a velocity: the CV factor (eq. (15)) and
 /// the SMM factor (eq. (18)); FGO-CV (CV without SMM) gets the SMM tie where either epoch has
 /// fewer than 4 range rates, as its velocities have nothing else to fix them there. `rr_*`: the
