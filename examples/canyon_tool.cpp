@@ -248,6 +248,28 @@ gnss::ObservationLog read_gsdc_log(const std::string& path) {
   return std::move(g.log);
 }
 
+/// Warns when satellites of the observations never had an ephemeris in the navigation data: per
+/// system "n of m", and the remedy when a whole system is missing (its measurements are unused).
+void warn_ephemeris_coverage(const methods::MethodInput& input, const std::string& nav_files, const std::string& obs_file) {
+  std::string list;
+  std::vector<std::string> missing;  // systems without any ephemeris
+  for (const methods::SystemCoverage& c : methods::ephemeris_coverage(input)) {
+    if (c.satellites_no_ephemeris == 0) continue;
+    list += (list.empty() ? "" : ", ") + std::to_string(c.satellites_no_ephemeris) + " of " + std::to_string(c.satellites) +
+            " " + gnss::system_name(c.system);
+    if (c.satellites_no_ephemeris == c.satellites) missing.push_back(gnss::system_name(c.system));
+  }
+  if (list.empty()) return;
+  std::string msg = nav_files + " have no ephemeris for " + list + " satellites of " + obs_file + ": their measurements are unused";
+  if (!missing.empty()) {
+    std::string names = missing.front();
+    for (std::size_t k = 1; k < missing.size(); ++k) names += (k + 1 == missing.size() ? " or " : ", ") + missing[k];
+    msg += "; no " + names + " ephemeris at all: a mixed-constellation navigation file (RINEX 3 '..._MN.rnx', e.g. "
+           "IGS BRDC00WRD_S_YYYYDDD0000_01D_MN.rnx) covers every system";
+  }
+  warn(msg);
+}
+
 Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need_imu, const Progress& prog) {
   if (!in.smartloc.empty()) return load_smartloc(in, cfg, need_imu, prog);
   if (in.nav.empty()) throw Error("--nav is required with --log, --obs and --gsdc (RINEX navigation file)");
@@ -363,6 +385,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   if (no_eph > 0)
     warn(nav_files + " do not cover " + std::to_string(no_eph) + " of the " + std::to_string(L.epochs) + " epochs of " +
          obs_file + " (" + obs_span + "): those epochs have no GNSS solution (status in the output)");
+  warn_ephemeris_coverage(L.input, nav_files, obs_file);
   if (implausible)
     warn(obs_file + ": " + std::to_string(implausible) +
          " measurement value(s) physically impossible (pseudorange <= 0 or > 1e8 m, C/N0 outside 0-100 dB-Hz, "

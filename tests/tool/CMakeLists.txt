@@ -31,8 +31,9 @@ if(TARGET canyon_tool)
                      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_safety_${_case})
     set_tests_properties(tool.safety_${_case} PROPERTIES TIMEOUT 300)
   endforeach()
-  # inputs: gzip/xz by content, refused compressions, --gsdc, the time window, --out/--format/--method
-  foreach(_case compressed compressed_errors gsdc time_window out_options)
+  # inputs: gzip/xz by content, refused compressions, --gsdc, the time window, --out/--format/--method,
+  # systems without ephemerides named
+  foreach(_case compressed compressed_errors gsdc time_window out_options ephemeris_coverage)
     add_test(NAME tool.inputs_${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inputs_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${CMAKE_CURRENT_BINARY_DIR}/out_inputs_${_case})

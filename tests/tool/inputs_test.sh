@@ -123,6 +123,20 @@ out_options)
   grep -q "warning" "$out/e3.txt" && fail "warning without a contradiction: $(cat "$out/e3.txt")"
   grep -q "^FGO-CV-SMM: 301 epochs" "$out/o3.txt" "$out/e3.txt" || fail "--method fgo-cv-smm: $(cat "$out/e3.txt")"
   ;;
+ephemeris_coverage)
+  # A GPS-only navigation file beside a GPS + GLONASS + Galileo phone log: the unused systems named,
+  # with the remedy; a navigation file covering every observed system: no such warning.
+  "$canyon" run --method WLS --obs "$data/gsdc2021-pixel5/Pixel5_GnssLog.21o.xz" \
+    --nav "$data/gsdc-excerpts/rinex/nav/brdc1180.21n" --out "$out/p5.csv" > /dev/null 2> "$out/p5.err" || fail "Pixel 5 run"
+  for want in "no ephemeris for 6 of 6 GLONASS, 7 of 7 Galileo satellites" "no GLONASS or Galileo ephemeris at all" \
+              "mixed-constellation navigation file"; do
+    grep -qF -- "$want" "$out/p5.err" || fail "GPS-only nav: warning lacks '$want': $(cat "$out/p5.err")"
+  done
+  grep -q "GPS satellites" "$out/p5.err" && fail "GPS satellites reported without ephemeris: $(cat "$out/p5.err")"
+  "$canyon" run --method WLS --log "$log" --nav "$nav" --out "$out/du.csv" > /dev/null 2> "$out/du.err" || fail "dense-urban run"
+  grep -q "have no ephemeris" "$out/du.err" && fail "full navigation data: spurious warning: $(cat "$out/du.err")"
+  echo "ok: ephemeris coverage"
+  ;;
 *) fail "unknown case $case_name" ;;
 esac
 echo "PASS $case_name"

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -157,6 +158,40 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
     }
   }
   return in;
+}
+
+/// Per navigation system: how many distinct satellites the prepared epochs observed, and how many
+/// of them never had an ephemeris (every one of their measurements rejected with NoEphemeris). A
+/// system whose every satellite lacks one usually means a navigation file of other systems only
+/// (e.g. a GPS-only `brdcDDD0.YYn` beside a multi-GNSS phone log).
+struct SystemCoverage {
+  gnss::System system = gnss::System::GPS;
+  int satellites = 0;                ///< distinct satellites with a prepared measurement
+  int satellites_no_ephemeris = 0;   ///< ... of them never with an ephemeris
+};
+
+/// SystemCoverage of every system observed in `in`, in gnss::System order.
+inline std::vector<SystemCoverage> ephemeris_coverage(const MethodInput& in) {
+  constexpr int kMaxPrn = 256;  // SatId::prn is below this for every system
+  std::vector<std::uint8_t> seen(gnss::kNumSystems * kMaxPrn, 0);  // bit 0: observed, bit 1: had an ephemeris
+  for (const gnss::SppEpochResult& e : in.epochs)
+    for (const gnss::PreparedMeasurement& m : e.measurements) {
+      if (m.sat.prn < 0 || m.sat.prn >= kMaxPrn) continue;
+      std::uint8_t& b = seen[static_cast<std::size_t>(static_cast<int>(m.sat.system) * kMaxPrn + m.sat.prn)];
+      b |= 1;
+      if (m.reject != gnss::MeasurementReject::NoEphemeris) b |= 2;
+    }
+  std::vector<SystemCoverage> out;
+  for (int s = 0; s < gnss::kNumSystems; ++s) {
+    SystemCoverage c{static_cast<gnss::System>(s), 0, 0};
+    for (int prn = 0; prn < kMaxPrn; ++prn) {
+      const std::uint8_t b = seen[static_cast<std::size_t>(s * kMaxPrn + prn)];
+      c.satellites += (b & 1) != 0;
+      c.satellites_no_ephemeris += b == 1;
+    }
+    if (c.satellites > 0) out.push_back(c);
+  }
+  return out;
 }
 
 }  // namespace canyon::methods
