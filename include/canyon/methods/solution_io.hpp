@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// \file solution_io.hpp
-/// Writers of a method's track: canyon CSV (the columns scripts rely on), RTKLIB .pos (so existing
-/// tools plot it), KML and GeoJSON. Every writer emits one record per epoch that has a position;
-/// the CSV has one row per input epoch, with the status where there is no solution.
+/// canyon's CSV of a method's track (the columns scripts rely on: one row per input epoch, with the
+/// status where there is no solution) and the PDR calibration CSV. The formats for other tools
+/// (RTKLIB .pos, KML, GPX, GeoJSON, NMEA) are in methods/track_export.hpp, included here.
 
 #include <cstdio>
 #include <fstream>
@@ -14,18 +14,9 @@
 #include <canyon/gnss/frames.hpp>
 #include <canyon/io/csv.hpp>
 #include <canyon/methods/epoch_solution.hpp>
+#include <canyon/methods/track_export.hpp>
 
 namespace canyon::methods {
-
-namespace detail {
-/// Flushes and closes a track file, so that a full disk or a broken pipe is an error rather than a
-/// truncated track that looks complete.
-inline void finish_track_file(std::ofstream& f, const std::string& path) {
-  f.flush();
-  f.close();
-  if (f.fail()) throw Error(path + ": write error (disk full, or the file became unwritable)");
-}
-}  // namespace detail
 
 /// The columns of canyon's solution CSV:
 /// `gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status`
@@ -60,77 +51,6 @@ inline void write_solution_csv(const std::string& path, const std::vector<EpochS
   io::CsvWriter w(path, solution_csv_columns(errors != nullptr));
   for (std::size_t i = 0; i < sol.size(); ++i) write_solution_row(w, sol[i], errors ? &(*errors)[i] : nullptr);
   w.close();  // reports a write error (a full disk) instead of leaving a truncated track
-}
-
-/// The RTKLIB quality flag Q of a row (rtklib.h: SOLQ_NONE 0, FIX 1, FLOAT 2, SBAS 3, DGPS 4,
-/// SINGLE 5, PPP 6, DR 7): ok → 5 (single: code-based), motion_only → 7 (dead reckoning: carried by
-/// the motion/PDR factors or the filter's prediction alone), suspect → 0 (no valid quality; the row
-/// is still written so nothing is lost), no_solution → 0 (not written).
-inline int pos_quality(SolutionStatus s) {
-  switch (s) {
-    case SolutionStatus::Ok: return 5;
-    case SolutionStatus::MotionOnly: return 7;
-    case SolutionStatus::Suspect: return 0;
-    case SolutionStatus::NoSolution: return 0;
-  }
-  return 0;
-}
-
-/// RTKLIB solution format (lat/lon/height in degrees, GPST week/tow), readable by rtkplot. Q follows
-/// the status (pos_quality); every row with a position is written, suspect ones with Q = 0.
-inline void write_solution_pos(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& program) {
-  std::ofstream f(path);
-  if (!f) throw Error(path + ": cannot open file for writing");
-  f << "% program   : " << program << "\n% pos mode  : single\n% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,"
-       "3:sbas,4:dgps,5:single,6:ppp,7:dr,0:suspect,ns=# of satellites)\n"
-    << "%  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  "
-       "sdeu(m)  sdun(m) age(s)  ratio\n";
-  char line[256];
-  for (const auto& s : sol) {
-    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
-    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    const double sd = std::isfinite(s.sigma_h_m) ? s.sigma_h_m / std::sqrt(2.0) : 0.0;
-    std::snprintf(line, sizeof line, "%4d %10.3f   %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
-                  s.time.week(), s.time.tow_s(), g.lat_rad * 180.0 / gnss::kPi, g.lon_rad * 180.0 / gnss::kPi, g.height_m,
-                  pos_quality(s.status), s.num_sats, sd, sd, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    f << line;
-  }
-  detail::finish_track_file(f, path);
-}
-
-inline void write_solution_kml(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
-  std::ofstream f(path);
-  if (!f) throw Error(path + ": cannot open file for writing");
-  f << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document><name>" << name
-    << "</name><Placemark><name>" << name << "</name><LineString><tessellate>1</tessellate><coordinates>\n";
-  char line[96];
-  for (const auto& s : sol) {
-    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
-    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    std::snprintf(line, sizeof line, "%.9f,%.9f,%.3f\n", g.lon_rad * 180.0 / gnss::kPi, g.lat_rad * 180.0 / gnss::kPi, g.height_m);
-    f << line;
-  }
-  f << "</coordinates></LineString></Placemark></Document></kml>\n";
-  detail::finish_track_file(f, path);
-}
-
-inline void write_solution_geojson(const std::string& path, const std::vector<EpochSolution>& sol, const std::string& name) {
-  std::ofstream f(path);
-  if (!f) throw Error(path + ": cannot open file for writing");
-  f << "{\"type\":\"FeatureCollection\",\"features\":[{\"type\":\"Feature\",\"properties\":{\"name\":\"" << name
-    << "\"},\"geometry\":{\"type\":\"LineString\",\"coordinates\":[";
-  bool first = true;
-  char pt[96];
-  for (const auto& s : sol) {
-    if (s.status == SolutionStatus::NoSolution || !s.position_ecef_m.allFinite()) continue;
-    const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
-    std::snprintf(pt, sizeof pt, "%s[%.9f,%.9f,%.3f]", first ? "" : ",", g.lon_rad * 180.0 / gnss::kPi, g.lat_rad * 180.0 / gnss::kPi,
-                  g.height_m);
-    f << pt;
-    first = false;
-  }
-  f << "]}}]}\n";
-  detail::finish_track_file(f, path);
 }
 
 /// The columns of the PDR calibration CSV (one row per calibration block, MethodResult::pdr_calibration):
