@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The canyon command-line tool:
 //   canyon run --method NAME (--log ANDROID_LOG | --obs RINEX_OBS) [--nav FILE]... [--imu FILE] [--config FILE]
-//              [--set key=value]... --out FILE [--format csv|pos|kml|geojson]
+//              [--set key=value]... --out FILE [--format csv|pos|kml|geojson|gpx|nmea]
 //   canyon run/compare --smartloc SMARTLOC_INPUT.txt ...   (corrected pseudoranges with satellite positions; no --nav)
 //   canyon run/compare --gsdc device_gnss.csv --nav FILE ...   (GSDC 2022/2023; device_imu.csv and
 //              ground_truth.csv of its folder used as --imu and --truth unless given)
@@ -388,8 +388,9 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
 }
 
 /// The track formats; the format of `out` when --format is not given: from the extension (.pos, .kml,
-/// .geojson or .json, .csv; any other: csv). A --format that contradicts the extension is kept, with a warning.
-constexpr const char* kFormats[] = {"csv", "pos", "kml", "geojson"};
+/// .geojson or .json, .gpx, .nmea, .csv; any other: csv). A --format that contradicts the extension is
+/// kept, with a warning.
+constexpr const char* kFormats[] = {"csv", "pos", "kml", "geojson", "gpx", "nmea"};
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -407,19 +408,36 @@ std::string track_format(const std::string& given, const std::string& out) {
           warn("--format " + given + " writes " + f + " into '" + out + "', whose extension " + ext + " says " + from_ext);
         return f;
       }
-    throw Error("--format " + given + ": expected csv, pos, kml or geojson");
+    throw Error("--format " + given + ": expected csv, pos, kml, geojson, gpx or nmea");
   }
   return from_ext.empty() ? "csv" : from_ext;
 }
 
-/// Writes a track (complete or not at all) in a format checked by track_format().
+/// The `%` header of a .pos track written by `canyon run`: the program and method, the input files
+/// (observations, IMU, navigation), the elevation mask; obs start/end are the track's first and
+/// last epoch (write_solution_pos).
+methods::PosHeader pos_header(const Inputs& in, const methods::MethodConfig& cfg, const std::string& method_name) {
+  methods::PosHeader h;
+  h.program = "canyon " + method_name;
+  for (const std::string* f : {&in.log, &in.obs, &in.gsdc, &in.smartloc, &in.imu})
+    if (!f->empty()) h.input_files.push_back(*f);
+  h.input_files.insert(h.input_files.end(), in.nav.begin(), in.nav.end());
+  h.elevation_mask_deg = cfg.elevation_mask_deg;
+  return h;
+}
+
+/// Writes a track (complete or not at all) in a format checked by track_format(); `pos` is the
+/// header of a .pos track (default: the program line "canyon NAME" alone).
 void write_track(const io::OutputTarget& out, const std::string& format, const methods::MethodResult& r,
                  const std::string& name, const std::vector<double>* errors = nullptr,
-                 const std::string* calibration_path = nullptr) {
+                 const std::string* calibration_path = nullptr, const methods::PosHeader* pos = nullptr) {
   io::write_output(out, [&](const std::string& p) {
     if (format == "csv") methods::write_solution_csv(p, r.solutions, errors);
+    else if (format == "pos" && pos) methods::write_solution_pos(p, r.solutions, *pos);
     else if (format == "pos") methods::write_solution_pos(p, r.solutions, "canyon " + name);
     else if (format == "kml") methods::write_solution_kml(p, r.solutions, name);
+    else if (format == "gpx") methods::write_solution_gpx(p, r.solutions, name);
+    else if (format == "nmea") methods::write_solution_nmea(p, r.solutions);
     else methods::write_solution_geojson(p, r.solutions, name);
   });
   // FGO-PDR: the PDR calibration over time, beside the track (X.pdr_calibration.csv) unless named
@@ -554,7 +572,8 @@ int cmd_run_stream(const Inputs& in, const std::string& method_arg, const std::s
     filtered->close();
     filtered_file->commit();
   }
-  write_track(outs.out, outs.format, r.smoothed, method_name);
+  const methods::PosHeader pos = pos_header(in, cfg, method_name);
+  write_track(outs.out, outs.format, r.smoothed, method_name, nullptr, nullptr, &pos);
   prog.done();
   std::fprintf(stderr, "%s (%s): %zu epochs, %zu with a solution, wrote %s%s%s\n", method_name.c_str(), sa.smoother.c_str(),
                r.smoothed.solutions.size(), solved, out_arg.c_str(), filtered ? " and " : "",
@@ -604,7 +623,8 @@ int cmd_run(const Inputs& in, const std::string& method_arg, const std::string& 
   std::size_t solved = 0;
   for (const auto& s : r.solutions) solved += s.status != methods::SolutionStatus::NoSolution;
   if (solved == 0) throw Error(method_name + ": no epoch could be solved (" + r.solutions.front().detail + ")");
-  write_track(outs.out, outs.format, r, method_name);
+  const methods::PosHeader pos = pos_header(in, cfg, method_name);
+  write_track(outs.out, outs.format, r, method_name, nullptr, nullptr, &pos);
   prog.done();
   std::fprintf(stderr, "%s: %zu epochs, %zu with a solution, wrote %s\n", method_name.c_str(), r.solutions.size(), solved,
                out_arg.c_str());
@@ -1027,7 +1047,8 @@ int main(int argc, char** argv) {
                   "ground truth (as for compare): also print the track's horizontal errors (with --stream: filtered and smoothed)")
       ->check(CLI::ExistingFile);
   run->add_option("--format", format,
-                  "csv, pos (RTKLIB), kml, geojson (default: from the --out extension .pos/.kml/.geojson, else csv)");
+                  "csv, pos (RTKLIB), kml (Google Earth, with time), geojson, gpx (GPX 1.1), nmea (NMEA 0183 GGA+RMC) (default: "
+                  "from the --out extension .pos/.kml/.geojson/.json/.gpx/.nmea, else csv)");
   run->add_flag("--verbose", verbose, "print the solver's summary (iterations, cost, timings)");
   StreamArgs stream;
   run->add_flag("--stream", stream.on, "process the log epoch by epoch with an incremental or fixed-lag smoother");

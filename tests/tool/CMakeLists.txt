@@ -38,6 +38,14 @@ if(TARGET canyon_tool)
                      ${CMAKE_CURRENT_BINARY_DIR}/out_inputs_${_case})
     set_tests_properties(tool.inputs_${_case} PROPERTIES TIMEOUT 600 COST 20)
   endforeach()
+  # track formats read back by independent programs: RTKLIB pos2kml, gpsbabel (KML, GPX, NMEA), xmllint;
+  # exit 77 (skipped) where one is not installed
+  foreach(_case pos2kml kml gpx nmea segments)
+    add_test(NAME tool.track_formats_${_case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_formats_test.sh ${_case} $<TARGET_FILE:canyon_tool>
+                     ${CANYON_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/out_track_formats_${_case} ${_pixel5})
+    set_tests_properties(tool.track_formats_${_case} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  endforeach()
   # canyon pdr and canyon simulate --replay-imu; compare on the bundled replay scenarios (data/sim/replay-*)
   canyon_add_test(pdr_tool_test pdr_tool_test.cpp)
   target_compile_definitions(pdr_tool_test PRIVATE CANYON_TOOL_PATH="$<TARGET_FILE:canyon_tool>")

@@ -117,7 +117,7 @@ special_outputs)
   # a full disk (/dev/full: every write fails with ENOSPC) is an error in every track format, not a
   # truncated track reported as written
   if [ -c /dev/full ]; then
-    for f in csv pos kml geojson; do refused "write error" "${L[@]}" --out /dev/full --format $f; done
+    for f in csv pos kml geojson gpx nmea; do refused "write error" "${L[@]}" --out /dev/full --format $f; done
   fi
   # a directory as --out: refused up front
   refused "is a directory" "${L[@]}" --out "$out/real"
@@ -127,7 +127,7 @@ special_outputs)
 output_options)
   L=(run --method WLS --log "$log" --nav "$nav")
   # --format checked before the solve: --filtered-out is not even created
-  refused "--format xml: expected csv, pos, kml or geojson" run --method FGO --log "$log" --nav "$nav" --stream \
+  refused "--format xml: expected csv, pos, kml, geojson, gpx or nmea" run --method FGO --log "$log" --nav "$nav" --stream \
     --filtered-out "$out/f.csv" --out "$out/t.xml" --format xml
   [ ! -e "$out/f.csv" ] || fail "--filtered-out written before --format was checked"
   # --out "": nothing left behind (the old writer left ./.partial)

@@ -31,7 +31,7 @@ inline const char* optional_value(double v, char (&buf)[32]) {
 /// epoch, and the per-epoch status, sigma_h_m, sigma_up_m and num_sats as ExtendedData arrays of
 /// the schema "canyon_epoch" (Google Earth shows them beside the time slider).
 inline void write_kml_gx_track(std::ofstream& f, const std::vector<EpochSolution>& sol, const TrackSegment& seg) {
-  char buf[128], when[32], v[32];
+  char buf[128], when[64], v[32];
   f << "<gx:Track>\n";
   for (std::size_t k = seg.begin; k < seg.end; ++k) {
     format_iso_utc_ms(sol[k].time, when);
@@ -125,7 +125,7 @@ inline void write_solution_gpx(const std::string& path, const std::vector<EpochS
     << n << "</name><desc>" << detail::kHeightNote
     << " type: canyon status (ok, motion_only, suspect); fix 3d: GNSS solution, none: motion-only or "
        "suspect.</desc>\n";
-  char buf[160], when[32];
+  char buf[192], when[64];
   for (const TrackSegment& seg : segs) {
     f << "<trkseg>\n";
     for (std::size_t k = seg.begin; k < seg.end; ++k) {

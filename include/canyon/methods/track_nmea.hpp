@@ -46,7 +46,7 @@ inline int nmea_fix_quality(SolutionStatus s) {
 
 namespace detail {
 /// "hhmmss.sss" and "ddmmyy" of `t` in UTC (to the millisecond).
-inline void format_nmea_time(const gnss::GpsTime& t, char (&hms)[16], char (&date)[8]) {
+inline void format_nmea_time(const gnss::GpsTime& t, char (&hms)[64], char (&date)[40]) {
   const gnss::Calendar c = utc_calendar_ms(t);
   const int ms = calendar_ms(c);
   std::snprintf(hms, sizeof hms, "%02d%02d%02d.%03d", c.hour, c.minute, ms / 1000, ms % 1000);
@@ -77,7 +77,7 @@ inline void format_nmea_speed_course(const Eigen::Vector3d& v_ecef_mps, const gn
 /// empty, mode A (autonomous), E (estimated: motion_only) or N (not valid: suspect).
 inline void write_solution_nmea(const std::string& path, const std::vector<EpochSolution>& sol) {
   std::ofstream f = detail::open_track_file(path);
-  char body[192], hms[16], date[8], lat[24], lon[24], speed[24], course[24];
+  char body[320], hms[64], date[40], lat[48], lon[48], speed[24], course[24];
   for (const EpochSolution& s : sol) {
     if (!has_track_position(s)) continue;
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);

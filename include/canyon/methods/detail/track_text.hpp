@@ -64,7 +64,7 @@ inline gnss::Calendar utc_calendar_ms(const gnss::GpsTime& t) {
 inline int calendar_ms(const gnss::Calendar& c) { return static_cast<int>(std::lround(c.second * 1000.0)); }
 
 /// ISO 8601 UTC with milliseconds, "2021-04-28T19:00:00.000Z" (KML `<when>`, GPX `<time>`).
-inline void format_iso_utc_ms(const gnss::GpsTime& t, char (&buf)[32]) {
+inline void format_iso_utc_ms(const gnss::GpsTime& t, char (&buf)[64]) {
   const gnss::Calendar c = utc_calendar_ms(t);
   const int ms = calendar_ms(c);
   std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", c.year, c.month, c.day, c.hour, c.minute,
@@ -74,7 +74,7 @@ inline void format_iso_utc_ms(const gnss::GpsTime& t, char (&buf)[32]) {
 /// An angle in NMEA's (d)ddmm.mmmmmmm form with its hemisphere letter: `deg_digits` 2 for latitude,
 /// 3 for longitude; 7 decimals of a minute (0.2 mm), rounded once in integers so that the minutes
 /// never print as 60.
-inline void format_nmea_angle(double angle_deg, int deg_digits, char positive, char negative, char (&buf)[24]) {
+inline void format_nmea_angle(double angle_deg, int deg_digits, char positive, char negative, char (&buf)[48]) {
   constexpr std::int64_t kUnitsPerMinute = 10000000;  // 1e7: 7 decimals
   const std::int64_t units = std::llround(std::fabs(angle_deg) * 60.0 * kUnitsPerMinute);
   const std::int64_t deg = units / (60 * kUnitsPerMinute);
