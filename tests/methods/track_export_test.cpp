@@ -74,6 +74,17 @@ void expect_well_formed(const std::string& path) {
   EXPECT_EQ(std::system(("xmllint --noout '" + path + "'").c_str()), 0) << path;
 }
 
+/// The text `write(path)` writes to a temporary file `name` (checked well-formed with `xml`).
+template <class Write>
+std::string written(const std::string& name, Write write, bool xml) {
+  const std::string path = temp(name);
+  write(path);
+  const std::string t = read_all(path);
+  if (xml) expect_well_formed(path);
+  std::remove(path.c_str());
+  return t;
+}
+
 TEST(TrackExport, PosRoundTripThroughCanyonsReader) {
   std::vector<EpochSolution> sol = walk(8);
   sol[2].status = SolutionStatus::MotionOnly;
@@ -135,9 +146,8 @@ TEST(TrackExport, OffDiagonalsAreRtklibsSignedSquareRoots) {
   const gnss::Geodetic g = gnss::ecef_to_geodetic(p);
   const Eigen::Matrix3d R = gnss::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
   sol[0].set_position_covariance_ecef(R.transpose() * c * R);
-  const std::string path = temp("sd.pos");
-  methods::write_solution_pos(path, sol, "canyon test");
-  std::istringstream text(read_all(path));
+  std::istringstream text(
+      written("sd.pos", [&](const std::string& p) { methods::write_solution_pos(p, sol, "canyon test"); }, false));
   std::string line, row;
   while (std::getline(text, line))
     if (!line.empty() && line[0] != '%') row = line;
@@ -148,7 +158,6 @@ TEST(TrackExport, OffDiagonalsAreRtklibsSignedSquareRoots) {
   EXPECT_EQ(std::vector<std::string>(tok.begin() + 7, tok.begin() + 13),
             (std::vector<std::string>{"4.0000", "1.5000", "2.5000", "-2.0000", "1.5000", "-0.1000"}))
       << row;
-  std::remove(path.c_str());
 }
 
 TEST(TrackExport, PosHeaderLinesAsRtklibWritesThem) {
@@ -161,10 +170,7 @@ TEST(TrackExport, PosHeaderLinesAsRtklibWritesThem) {
   h.troposphere = "saastamoinen";
   h.ephemeris = "broadcast";
   h.navigation_systems = {"gps", "glonass"};
-  const std::string path = temp("header.pos");
-  methods::write_solution_pos(path, sol, h);
-  const std::string t = read_all(path);
-  std::remove(path.c_str());
+  const std::string t = written("header.pos", [&](const std::string& p) { methods::write_solution_pos(p, sol, h); }, false);
   const char* expected =
       "% program   : canyon FGO\n"
       "% inp file  : phone.21o\n"
@@ -182,9 +188,9 @@ TEST(TrackExport, PosHeaderLinesAsRtklibWritesThem) {
   EXPECT_NE(t.find("\n%  GPST "), std::string::npos);
   // given times win over the track's
   h.obs_start = GpsTime::from_week_tow(2155, 0.0);
-  methods::write_solution_pos(path, sol, h);
-  EXPECT_NE(read_all(path).find("% obs start : 2021/04/25 00:00:00.0 GPST (week2155      0.0s)\n"), std::string::npos);
-  std::remove(path.c_str());
+  EXPECT_NE(written("header.pos", [&](const std::string& p) { methods::write_solution_pos(p, sol, h); }, false)
+                .find("% obs start : 2021/04/25 00:00:00.0 GPST (week2155      0.0s)\n"),
+            std::string::npos);
 }
 
 TEST(TrackExport, SegmentsBreakAtMissingPositionsAndTimeGaps) {
@@ -228,11 +234,8 @@ std::vector<EpochSolution> walk_with_hole() {
 
 TEST(TrackExport, KmlHasOneTimedTrackPerSegment) {
   const std::vector<EpochSolution> sol = walk_with_hole();
-  const std::string path = temp("hole.kml");
-  methods::write_solution_kml(path, sol, "FGO & <me>");
-  const std::string t = read_all(path);
-  expect_well_formed(path);
-  std::remove(path.c_str());
+  const std::string t =
+      written("hole.kml", [&](const std::string& p) { methods::write_solution_kml(p, sol, "FGO & <me>"); }, true);
   EXPECT_EQ(count(t, "<gx:MultiTrack>"), 1u);
   EXPECT_EQ(count(t, "<gx:Track>"), 2u) << "the no_solution hole starts a new track";
   EXPECT_EQ(count(t, "<LineString>"), 2u) << "the same segments without gx";
@@ -258,11 +261,7 @@ TEST(TrackExport, KmlHasOneTimedTrackPerSegment) {
 
 TEST(TrackExport, GpxSegmentsTimesAndFix) {
   const std::vector<EpochSolution> sol = walk_with_hole();
-  const std::string path = temp("hole.gpx");
-  methods::write_solution_gpx(path, sol, "FGO");
-  const std::string t = read_all(path);
-  expect_well_formed(path);
-  std::remove(path.c_str());
+  const std::string t = written("hole.gpx", [&](const std::string& p) { methods::write_solution_gpx(p, sol, "FGO"); }, true);
   EXPECT_EQ(count(t, "<trk>"), 1u);
   EXPECT_EQ(count(t, "<trkseg>"), 2u) << "the no_solution hole starts a new segment";
   EXPECT_EQ(count(t, "<trkpt "), 8u);
@@ -329,10 +328,7 @@ double nmea_angle_deg(const std::string& v, const std::string& hemi) {
 TEST(TrackExport, NmeaGgaAndRmcFieldsAndChecksums) {
   std::vector<EpochSolution> sol = walk_with_hole();
   sol[8].velocity_ecef_mps = Eigen::Vector3d::Zero();  // at rest: no course
-  const std::string path = temp("hole.nmea");
-  methods::write_solution_nmea(path, sol);
-  const std::string t = read_all(path);
-  std::remove(path.c_str());
+  const std::string t = written("hole.nmea", [&](const std::string& p) { methods::write_solution_nmea(p, sol); }, false);
   std::vector<std::string> lines;
   std::istringstream ss(t);
   for (std::string l; std::getline(ss, l);) {
@@ -340,14 +336,15 @@ TEST(TrackExport, NmeaGgaAndRmcFieldsAndChecksums) {
     EXPECT_EQ(l.back(), '\r') << "CR LF line ends";
     lines.push_back(l.substr(0, l.size() - 1));
   }
-  ASSERT_EQ(lines.size(), 16u) << "a GGA and an RMC for each of the 8 rows with a position";
+  ASSERT_EQ(lines.size(), 17u) << "a ZDA, then a GGA and an RMC for each of the 8 rows with a position";
+  EXPECT_EQ(nmea_fields(lines[0]), (std::vector<std::string>{"GNZDA", "195942.250", "28", "04", "2021", "00", "00"}));
   const std::size_t rows[] = {0, 1, 2, 3, 6, 7, 8, 9};
   for (std::size_t i = 0; i < 8; ++i) {
     const EpochSolution& s = sol[rows[i]];
-    const std::vector<std::string> gga = nmea_fields(lines[2 * i]);
-    const std::vector<std::string> rmc = nmea_fields(lines[2 * i + 1]);
-    ASSERT_EQ(gga.size(), 15u) << lines[2 * i];
-    ASSERT_EQ(rmc.size(), 13u) << lines[2 * i + 1];
+    const std::vector<std::string> gga = nmea_fields(lines[2 * i + 1]);
+    const std::vector<std::string> rmc = nmea_fields(lines[2 * i + 2]);
+    ASSERT_EQ(gga.size(), 15u) << lines[2 * i + 1];
+    ASSERT_EQ(rmc.size(), 13u) << lines[2 * i + 2];
     EXPECT_EQ(gga[0], "GNGGA");
     EXPECT_EQ(rmc[0], "GNRMC");
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
@@ -377,17 +374,28 @@ TEST(TrackExport, NmeaGgaAndRmcFieldsAndChecksums) {
       EXPECT_NEAR(std::stod(rmc[8]), 63.435, 0.006);
     }
   }
-  EXPECT_EQ(nmea_fields(lines[0])[1], "195942.250");
-  EXPECT_EQ(nmea_fields(lines[8])[1], "195948.250") << "rows 4-5 (no_solution) have no sentence";
+  EXPECT_EQ(nmea_fields(lines[1])[1], "195942.250");
+  EXPECT_EQ(nmea_fields(lines[9])[1], "195948.250") << "rows 4-5 (no_solution) have no sentence";
+}
+
+TEST(TrackExport, NmeaZdaAtTheStartAndAtEachNewUtcDay) {
+  // 2021-04-29 00:00:00 UTC = 00:00:18 GPST = week 2155 tow 4 x 86400 + 18 = 345618
+  std::vector<EpochSolution> sol = walk(4);
+  for (int k = 0; k < 4; ++k) sol[static_cast<std::size_t>(k)].time = GpsTime::from_week_tow(2155, 345616.0 + k);
+  const std::string t = written("midnight.nmea", [&](const std::string& p) { methods::write_solution_nmea(p, sol); }, false);
+  std::vector<std::string> zda;
+  std::istringstream ss(t);
+  for (std::string l; std::getline(ss, l);)
+    if (l.rfind("$GNZDA", 0) == 0) zda.push_back(l.substr(0, l.find('*')));
+  EXPECT_EQ(zda, (std::vector<std::string>{"$GNZDA,235958.000,28,04,2021,00,00", "$GNZDA,000000.000,29,04,2021,00,00"}));
+  EXPECT_NE(t.find("$GNRMC,000001.000,A,"), std::string::npos);
+  EXPECT_NE(t.find(",290421,,,A*"), std::string::npos) << "the RMC date after midnight";
 }
 
 TEST(TrackExport, NmeaHemispheresAndDegreeDigits) {
   const std::vector<EpochSolution> sol = walk(1, -33.5, -70.25);
-  const std::string path = temp("south.nmea");
-  methods::write_solution_nmea(path, sol);
-  const std::string t = read_all(path);
-  std::remove(path.c_str());
-  EXPECT_EQ(t.substr(0, 53), "$GNGGA,195942.250,3330.0000000,S,07015.0000000,W,1,05") << t;
+  const std::string t = written("south.nmea", [&](const std::string& p) { methods::write_solution_nmea(p, sol); }, false);
+  EXPECT_EQ(t.substr(t.find("$GNGGA"), 53), "$GNGGA,195942.250,3330.0000000,S,07015.0000000,W,1,05") << t;
   char buf[48];
   canyon::methods::detail::format_nmea_angle(12.99999999999, 2, 'N', 'S', buf);
   EXPECT_STREQ(buf, "1300.0000000,N") << "minutes never print as 60";

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The tool's track formats read back by independent programs: RTKLIB's pos2kml (.pos), gpsbabel
+# The tool's track formats read back by independent programs: RTKLIB's pos2kml (.pos, NMEA), gpsbabel
 # (KML, GPX, NMEA; it verifies NMEA checksums) and xmllint (KML and GPX well-formed). Each file
 # must give the points of the tool's own CSV track of the same run: count, time, lat/lon, height.
 # Usage: track_formats_test.sh CASE CANYON DATA_DIR OUT_DIR [PIXEL5_OBS]. Exit 77 (ctest SKIP) when
@@ -41,6 +41,16 @@ OFIELD LAT_DECIMAL, "", "%.9f"
 OFIELD LON_DECIMAL, "", "%.9f"
 OFIELD ALT_METERS, "", "%.3f"
 EOF
+# pos2kml_same FILE [STATUS_FILTER]: RTKLIB's pos2kml converts FILE (.pos or NMEA) and its track (one
+# "lon,lat,h" line per solution in its LineString) has the reference's lat/lon within 1e-8 deg
+pos2kml_same() {
+  pos2kml -o "$out/pos2kml.kml" "$1" || fail "pos2kml refused $1"
+  awk '/<LineString>/{on=1} /<\/LineString>/{on=0} on && /^-?[0-9.]+,-?[0-9.]+,/ {print}' "$out/pos2kml.kml" |
+    awk -F, -v want="${2:-.}" 'NR==FNR{if($5 ~ want){n++; la[n]=$2; lo[n]=$3}; next}
+      {m++; d=$2-la[m]; if(d<0)d=-d; e=$1-lo[m]; if(e<0)e=-e; if(d>1e-8||e>1e-8) {print "point " m ": " $0; bad=1}}
+      END{if(m!=n) {print m " points, expected " n; bad=1}; exit bad}' "$out/reference.csv" - ||
+    fail "pos2kml's coordinates of $1 differ from the track"
+}
 # babel FORMAT FILE: the track points gpsbabel reads from FILE as unix_ms,lat,lon,height
 babel() { gpsbabel -t -i "$1" -f "$2" -o xcsv,style="$out/points.style" -F - 2> "$out/babel_err.txt"; }
 
@@ -54,12 +64,7 @@ pos2kml)
   grep -q "^% elev mask : 15.0 deg\$" "$out/t.pos" || fail "elev mask line"
   # the standard deviations come from the covariance: not all zero
   awk '!/^%/ && $8 > 0 && $9 > 0 && $10 > 0 {n++} END{exit !(n > 0)}' "$out/t.pos" || fail "sdn/sde/sdu all zero"
-  pos2kml -o "$out/pos2kml.kml" "$out/t.pos" || fail "pos2kml refused the .pos"
-  # pos2kml's track: one "lon,lat,h" line per solution inside its LineString
-  awk '/<LineString>/{on=1} /<\/LineString>/{on=0} on && /^-?[0-9.]+,-?[0-9.]+,/ {print}' "$out/pos2kml.kml" |
-    awk -F, 'NR==FNR{n++; la[n]=$2; lo[n]=$3; next}
-      {m++; d=$2-la[m]; if(d<0)d=-d; e=$1-lo[m]; if(e<0)e=-e; if(d>1e-8||e>1e-8) {print "point " m ": " $0; bad=1}}
-      END{if(m!=n) {print m " points, expected " n; bad=1}; exit bad}' "$out/reference.csv" - || fail "pos2kml's coordinates differ from the track"
+  pos2kml_same "$out/t.pos"
   echo "pos2kml: $(wc -l < "$out/reference.csv") points as in the track"
   ;;
 kml|gpx)
@@ -86,13 +91,15 @@ nmea)
   [ ! -s "$out/babel_err.txt" ] || fail "gpsbabel complained: $(cat "$out/babel_err.txt")"
   # gpsbabel keeps the fixes (GGA quality 1 ok, 6 dead reckoning) and drops quality 0 (suspect)
   same "$out/reference.csv" "$out/babel.csv" '^(ok|motion_only)$'
-  # corrupted checksums are rejected: the GGA and RMC of the second epoch (lines 3-4) are dropped, its
-  # point is lost, and gpsbabel says why
-  awk 'NR==3 || NR==4 {sub(/\*[0-9A-F][0-9A-F]/, (index($0, "*00") ? "*01" : "*00"))} {print}' "$out/t.nmea" > "$out/bad.nmea"
+  # corrupted checksums are rejected: the GGA and RMC of the second epoch (lines 4-5, after the ZDA and
+  # the first epoch's pair) are dropped, its point is lost, and gpsbabel says why
+  awk 'NR==4 || NR==5 {sub(/\*[0-9A-F][0-9A-F]/, (index($0, "*00") ? "*01" : "*00"))} {print}' "$out/t.nmea" > "$out/bad.nmea"
   cmp -s "$out/t.nmea" "$out/bad.nmea" && fail "checksum not corrupted"
   n_good=$(wc -l < "$out/babel.csv"); n_bad=$(babel nmea "$out/bad.nmea" | wc -l)
   grep -qi "checksum" "$out/babel_err.txt" || fail "gpsbabel accepted a bad checksum silently"
   [ "$n_bad" -eq $((n_good - 1)) ] || fail "sentences with a bad checksum were used ($n_bad points, $n_good before)"
+  # RTKLIB reads NMEA too: the ZDA in front dates the first GGA, so it has every epoch
+  if command -v pos2kml >/dev/null; then pos2kml_same "$out/t.nmea" '^(ok|motion_only)$'; else echo "pos2kml not installed: RTKLIB's NMEA reading not checked"; fi
   echo "nmea: $n_good points as in the track; a corrupted checksum: $n_bad points and '$(head -c 80 "$out/babel_err.txt")'"
   ;;
 segments)

@@ -3,7 +3,9 @@
 /// \file track_nmea.hpp
 /// A method's track as NMEA 0183 sentences (talker GN, combined GNSS): per epoch with a position a
 /// GGA (fix) and an RMC (recommended minimum: date, speed, course), each with its checksum and CR LF,
-/// as a receiver would stream them; rows without a position are omitted (a time gap).
+/// as a receiver would stream them; rows without a position are omitted (a time gap). A ZDA (UTC
+/// date) comes before the first GGA and before the first GGA of each new UTC day, so that a reader
+/// that dates a GGA from the last date it saw (RTKLIB) dates the first one too.
 ///
 /// Fields that canyon does not know are left empty rather than invented: HDOP, age of differential
 /// corrections, station id, magnetic variation, and the course where the horizontal speed is below
@@ -70,18 +72,24 @@ inline void format_nmea_speed_course(const Eigen::Vector3d& v_ecef_mps, const gn
 }
 }  // namespace detail
 
-/// NMEA 0183 GGA + RMC per epoch with a position (file comment). GGA: UTC time, latitude and
-/// longitude in (d)ddmm.mmmmmmm, the fix quality (nmea_fix_quality), the satellites used, HDOP
+/// NMEA 0183 ZDA (first epoch and each new UTC day), GGA + RMC per epoch with a position (file
+/// comment). GGA: UTC time, latitude and longitude in (d)ddmm.mmmmmmm, the fix quality (nmea_fix_quality), the satellites used, HDOP
 /// empty, altitude = ellipsoidal height, geoid separation 0. RMC: status A (valid) for ok and
 /// motion_only and V (void) for suspect, speed in knots, course, date ddmmyy, magnetic variation
 /// empty, mode A (autonomous), E (estimated: motion_only) or N (not valid: suspect).
 inline void write_solution_nmea(const std::string& path, const std::vector<EpochSolution>& sol) {
   std::ofstream f = detail::open_track_file(path);
   char body[320], hms[64], date[40], lat[48], lon[48], speed[24], course[24];
+  int last_day = -1;
   for (const EpochSolution& s : sol) {
     if (!has_track_position(s)) continue;
     const gnss::Geodetic g = gnss::ecef_to_geodetic(s.position_ecef_m);
     detail::format_nmea_time(s.time, hms, date);
+    if (const gnss::Calendar c = detail::utc_calendar_ms(s.time); c.year * 400 + c.month * 32 + c.day != last_day) {
+      last_day = c.year * 400 + c.month * 32 + c.day;
+      std::snprintf(body, sizeof body, "GNZDA,%s,%02d,%02d,%04d,00,00", hms, c.day, c.month, c.year);
+      detail::write_nmea_sentence(f, body);
+    }
     detail::format_nmea_angle(detail::rad_to_deg(g.lat_rad), 2, 'N', 'S', lat);
     detail::format_nmea_angle(detail::rad_to_deg(g.lon_rad), 3, 'E', 'W', lon);
     std::snprintf(body, sizeof body, "GNGGA,%s,%s,%s,%d,%02d,,%.3f,M,0.000,M,,", hms, lat, lon, nmea_fix_quality(s.status),
