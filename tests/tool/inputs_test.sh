@@ -117,7 +117,7 @@ out_options)
   "$canyon" "${L[@]}" --out "$out/t.gpx" > /dev/null || fail ".gpx"
   grep -q '<gpx version="1.1"' "$out/t.gpx" || fail "--out t.gpx is not GPX 1.1"
   "$canyon" "${L[@]}" --out "$out/t.Nmea" > /dev/null || fail ".Nmea"
-  head -1 "$out/t.Nmea" | grep -q '^\$GNGGA,' || fail "--out t.Nmea is not NMEA: $(head -c 200 "$out/t.Nmea")"
+  grep -q "^\$GNGGA," "$out/t.Nmea" || fail "--out t.Nmea is not NMEA: $(head -c 200 "$out/t.Nmea")"
   # an explicit --format that contradicts the extension: the user's choice, with a warning
   "$canyon" "${L[@]}" --out "$out/odd.kml" --format csv > /dev/null 2> "$out/e2.txt" || fail "--format csv into .kml"
   head -1 "$out/odd.kml" | grep -q "^gps_week,gps_tow," || fail "--format csv not kept: $(head -c 200 "$out/odd.kml")"

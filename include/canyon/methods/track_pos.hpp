@@ -80,10 +80,8 @@ inline void write_pos_time_line(std::ofstream& f, const char* label, const gnss:
 inline void write_pos_header(std::ofstream& f, const std::vector<EpochSolution>& sol, const PosHeader& h) {
   f << "% program   : " << h.program << '\n';
   for (const std::string& in : h.input_files) f << "% inp file  : " << in << '\n';
-  const std::optional<gnss::GpsTime> t0 = h.obs_start ? h.obs_start : sol.empty() ? std::nullopt : std::optional(sol.front().time);
-  const std::optional<gnss::GpsTime> t1 = h.obs_end ? h.obs_end : sol.empty() ? std::nullopt : std::optional(sol.back().time);
-  if (t0) write_pos_time_line(f, "obs start", *t0);
-  if (t1) write_pos_time_line(f, "obs end  ", *t1);
+  if (h.obs_start || !sol.empty()) write_pos_time_line(f, "obs start", h.obs_start ? *h.obs_start : sol.front().time);
+  if (h.obs_end || !sol.empty()) write_pos_time_line(f, "obs end  ", h.obs_end ? *h.obs_end : sol.back().time);
   f << "% pos mode  : " << h.pos_mode << '\n';
   if (h.elevation_mask_deg) {
     char m[48];
