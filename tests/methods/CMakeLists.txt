@@ -11,3 +11,6 @@ target_link_libraries(pdr_calibration_sim_test PRIVATE canyon_test_pipeline)
 # The receiver's own clock steering in the clock model, on a real phone log that steers.
 canyon_add_test(clock_steering_test clock_steering_test.cpp)
 target_link_libraries(clock_steering_test PRIVATE canyon_test_pipeline)
+# Residuals::records (epoch and satellite of every residual) of each kind of method, on the campus walk.
+canyon_add_test(residual_records_test residual_records_test.cpp)
+target_link_libraries(residual_records_test PRIVATE canyon_test_pipeline)

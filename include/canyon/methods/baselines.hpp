@@ -32,10 +32,8 @@ inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = Met
     s.position_ecef_m = e.position_ecef_m;
     if (e.has_velocity) s.velocity_ecef_mps = e.velocity_ecef_mps;
     s.set_position_covariance_ecef(e.position_cov_m2);
-    for (const auto& p : e.measurements) r.residuals.pseudorange_m.push_back(p.used ? p.residual_m : NAN);
-    r.residuals.pseudorange_m.erase(std::remove_if(r.residuals.pseudorange_m.begin(), r.residuals.pseudorange_m.end(),
-                                                   [](double v) { return !std::isfinite(v); }),
-                                    r.residuals.pseudorange_m.end());
+    for (const auto& p : e.measurements)
+      if (p.used && std::isfinite(p.residual_m)) r.residuals.add(ResidualKind::pseudorange, e.time, p.sat, p.residual_m);
   }
   check_integrity(r, in, cfg, IntegrityMeasurements::SinglePoint);
   return r;

@@ -230,6 +230,7 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
   for (const auto& e : input.epochs) total_meas += e.measurements.size();
   result.residuals.pseudorange_m.reserve(total_meas);
   result.residuals.doppler_mps.reserve(total_meas);
+  result.residuals.records.reserve(2 * total_meas);
 
   EkfRun r(input, config, diag);
   for (std::size_t k = 0; k < n; ++k) {

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include <canyon/gnss/frames.hpp>
+#include <canyon/gnss/satellite.hpp>
 #include <canyon/gnss/spp.hpp>
 #include <canyon/gnss/time.hpp>
 
@@ -125,10 +126,33 @@ struct MethodInput {
   }
 };
 
-/// Per-epoch residuals after a solve (the paper's Fig. 14 histograms).
+/// The kind of a GNSS residual: pseudorange (m) or Doppler as range rate (m/s).
+enum class ResidualKind : std::uint8_t { pseudorange, doppler };
+/// The name the result files give the kind ("pseudorange_m", "doppler_mps").
+inline const char* to_string(ResidualKind k) { return k == ResidualKind::pseudorange ? "pseudorange_m" : "doppler_mps"; }
+
+/// One measurement's residual after a solve, with the epoch and satellite it belongs to.
+struct ResidualRecord {
+  gnss::GpsTime time;
+  gnss::SatId sat{};
+  ResidualKind kind = ResidualKind::pseudorange;
+  double value = std::numeric_limits<double>::quiet_NaN();  ///< m (pseudorange) or m/s (Doppler)
+};
+
+/// Residuals (measured − modelled) after a solve: the values of each kind (the paper's Fig. 14
+/// histograms) and, per measurement, the same values with time and satellite.
+/// Invariant when `records` is not empty: the records of kind pseudorange, in order, carry exactly
+/// the values of `pseudorange_m`, and those of kind doppler exactly `doppler_mps`. A producer that
+/// cannot name the satellites leaves `records` empty (add() without a satellite never fills it).
 struct Residuals {
   std::vector<double> pseudorange_m;
   std::vector<double> doppler_mps;
+  std::vector<ResidualRecord> records;
+  /// Appends `value` to the vector of its kind and, with the record, to `records`.
+  void add(ResidualKind kind, const gnss::GpsTime& time, const gnss::SatId& sat, double value) {
+    (kind == ResidualKind::pseudorange ? pseudorange_m : doppler_mps).push_back(value);
+    records.push_back({time, sat, kind, value});
+  }
 };
 
 /// What the integrity checks (methods/integrity.hpp) found in one method's rows, with the bounds

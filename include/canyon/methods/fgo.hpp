@@ -341,7 +341,7 @@ inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const B
   res.pdr_calibration =
       pdr_calibration_samples(r.in, r.p.cfg.pdr_calibration_block_s, r.cal, g.cal_blocks, g.values, marg.get());
   check_integrity(res, r.in, r.p.cfg, IntegrityMeasurements::Selected);
-  append_gnss_residuals(g.graph, g.values, res.residuals);
+  append_gnss_residuals(g.graph, g.values, res.residuals, &r.in);
   res.factor_counts = count_factors(g.graph);
 }
 

@@ -327,9 +327,11 @@ inline void residuals(const Filter& f, const gnss::SppEpochResult& ep, const Met
   for (const auto& m : ep.measurements) {
     const double el = gnss::azimuth_elevation(p, geo, m.satellite.position_m).elevation_rad;
     if (!pseudorange_selected(m, c, el) || !f.active[static_cast<std::size_t>(system_index(m))]) continue;
-    out.pseudorange_m.push_back(m.corrected_pseudorange_m - modelled_range_m(m, p) - f.x(kClk + system_index(m)));
+    out.add(ResidualKind::pseudorange, ep.time, m.sat,
+            m.corrected_pseudorange_m - modelled_range_m(m, p) - f.x(kClk + system_index(m)));
     if (range_rate_selected(m, c, el))
-      out.doppler_mps.push_back(m.corrected_range_rate_mps - modelled_range_rate_mps(m, p, v) - f.x(kDrift));
+      out.add(ResidualKind::doppler, ep.time, m.sat,
+              m.corrected_range_rate_mps - modelled_range_rate_mps(m, p, v) - f.x(kDrift));
   }
 }
 

@@ -105,14 +105,38 @@ inline void set_solved_status(EpochSolution& s, int gnss_count) {
   s.status = gnss_count > 0 ? SolutionStatus::Ok : SolutionStatus::MotionOnly;
 }
 
-/// The residuals of the graph's GNSS factors at `values` (Fig. 14) appended to `out`.
-inline void append_gnss_residuals(const FactorGraph& graph, const Values& values, Residuals& out) {
+/// The prepared measurement of epoch `t` that a GNSS factor was built from (epoch_factors.hpp copies
+/// the corrected value into the factor unchanged, so equality identifies it); nullptr if none.
+template <class MeasuredOf>
+const gnss::PreparedMeasurement* factor_measurement(const MethodInput& in, std::uint64_t t, double measured,
+                                                    MeasuredOf&& measured_of) {
+  if (t >= in.epochs.size()) return nullptr;
+  for (const auto& m : in.epochs[t].measurements)
+    if (measured_of(m) == measured) return &m;
+  return nullptr;
+}
+
+/// The residuals of the graph's GNSS factors at `values` (Fig. 14) appended to `out`; with `in` (the
+/// input the graph was built from, position keys numbered by epoch) also as records naming the epoch
+/// and satellite of each (a default SatId if no measurement of the epoch matches), else without records.
+inline void append_gnss_residuals(const FactorGraph& graph, const Values& values, Residuals& out,
+                                  const MethodInput* in = nullptr) {
+  const auto add = [&](ResidualKind kind, RawKey position, double measured, double value) {
+    const std::uint64_t t = raw_key_id(position);
+    const gnss::PreparedMeasurement* m =
+        in ? factor_measurement(*in, t, measured, [kind](const gnss::PreparedMeasurement& p) {
+               return kind == ResidualKind::pseudorange ? p.corrected_pseudorange_m : p.corrected_range_rate_mps;
+             })
+           : nullptr;
+    if (in && t < in->epochs.size()) out.add(kind, in->epochs[t].time, m ? m->sat : gnss::SatId{}, value);
+    else (kind == ResidualKind::pseudorange ? out.pseudorange_m : out.doppler_mps).push_back(value);
+  };
   if (const auto* pr = graph.factors<PseudorangeFactor>())
     for (std::size_t i = 0; i < pr->capacity(); ++i)
-      if (pr->alive(i)) out.pseudorange_m.push_back((*pr)[i].error(values)[0]);
+      if (pr->alive(i)) add(ResidualKind::pseudorange, (*pr)[i].keys()[0], (*pr)[i].measured(), (*pr)[i].error(values)[0]);
   if (const auto* dp = graph.factors<DopplerFactor>())
     for (std::size_t i = 0; i < dp->capacity(); ++i)
-      if (dp->alive(i)) out.doppler_mps.push_back((*dp)[i].error(values)[0]);
+      if (dp->alive(i)) add(ResidualKind::doppler, (*dp)[i].keys()[0], (*dp)[i].measured(), (*dp)[i].error(values)[0]);
 }
 
 }  // namespace detail
