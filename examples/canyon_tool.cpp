@@ -5,7 +5,7 @@
 //   canyon run/compare --smartloc SMARTLOC_INPUT.txt ...   (corrected pseudoranges with satellite positions; no --nav)
 //   canyon run/compare --gsdc device_gnss.csv --nav FILE ...   (GSDC 2022/2023; device_imu.csv and
 //              ground_truth.csv of its folder used as --imu and --truth unless given)
-//   canyon compare [inputs as above] --truth FILE --out DIR [--methods A,B,...]
+//   canyon compare [inputs as above] [--truth FILE] --out DIR [--methods A,B,...]
 //   run and compare: [--time-start T] [--time-end T]   (WEEK:TOW, TOW or ISO UTC 2021-04-28T19:00:00Z)
 //   Every input may be gzip or xz compressed (recognised by content, whatever its name).
 //   canyon simulate --preset campus|dense-urban|open-sky --nav FILE --out DIR [--seed N] [--duration S]
@@ -52,6 +52,7 @@
 #include <canyon/sim/replay.hpp>
 #include <canyon/sim/simulator.hpp>
 #include "report/report.hpp"
+#include "tool_compare.hpp"
 #include "tool_inputs.hpp"
 #include "tool_time_window.hpp"
 
@@ -633,7 +634,7 @@ constexpr const char* kOutDirFile = "--out directory file";
 /// Every file compare writes is checked before anything is read: none may be an input.
 void check_compare_outputs(const Inputs& in, const std::string& out_dir, const std::vector<methods::Method>& ms) {
   io::check_output_directory(out_dir, "--out");
-  std::vector<std::string> names{"summary.csv", "truth.csv", "run.json", "report.html"};
+  std::vector<std::string> names{"summary.csv", "truth.csv", "satellites.csv", "run.json", "report.html"};
   for (methods::Method m : ms)
     for (const char* sub : {"tracks/", "residuals/"}) names.push_back(sub + std::string(methods::method_name(m)) + ".csv");
   std::vector<io::OutputTarget> all;
@@ -641,106 +642,191 @@ void check_compare_outputs(const Inputs& in, const std::string& out_dir, const s
   io::check_not_inputs(all, in.named());
 }
 
-int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<std::string>& only) {
-  const Progress prog;
-  const std::vector<methods::Method> ms = compare_methods(only);
-  check_compare_outputs(in, out_dir, ms);
-  const methods::MethodConfig cfg = load_config(in);
-  const io::TruthTrack truth = tool::read_truth_file(in.truth);
-  if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
-  Loaded L = load_inputs(in, cfg, false, prog);
-  require_truth_covers(truth, in.truth, L);
-  auto out = [&](const std::string& name, auto&& write) { io::write_output(compare_file(out_dir, name), kOutDirFile, write); };
-  struct Row {
-    std::string name;
-    methods::ErrorStats st;
-    bool run = false;
-    std::string note;
-  };
-  std::vector<Row> rows;
-  double fgo_rmse = NAN;
-  for (methods::Method m : ms) {
-    const std::string name = methods::method_name(m);
-    Row row{name, {}, false, ""};
-    if (methods::needs_imu(m) && !L.input.has_imu()) {
-      row.note = "not run: no IMU data";
-      rows.push_back(row);
-      continue;
-    }
-    if (const std::string why = methods::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
-      row.note = "not run: " + why.substr(why.find(": ") + 2);  // device-relative PDR headings
-      rows.push_back(row);
-      continue;
-    }
-    prog.say("solving " + name);
-    const methods::MethodResult r = methods::run_method(m, L.input, cfg);
-    warn_suspect(name, r.integrity);
-    row.st = methods::error_stats(r.solutions, truth);
-    row.run = true;
-    const auto err = methods::horizontal_errors(r.solutions, truth);
-    const std::string cal_path = compare_file(out_dir, "pdr_calibration/" + name + ".csv");
-    write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kOutDirFile, true), "csv", r, name, &err,
-                &cal_path);
-    out("residuals/" + name + ".csv", [&](const std::string& p) {
-      io::CsvWriter res(p, {{"kind"}, {"value", 4}});
-      for (double v : r.residuals.pseudorange_m) res.row(std::string_view("pseudorange_m"), v);
-      for (double v : r.residuals.doppler_mps) res.row(std::string_view("doppler_mps"), v);
-      res.close();
-    });
-    if (m == methods::Method::FGO) fgo_rmse = row.st.rmse_m;
-    rows.push_back(row);
+/// One method of `canyon compare`: why it did not run (note), or its solutions and statistics.
+struct CompareRow {
+  std::string name;
+  bool run = false;
+  std::string note;
+  methods::ErrorStats st;  ///< against the truth (none without truth)
+  tool::RunStats rs;
+  std::vector<methods::EpochSolution> solutions;
+};
+
+/// Runs `m` (or says why not) and writes its track, residuals and PDR calibration into `out_dir`.
+CompareRow compare_one(methods::Method m, const Loaded& L, const methods::MethodConfig& cfg, const io::TruthTrack* truth,
+                       const std::string& out_dir, const Progress& prog) {
+  CompareRow row{methods::method_name(m), false, "", {}, {}, {}};
+  if (methods::needs_imu(m) && !L.input.has_imu()) {
+    row.note = "not run: no IMU data";
+    return row;
   }
-  if (std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.run; })) {
-    std::string why = "none of the methods asked for can run on this input:";
-    for (const auto& r : rows) why += "\n  " + r.name + ": " + r.note;
-    throw Error("canyon: " + why);
+  if (const std::string why = methods::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
+    row.note = "not run: " + why.substr(why.find(": ") + 2);  // device-relative PDR headings
+    return row;
   }
-  out("summary.csv", [&](const std::string& p) {
-    io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
-                     {"improvement_rmse_pct", 2}, {"epochs_suspect"}});
-    for (const auto& r : rows) {
-      s.add(std::string_view(r.name));
-      if (r.run) {
-        s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
-        s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
-        s.add(r.st.epochs_suspect);
-      } else {
-        for (int k = 0; k < 6; ++k) s.add(NAN);
-        s.add(std::string_view(""));
-      }
-      s.end_row();
+  prog.say("solving " + row.name);
+  methods::MethodResult r = methods::run_method(m, L.input, cfg);
+  warn_suspect(row.name, r.integrity);
+  row.run = true;
+  row.rs = tool::run_stats(r);
+  std::vector<double> err;
+  if (truth) {
+    row.st = methods::error_stats(r.solutions, *truth);
+    err = methods::horizontal_errors(r.solutions, *truth);
+  }
+  const std::string cal_path = compare_file(out_dir, "pdr_calibration/" + row.name + ".csv");
+  write_track(io::check_output(compare_file(out_dir, "tracks/" + row.name + ".csv"), kOutDirFile, true), "csv", r,
+              row.name, truth ? &err : nullptr, &cal_path);
+  io::write_output(compare_file(out_dir, "residuals/" + row.name + ".csv"), kOutDirFile,
+                   [&](const std::string& p) { tool::write_residuals_csv(p, r.residuals); });
+  row.solutions = std::move(r.solutions);
+  return row;
+}
+
+/// Each run method's horizontal distance from the reference: FGO-CV-SMM when it ran, else the first
+/// that ran (rows in method order).
+void set_compare_differences(std::vector<CompareRow>& rows) {
+  const CompareRow* ref = nullptr;
+  for (const auto& r : rows)
+    if (r.run && (!ref || r.name == "FGO-CV-SMM")) ref = &r;
+  if (!ref) return;
+  for (auto& r : rows) {
+    if (!r.run || &r == ref) continue;
+    r.rs.diff_reference = ref->name;
+    r.rs.diff_m = tool::spread_stats(tool::horizontal_differences_m(r.solutions, ref->solutions));
+  }
+}
+
+void write_compare_summary(const std::string& path, const std::vector<CompareRow>& rows, double fgo_rmse) {
+  std::vector<io::CsvColumn> cols{{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
+                                  {"improvement_rmse_pct", 2}, {"epochs_suspect"}};
+  for (auto& c : tool::run_columns()) cols.push_back(c);
+  io::CsvWriter s(path, cols);
+  for (const auto& r : rows) {
+    s.add(std::string_view(r.name));
+    if (r.run) {
+      s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
+      s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
+      s.add(r.rs.suspect);
+    } else {
+      for (int k = 0; k < 6; ++k) s.add(NAN);
+      s.add(std::string_view(""));
     }
-    s.close();
-  });
-  out("truth.csv", [&](const std::string& p) {
-    io::CsvWriter t(p, {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
-    for (const auto& q : truth.points) t.row(q.time.tow_s(), q.lat_deg, q.lon_deg, q.height_m);
-    t.close();
-  });
-  {
-    nlohmann::json j;
-    j["input"] = L.description;
-    j["truth"] = in.truth;
-    j["nav"] = in.nav;
-    j["epochs"] = L.epochs;
-    j["imu"] = L.input.has_imu();
-    j["config"] = cfg.to_map();
-    io::write_text_output(compare_file(out_dir, "run.json"), kOutDirFile, j.dump(2) + "\n");
+    tool::add_run_columns(s, r.run ? &r.rs : nullptr, r.note);
+    s.end_row();
   }
-  prog.say("writing the report");
-  report::write_html_report(out_dir);
-  prog.done();
-  std::printf("%-16s %8s %8s %8s %8s %8s %12s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail", "impr_rmse_%");
+  s.close();
+}
+
+/// The console table: the error statistics with truth; without, what the summary has instead.
+void print_compare_table(const std::vector<CompareRow>& rows, double fgo_rmse, bool have_truth) {
+  if (have_truth)
+    std::printf("%-16s %8s %8s %8s %8s %8s %12s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail", "impr_rmse_%");
+  else {
+    std::string ref;
+    for (const auto& r : rows)
+      if (r.run && !r.rs.diff_reference.empty()) ref = r.rs.diff_reference;
+    std::printf("no ground truth: fractions of epochs by status, post-fit residual RMS, horizontal distance from %s\n",
+                ref.empty() ? "the reference (one method only)" : ref.c_str());
+    std::printf("%-16s %6s %8s %8s %8s %9s %11s %11s %11s\n", "method", "ok", "motion", "suspect", "none", "pr_rms_m",
+                "dop_rms_mps", "diff_rms_m", "diff_p95_m");
+  }
   for (const auto& r : rows) {
     if (!r.run) {
       std::printf("%-16s %s\n", r.name.c_str(), r.note.c_str());
+      continue;
+    }
+    if (!have_truth) {
+      const double n = r.rs.epochs > 0 ? r.rs.epochs : NAN;
+      const auto f = [](double v, int decimals) {  // "-" where there is no value (no Doppler, the reference)
+        char b[32];
+        std::snprintf(b, sizeof b, "%.*f", decimals, v);
+        return std::string(std::isfinite(v) ? b : "-");
+      };
+      std::printf("%-16s %6s %8s %8s %8s %9s %11s %11s %11s\n", r.name.c_str(), f(r.rs.ok / n, 3).c_str(),
+                  f(r.rs.motion_only / n, 3).c_str(), f(r.rs.suspect / n, 3).c_str(), f(r.rs.no_solution / n, 3).c_str(),
+                  f(r.rs.pseudorange_m.rms, 2).c_str(), f(r.rs.doppler_mps.rms, 3).c_str(), f(r.rs.diff_m.rms, 2).c_str(),
+                  f(r.rs.diff_m.p95, 2).c_str());
       continue;
     }
     const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
     std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f\n", r.name.c_str(), r.st.rmse_m, r.st.mean_m, r.st.std_m,
                 r.st.max_m, r.st.availability, impr);
   }
-  std::printf("wrote %s/summary.csv, tracks/, residuals/ and report.html\n", out_dir.c_str());
+}
+
+/// satellites.csv, with LOS/NLOS when the --log is a simulated scenario's (its signals.csv beside it);
+/// returns the signals.csv used, or "".
+std::string write_compare_satellites(const Inputs& in, const Loaded& L, const std::string& out_dir) {
+  std::string signals;
+  std::optional<tool::SignalPropagation> prop;
+  if (!in.log.empty()) {
+    const fs::path p = fs::path(in.log).parent_path() / "signals.csv";
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      signals = p.string();
+      prop = tool::read_signal_propagation(signals);
+    }
+  }
+  io::write_output(compare_file(out_dir, "satellites.csv"), kOutDirFile,
+                   [&](const std::string& p) { tool::write_satellites_csv(p, L.input, prop ? &*prop : nullptr); });
+  return signals;
+}
+
+int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<std::string>& only) {
+  const Progress prog;
+  const std::vector<methods::Method> ms = compare_methods(only);
+  check_compare_outputs(in, out_dir, ms);
+  const methods::MethodConfig cfg = load_config(in);
+  const bool have_truth = !in.truth.empty();
+  io::TruthTrack truth;
+  if (have_truth) {
+    truth = tool::read_truth_file(in.truth);
+    if (truth.points.empty()) throw Error(in.truth + ": no ground-truth points");
+  }
+  Loaded L = load_inputs(in, cfg, false, prog);
+  if (have_truth) require_truth_covers(truth, in.truth, L);
+  std::vector<CompareRow> rows;
+  double fgo_rmse = NAN;
+  for (methods::Method m : ms) {
+    rows.push_back(compare_one(m, L, cfg, have_truth ? &truth : nullptr, out_dir, prog));
+    if (m == methods::Method::FGO && rows.back().run) fgo_rmse = rows.back().st.rmse_m;
+  }
+  if (std::none_of(rows.begin(), rows.end(), [](const CompareRow& r) { return r.run; })) {
+    std::string why = "none of the methods asked for can run on this input:";
+    for (const auto& r : rows) why += "\n  " + r.name + ": " + r.note;
+    throw Error("canyon: " + why);
+  }
+  set_compare_differences(rows);
+  io::write_output(compare_file(out_dir, "summary.csv"), kOutDirFile,
+                   [&](const std::string& p) { write_compare_summary(p, rows, fgo_rmse); });
+  const std::string signals = write_compare_satellites(in, L, out_dir);
+  if (have_truth) {
+    io::write_output(compare_file(out_dir, "truth.csv"), kOutDirFile, [&](const std::string& p) {
+      io::CsvWriter t(p, {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
+      for (const auto& q : truth.points) t.row(q.time.tow_s(), q.lat_deg, q.lon_deg, q.height_m);
+      t.close();
+    });
+  } else {
+    std::error_code ec;  // a truth.csv of an earlier run would be read by the report as this run's
+    fs::remove(compare_file(out_dir, "truth.csv"), ec);
+  }
+  {
+    nlohmann::json j;
+    j["input"] = L.description;
+    j["truth"] = have_truth ? nlohmann::json(in.truth) : nlohmann::json(nullptr);
+    j["nav"] = in.nav;
+    j["epochs"] = L.epochs;
+    j["imu"] = L.input.has_imu();
+    j["signals"] = signals.empty() ? nlohmann::json(nullptr) : nlohmann::json(signals);
+    j["config"] = cfg.to_map();
+    io::write_text_output(compare_file(out_dir, "run.json"), kOutDirFile, j.dump(2) + "\n");
+  }
+  prog.say("writing the report");
+  report::write_html_report(out_dir);
+  prog.done();
+  print_compare_table(rows, fgo_rmse, have_truth);
+  std::printf("wrote %s/summary.csv, satellites.csv, tracks/, residuals/ and report.html\n", out_dir.c_str());
   return 0;
 }
 
@@ -991,7 +1077,7 @@ int cmd_simulate_replay(const std::string& preset, const std::string& nav, const
 }  // namespace
 
 /// --gsdc: the device_imu.csv and ground_truth.csv of the device_gnss.csv's folder stand in for --imu
-/// and --truth when those are not given (said on stdout). compare needs a truth: refused without one.
+/// and --truth when those are not given (said on stdout). `truth_required`: refused without a truth.
 void gsdc_companions(Inputs& in, bool truth_required) {
   if (!in.gsdc.empty()) {
     const fs::path dir = fs::path(in.gsdc).parent_path();
@@ -1046,11 +1132,12 @@ int main(int argc, char** argv) {
                   "with --stream: check past epochs for relinearisation every N updates (default " +
                       std::to_string(stream.relinearize_skip) + "; 1 = every update)");
 
-  auto* cmp = app.add_subcommand("compare", "run every method against ground truth; write summary, tracks and report");
+  auto* cmp = app.add_subcommand("compare", "run every method (against ground truth when given); write summary, tracks and report");
   add_input_options(cmp, cmp_in);
   cmp->add_option("--truth", cmp_in.truth,
-                  "ground truth: GSDC ground_truth.csv or canyon truth CSV (required; with --gsdc: default the "
-                  "ground_truth.csv beside it)")
+                  "ground truth: GSDC ground_truth.csv or canyon truth CSV (with --gsdc: default the ground_truth.csv "
+                  "beside it); without it the summary has availability, residual statistics and each method's "
+                  "distance from FGO-CV-SMM (else the first method run), and the error columns stay blank")
       ->check(CLI::ExistingFile);
   cmp->add_option("--out", out_dir, "output directory")->required();
   cmp->add_option("--methods", only, "only these methods (comma separated, any case)")->delimiter(',');
@@ -1103,7 +1190,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) gsdc_companions(run_in, false);
-    if (*cmp) gsdc_companions(cmp_in, true);
+    if (*cmp) gsdc_companions(cmp_in, false);  // without truth: availability, residuals, inter-method distances
     if (*run) {
       if (!stream.on && (!stream.filtered_out.empty() || stream.check_batch || run->count("--smoother") || run->count("--lag") ||
                          run->count("--smoother-iterations") || run->count("--relin-scale") || run->count("--relin-skip")))

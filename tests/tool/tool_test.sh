@@ -107,6 +107,62 @@ pdr_calibration)
   grep -q "none of the methods asked for can run" "$out/cmpn.err" || fail "compare message: $(cat "$out/cmpn.err")"
   grep -q "FGO-PDR: not run: .*relative to the device" "$out/cmpn.err" || fail "compare reason: $(cat "$out/cmpn.err")"
   ;;
+compare_no_truth)
+  # `canyon compare` without --truth: availability, residual statistics and the distance between methods.
+  # (a) a real GnssLogger log without IMU: the PDR methods are listed once as not run, with the reason.
+  "$canyon" compare --log "$data/google-demo-logs/pseudoranges_log_2016_08_22_14_45_50.txt" \
+    --nav "$data/google-demo-logs/hour2350.16n" --out "$out/real" > "$out/real.txt" || fail "compare without truth exited non-zero"
+  cat "$out/real.txt"
+  grep -q "^no ground truth: " "$out/real.txt" || fail "the console table does not say what it shows"
+  s="$out/real/summary.csv"
+  head -1 "$s" | grep -q "^method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct,epochs_suspect," \
+    || fail "summary.csv does not begin with the error columns: $(head -1 "$s")"
+  for c in epochs epochs_ok epochs_motion_only epochs_no_solution frac_ok frac_motion_only frac_suspect frac_no_solution \
+           pr_rms_m pr_p50_abs_m pr_p95_abs_m doppler_rms_mps doppler_p50_abs_mps doppler_p95_abs_mps diff_reference \
+           diff_epochs diff_rms_m diff_p50_m diff_p95_m note; do
+    head -1 "$s" | tr ',' '\n' | grep -qx "$c" || fail "summary.csv lacks column $c"
+  done
+  num() { awk -v v="$1" 'BEGIN{exit !(v ~ /^-?[0-9]+(\.[0-9]+)?$/)}'; }
+  for m in WLS FGO FGO-CV FGO-CV-SMM; do
+    [ -z "$(metric "$out/real" $m rmse_m)" ] || fail "$m: rmse_m not blank without truth"
+    for c in frac_ok frac_no_solution pr_rms_m pr_p50_abs_m pr_p95_abs_m epochs; do
+      v=$(metric "$out/real" $m $c); num "$v" || fail "$m $c '$v' is not a number"
+    done
+    f=$(metric "$out/real" $m frac_ok); le "$f" 1 || fail "$m frac_ok $f > 1"
+    [ "$(metric "$out/real" $m epochs)" -eq 207 ] || fail "$m: epochs $(metric "$out/real" $m epochs), expected 207"
+  done
+  for m in WLS FGO FGO-CV; do
+    [ "$(metric "$out/real" $m diff_reference)" = FGO-CV-SMM ] || fail "$m: distances not from FGO-CV-SMM"
+    v=$(metric "$out/real" $m diff_rms_m); num "$v" || fail "$m diff_rms_m '$v' is not a number"
+  done
+  [ -z "$(metric "$out/real" FGO-CV-SMM diff_reference)" ] || fail "the reference has a distance from itself"
+  v=$(metric "$out/real" FGO doppler_rms_mps); num "$v" || fail "FGO doppler_rms_mps '$v' is not a number"
+  for m in PDR EKF-PDR FGO-PDR FGO-PDR-CV-SMM; do
+    [ "$(metric "$out/real" $m note)" = "not run: no IMU data" ] || fail "$m: note '$(metric "$out/real" $m note)'"
+    grep -q "^$m .*not run: no IMU data" "$out/real.txt" || fail "$m: not listed as not run on the console"
+  done
+  [ ! -e "$out/real/truth.csv" ] || fail "truth.csv written without truth"
+  [ -s "$out/real/report.html" ] || fail "no report.html"
+  grep -q 'id="no-truth-note"' "$out/real/report.html" || fail "the report does not say it has no truth"
+  grep -q 'id="chart-diff"' "$out/real/report.html" || fail "the report has no inter-method distance panel"
+  sat="$out/real/satellites.csv"
+  head -1 "$sat" | grep -qx "gps_week,gps_tow,sat,elevation_deg,azimuth_deg,cn0_dbhz,used,nlos" || fail "satellites.csv header: $(head -1 "$sat")"
+  awk -F, 'NR>1 && !($1 ~ /^[0-9]+$/ && $2 ~ /^[0-9.]+$/ && $3 ~ /^[GRECJ][0-9][0-9]$/ && ($7=="0"||$7=="1") && $8=="") {bad++}
+           NR>1 && $4 ~ /^-?[0-9.]+$/ && $6 ~ /^[0-9.]+$/ {good++}
+           END{exit !(bad==0 && good>1000)}' "$sat" || fail "satellites.csv rows are not as expected"
+  r="$out/real/residuals/FGO.csv"
+  head -1 "$r" | grep -qx "kind,value,gps_tow,sat" || fail "residual header: $(head -1 "$r")"
+  awk -F, 'NR>1 && !(($1=="pseudorange_m"||$1=="doppler_mps") && $2 ~ /^-?[0-9.]+$/ && $3 ~ /^[0-9.]+$/ && $4 ~ /^[GRECJ][0-9][0-9]$/) {bad++}
+           NR>1 {n++} END{exit !(bad==0 && n>500)}' "$r" || fail "residuals/FGO.csv rows without time or satellite"
+  # (b) a simulated scenario (its signals.csv beside the log): nlos is 0/1 and some signals are NLOS
+  "$canyon" simulate --preset campus --nav "$data/nagoya-septentrio-static/base.nav" --out "$out/sim" --duration 30 \
+    > /dev/null || fail "simulate"
+  "$canyon" compare --log "$out/sim/gnss_log.txt" --nav "$data/nagoya-septentrio-static/base.nav" --out "$out/simcmp" \
+    --methods WLS,FGO,FGO-PDR > "$out/sim.txt" || fail "compare on the simulated log exited non-zero"
+  awk -F, 'NR>1 && !($8=="0"||$8=="1") {bad++} NR>1 && $8=="1" {nlos++} END{exit !(bad==0 && nlos>0)}' \
+    "$out/simcmp/satellites.csv" || fail "satellites.csv of a simulated scenario lacks LOS/NLOS"
+  [ "$(metric "$out/simcmp" FGO diff_reference)" = WLS ] || fail "without FGO-CV-SMM the reference is not the first method"
+  ;;
 bad_input)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
   expect_error() {  # expect_error PATTERN OUTFILE ARGS...
