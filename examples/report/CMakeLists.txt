@@ -18,8 +18,9 @@ endfunction()
 canyon_embed_report_asset(report.html kReportHtml)
 canyon_embed_report_asset(report.css kReportCss)
 canyon_embed_report_asset(report.js kReportJs)
+canyon_embed_report_asset(report_panels.js kReportPanelsJs)
 
-add_library(canyon_report STATIC read.cpp render.cpp page_data.cpp calibration_chart.cpp text.cpp ${_asset_headers})
+add_library(canyon_report STATIC read.cpp read_extra.cpp render.cpp page_data.cpp calibration_chart.cpp text.cpp ${_asset_headers})
 # "report/report.hpp" from examples/, "report_assets/..." from the build tree
 target_include_directories(canyon_report PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/.." PRIVATE "${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(canyon_report PUBLIC canyon::canyon PRIVATE canyon_dev_flags nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -81,9 +82,10 @@ Json histogram(const ReportData& d, bool pseudorange, const ReportOptions& o) {
 
 /// One method's track: times since `t0_s`, positions (1e-8 deg is 1 mm: enough for a map), errors to
 /// the millimetre, satellites and the motion_only flags.
-Json method_json(const MethodTrack& t, double t0_s) {
+Json method_json(const MethodTrack& t, double t0_s, const MethodTrack* ref) {
   Json m{{"name", t.method}, {"colour", method_colour(t.method)}, {"error_source", t.error_source}};
-  for (const char* key : {"t", "lat", "lon", "err", "sats", "motion_only"}) m[key] = Json::array();
+  for (const char* key : {"t", "lat", "lon", "err", "sats", "motion_only", "err_e", "err_n", "err_u", "sigma_h"})
+    m[key] = Json::array();
   for (const auto& e : t.epochs) {
     m["t"].push_back(rounded(e.gps_week * 604800.0 + e.gps_tow_s - t0_s, 3));
     m["lat"].push_back(rounded(e.lat_deg, 8));
@@ -91,8 +93,64 @@ Json method_json(const MethodTrack& t, double t0_s) {
     m["err"].push_back(rounded(e.error_h_m, 3));
     m["sats"].push_back(rounded(e.num_sats, 0));
     m["motion_only"].push_back(e.status == EpochStatus::motion_only ? 1 : 0);
+    m["err_e"].push_back(rounded(e.error_e_m, 3));
+    m["err_n"].push_back(rounded(e.error_n_m, 3));
+    m["err_u"].push_back(rounded(e.error_up_m, 3));
+    m["sigma_h"].push_back(rounded(e.sigma_h_m, 3));
   }
+  m["diff"] = Json::array();
+  if (ref && ref != &t)
+    for (double v : track_differences_m(t, *ref)) m["diff"].push_back(rounded(v, 3));
   return m;
+}
+
+/// Seconds since `t0_s` of a time of week without a week: the week that puts it nearest to t0.
+double relative_tow(double tow_s, double t0_s) {
+  const double week = std::floor(t0_s / 604800.0);
+  double t = week * 604800.0 + tow_s - t0_s;
+  if (t > 302400.0) t -= 604800.0;
+  if (t < -302400.0) t += 604800.0;
+  return t;
+}
+
+/// satellites.csv per satellite in time order: t, elevation, azimuth, C/N0, used, nlos (null unknown).
+Json sky_json(const std::vector<SatelliteObservation>& obs, double t0_s) {
+  std::map<std::string, Json> per;
+  bool nlos_known = false;
+  for (const auto& o : obs) {
+    Json& s = per[o.sat];
+    if (s.is_null()) {
+      s = Json{{"sat", o.sat}};
+      for (const char* key : {"t", "el", "az", "cn0", "used", "nlos"}) s[key] = Json::array();
+    }
+    s["t"].push_back(rounded(o.gps_week * 604800.0 + o.gps_tow_s - t0_s, 3));
+    s["el"].push_back(rounded(o.elevation_deg, 2));
+    s["az"].push_back(rounded(o.azimuth_deg, 2));
+    s["cn0"].push_back(rounded(o.cn0_dbhz, 1));
+    s["used"].push_back(o.used ? 1 : 0);
+    s["nlos"].push_back(o.nlos < 0 ? Json(nullptr) : Json(o.nlos));
+    nlos_known = nlos_known || o.nlos >= 0;
+  }
+  Json sats = Json::array();
+  for (auto& [name, s] : per) sats.push_back(std::move(s));
+  return Json{{"nlos_known", nlos_known}, {"sats", std::move(sats)}};
+}
+
+/// Residuals per method, kind and satellite in file order: {name, pr: {sat: [[t...], [v...]]}, dop: ...}.
+Json satellite_residuals_json(const std::vector<MethodResiduals>& all, double t0_s) {
+  Json out = Json::array();
+  for (const auto& r : all) {
+    if (r.per_satellite.empty()) continue;
+    Json m{{"name", r.method}, {"pr", Json::object()}, {"dop", Json::object()}};
+    for (const auto& x : r.per_satellite) {
+      Json& s = m[x.doppler ? "dop" : "pr"][x.sat];
+      if (s.is_null()) s = Json::array({Json::array(), Json::array()});
+      s[0].push_back(rounded(relative_tow(x.gps_tow_s, t0_s), 3));
+      s[1].push_back(rounded(x.value, x.doppler ? 4 : 3));
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
 }
 
 Json truth_json(const io::TruthTrack& truth) {
@@ -115,13 +173,18 @@ std::string data_json(const ReportData& d, const ReportOptions& o) {
   if (!std::isfinite(t0)) t0 = 0;
   Json j;
   j["methods"] = Json::array();
-  for (const auto& t : d.tracks) j["methods"].push_back(method_json(t, t0));
+  const bool errors = std::any_of(d.tracks.begin(), d.tracks.end(), [](const MethodTrack& t) { return !t.error_source.empty(); });
+  const MethodTrack* ref = errors || d.tracks.size() < 2 ? nullptr : difference_reference(d);
+  for (const auto& t : d.tracks) j["methods"].push_back(method_json(t, t0, ref));
+  j["diff_reference"] = ref ? Json(ref->method) : Json(nullptr);
   j["truth"] = truth_json(d.truth);
   j["hist"] = Json::array();
-  if (!d.residuals.empty()) {
-    j["hist"].push_back(histogram(d, true, o));
-    j["hist"].push_back(histogram(d, false, o));
+  for (const bool pseudorange : {true, false}) {
+    Json h = histogram(d, pseudorange, o);
+    if (!h["series"].empty()) j["hist"].push_back(std::move(h));  // a kind no method has: no panel
   }
+  j["sky"] = d.satellites.empty() ? Json(nullptr) : sky_json(d.satellites, t0);
+  j["satres"] = satellite_residuals_json(d.residuals, t0);
   j["tiles"] = Json{{"enabled", o.map_tiles}, {"url", o.tile_url}, {"attribution", o.tile_attribution}};
   // '<', '>' and '&' occur only inside strings in JSON text, so escaping them everywhere keeps the
   // JSON equal and lets it sit inside <script> ("</script>" cannot appear).

@@ -50,6 +50,7 @@ std::vector<SummaryRow> read_summary(const std::string& path) {
     r.max_m = csv.number(c[3]);
     r.availability = csv.number(c[4]);
     r.improvement_rmse_pct = csv.number(c[5]);
+    detail::read_summary_extras(csv, r);
     rows.push_back(std::move(r));
   }
   return rows;
@@ -80,6 +81,8 @@ MethodTrack read_track(const std::string& path, const std::string& method) {
   const auto c_lat = csv.column("lat_deg"), c_lon = csv.column("lon_deg");
   const auto c_sats = csv.column("num_sats"), c_status = csv.column("status");
   const auto c_h = csv.find_column("height_m"), c_err = csv.find_column("error_h_m");
+  const auto c_sig = csv.find_column("sigma_h_m"), c_e = csv.find_column("error_e_m");
+  const auto c_n = csv.find_column("error_n_m"), c_u = csv.find_column("error_up_m");
   MethodTrack t;
   t.method = method;
   if (c_err) t.error_source = "file";
@@ -97,6 +100,12 @@ MethodTrack read_track(const std::string& path, const std::string& method) {
     }
     e.num_sats = csv.number(c_sats);
     if (c_err && e.status != EpochStatus::no_solution) e.error_h_m = csv.number(*c_err);
+    if (e.status != EpochStatus::no_solution) {
+      if (c_sig) e.sigma_h_m = csv.number(*c_sig);
+      if (c_e) e.error_e_m = csv.number(*c_e);
+      if (c_n) e.error_n_m = csv.number(*c_n);
+      if (c_u) e.error_up_m = csv.number(*c_u);
+    }
     t.epochs.push_back(e);
   }
   return t;
@@ -135,17 +144,29 @@ io::TruthTrack read_truth_csv(const std::string& path, const gnss::GpsTime& refe
   return truth;
 }
 
-/// Errors of a track that has no error_h_m column, as summary.csv computes them: the track's position
-/// (at its own height, else the truth's, else 0 m) against truth interpolated at the epoch.
-void errors_against_truth(MethodTrack& t, const io::TruthTrack& truth, double max_gap_s) {
-  t.error_source = "truth";
+/// Errors of a track against truth interpolated at the epoch, as summary.csv computes them: the
+/// track's position (at its own height, else the truth's, else 0 m). `horizontal`: also error_h_m (a
+/// track without that column); east/north/up only where the track has no columns of them.
+void errors_against_truth(MethodTrack& t, const io::TruthTrack& truth, double max_gap_s, bool horizontal) {
+  if (horizontal) t.error_source = "truth";
   for (auto& e : t.epochs) {
     if (e.status == EpochStatus::no_solution || !std::isfinite(e.lat_deg) || !std::isfinite(e.lon_deg)) continue;
     const auto tp = truth.interpolate(gnss::GpsTime::from_week_tow(e.gps_week, e.gps_tow_s), max_gap_s);
     if (!tp) continue;
     const double h = std::isfinite(e.height_m) ? e.height_m : std::isfinite(tp->height_m) ? tp->height_m : 0.0;
     const Eigen::Vector3d pos = gnss::geodetic_to_ecef({e.lat_deg * gnss::kDegToRad, e.lon_deg * gnss::kDegToRad, h});
-    e.error_h_m = methods::horizontal_error_m(pos, *tp);
+    if (horizontal) e.error_h_m = methods::horizontal_error_m(pos, *tp);
+    if (std::isnan(e.error_e_m) && std::isnan(e.error_n_m)) {
+      // the east/north parts of horizontal_error_m's difference; up only where the truth has a height
+      const bool truth_h = tp->ecef_m.allFinite();
+      const Eigen::Vector3d ref =
+          truth_h ? tp->ecef_m
+                  : gnss::geodetic_to_ecef({tp->lat_deg * gnss::kDegToRad, tp->lon_deg * gnss::kDegToRad, h});
+      const Eigen::Vector3d enu = gnss::ecef_to_enu(pos, ref);
+      e.error_e_m = enu.x();
+      e.error_n_m = enu.y();
+      if (truth_h && std::isfinite(e.height_m)) e.error_up_m = enu.z();
+    }
   }
 }
 
@@ -172,6 +193,7 @@ MethodResiduals read_residuals(const std::string& path, const std::string& metho
   auto csv = io::CsvReader::open(path);
   const auto c_kind = csv.column("kind");
   const auto c_value = csv.column("value");
+  const auto c_tow = csv.find_column("gps_tow"), c_sat = csv.find_column("sat");
   MethodResiduals r;
   r.method = method;
   while (csv.next()) {
@@ -180,7 +202,12 @@ MethodResiduals read_residuals(const std::string& path, const std::string& metho
     if (!std::isfinite(v)) continue;
     if (kind == "pseudorange_m") r.pseudorange_m.push_back(v);
     else if (kind == "doppler_mps") r.doppler_mps.push_back(v);
-    else ++other;
+    else {
+      ++other;
+      continue;
+    }
+    if (c_tow && c_sat && !csv.blank(*c_tow) && !io::trim(csv.str(*c_sat)).empty())
+      r.per_satellite.push_back({csv.number(*c_tow), std::string(io::trim(csv.str(*c_sat))), kind == "doppler_mps", v});
   }
   return r;
 }
@@ -219,14 +246,19 @@ void read_truth_and_errors(ReportData& d, const fs::path& base, const ReportOpti
     }
   const fs::path truth_path = base / "truth.csv";
   if (file_exists(truth_path)) d.truth = read_truth_csv(truth_path.string(), reference);
-  else d.notes.push_back("no truth.csv: the map shows no reference track");
+  else d.notes.push_back("no truth.csv: no reference track on the map and no error panels; the methods are compared "
+                         "with each other instead");
+  const bool some_file = std::any_of(d.tracks.begin(), d.tracks.end(), [](const MethodTrack& t) { return t.error_source == "file"; });
   for (auto& t : d.tracks) {
-    if (t.error_source == "file") continue;
-    if (d.truth.empty()) {
-      d.notes.push_back(t.method + ": no horizontal error (track has no error_h_m column and there is no truth)");
+    if (t.error_source == "file") {
+      if (!d.truth.empty()) errors_against_truth(t, d.truth, options.truth_max_gap_s, false);  // east/north/up
       continue;
     }
-    errors_against_truth(t, d.truth, options.truth_max_gap_s);
+    if (d.truth.empty()) {  // without any error at all the note above says it once
+      if (some_file) d.notes.push_back(t.method + ": no horizontal error (track has no error_h_m column and there is no truth)");
+      continue;
+    }
+    errors_against_truth(t, d.truth, options.truth_max_gap_s, true);
   }
 }
 
@@ -275,6 +307,12 @@ ReportData read_report_data(const std::string& dir, const ReportOptions& options
     if (file_exists(p)) d.pdr_calibration.push_back(read_pdr_calibration(p.string(), m));
   }
   read_run_json(d, base, options);
+  if (const fs::path p = base / "satellites.csv"; file_exists(p)) d.satellites = detail::read_satellites_csv(p.string());
+  else d.notes.push_back("no satellites.csv: no sky plot, C/N0 or per-satellite panels");
+  d.relative_times = std::all_of(d.tracks.begin(), d.tracks.end(), [](const MethodTrack& t) {
+    return std::all_of(t.epochs.begin(), t.epochs.end(), [](const TrackEpoch& e) { return e.gps_week == 0; });
+  });
+  detail::fill_error_percentiles(d);
   for (const auto& t : d.tracks) {
     const bool listed = std::any_of(d.summary.begin(), d.summary.end(),
                                     [&](const SummaryRow& r) { return r.method == t.method; });

@@ -8,7 +8,7 @@
 ///
 /// Layout read (exactly):
 ///   - `DIR/summary.csv` (required): `method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct`
-///     (further columns, such as `epochs_suspect`, are ignored)
+///     (blank without truth); further columns by name (below)
 ///   - `DIR/tracks/<METHOD>.csv` (at least one): `gps_week,gps_tow,lat_deg,lon_deg,num_sats,status`
 ///     are read (other columns of the layout are allowed and ignored; `height_m` is used when present),
 ///     `error_h_m` used when present; `status` is `ok`, `motion_only`, `suspect` (a position failing an
@@ -17,6 +17,11 @@
 ///     puts each time of week nearest to the first track epoch.
 ///   - `DIR/residuals/<METHOD>.csv` (optional): `kind,value`, kind `pseudorange_m` or `doppler_mps`
 ///   - `DIR/run.json` (optional): shown verbatim (HTML-escaped) in a details section.
+///   - `DIR/satellites.csv` (optional): `gps_week,gps_tow,sat,elevation_deg,azimuth_deg,cn0_dbhz,used,nlos`
+///     (nlos 1/0 or blank), drawn as a sky plot and C/N0 against time.
+///   - residuals may carry `gps_tow,sat` (drawn per satellite against time); summary.csv's further
+///     columns are read by name when present (p50_m, p95_m, gsdc_score_m, frac_*, pr_*, doppler_*,
+///     diff_*, note); tracks' sigma_h_m and error_e_m/error_n_m/error_up_m when present.
 ///   - `DIR/pdr_calibration/<METHOD>.csv` (optional, FGO-PDR methods): `tow_begin_s,tow_end_s,stride_scale,
 ///     stride_scale_sigma,heading_offset_deg,heading_offset_sigma_deg` (methods/solution_io.hpp), drawn as
 ///     the stride scale and heading offset against time with their ±1σ bands.
@@ -28,8 +33,11 @@
 /// The page (paper Section IV: Figs. 6/9 trajectories on OpenStreetMap, Figs. 7/10 horizontal error,
 /// Figs. 8/11 satellites, Fig. 14 residual histograms, Tables 2-5 statistics): tracks on a map drawn in
 /// SVG over optional raster tiles (loaded only when `navigator.onLine`, failures hidden, so the tracks
-/// show offline), horizontal error against time, satellites per epoch, residual histograms, the
-/// statistics table, a legend with a toggle per method. Everything inline: no external script, style
+/// show offline); with truth the horizontal error against time, its CDF, east/north/up errors and σ_h
+/// against error; without truth a note and each method's distance from a reference method; a sky
+/// plot, C/N0 and residuals per satellite (with satellites.csv and per-satellite residuals);
+/// satellites per epoch, residual histograms, the statistics tables, a legend with a toggle per method.
+/// docs/report.md describes every panel. Everything inline: no external script, style
 /// or font; the data are embedded as JSON. The page's own script counts script errors into
 /// `<body data-js-errors="N">` and sets `data-report-ready="1"` when it has drawn everything.
 ///
@@ -45,6 +53,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace canyon::report {
@@ -93,6 +102,12 @@ struct TrackEpoch {
   double height_m = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no height_m column or blank
   double num_sats = std::numeric_limits<double>::quiet_NaN();
   double error_h_m = std::numeric_limits<double>::quiet_NaN();  ///< from the file or against truth
+  /// East, north and up error (m, local ENU at the truth): the track's error_e_m/error_n_m/error_up_m
+  /// columns when present, else against truth like error_h_m (up NaN without heights).
+  double error_e_m = std::numeric_limits<double>::quiet_NaN();
+  double error_n_m = std::numeric_limits<double>::quiet_NaN();
+  double error_up_m = std::numeric_limits<double>::quiet_NaN();
+  double sigma_h_m = std::numeric_limits<double>::quiet_NaN();  ///< the track's sigma_h_m column, NaN if none
   EpochStatus status = EpochStatus::no_solution;
 };
 
@@ -113,6 +128,29 @@ struct SummaryRow {
   double max_m = std::numeric_limits<double>::quiet_NaN();
   double availability = std::numeric_limits<double>::quiet_NaN();
   double improvement_rmse_pct = std::numeric_limits<double>::quiet_NaN();
+  /// Median and 95th percentile of the horizontal error and the GSDC score (their mean): the columns
+  /// p50_m, p95_m, gsdc_score_m when summary.csv has them, else from the track's errors (nearest rank).
+  double p50_m = std::numeric_limits<double>::quiet_NaN();
+  double p95_m = std::numeric_limits<double>::quiet_NaN();
+  double gsdc_score_m = std::numeric_limits<double>::quiet_NaN();
+  /// Every other numeric column of the row by name (e.g. frac_ok, pr_rms_m, diff_rms_m); blank: NaN.
+  std::vector<std::pair<std::string, double>> columns;
+  std::string diff_reference;  ///< column diff_reference: the method distances are measured from
+  std::string note;            ///< column note, e.g. "not run: no IMU data"
+  /// The value of `columns` named `name`, NaN when absent.
+  double column(std::string_view name) const {
+    for (const auto& [n, v] : columns)
+      if (n == name) return v;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
+/// One residual with its epoch and satellite (residuals/<METHOD>.csv columns gps_tow, sat).
+struct SatelliteResidual {
+  double gps_tow_s = std::numeric_limits<double>::quiet_NaN();
+  std::string sat;  ///< "G05", "C23"
+  bool doppler = false;  ///< false: pseudorange (m), true: Doppler (m/s)
+  double value = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One method's residuals after optimisation (paper Fig. 14).
@@ -120,6 +158,20 @@ struct MethodResiduals {
   std::string method;
   std::vector<double> pseudorange_m;
   std::vector<double> doppler_mps;
+  /// The rows that name their epoch and satellite (empty for a file without gps_tow, sat).
+  std::vector<SatelliteResidual> per_satellite;
+};
+
+/// One prepared measurement of one epoch (satellites.csv).
+struct SatelliteObservation {
+  int gps_week = 0;
+  double gps_tow_s = 0;
+  std::string sat;
+  double elevation_deg = std::numeric_limits<double>::quiet_NaN();
+  double azimuth_deg = std::numeric_limits<double>::quiet_NaN();
+  double cn0_dbhz = std::numeric_limits<double>::quiet_NaN();
+  bool used = false;
+  int nlos = -1;  ///< 1 NLOS, 0 line of sight, -1 unknown
 };
 
 /// One method's PDR calibration over time (one entry per calibration block).
@@ -137,6 +189,9 @@ struct ReportData {
   std::vector<MethodResiduals> residuals;
   std::optional<std::string> run_json;
   std::vector<PdrCalibrationSeries> pdr_calibration;  ///< in method_names() order
+  std::vector<SatelliteObservation> satellites;       ///< satellites.csv; empty without it
+  /// True when the epochs carry no GPS week (week 0 throughout, e.g. smartLoc's relative times).
+  bool relative_times = false;
   /// Human-readable notes about omitted or odd parts (shown on the page).
   std::vector<std::string> notes;
 };

@@ -676,8 +676,10 @@ std::map<std::string, std::map<std::string, double>> summary_table(const fs::pat
   std::map<std::string, std::map<std::string, double>> t;
   while (std::getline(f, line)) {
     const auto v = split_fields(line);
-    for (std::size_t i = 1; i < v.size() && i < head.size(); ++i)
+    for (std::size_t i = 1; i < v.size() && i < head.size(); ++i) {
+      if (head[i] == "note" || head[i] == "diff_reference") continue;  // the text columns
       t[v[0]][head[i]] = v[i].empty() ? NAN : std::stod(v[i]);
+    }
   }
   return t;
 }
@@ -790,7 +792,7 @@ TEST(Report, PageEmbedsTheAssetFilesExactly) {
   rep::write_html_report(dir.string());
   const std::string html = slurp(dir / "report.html");
   const fs::path assets = CANYON_REPORT_ASSET_DIR;
-  for (const char* f : {"report.css", "report.js"}) {
+  for (const char* f : {"report.css", "report.js", "report_panels.js"}) {
     const std::string text = slurp(assets / f);
     ASSERT_GT(text.size(), 1000u) << f;
     EXPECT_NE(html.find(text), std::string::npos) << f << " is not in the page as it is";
@@ -838,4 +840,215 @@ TEST(Report, HorizontalErrorOfTheLibraryEvaluation) {
   to_ecef(lat0, lon0, h0 + 40.0, up_x);
   EXPECT_NEAR(canyon::methods::horizontal_error_m(Eigen::Vector3d(up_x[0], up_x[1], up_x[2]), truth), 0.0, 1e-6);
   EXPECT_TRUE(std::isnan(canyon::methods::horizontal_error_m(Eigen::Vector3d::Constant(NAN), truth)));
+}
+
+namespace {
+/// satellites.csv of the synthetic run: 6 satellites over the 300 epochs, G07 and C23 NLOS in the
+/// second half (the others line of sight); residuals of FGO and FGO-CV-SMM with gps_tow and sat.
+void write_satellites_and_residuals(const fs::path& dir, bool doppler) {
+  const std::vector<std::string> sats{"G05", "G07", "E11", "C23", "R02", "J01"};
+  std::string s = "gps_week,gps_tow,sat,elevation_deg,azimuth_deg,cn0_dbhz,used,nlos\n";
+  for (int k = 0; k < kEpochs; ++k)
+    for (std::size_t i = 0; i < sats.size(); ++i) {
+      const bool nlos = k >= kEpochs / 2 && (sats[i] == "G07" || sats[i] == "C23");
+      s += std::to_string(kWeek) + "," + num(kTow0 + k, 3) + "," + sats[i] + "," + num(20 + 10.0 * static_cast<double>(i) + 0.02 * k, 2) +
+           "," + num(std::fmod(60.0 * static_cast<double>(i) + 0.1 * k, 360.0), 2) + "," + num(nlos ? 24 : 40, 2) + "," +
+           (nlos ? "0" : "1") + "," + (nlos ? "1" : "0") + "\n";
+    }
+  write(dir / "satellites.csv", s);
+  fs::create_directories(dir / "residuals");
+  for (const char* m : {"FGO", "FGO-CV-SMM"}) {
+    std::string r = "kind,value,gps_tow,sat\n";
+    for (int k = 0; k < kEpochs; ++k)
+      for (const auto& sat : sats) r += "pseudorange_m," + num(std::sin(k * 0.1) * 3, 3) + "," + num(kTow0 + k, 3) + "," + sat + "\n";
+    if (doppler)
+      for (int k = 0; k < kEpochs; ++k)
+        for (const auto& sat : sats) r += "doppler_mps," + num(std::cos(k * 0.1) * 0.2, 4) + "," + num(kTow0 + k, 3) + "," + sat + "\n";
+    write(dir / "residuals" / (std::string(m) + ".csv"), r);
+  }
+}
+
+/// --dump-dom of `html`, expecting a clean load: exit 0, no console line, no script error, ready.
+BrowserRun load_page(const std::string& chromium, const fs::path& html, const fs::path& work) {
+  BrowserRun r = run_browser(chromium, html, work, "--dump-dom");
+  EXPECT_EQ(r.exit_code, 0) << "chromium failed or timed out (124); stderr:\n" << r.stderr_text;
+  for (const auto& l : console_lines(r.stderr_text)) ADD_FAILURE() << "console output of the page: " << l;
+  EXPECT_NE(r.dom.find("data-js-errors=\"0\""), std::string::npos) << "the page's script counted errors";
+  EXPECT_NE(r.dom.find("data-report-ready=\"1\""), std::string::npos) << "the page's script did not finish";
+  return r;
+}
+
+/// The DOM without its <script> elements (whose source text may contain any word).
+std::string page_text(const std::string& dom) {
+  std::string out;
+  std::size_t p = 0;
+  for (auto a = dom.find("<script", p); a != std::string::npos; a = dom.find("<script", p)) {
+    out += dom.substr(p, a - p);
+    const auto b = dom.find("</script>", a);
+    if (b == std::string::npos) return out;
+    p = b + 9;
+  }
+  return out + dom.substr(p);
+}
+
+/// Elements `<tag` (e.g. "<path data-method") between `from` and the next `</svg>` of the DOM.
+std::size_t count_in_svg(const std::string& dom, const std::string& id, const std::string& tag) {
+  const std::string svg = between(dom, "id=\"" + id + "\"", "</svg>");
+  std::size_t n = 0;
+  for (auto p = svg.find(tag); p != std::string::npos; p = svg.find(tag, p + 1)) ++n;
+  return n;
+}
+
+/// A run directory without truth, as `canyon compare` writes it: tracks without error columns and
+/// summary.csv with blank error columns, the no-truth columns and a method that did not run.
+void make_no_truth_dir(const fs::path& dir) {
+  make_result_dir(dir, false, {"WLS", "FGO", "FGO-CV-SMM"});
+  for (const char* m : {"WLS", "FGO", "FGO-CV-SMM"}) drop_error_column(dir / "tracks" / (std::string(m) + ".csv"));
+  write(dir / "summary.csv",
+        "method,rmse_m,mean_m,std_m,max_m,availability,improvement_rmse_pct,epochs_suspect,epochs,frac_ok,frac_no_solution,"
+        "pr_rms_m,diff_reference,diff_rms_m,diff_p95_m,note\n"
+        "WLS,,,,,,,0,300,0.930,0.070,5.1,FGO-CV-SMM,9.5,20.1,\n"
+        "PDR,,,,,,,,,,,,,,,not run: no IMU data\n"
+        "FGO,,,,,,,0,300,0.997,0.003,4.2,FGO-CV-SMM,7.5,15.2,\n"
+        "FGO-CV-SMM,,,,,,,0,300,0.997,0.003,4.0,,,,\n");
+  write_satellites_and_residuals(dir, false);
+}
+}  // namespace
+
+TEST(Report, ReadsSatellitesPerSatelliteResidualsAndEnuErrors) {
+  const fs::path dir = test_root() / "satellites";
+  make_result_dir(dir, true, rep::method_names());
+  write_satellites_and_residuals(dir, true);
+  const rep::ReportData d = rep::read_report_data(dir.string());
+  ASSERT_EQ(d.satellites.size(), 6u * kEpochs);
+  EXPECT_EQ(d.satellites[1].sat, "G07");
+  EXPECT_EQ(d.satellites[1].nlos, 0);
+  EXPECT_EQ(d.satellites[6 * (kEpochs - 1) + 1].nlos, 1);
+  EXPECT_FALSE(d.satellites[6 * (kEpochs - 1) + 1].used);
+  EXPECT_FALSE(d.relative_times);
+  std::size_t with_sat = 0;
+  for (const auto& r : d.residuals) with_sat += r.per_satellite.size();
+  EXPECT_EQ(with_sat, 2u * 2u * 6u * kEpochs);  // FGO and FGO-CV-SMM, both kinds
+  // FGO-CV: 3 m north and 4 m east of truth at the same height (built through ECEF above).
+  const auto& cv = d.tracks[4];
+  ASSERT_EQ(cv.method, "FGO-CV");
+  EXPECT_NEAR(cv.epochs[10].error_e_m, 4.0, 1e-3);
+  EXPECT_NEAR(cv.epochs[10].error_n_m, 3.0, 1e-3);
+  EXPECT_NEAR(cv.epochs[10].error_up_m, 0.0, 1e-2);
+  EXPECT_DOUBLE_EQ(cv.epochs[10].sigma_h_m, 3.5);
+  // P50 / P95 / GSDC score from the track's errors when summary.csv has none: FGO-CV is 5 m throughout.
+  const auto row = std::find_if(d.summary.begin(), d.summary.end(), [](const rep::SummaryRow& r) { return r.method == "FGO-CV"; });
+  ASSERT_NE(row, d.summary.end());
+  EXPECT_NEAR(row->p50_m, 5.0, 1e-3);
+  EXPECT_NEAR(row->p95_m, 5.0, 1e-3);
+  EXPECT_NEAR(row->gsdc_score_m, 5.0, 1e-3);
+}
+
+TEST(Report, NewPanelsRenderInHeadlessChromium) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser check is skipped";
+  const fs::path root = test_root();
+  const fs::path dir = root / "browser-panels";
+  make_result_dir(dir, true, rep::method_names());
+  write_satellites_and_residuals(dir, true);
+  rep::write_html_report(dir.string());
+  const BrowserRun r = load_page(chromium, dir / "report.html", root);
+  // one CDF curve per method; east/north/up curves; the consistency dots and the 1:1 line
+  EXPECT_EQ(count_in_svg(r.dom, "chart-cdf", "<path data-method"), 10u);
+  for (const char* id : {"chart-err-e", "chart-err-n", "chart-err-u"}) EXPECT_EQ(count_in_svg(r.dom, id, "<path data-method"), 10u) << id;
+  EXPECT_EQ(count_in_svg(r.dom, "chart-consistency", "class=\"one-to-one\""), 1u);
+  EXPECT_GT(count_in_svg(r.dom, "chart-consistency", "<circle"), 1000u);  // ~300 dots a method, 10 methods
+  // sky plot and C/N0: each satellite drawn; G07 and C23 change LOS -> NLOS: two runs each, in both colours
+  EXPECT_EQ(count_in_svg(r.dom, "chart-sky", "<path data-sat"), 8u);
+  EXPECT_EQ(count_in_svg(r.dom, "chart-cn0", "<path data-sat"), 8u);
+  EXPECT_GE(count_in_svg(r.dom, "chart-sky", "#d7301f"), 2u);  // NLOS red
+  // residuals per satellite of the selected method (FGO-CV-SMM preselected): one curve per satellite
+  EXPECT_EQ(count_in_svg(r.dom, "chart-satres", "<path data-sat"), 6u);
+  EXPECT_NE(r.dom.find("FGO-CV-SMM, 6 satellites"), std::string::npos);
+  // the table has the P50 / P95 / GSDC columns; both residual kinds are drawn; no "undefined" anywhere
+  EXPECT_NE(r.dom.find("GSDC score [m]"), std::string::npos);
+  EXPECT_NE(r.dom.find("id=\"hist-doppler_mps\""), std::string::npos);
+  EXPECT_EQ(page_text(r.dom).find("undefined"), std::string::npos);
+  EXPECT_EQ(page_text(r.dom).find("NaN"), std::string::npos);
+  // no tile loaded (offline): the attribution is hidden
+  EXPECT_NE(r.dom.find("id=\"attrib\" hidden"), std::string::npos);
+  // the method selector redraws: choosing FGO and Doppler
+  std::string html = slurp(dir / "report.html");
+  html.insert(html.rfind("</body>"), "<script>(function(){var m=document.getElementById('satres-method');m.value='FGO';"
+                                     "var k=document.getElementById('satres-kind');k.value='dop';k.dispatchEvent(new Event('change'));"
+                                     "document.body.setAttribute('data-probe',document.getElementById('satres-cap').textContent);})();"
+                                     "</script>\n");
+  write(dir / "probe.html", html);
+  const BrowserRun p = load_page(chromium, dir / "probe.html", root);
+  EXPECT_NE(p.dom.find("data-probe=\"FGO, 6 satellites"), std::string::npos) << between(p.dom, "<body", ">");
+  EXPECT_NE(between(p.dom, "id=\"chart-satres\"", "</svg>").find("Doppler residual"), std::string::npos);
+}
+
+TEST(Report, NoTruthDirectoryRendersWithNotes) {
+  const std::string chromium = find_chromium();
+  const fs::path root = test_root();
+  const fs::path dir = root / "no-truth";
+  make_no_truth_dir(dir);
+  const rep::ReportData d = rep::read_report_data(dir.string());
+  ASSERT_EQ(d.summary.size(), 4u);
+  EXPECT_EQ(d.summary[1].note, "not run: no IMU data");
+  EXPECT_EQ(d.summary[0].diff_reference, "FGO-CV-SMM");
+  EXPECT_DOUBLE_EQ(d.summary[0].column("diff_rms_m"), 9.5);
+  EXPECT_TRUE(std::isnan(d.summary[0].column("no_such_column")));
+  rep::write_html_report(dir.string());
+  const std::string html = slurp(dir / "report.html");
+  EXPECT_NE(html.find("id=\"no-truth-note\""), std::string::npos);
+  EXPECT_EQ(html.find("id=\"chart-error\""), std::string::npos);
+  EXPECT_EQ(html.find("id=\"chart-cdf\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"chart-diff\""), std::string::npos);
+  EXPECT_NE(html.find("<li data-method=\"PDR\">PDR: not run: no IMU data</li>"), std::string::npos);
+  EXPECT_EQ(html.find("<tr data-method=\"PDR\""), std::string::npos);  // listed once, not as a row of "–"
+  EXPECT_NE(html.find("id=\"run-stats\""), std::string::npos);
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser part is skipped";
+  const BrowserRun r = load_page(chromium, dir / "report.html", root);
+  // distances from FGO-CV-SMM: a curve for WLS and FGO (the reference itself has none)
+  const auto diff = paths(between(r.dom, "id=\"chart-diff\"", "</svg>"));
+  EXPECT_TRUE(has_nonempty_path(diff, "WLS"));
+  EXPECT_TRUE(has_nonempty_path(diff, "FGO"));
+  EXPECT_FALSE(has_nonempty_path(diff, "FGO-CV-SMM"));
+  EXPECT_EQ(count_in_svg(r.dom, "chart-sky", "<path data-sat"), 8u);
+  EXPECT_EQ(page_text(r.dom).find("undefined"), std::string::npos);
+}
+
+TEST(Report, RelativeTimesAndNoDopplerAsForSmartLoc) {
+  // smartLoc's times are relative (GPS week 0) and its runs have no Doppler: the header says the times
+  // are relative, there is no Doppler histogram (and no "undefined" range above an empty chart).
+  const fs::path root = test_root();
+  const fs::path dir = root / "relative";
+  make_no_truth_dir(dir);
+  for (const char* m : {"WLS", "FGO", "FGO-CV-SMM"}) {
+    const fs::path p = dir / "tracks" / (std::string(m) + ".csv");
+    std::string t = slurp(p), out;
+    std::stringstream ss(t);
+    std::string line;
+    std::getline(ss, line);
+    out = line + "\n";
+    while (std::getline(ss, line)) out += "0" + line.substr(line.find(',')) + "\n";  // week 0
+    write(p, out);
+  }
+  rep::write_html_report(dir.string());
+  const std::string html = slurp(dir / "report.html");
+  EXPECT_NE(html.find("id=\"relative-times\""), std::string::npos);
+  EXPECT_EQ(html.find("GPS week 0"), std::string::npos);
+  EXPECT_EQ(html.find("id=\"hist-doppler_mps\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"no-doppler\""), std::string::npos);
+  // the synthetic WLS keeps one satellite fewer: the caption must not call the curves identical
+  EXPECT_NE(html.find("the methods differ in how many measurements they kept"), std::string::npos);
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not installed: the browser part is skipped";
+  const BrowserRun r = load_page(chromium, dir / "report.html", root);
+  EXPECT_EQ(page_text(r.dom).find("undefined"), std::string::npos);
+  EXPECT_EQ(count_in_svg(r.dom, "hist-pseudorange_m", "<path data-method"), 2u);
+}
+
+TEST(Report, SatellitesCaptionSaysWhenCurvesCoincide) {
+  const fs::path dir = test_root() / "same-sats";
+  make_result_dir(dir, false, {"FGO", "FGO-CV"});  // the same num_sats for both
+  const std::string html = rep::render_html_report(rep::read_report_data(dir.string()));
+  EXPECT_NE(html.find("every method used the same number at every epoch"), std::string::npos);
 }

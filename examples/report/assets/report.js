@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The report page's script: draws the map, charts, histograms and legend from the page's JSON
-// (element #report-data, written by page_data.cpp), then marks the body data-report-ready.
+// The report page's script, first part: the legend, the map, the charts against time and the residual
+// histograms from the page's JSON (element #report-data, written by page_data.cpp); its helpers are
+// handed to report_panels.js (window.canyonReport), which draws the rest, starts the drawing and marks
+// the body data-report-ready.
 (function(){
 'use strict';
 var D=JSON.parse(document.getElementById('report-data').textContent);
@@ -103,7 +105,7 @@ function drawTiles(W,H,s){
     if(!img){
       img=document.createElement('img');
       img.alt=''; img.decoding='async';
-      img.onload=function(){ tilesOk++; updateNote(); };
+      img.onload=function(){ tilesOk++; var at=document.getElementById('attrib'); if(at) at.hidden=false; updateNote(); };
       img.onerror=function(){ this.style.display='none'; tilesFailed++; updateNote(); };
       var xx=((tx%n)+n)%n;
       img.src=D.tiles.url.replace('{z}',z).replace('{x}',xx).replace('{y}',ty);
@@ -261,22 +263,26 @@ function seriesPath(f,xs,ys,step){
   }
   return d.join('');
 }
+// Values of `key` against time for every method; y from min(0, lowest) to the highest visible value,
+// both limited to +-ycap(key) when ycap is given.
 function lineChart(id,key,H,ylabel,step,ycap){
   var svg=document.getElementById(id); if(!svg) return;
-  var x0=Infinity,x1=-Infinity,y1=0,any=false;
+  var x0=Infinity,x1=-Infinity,y0=0,y1=0,any=false;
   for(var a=0;a<D.methods.length;a++){
     var M=D.methods[a];
     for(var j=0;j<M.t.length;j++){
       if(!fin(M.t[j])) continue;
       x0=Math.min(x0,M.t[j]); x1=Math.max(x1,M.t[j]);
-      if(visible[M.name]&&fin(M[key][j])){ y1=Math.max(y1,M[key][j]); any=true; }
+      if(visible[M.name]&&fin(M[key][j])){ y1=Math.max(y1,M[key][j]); y0=Math.min(y0,M[key][j]); any=true; }
     }
   }
   if(!isFinite(x0)){ x0=0; x1=1; }
   if(x1<=x0) x1=x0+1;
   if(!any) y1=1;
-  if(ycap) y1=Math.min(y1,ycap(key));
-  var f=frame(svg,H,[x0,x1],[0,y1*1.05],'time since first epoch [s]',ylabel,1240,key==='sats');
+  if(ycap){ var c=ycap(key); y1=Math.min(y1,c); y0=Math.max(y0,-c); }
+  if(y1<=y0) y1=y0+1;
+  var pad=0.05*(y1-y0);
+  var f=frame(svg,H,[x0,x1],[y0<0?y0-pad:0,y1+pad],'time since first epoch [s]',ylabel,1240,key==='sats');
   for(var b=0;b<D.methods.length;b++){
     var Mb=D.methods[b];
     var p=el('path',{'data-method':Mb.name,'d':seriesPath(f,Mb.t,Mb[key],step),'fill':'none','stroke':Mb.colour,'stroke-width':1.6,'stroke-linejoin':'round'},f.g);
@@ -324,11 +330,15 @@ function redraw(){
   lineChart('chart-error','err',320,'horizontal error [m]',false,errCap);
   lineChart('chart-sats','sats',220,'satellites',true,null);
   for(var k=0;k<D.hist.length;k++) histChart('hist-'+D.hist[k].kind,D.hist[k]);
-  var rows=document.querySelectorAll('#stats tbody tr');
+  for(var q=0;q<hooks.length;q++) hooks[q]();
+  var rows=document.querySelectorAll('#stats tbody tr, #run-stats tbody tr');
   for(var r=0;r<rows.length;r++){ var nm=rows[r].getAttribute('data-method'); rows[r].className=(visible[nm]===false)?'off':''; }
 }
-fit();
-redraw();
+// The other panels (report_panels.js, the same script element) register their drawing here.
+var hooks=[];
+window.canyonReport={D:D,NS:NS,visible:visible,el:el,clear:clear,fin:fin,niceStep:niceStep,nearest:nearest,fmt:fmt,
+  frame:frame,hover:hover,seriesPath:seriesPath,lineChart:lineChart,hooks:hooks,redraw:function(){ redraw(); },
+  start:function(){ fit(); redraw(); }};
 window.addEventListener('resize',function(){ drawMap(); });
 // run.json: pretty-print if it parses, and name the dataset in the header.
 var rj=document.getElementById('run-json');
@@ -340,5 +350,4 @@ if(rj){
     if(typeof name==='string') document.getElementById('dataset').textContent='dataset: '+name+' | ';
   }catch(e){ /* not JSON: shown as it is */ }
 }
-document.body.setAttribute('data-report-ready','1');
 })();
