@@ -2,14 +2,16 @@
 /// \file residual_records_test.cpp
 /// methods::Residuals::records: every residual a method reports carries its epoch and satellite, the
 /// records of each kind hold exactly the values of the Fig. 14 vectors in their order, and each record
-/// names a satellite the epoch really measured. On the first minute of the bundled simulated campus
+/// names a satellite the epoch really measured, once per epoch and kind. On the first minute of the bundled simulated campus
 /// walk, for WLS (single point), EKF-PDR (filter) and the batch factor-graph methods.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <canyon/io/android_gnss_logger.hpp>
@@ -47,7 +49,10 @@ void expect_records_match(const methods::Residuals& r, const methods::MethodInpu
   std::map<std::int64_t, const gnss::SppEpochResult*> epochs;
   for (const auto& e : in.epochs) epochs[std::llround(e.time.to_seconds_double() * 1e3)] = &e;
   std::size_t ip = 0, id = 0;
+  std::set<std::tuple<std::int64_t, int, std::string>> seen;  // one residual per epoch, kind and satellite
   for (const auto& x : r.records) {
+    EXPECT_TRUE(seen.insert({std::llround(x.time.to_seconds_double() * 1e3), static_cast<int>(x.kind), x.sat.to_string()}).second)
+        << what << ": " << x.sat.to_string() << " twice at one epoch (single-frequency walk)";
     const bool pr = x.kind == ResidualKind::pseudorange;
     const std::vector<double>& v = pr ? r.pseudorange_m : r.doppler_mps;
     std::size_t& i = pr ? ip : id;
