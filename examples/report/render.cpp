@@ -86,9 +86,9 @@ std::string error_panels(const ReportData& d) {
   if (any_epoch(d, [](const TrackEpoch& e) { return std::isfinite(e.sigma_h_m) && std::isfinite(e.error_h_m); }))
     h += "<section><h2>Is σ<sub>h</sub> honest?</h2>\n" +
          chart("chart-consistency", "Each dot is one epoch: the method's own horizontal 1-σ (x, the track's sigma_h_m) "
-                                    "against its actual horizontal error (y). Grey line: error = σ_h. For an honest 2-D "
-                                    "Gaussian about 39 % of the dots lie below it and about 86 % below 2σ_h; dots far "
-                                    "above the line are epochs where the method claims more accuracy than it has. <span "
+                                    "against its actual horizontal error (y). Grey line: error = σ_h = √(σ_E² + σ_N²). For an "
+                                    "honest 2-D Gaussian 63 % (circular) to 68 % (one-dimensional) of the dots lie below "
+                                    "it and 95-98 % below 2σ_h; dots far above the line are epochs where the method claims more accuracy than it has. <span "
                                     "id=\"consistency-cap\"></span>") +
          "</section>\n";
   return h;
