@@ -306,6 +306,7 @@ std::string render_html_report(const ReportData& d, const ReportOptions& o) {
        {"method_count", std::to_string(d.tracks.size())},
        {"notes", notes_list(d)},
        {"tile_attribution", o.map_tiles ? "<div class=\"attrib\" id=\"attrib\" hidden>" + html_escape(o.tile_attribution) + "</div>" : ""},
+       {"truth_caption", d.truth.empty() ? "no truth in this directory" : "truth dashed black"},
        {"error_panels", error_panels(d)},
        {"comparison_panels", comparison_panels(d)},
        {"satellites_caption", satellites_caption(d)},
