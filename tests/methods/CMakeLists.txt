@@ -13,3 +13,6 @@ canyon_add_test(clock_steering_test clock_steering_test.cpp)
 target_link_libraries(clock_steering_test PRIVATE canyon_test_pipeline)
 # The track writers for other tools (methods/track_export.hpp): .pos read back, KML/GPX segments, NMEA.
 canyon_add_test(track_export_test track_export_test.cpp)
+# Residuals::records (epoch and satellite of every residual) of each kind of method, on the campus walk.
+canyon_add_test(residual_records_test residual_records_test.cpp)
+target_link_libraries(residual_records_test PRIVATE canyon_test_pipeline)
