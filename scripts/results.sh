@@ -26,7 +26,7 @@ mkdir -p "$OUT" "$FRAG"
         -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
 targets=(canyon_tool)
 want spp && targets+=(spp_compare)
-want pdr && targets+=(pdr_test pdr_calibration_sim_test factors_test)
+want pdr && targets+=(pdr_test methods_pipeline_test factors_test)
 want gnss && targets+=(gnss_test)
 want sim && targets+=(sim_test)
 cmake --build "$BUILD" -j2 --target "${targets[@]}" > /dev/null
@@ -146,7 +146,7 @@ if want pdr; then
       > "$FRAG/pdr-oxford-all.md" || { echo "results: no Oxford recording under $CANYON_OXFORD_DIR" >&2; exit 1; }
   fi
   {
-    printf '    '; "$BUILD/tests/methods/pdr_calibration_sim_test" 2>&1 | grep -E '^campus'
+    printf '    '; "$BUILD/tests/methods/methods_pipeline_test" --gtest_filter='PdrCalibrationSim.*' 2>&1 | grep -E '^campus'
     printf '    '; "$BUILD/tests/factors/factors_test" --gtest_filter='PdrCalibration.Recovers*' 2>&1 | grep -E '^calibrated'
   } > "$FRAG/pdr-calibration-tests.md"
   pdr_methods=(FGO-PDR FGO-PDR-SMM FGO-PDR-CV FGO-PDR-CV-SMM)
