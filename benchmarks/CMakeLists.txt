@@ -2,7 +2,7 @@
 find_package(benchmark REQUIRED)
 find_package(Ceres QUIET)
 
-add_executable(canyon_bench solver_bench.cpp ceres_bench.cpp gnss_graph_bench.cpp gnss_bench.cpp smoother_bench.cpp alloc_counter.cpp)
+add_executable(canyon_bench solver_bench.cpp ceres_bench.cpp gnss_graph_bench.cpp smoother_gnss_bench.cpp gnss_bench.cpp smoother_bench.cpp alloc_counter.cpp)
 # the smoother benchmarks share the streaming problem of the smoother tests
 target_include_directories(canyon_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(canyon_bench PRIVATE CANYON_DATA_DIR="${CANYON_DATA_DIR}")

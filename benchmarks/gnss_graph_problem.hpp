@@ -15,6 +15,7 @@
 // The graph differs from run_fgo's only where run_fgo repairs degenerate input (dropping epochs an
 // indeterminate system reports), which neither input needs.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -33,8 +34,12 @@
 namespace canyon::bench {
 
 struct GnssGraphProblem {
-  FactorGraph graph;
+  FactorGraph graph;  ///< the whole graph (empty when built per epoch)
   Values initial;
+  /// Built per epoch (make_fgo_cv_graph's `per_epoch`): epoch t's new factors and variables, in the
+  /// order a streaming smoother receives them; `graph` and `initial` are then empty.
+  std::vector<FactorGraph> epoch_factors;
+  std::vector<Values> epoch_values;
   int epochs = 0;
   double satellites_per_epoch = 0.0;  ///< pseudorange factors per epoch
   double nlos_fraction = NAN;         ///< simulated only: NLOS share of the received GPS + BeiDou signals
@@ -47,9 +52,36 @@ inline methods::MethodConfig gnss_graph_config() {
   return cfg;
 }
 
+/// Adds a weak prior (1 km, 10 m/s) on every variable of `v` that no factor of `g` touches. A streaming
+/// smoother takes an epoch only when each new variable has a factor in it; a clock bias at the start
+/// of a segment with no measurement of its system there is otherwise tied only to the next epoch.
+inline void anchor_untouched(FactorGraph& g, const Values& v) {
+  std::vector<RawKey> touched;
+  for (const auto& store : g.stores())
+    if (store)
+      for (std::size_t i = 0; i < store->capacity(); ++i)
+        if (store->alive(i))
+          for (RawKey k : store->keys_of(i)) touched.push_back(k);
+  std::sort(touched.begin(), touched.end());
+  auto is_touched = [&](RawKey k) { return std::binary_search(touched.begin(), touched.end(), k); };
+  auto anchor = [&](auto tag, double sigma) {
+    using V = decltype(tag);
+    v.for_each<V>([&](Key<V> k, const auto& x) {
+      if (!is_touched(k.raw())) g.add(PriorFactor<V>(k, x, NoiseModel<V::dim>::isotropic(sigma)));
+    });
+  };
+  anchor(Position{}, 1e3);
+  anchor(Velocity{}, 10.0);
+  anchor(ClockBias{}, 1e3);
+  anchor(ClockDrift{}, 10.0);
+}
+
 /// The FGO-CV graph of `in` (see the top of this file): segments split at gaps > max_gap_s, clock
 /// links cut at receiver clock restarts; epochs before the first single-point fix start from it.
-inline GnssGraphProblem make_fgo_cv_graph(const methods::MethodInput& in, const methods::MethodConfig& cfg) {
+/// `per_epoch`: into epoch_factors / epoch_values instead (each factor with its newest epoch), with
+/// anchor_untouched on each epoch's new variables.
+inline GnssGraphProblem make_fgo_cv_graph(const methods::MethodInput& in, const methods::MethodConfig& cfg,
+                                          bool per_epoch = false) {
   using namespace canyon::methods;
   GnssGraphProblem p;
   const std::size_t n = in.epochs.size();
@@ -74,7 +106,13 @@ inline GnssGraphProblem make_fgo_cv_graph(const methods::MethodInput& in, const 
   while (first < n && !in.epochs[first].has_position()) ++first;
   if (first == n) throw Error("make_fgo_cv_graph: no epoch has a single-point fix");
   std::size_t pr = 0;
+  if (per_epoch) {
+    p.epoch_factors.resize(n);
+    p.epoch_values.resize(n);
+  }
   for (std::size_t t = 0; t < n; ++t) {
+    FactorGraph& graph = per_epoch ? p.epoch_factors[t] : p.graph;
+    Values& values = per_epoch ? p.epoch_values[t] : p.initial;
     const auto& e = in.epochs[std::max(t, first)];
     if (e.has_position()) {
       pos = e.position_ecef_m;
@@ -88,28 +126,32 @@ inline GnssGraphProblem make_fgo_cv_graph(const methods::MethodInput& in, const 
       for (double& b : bias) b += drift * dt;
     }
     const ClockSet& clk = seg_clk[seg_of[t]];
-    p.initial.insert(position_key(t), pos);
-    p.initial.insert(velocity_key(t), vel);
-    p.initial.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(drift));
+    values.insert(position_key(t), pos);
+    values.insert(velocity_key(t), vel);
+    values.insert(clock_drift_key(t), Eigen::Matrix<double, 1, 1>(drift));
     for (int s = 0; s < gnss::kNumSystems; ++s)
-      if (clk[s]) p.initial.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(bias[s]));
-    pr += static_cast<std::size_t>(add_gnss_factors(p.graph, t, in.epochs[t].measurements, sel[t], clk, true, cfg, kernel).pseudoranges);
-    if (t == 0 || seg_of[t] != seg_of[t - 1]) continue;
-    const double dt = in.epochs[t].time - in.epochs[t - 1].time;
-    if (cfg.clock_model_drift() && !in.clock_reset_at(t))
-      add_clock_link(p.graph, t, dt, clk, clk, cfg, in.clock_steering_step_m(t - 1, t));
-    add_cv_factor(p.graph, t, dt, cfg);
-    if (sel[t].range_rates < 4 || sel[t - 1].range_rates < 4) add_smm_factor(p.graph, t, dt, pos, cfg);
+      if (clk[s]) values.insert(clock_bias_key(t, s), Eigen::Matrix<double, 1, 1>(bias[s]));
+    pr += static_cast<std::size_t>(add_gnss_factors(graph, t, in.epochs[t].measurements, sel[t], clk, true, cfg, kernel).pseudoranges);
+    if (t > 0 && seg_of[t] == seg_of[t - 1]) {
+      const double dt = in.epochs[t].time - in.epochs[t - 1].time;
+      if (cfg.clock_model_drift() && !in.clock_reset_at(t))
+        add_clock_link(graph, t, dt, clk, clk, cfg, in.clock_steering_step_m(t - 1, t));
+      add_cv_factor(graph, t, dt, cfg);
+      if (sel[t].range_rates < 4 || sel[t - 1].range_rates < 4) add_smm_factor(graph, t, dt, pos, cfg);
+    }
+    if (per_epoch) anchor_untouched(graph, values);
   }
   p.satellites_per_epoch = n ? static_cast<double>(pr) / static_cast<double>(n) : 0.0;
   return p;
 }
 
-/// The simulated dense-urban walk of `epochs` GNSS epochs from 08:20 GPST: at 1 Hz up to 3 600
-/// epochs, at 10 Hz beyond (36 000 epochs: the same hour; the Nagoya file's GPS ephemerides, used
-/// within 2 h of their reference times 08:00 and 10:00, cover 6 hours, not 10). Walks up and down the 340 m of sidewalk of the dense-urban preset with a 15 s stop
-/// at the crossing, GPS + BeiDou L1/B1I only, simulator seed 22 (the bundled dense-urban scenario's).
-inline GnssGraphProblem make_simulated_gnss_problem(int epochs, const std::string& nav_path) {
+/// The prepared input of the simulated dense-urban walk of `epochs` GNSS epochs from 08:20 GPST: at
+/// 1 Hz up to 3 600 epochs, at 10 Hz beyond (36 000 epochs: the same hour; the Nagoya file's GPS
+/// ephemerides, used within 2 h of their reference times 08:00 and 10:00, cover 6 hours, not 10).
+/// Walks up and down the 340 m of sidewalk of the dense-urban preset with a 15 s stop at the
+/// crossing, GPS + BeiDou L1/B1I only, simulator seed 22 (the bundled dense-urban scenario's).
+/// `nlos_fraction`: the NLOS share of the received signals.
+inline methods::MethodInput make_simulated_gnss_input(int epochs, const std::string& nav_path, double* nlos_fraction) {
   sim::ScenarioSettings s = sim::scenario_preset("dense-urban", nav_path, 22);
   s.gnss.systems = {gnss::System::GPS, gnss::System::BeiDou};
   s.gnss.rate_hz = epochs > 3600 ? 10.0 : 1.0;
@@ -125,10 +167,16 @@ inline GnssGraphProblem make_simulated_gnss_problem(int epochs, const std::strin
   const sim::SimulationResult r = sim::simulate(s);
   const io::RinexNavData nav = io::read_rinex_nav(nav_path);
   const methods::MethodConfig cfg = gnss_graph_config();
-  const methods::MethodInput in =
-      methods::prepare_input(r.observation_log(), nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono), nullptr);
-  GnssGraphProblem p = make_fgo_cv_graph(in, cfg);
-  p.nlos_fraction = static_cast<double>(r.nlos_count()) / static_cast<double>(std::max<std::size_t>(1, r.signal_count()));
+  *nlos_fraction = static_cast<double>(r.nlos_count()) / static_cast<double>(std::max<std::size_t>(1, r.signal_count()));
+  return methods::prepare_input(r.observation_log(), nav.ephemerides, methods::spp_settings(cfg, nav.header.gps_iono), nullptr);
+}
+
+/// The FGO-CV graph of the simulated dense-urban walk (make_simulated_gnss_input).
+inline GnssGraphProblem make_simulated_gnss_problem(int epochs, const std::string& nav_path) {
+  double nlos = NAN;
+  const methods::MethodInput in = make_simulated_gnss_input(epochs, nav_path, &nlos);
+  GnssGraphProblem p = make_fgo_cv_graph(in, gnss_graph_config());
+  p.nlos_fraction = nlos;
   return p;
 }
 

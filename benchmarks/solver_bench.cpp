@@ -180,6 +180,7 @@ void bm_canyon_solve(benchmark::State& state, int n) {
 
 void register_ceres_benchmarks(const std::vector<int>& sizes);
 void register_gnss_graph_benchmarks();
+void register_smoother_gnss_benchmarks();
 
 int main(int argc, char** argv) {
   install_suitesparse_counter();
@@ -207,6 +208,7 @@ int main(int argc, char** argv) {
   }
   register_ceres_benchmarks(sizes);
   register_gnss_graph_benchmarks();
+  register_smoother_gnss_benchmarks();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

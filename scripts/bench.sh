@@ -9,7 +9,7 @@
 #   scripts/bench.sh [--quick]      (--quick: one repetition instead of five, for a smoke run)
 #   scripts/bench.sh --tables       (only rewrite the tables from the last run's files in OUT)
 #   scripts/bench.sh [--quick] --only SECTION...   (only these tables: solve solve-gnss backends
-#                                   smoothers frontend walk1h compile; the machine line is kept)
+#                                   smoothers smoothers-gnss frontend walk1h compile; the machine line is kept)
 # REPS=N overrides the number of repetitions.
 # Builds in ${BUILD:-build-bench}/ (Release, benchmarks on); raw Google Benchmark JSON and the
 # fragments in ${OUT:-out/bench}/. Figures are medians of the repetitions; run it on an otherwise idle
@@ -150,6 +150,35 @@ run smoothers '^smoother_update/(incremental|fixed_lag)/(1000|10000|100000)/'
     done
   done
 } > "$FRAG/bench-smoothers.md"
+fi
+
+if want smoothers-gnss; then
+echo "bench: streaming smoothers on the realistic GNSS graph"
+run smoothers-gnss '^smoother_gnss(_thresholds)?/(incremental|fixed_lag)/(3600|36000)(/[0-9]+)?/'
+{
+  echo "| smoother | epochs | thresholds | update median | p95 | p99 | max | last 100: median | last 100: max | cost above batch, no finish() | after finish() | finish() |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+  for v in incremental/3600 incremental/36000 fixed_lag/3600 fixed_lag/36000 thresholds/300 thresholds/100 \
+           thresholds/30 thresholds/10; do
+    s=${v%%/*} n=${v#*/} scale=1
+    [[ $s == thresholds ]] && { scale=$(awk -v p="$n" 'BEGIN { print p / 1000 }'); s=incremental n=3600; }
+    r=smoother_gnss/$s/$n/iterations:1/manual_time
+    [[ $v == thresholds/* ]] && r=smoother_gnss_thresholds/incremental/3600/${v#*/}/iterations:1/manual_time
+    j=$OUT/smoothers-gnss.json
+    {
+      [[ -n $(median "$j" "$r" median_us) ]] || continue
+      gap=$(median "$j" "$r" cost_gap_pct) fgap=$(median "$j" "$r" finish_gap_pct) fms=$(median "$j" "$r" finish_ms)
+      printf "| %s | %s | × %s | %.1f µs | %.1f µs | %.1f µs | %.0f µs | %.1f µs | %.0f µs | %s | %s | %s |\n" "$s" "$n" "$scale" \
+        "$(median "$j" "$r" median_us)" "$(median "$j" "$r" p95_us)" "$(median "$j" "$r" p99_us)" \
+        "$(median "$j" "$r" max_us)" "$(median "$j" "$r" last100_median_us)" "$(median "$j" "$r" last100_max_us)" \
+        "$([[ -n $gap ]] && awk -v g="$gap" 'BEGIN { printf "%.4f %%", g }' || echo "—")" \
+        "$([[ -n $fgap ]] && awk -v g="$fgap" 'BEGIN { printf "%.5f %%", g }' || echo "—")" \
+        "$([[ -n $fms ]] && awk -v g="$fms" 'BEGIN { printf "%.0f ms", g }' || echo "—")"
+    }
+  done
+  echo
+  echo "One stream per repetition; medians over $(cat "$OUT/smoothers-gnss.load")."
+} > "$FRAG/bench-smoothers-gnss.md"
 fi
 
 if want frontend; then
