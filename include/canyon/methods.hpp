@@ -7,6 +7,7 @@
 /// nlohmann-json and is left out: include it with component canyon::methods_json.
 
 #include <canyon/methods/baselines.hpp>
+#include <canyon/methods/consistency.hpp>
 #include <canyon/methods/ekf_pdr.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/epoch_solution.hpp>
