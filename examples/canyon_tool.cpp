@@ -414,10 +414,11 @@ std::string track_format(const std::string& given, const std::string& out) {
 
 /// Writes a track (complete or not at all) in a format checked by track_format().
 void write_track(const io::OutputTarget& out, const std::string& format, const methods::MethodResult& r,
-                 const std::string& name, const std::vector<double>* errors = nullptr,
+                 const std::string& name, const std::vector<Eigen::Vector3d>* errors = nullptr,
                  const std::string* calibration_path = nullptr) {
   io::write_output(out, [&](const std::string& p) {
-    if (format == "csv") methods::write_solution_csv(p, r.solutions, errors);
+    if (format == "csv" && errors) methods::write_solution_csv(p, r.solutions, *errors);
+    else if (format == "csv") methods::write_solution_csv(p, r.solutions);
     else if (format == "pos") methods::write_solution_pos(p, r.solutions, "canyon " + name);
     else if (format == "kml") methods::write_solution_kml(p, r.solutions, name);
     else methods::write_solution_geojson(p, r.solutions, name);
@@ -460,7 +461,8 @@ void require_truth_covers(const io::TruthTrack& truth, const std::string& truth_
 }
 
 /// `canyon run --truth FILE`: one line of horizontal error statistics of a track against ground truth,
-/// on stdout (`truth <label>: rmse_m=… mean_m=… max_m=… availability=… epochs=…`).
+/// on stdout (`truth <label>: rmse_m=… mean_m=… max_m=… availability=… epochs=… p50_m=… p95_m=… rmse_up_m=…
+/// mean_up_m=… within_1sigma_ellipse=… within_2sigma_ellipse=…`; nan where not computable).
 /// The truth is read before the run (a bad file fails at once, not after a long solve).
 std::optional<io::TruthTrack> read_run_truth(const Inputs& in) {
   if (in.truth.empty()) return std::nullopt;
@@ -472,8 +474,10 @@ void print_truth_errors(const io::TruthTrack& truth, const std::string& truth_pa
                         const std::vector<methods::EpochSolution>& solutions) {
   const methods::ErrorStats st = methods::error_stats(solutions, truth);
   if (st.epochs_with_truth == 0) throw Error(truth_path + ": the ground truth covers none of the solved epochs");
-  std::printf("truth %s: rmse_m=%.3f mean_m=%.3f max_m=%.3f availability=%.4f epochs=%d\n", label.c_str(), st.rmse_m,
-              st.mean_m, st.max_m, st.availability, st.epochs_with_truth);
+  std::printf("truth %s: rmse_m=%.3f mean_m=%.3f max_m=%.3f availability=%.4f epochs=%d p50_m=%.3f p95_m=%.3f "
+              "rmse_up_m=%.3f mean_up_m=%.3f within_1sigma_ellipse=%.3f within_2sigma_ellipse=%.3f\n",
+              label.c_str(), st.rmse_m, st.mean_m, st.max_m, st.availability, st.epochs_with_truth, st.p50_m, st.p95_m,
+              st.rmse_up_m, st.mean_up_m, st.consistency.within_1sigma_ellipse, st.consistency.within_2sigma_ellipse);
 }
 
 /// Options of `canyon run --stream`.
@@ -677,7 +681,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     warn_suspect(name, r.integrity);
     row.st = methods::error_stats(r.solutions, truth);
     row.run = true;
-    const auto err = methods::horizontal_errors(r.solutions, truth);
+    const auto err = methods::enu_errors(r.solutions, truth);
     const std::string cal_path = compare_file(out_dir, "pdr_calibration/" + name + ".csv");
     write_track(io::check_output(compare_file(out_dir, "tracks/" + name + ".csv"), kOutDirFile, true), "csv", r, name, &err,
                 &cal_path);
@@ -697,16 +701,22 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   }
   out("summary.csv", [&](const std::string& p) {
     io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
-                     {"improvement_rmse_pct", 2}, {"epochs_suspect"}});
+                     {"improvement_rmse_pct", 2}, {"epochs_suspect"}, {"p50_m", 3}, {"p95_m", 3}, {"gsdc_score_m", 3},
+                     {"rmse_up_m", 3}, {"mean_up_m", 3}, {"max_up_m", 3}, {"within_1sigma_ellipse", 4},
+                     {"within_2sigma_ellipse", 4}, {"within_sigma_h", 4}, {"within_sigma_up", 4}});
     for (const auto& r : rows) {
       s.add(std::string_view(r.name));
       if (r.run) {
         s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
         s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
         s.add(r.st.epochs_suspect);
+        s.add(r.st.p50_m).add(r.st.p95_m).add(r.st.gsdc_score_m).add(r.st.rmse_up_m).add(r.st.mean_up_m).add(r.st.max_up_m);
+        const methods::Consistency& c = r.st.consistency;
+        s.add(c.within_1sigma_ellipse).add(c.within_2sigma_ellipse).add(c.within_sigma_h).add(c.within_sigma_up);
       } else {
         for (int k = 0; k < 6; ++k) s.add(NAN);
         s.add(std::string_view(""));
+        for (int k = 0; k < 10; ++k) s.add(NAN);
       }
       s.end_row();
     }
@@ -730,15 +740,17 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   prog.say("writing the report");
   report::write_html_report(out_dir);
   prog.done();
-  std::printf("%-16s %8s %8s %8s %8s %8s %12s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail", "impr_rmse_%");
+  std::printf("%-16s %8s %8s %8s %8s %8s %12s %8s %8s %9s %8s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail",
+              "impr_rmse_%", "p50_m", "p95_m", "rmse_up_m", "in_1sig");
   for (const auto& r : rows) {
     if (!r.run) {
       std::printf("%-16s %s\n", r.name.c_str(), r.note.c_str());
       continue;
     }
     const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
-    std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f\n", r.name.c_str(), r.st.rmse_m, r.st.mean_m, r.st.std_m,
-                r.st.max_m, r.st.availability, impr);
+    std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f %8.2f %8.2f %9.2f %8.3f\n", r.name.c_str(), r.st.rmse_m,
+                r.st.mean_m, r.st.std_m, r.st.max_m, r.st.availability, impr, r.st.p50_m, r.st.p95_m, r.st.rmse_up_m,
+                r.st.consistency.within_1sigma_ellipse);
   }
   std::printf("wrote %s/summary.csv, tracks/, residuals/ and report.html\n", out_dir.c_str());
   return 0;

@@ -35,7 +35,7 @@ dense_urban_incremental)
   d=$(batch_diff "$out/stdout.txt")
   le "$d" 0.01 || fail "incremental vs batch LM: $d m > 1 cm"
   for f in filtered smoothed; do
-    [ "$(head -1 "$out/$f.csv")" = "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status" ] ||
+    [ "$(head -1 "$out/$f.csv")" = "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status,sigma_up_m" ] ||
       fail "$f.csv: unexpected header"
     rows=$(($(wc -l < "$out/$f.csv") - 1))
     [ "$rows" -eq 301 ] || fail "$f.csv: $rows rows, expected one per epoch (301)"
