@@ -645,6 +645,55 @@ void check_compare_outputs(const Inputs& in, const std::string& out_dir, const s
   io::check_not_inputs(all, in.named());
 }
 
+/// One method's row of `canyon compare`: its error statistics, or why it did not run.
+struct CompareRow {
+  std::string name;
+  methods::ErrorStats st;
+  bool run = false;
+  std::string note;
+};
+
+/// summary.csv of `canyon compare` (docs/results.md lists the columns).
+void write_compare_summary(const std::string& p, const std::vector<CompareRow>& rows, double fgo_rmse) {
+  io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
+                   {"improvement_rmse_pct", 2}, {"epochs_suspect"}, {"p50_m", 3}, {"p95_m", 3}, {"gsdc_score_m", 3},
+                   {"rmse_up_m", 3}, {"mean_up_m", 3}, {"max_up_m", 3}, {"within_1sigma_ellipse", 4},
+                   {"within_2sigma_ellipse", 4}, {"within_sigma_h", 4}, {"within_sigma_up", 4}});
+  for (const auto& r : rows) {
+    s.add(std::string_view(r.name));
+    if (r.run) {
+      s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
+      s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
+      s.add(r.st.epochs_suspect);
+      s.add(r.st.p50_m).add(r.st.p95_m).add(r.st.gsdc_score_m).add(r.st.rmse_up_m).add(r.st.mean_up_m).add(r.st.max_up_m);
+      const methods::Consistency& c = r.st.consistency;
+      s.add(c.within_1sigma_ellipse).add(c.within_2sigma_ellipse).add(c.within_sigma_h).add(c.within_sigma_up);
+    } else {
+      for (int k = 0; k < 6; ++k) s.add(NAN);
+      s.add(std::string_view(""));
+      for (int k = 0; k < 10; ++k) s.add(NAN);
+    }
+    s.end_row();
+  }
+  s.close();
+}
+
+/// The console table of `canyon compare`.
+void print_compare_table(const std::vector<CompareRow>& rows, double fgo_rmse) {
+  std::printf("%-16s %8s %8s %8s %8s %8s %12s %8s %8s %9s %8s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail",
+              "impr_rmse_%", "p50_m", "p95_m", "rmse_up_m", "in_1sig");
+  for (const auto& r : rows) {
+    if (!r.run) {
+      std::printf("%-16s %s\n", r.name.c_str(), r.note.c_str());
+      continue;
+    }
+    const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
+    std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f %8.2f %8.2f %9.2f %8.3f\n", r.name.c_str(), r.st.rmse_m,
+                r.st.mean_m, r.st.std_m, r.st.max_m, r.st.availability, impr, r.st.p50_m, r.st.p95_m, r.st.rmse_up_m,
+                r.st.consistency.within_1sigma_ellipse);
+  }
+}
+
 int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<std::string>& only) {
   const Progress prog;
   const std::vector<methods::Method> ms = compare_methods(only);
@@ -655,17 +704,11 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   Loaded L = load_inputs(in, cfg, false, prog);
   require_truth_covers(truth, in.truth, L);
   auto out = [&](const std::string& name, auto&& write) { io::write_output(compare_file(out_dir, name), kOutDirFile, write); };
-  struct Row {
-    std::string name;
-    methods::ErrorStats st;
-    bool run = false;
-    std::string note;
-  };
-  std::vector<Row> rows;
+  std::vector<CompareRow> rows;
   double fgo_rmse = NAN;
   for (methods::Method m : ms) {
     const std::string name = methods::method_name(m);
-    Row row{name, {}, false, ""};
+    CompareRow row{name, {}, false, ""};
     if (methods::needs_imu(m) && !L.input.has_imu()) {
       row.note = "not run: no IMU data";
       rows.push_back(row);
@@ -694,34 +737,12 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
     if (m == methods::Method::FGO) fgo_rmse = row.st.rmse_m;
     rows.push_back(row);
   }
-  if (std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.run; })) {
+  if (std::none_of(rows.begin(), rows.end(), [](const CompareRow& r) { return r.run; })) {
     std::string why = "none of the methods asked for can run on this input:";
     for (const auto& r : rows) why += "\n  " + r.name + ": " + r.note;
     throw Error("canyon: " + why);
   }
-  out("summary.csv", [&](const std::string& p) {
-    io::CsvWriter s(p, {{"method"}, {"rmse_m", 3}, {"mean_m", 3}, {"std_m", 3}, {"max_m", 3}, {"availability", 4},
-                     {"improvement_rmse_pct", 2}, {"epochs_suspect"}, {"p50_m", 3}, {"p95_m", 3}, {"gsdc_score_m", 3},
-                     {"rmse_up_m", 3}, {"mean_up_m", 3}, {"max_up_m", 3}, {"within_1sigma_ellipse", 4},
-                     {"within_2sigma_ellipse", 4}, {"within_sigma_h", 4}, {"within_sigma_up", 4}});
-    for (const auto& r : rows) {
-      s.add(std::string_view(r.name));
-      if (r.run) {
-        s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
-        s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
-        s.add(r.st.epochs_suspect);
-        s.add(r.st.p50_m).add(r.st.p95_m).add(r.st.gsdc_score_m).add(r.st.rmse_up_m).add(r.st.mean_up_m).add(r.st.max_up_m);
-        const methods::Consistency& c = r.st.consistency;
-        s.add(c.within_1sigma_ellipse).add(c.within_2sigma_ellipse).add(c.within_sigma_h).add(c.within_sigma_up);
-      } else {
-        for (int k = 0; k < 6; ++k) s.add(NAN);
-        s.add(std::string_view(""));
-        for (int k = 0; k < 10; ++k) s.add(NAN);
-      }
-      s.end_row();
-    }
-    s.close();
-  });
+  out("summary.csv", [&](const std::string& p) { write_compare_summary(p, rows, fgo_rmse); });
   out("truth.csv", [&](const std::string& p) {
     io::CsvWriter t(p, {{"gps_tow", 3}, {"lat_deg", 9}, {"lon_deg", 9}, {"height_m", 3}});
     for (const auto& q : truth.points) t.row(q.time.tow_s(), q.lat_deg, q.lon_deg, q.height_m);
@@ -740,18 +761,7 @@ int cmd_compare(const Inputs& in, const std::string& out_dir, const std::vector<
   prog.say("writing the report");
   report::write_html_report(out_dir);
   prog.done();
-  std::printf("%-16s %8s %8s %8s %8s %8s %12s %8s %8s %9s %8s\n", "method", "rmse_m", "mean_m", "std_m", "max_m", "avail",
-              "impr_rmse_%", "p50_m", "p95_m", "rmse_up_m", "in_1sig");
-  for (const auto& r : rows) {
-    if (!r.run) {
-      std::printf("%-16s %s\n", r.name.c_str(), r.note.c_str());
-      continue;
-    }
-    const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
-    std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f %8.2f %8.2f %9.2f %8.3f\n", r.name.c_str(), r.st.rmse_m,
-                r.st.mean_m, r.st.std_m, r.st.max_m, r.st.availability, impr, r.st.p50_m, r.st.p95_m, r.st.rmse_up_m,
-                r.st.consistency.within_1sigma_ellipse);
-  }
+  print_compare_table(rows, fgo_rmse);
   std::printf("wrote %s/summary.csv, tracks/, residuals/ and report.html\n", out_dir.c_str());
   return 0;
 }

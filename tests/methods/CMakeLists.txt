@@ -11,5 +11,6 @@ target_link_libraries(pdr_calibration_sim_test PRIVATE canyon_test_pipeline)
 # The receiver's own clock steering in the clock model, on a real phone log that steers.
 canyon_add_test(clock_steering_test clock_steering_test.cpp)
 target_link_libraries(clock_steering_test PRIVATE canyon_test_pipeline)
-# The evaluation against truth: ENU errors, percentiles, vertical statistics, covariance consistency.
-canyon_add_test(evaluation_test evaluation_test.cpp)
+# The evaluation against truth (ENU errors, percentiles, vertical statistics, covariance consistency),
+# the a-posteriori variance factor and the time-correlation inflation of the covariances.
+canyon_add_test(evaluation_test evaluation_test.cpp covariance_test.cpp)

@@ -134,7 +134,9 @@ TEST(PaperProfile, ProfileResetsEveryKeyAndIsAppliedFirst) {
     if (b.at(k) != v) differ.insert(k);
   EXPECT_EQ(differ, (std::set<std::string>{"profile", "kernel", "fgo_kernel", "pseudorange_model_variance",
                                            "doppler_sigma_source", "clock_model", "fgo_doppler", "pdr_calibration",
-                                           "pdr_step_rule", "pdr_stride_k", "pdr_heading", "pdr_use_gyroscope"}));
+                                           "pdr_step_rule", "pdr_stride_k", "pdr_heading", "pdr_use_gyroscope",
+                                           "covariance"}));
+  EXPECT_EQ(p.covariance, "raw");  // the raw marginals: the paper scales no covariance
   // and the paper's PDR: literal dip rule, K = 0.713, PCA headings, no gyroscope
   const pdr::PdrPipeline::Settings ps = methods::pdr_pipeline_settings(p);
   EXPECT_FALSE(ps.steps.adaptive);

@@ -8,6 +8,9 @@ fail() { echo "FAIL: $*"; exit 1; }
 metric() { awk -F, -v m="$2" -v c="$3" 'NR==1{for(i=1;i<=NF;i++) if($i==c) k=i} $1==m{print $k}' "$1/summary.csv"; }
 # a <= b * f ?
 le() { awk -v a="$1" -v b="$2" -v f="${3:-1}" 'BEGIN{exit !(a != "" && b != "" && a <= b*f)}'; }
+# lo <= v <= hi ?
+in_band() { awk -v v="$1" -v lo="$2" -v hi="$3" 'BEGIN{exit !(v != "" && v >= lo && v <= hi)}'; }
+numeric() { [[ $1 =~ ^-?[0-9]+(\.[0-9]+)?$ ]]; }
 
 case $case_name in
 paper_findings_dense_urban|paper_findings_campus)
@@ -29,6 +32,44 @@ paper_findings_dense_urban|paper_findings_campus)
     [ "$rows" -eq 301 ] || fail "$m: $rows rows, expected one per epoch (301)"
   done
   [ -s "$out/report.html" ] || fail "no report.html"
+  # the percentile, vertical and consistency columns: numeric for every method that ran
+  for c in p50_m p95_m gsdc_score_m rmse_up_m mean_up_m max_up_m within_1sigma_ellipse within_2sigma_ellipse \
+           within_sigma_h within_sigma_up; do
+    for m in WLS FGO EKF-PDR FGO-CV-SMM FGO-PDR-CV-SMM; do
+      v=$(metric "$out" $m $c); numeric "$v" || fail "$m: $c '$v' is not a number"
+    done
+  done
+  awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i; next}
+           $c["status"] != "no_solution" { for (k in want) if ($c[k] !~ /^-?[0-9]+(\.[0-9]+)?$/) { print k "=" $c[k]; exit 1 } }
+           BEGIN{split("sigma_up_m error_h_m error_e_m error_n_m error_up_m", w, " "); for (i in w) want[w[i]]=1}' \
+    "$out/tracks/FGO-CV-SMM.csv" || fail "track columns sigma_up_m/error_*_m not numeric"
+  # error_h_m is hypot(error_e_m, error_n_m)
+  awk -F, 'NR==1{for(i=1;i<=NF;i++)c[$i]=i; next} $c["error_h_m"] != "" {
+             d = $c["error_h_m"] - sqrt($c["error_e_m"]^2 + $c["error_n_m"]^2); if (d > 0.002 || d < -0.002) exit 1 }' \
+    "$out/tracks/FGO-CV-SMM.csv" || fail "error_h_m differs from hypot(error_e_m, error_n_m)"
+  # Honest covariances (the default covariance=correlated, docs/methods.md "Reported covariances"): a
+  # 2-D Gaussian error lies inside its 1-sigma ellipse at 39.3 % of the epochs. 301 epochs give a
+  # binomial sigma of 2.8 points; the errors are correlated in time (NLOS along the same buildings),
+  # which leaves fewer independent epochs, so the band is 39 +/- 8 points (about 3 sigma). On campus
+  # (where covariance_correlation_max_lag_s was set) the 1-sigma fraction is in the band; the 2-sigma
+  # fraction stays below 86.5 % because the errors have a bias and heavier tails than a Gaussian
+  # (docs/results.md), so only >= 70 % is asserted. In the dense-urban street the east bias of the
+  # NLOS-dominated fixes exceeds what the residuals show: the covariances stay optimistic there and the
+  # test asserts only that they are several times less so than the raw marginals.
+  "$canyon" compare --log "$data/sim/$scen/gnss_log.txt" --nav "$data/nagoya-septentrio-static/base.nav" \
+    --truth "$data/sim/$scen/truth.csv" --out "$out/raw" --methods FGO-CV-SMM --set covariance=raw > /dev/null ||
+    fail "compare --set covariance=raw"
+  raw=$(metric "$out/raw" FGO-CV-SMM within_1sigma_ellipse); def=$(metric "$out" FGO-CV-SMM within_1sigma_ellipse)
+  if [ "$scen" = campus ]; then
+    for m in FGO-CV-SMM FGO-PDR-CV-SMM; do
+      f1=$(metric "$out" $m within_1sigma_ellipse); f2=$(metric "$out" $m within_2sigma_ellipse)
+      in_band "$f1" 0.31 0.47 || fail "$m: $f1 of the epochs inside the 1-sigma ellipse, expected 0.39 +/- 0.08"
+      in_band "$f2" 0.70 0.94 || fail "$m: $f2 of the epochs inside the 2-sigma ellipse, expected 0.70 .. 0.94"
+    done
+    le "$raw" "$def" 0.8 || fail "raw marginals ($raw inside 1 sigma) not clearly below the scaled ones ($def)"
+  else
+    le "$raw" "$def" 0.33 || fail "raw marginals ($raw inside 1 sigma) not several times below the scaled ones ($def)"
+  fi
   ;;
 pixel5_real_drive)
   [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: $pixel5"
@@ -47,7 +88,7 @@ pixel5_real_drive)
 run_outputs)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
   "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/t.csv" || fail "run csv"
-  head -1 "$out/t.csv" | grep -qx "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status" \
+  head -1 "$out/t.csv" | grep -qx "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status,sigma_up_m" \
     || fail "CSV header differs: $(head -1 "$out/t.csv")"
   [ $(($(wc -l < "$out/t.csv") - 1)) -eq 301 ] || fail "not one row per epoch"
   for f in pos kml geojson; do

@@ -37,6 +37,13 @@ inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = Met
                                                    [](double v) { return !std::isfinite(v); }),
                                     r.residuals.pseudorange_m.end());
   }
+  // the track's variance factor: Σχ² / Σ redundancy of the fixes that have redundancy
+  double chi2 = 0.0, dof = 0.0;
+  for (const auto& e : in.epochs)
+    if (e.has_position() && e.redundancy() > 0 && std::isfinite(e.chi2)) chi2 += e.chi2, dof += e.redundancy();
+  if (dof > 0.0) r.variance_factor = chi2 / dof;
+  r.covariance_scale = cfg.covariance_scale(r.variance_factor);
+  scale_position_covariances(r.solutions, r.covariance_scale);
   check_integrity(r, in, cfg, IntegrityMeasurements::SinglePoint);
   return r;
 }

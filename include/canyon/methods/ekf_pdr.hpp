@@ -258,6 +258,10 @@ inline MethodResult run_ekf_pdr(const MethodInput& input, const MethodConfig& co
     diag->clock_jumps = r.jumps;
   }
   result.summary = ekf_summary(r, n);
+  // the run's variance factor: the mean squared normalised pseudorange innovation
+  if (r.f.pseudorange_nis_count > 0) result.variance_factor = r.f.pseudorange_nis_sum / r.f.pseudorange_nis_count;
+  result.covariance_scale = config.covariance_scale(result.variance_factor);
+  scale_position_covariances(result.solutions, result.covariance_scale);
   check_integrity(result, input, config, IntegrityMeasurements::Selected);
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return result;

@@ -64,7 +64,10 @@ struct EpochSolution {
     sigma_h_m = std::sqrt(std::max(0.0, covariance_enu_m2(0, 0) + covariance_enu_m2(1, 1)));
   }
   /// Vertical 1-σ (√C_UU), NaN without a covariance.
-  double sigma_up_m() const { return std::sqrt(std::max(0.0, covariance_enu_m2(2, 2))); }
+  double sigma_up_m() const {
+    const double c = covariance_enu_m2(2, 2);
+    return std::isfinite(c) ? std::sqrt(std::max(0.0, c)) : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 /// The PDR displacement between GNSS epoch k−1 and k (eq. (11)), in ECEF, with its covariance,
@@ -159,6 +162,15 @@ struct MethodResult {
   std::vector<EpochSolution> solutions;  ///< one per input epoch, same order
   Residuals residuals;
   std::string summary;  ///< solver summary or filter statistics
+  /// The run's a-posteriori variance factor σ̂0² (solvers/variance_factor.hpp for the factor graphs;
+  /// NaN where the method has none) and the factor its reported position covariances were scaled by
+  /// (MethodConfig::covariance_scale; 1: the raw covariance).
+  double variance_factor = std::numeric_limits<double>::quiet_NaN();
+  double covariance_scale = 1.0;
+  /// Factor graphs with covariance = correlated: the pooled lag-1 autocorrelation ρ_1 of the
+  /// satellites' residuals and the lags summed (methods/detail/covariance_inflation.hpp); else 0.
+  double residual_correlation = 0.0;
+  int residual_correlation_lags = 0;
   double solve_s = 0;
   IntegrityCounts integrity;  ///< what methods/integrity.hpp called suspect in `solutions`
   /// Factor-graph methods: the factors of the solved graph by kind (methods/epoch_factors.hpp,
@@ -168,6 +180,16 @@ struct MethodResult {
   /// entry per calibration block in time order; empty otherwise.
   std::vector<PdrCalibrationSample> pdr_calibration;
 };
+
+/// Scales every row's position covariance by `scale` (variances × scale, sigma_h_m × √scale): the
+/// methods' a-posteriori variance factor (MethodConfig::covariance_scale).
+inline void scale_position_covariances(std::vector<EpochSolution>& sol, double scale) {
+  if (scale == 1.0) return;
+  for (EpochSolution& s : sol) {
+    s.covariance_enu_m2 *= scale;
+    s.sigma_h_m *= std::sqrt(scale);
+  }
+}
 
 /// Rows of a track with status `s`.
 inline int count_status(const std::vector<EpochSolution>& sol, SolutionStatus s) {

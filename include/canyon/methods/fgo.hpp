@@ -37,6 +37,7 @@
 
 #include <canyon/factors.hpp>
 #include <canyon/gnss/frames.hpp>
+#include <canyon/methods/detail/covariance_inflation.hpp>
 #include <canyon/methods/detail/fgo_common.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/epoch_solution.hpp>
@@ -45,6 +46,7 @@
 #include <canyon/methods/method_config.hpp>
 #include <canyon/solvers/marginals.hpp>
 #include <canyon/solvers/optimizer.hpp>
+#include <canyon/solvers/variance_factor.hpp>
 
 namespace canyon::methods {
 
@@ -325,6 +327,23 @@ inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const B
   } catch (const Error&) {
     marg.reset();  // covariances unavailable (e.g. a robust kernel zeroed all weights): sigma_h stays NaN
   }
+  const VarianceFactor vf = variance_factor(g.graph, g.values);
+  const double scale = r.p.cfg.covariance_scale(vf.factor());
+  res.variance_factor = vf.factor();
+  res.covariance_scale = scale;
+  // the residuals' correlation in time and each epoch's own information (covariance_inflation.hpp)
+  std::vector<EpochResiduals> own(r.size());
+  std::vector<double> acf;
+  if (marg && r.p.cfg.covariance_time_correlation()) {
+    for (std::size_t t = 0; t < r.size(); ++t)
+      if (L.has_pos[t])
+        own[t] = epoch_residuals(t, r.in.epochs[t].measurements, r.sel[t], L.has_clk[t], g.values, r.p.cfg, r.kernel);
+    const double span_s = r.in.epochs.back().time - r.in.epochs.front().time;
+    const double dt_s = r.size() > 1 && span_s > 0.0 ? span_s / static_cast<double>(r.size() - 1) : 1.0;
+    acf = residual_autocorrelation(own, static_cast<int>(std::lround(r.p.cfg.covariance_correlation_max_lag_s / dt_s)));
+  }
+  res.residual_correlation = acf.empty() ? 0.0 : acf[0];
+  res.residual_correlation_lags = static_cast<int>(acf.size());
   for (std::size_t t = 0; t < r.size(); ++t) {
     EpochSolution& s = res.solutions[t];
     if (!L.has_pos[t]) {
@@ -336,10 +355,14 @@ inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const B
     s.position_ecef_m = g.values.get(position_key(t));
     if (L.has_vel[t]) s.velocity_ecef_mps = g.values.get(velocity_key(t));
     set_solved_status(s, g.gnss_count[t]);
-    if (marg) s.set_position_covariance_ecef(marg->covariance(position_key(t)));
+    if (marg) {
+      const Eigen::Matrix3d C = marg->covariance(position_key(t));
+      s.set_position_covariance_ecef(scale * (acf.empty() ? 1.0 : epoch_inflation(own[t], C, acf)) * C);
+    }
   }
   res.pdr_calibration =
       pdr_calibration_samples(r.in, r.p.cfg.pdr_calibration_block_s, r.cal, g.cal_blocks, g.values, marg.get());
+  scale_calibration_sigmas(res.pdr_calibration, scale);
   check_integrity(res, r.in, r.p.cfg, IntegrityMeasurements::Selected);
   append_gnss_residuals(g.graph, g.values, res.residuals);
   res.factor_counts = count_factors(g.graph);
@@ -407,7 +430,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     }
     const auto t_marg = clock::now();
     write_batch_results(r, L, g, excluded, res);
-    res.summary = sum.report() + "marginal covariances and results: " +
+    res.summary = sum.report() + covariance_note(res) + "marginal covariances and results: " +
                   std::to_string(std::chrono::duration<double>(clock::now() - t_marg).count() * 1e3) + " ms\n";
     res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();
     return res;

@@ -112,6 +112,18 @@ struct MethodConfig {
   /// still fails (methods/integrity.hpp; the fractions flagged are in docs/reliability.md).
   double integrity_chi2_alpha = 1e-6;
 
+  // --- reported covariances (EpochSolution::covariance_enu_m2, sigma_h_m) ---
+  /// correlated (canyon): the run's a-posteriori variance factor σ̂0² (solvers/variance_factor.hpp:
+  /// χ² of the solved graph over its redundancy, robust weights included; the EKF's mean squared
+  /// normalised pseudorange innovation; the single-point fixes' Σχ² / Σ dof) times, for the factor
+  /// graphs, the time-correlation inflation of each epoch (methods/detail/covariance_inflation.hpp);
+  /// variance_factor: σ̂0² alone; raw (paper): the marginal covariance H⁻¹ (the filter's P, the
+  /// least-squares covariance) as the a-priori σ make it.
+  std::string covariance = "correlated";
+  /// covariance = correlated: the residual autocorrelation is summed over lags up to this long, s
+  /// (fewer where it stops being positive first).
+  double covariance_correlation_max_lag_s = 3.0;
+
   /// Which set of defaults the other keys start from: canyon (the defaults above) or paper (the
   /// paper's configuration exactly: paper()). Setting `profile` resets every key to that profile,
   /// so it comes first: apply() and the tool apply it before any other key, wherever it is given.
@@ -138,6 +150,7 @@ struct MethodConfig {
     c.pdr_stride_k = pdr::WeinbergStrideLength::kPaperK;
     c.pdr_heading = "pca";
     c.pdr_use_gyroscope = false;
+    c.covariance = "raw";
     return c;
   }
   /// The configuration plain FGO runs with: `kernel` replaced by fgo_kernel unless that is "same".
@@ -148,6 +161,14 @@ struct MethodConfig {
   }
   bool clock_model_drift() const noexcept { return clock_model == "drift"; }
   bool fgo_doppler_between_positions() const noexcept { return fgo_doppler == "velocity_between_positions"; }
+  /// The factor reported position variances get from a run's variance factor σ̂0²: σ̂0² (1 where it
+  /// is not finite and positive), or 1 with covariance = raw.
+  double covariance_scale(double variance_factor) const noexcept {
+    if (covariance == "raw") return 1.0;
+    return std::isfinite(variance_factor) && variance_factor > 0.0 ? variance_factor : 1.0;
+  }
+  /// covariance = correlated: the factor graphs also inflate for the residuals' time correlation.
+  bool covariance_time_correlation() const noexcept { return covariance == "correlated"; }
 
   /// Applies key=value pairs in order, except that the last `profile` among them is applied first
   /// (it resets every key); throws as set() does.
@@ -361,6 +382,9 @@ struct MethodConfig {
     add(t, "integrity_max_height_m", &MethodConfig::integrity_max_height_m);
     add(t, "integrity_max_speed_mps", &MethodConfig::integrity_max_speed_mps, positive());
     add(t, "integrity_chi2_alpha", &MethodConfig::integrity_chi2_alpha, Range{0.0, 1.0, false, true});
+    static const char* const covariances[] = {"correlated", "variance_factor", "raw", nullptr};
+    add(t, "covariance", &MethodConfig::covariance, any(), covariances);
+    add(t, "covariance_correlation_max_lag_s", &MethodConfig::covariance_correlation_max_lag_s, positive());
   }
   static const std::map<std::string, Entry>& setters() {
     static const auto table = [] {

@@ -98,6 +98,10 @@ struct Filter {
   bool initialised = false;
   gnss::GpsTime time{};
   double clock_steering_m = 0.0;  ///< MethodInput::clock_steering_m at `time`
+  /// Σ (ν/√S)² and the count over the accepted pseudorange updates: their mean is the run's
+  /// variance factor (E = 1 when P and the measurement σ describe the errors).
+  double pseudorange_nis_sum = 0.0;
+  int pseudorange_nis_count = 0;
 };
 
 inline int system_index(const gnss::PreparedMeasurement& m) noexcept { return static_cast<int>(m.sat.system); }
@@ -204,7 +208,10 @@ inline const char* absurd(const Filter& f, const gnss::SppEpochResult& spp) {
 
 /// Prior from an SPP fix (clocks are seeded by the update that follows).
 inline void initialise(Filter& f, const gnss::SppEpochResult& spp, double clock_steering_m) {
+  const double nis_sum = f.pseudorange_nis_sum;  // the run's innovations survive a reset
+  const int nis_count = f.pseudorange_nis_count;
   f = Filter{};
+  f.pseudorange_nis_sum = nis_sum, f.pseudorange_nis_count = nis_count;
   f.clock_steering_m = clock_steering_m;
   f.x.segment<3>(kPos) = spp.position_ecef_m;
   f.P.block<3, 3>(kPos, kPos).diagonal().setConstant(kInitPositionSigma_m * kInitPositionSigma_m);
@@ -235,9 +242,10 @@ struct UpdateCounts {
 };
 
 /// One scalar measurement of update(): counted in `tried` (and `accepted`), its ν/√S appended to
-/// `normalised` and a gated one counted in `gated` (both nullptr: no diagnostics).
-inline void apply_measurement(Filter& f, const StateRow& h, double innovation, double sigma, double gate, int& tried,
-                              int& accepted, std::vector<double>* normalised, int* gated) {
+/// `normalised` and a gated one counted in `gated` (both nullptr: no diagnostics). Returns ν/√S of
+/// an accepted update, NaN otherwise.
+inline double apply_measurement(Filter& f, const StateRow& h, double innovation, double sigma, double gate, int& tried,
+                                int& accepted, std::vector<double>* normalised, int* gated) {
   double z = 0.0;
   ++tried;
   const bool ok = scalar_update(f, h, innovation, sigma * sigma, gate, z);
@@ -246,6 +254,7 @@ inline void apply_measurement(Filter& f, const StateRow& h, double innovation, d
     if (std::isfinite(z)) normalised->push_back(z);
     if (!ok && std::isfinite(z)) ++*gated;
   }
+  return ok ? z : std::numeric_limits<double>::quiet_NaN();
 }
 
 /// Measurement update with the epoch's selected measurements. `spp_used_only`: only those SPP kept.
@@ -300,9 +309,11 @@ inline UpdateCounts update(Filter& f, const gnss::SppEpochResult& ep, const Meth
     h.setZero();
     h.segment<3>(kPos) = Hp;
     h(kClk + sys) = 1.0;
-    apply_measurement(f, h, m.corrected_pseudorange_m - pred, pseudorange_sigma_m(m, c), gate, n.pseudoranges,
-                      n.pseudoranges_accepted, diag ? &diag->normalised_pseudorange : nullptr,
-                      diag ? &diag->gated_pseudoranges : nullptr);
+    const double z = apply_measurement(f, h, m.corrected_pseudorange_m - pred, pseudorange_sigma_m(m, c), gate,
+                                       n.pseudoranges, n.pseudoranges_accepted,
+                                       diag ? &diag->normalised_pseudorange : nullptr,
+                                       diag ? &diag->gated_pseudoranges : nullptr);
+    if (std::isfinite(z)) f.pseudorange_nis_sum += z * z, ++f.pseudorange_nis_count;
   }
   for (const auto& m : M) {
     const double el = elevation(m);

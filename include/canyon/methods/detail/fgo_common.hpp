@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,22 @@ inline std::vector<PdrCalibrationSample> pdr_calibration_samples(const MethodInp
 }
 
 namespace detail {
+
+/// The calibration σ scaled as the position covariances are (variance × `scale`).
+inline void scale_calibration_sigmas(std::vector<PdrCalibrationSample>& cal, double scale) {
+  const double k = std::sqrt(scale);
+  for (PdrCalibrationSample& c : cal) c.stride_scale_sigma *= k, c.heading_offset_sigma_rad *= k;
+}
+
+/// One line of a run's summary: its variance factor and the scale its covariances got.
+inline std::string covariance_note(const MethodResult& r) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "a-posteriori variance factor %.3g; reported covariances scaled by %.3g; residual autocorrelation "
+                "%.3g at lag 1, positive to lag %d\n",
+                r.variance_factor, r.covariance_scale, r.residual_correlation, r.residual_correlation_lags);
+  return buf;
+}
 
 /// What a factor-graph method's graph holds: its factors (method.hpp), the configuration it runs
 /// with (plain FGO may have its own kernel, fgo_kernel; the paper's FGO, ref. [16], uses Huber
