@@ -3,17 +3,17 @@
 # Measures every table of docs/results.md on the bundled data and writes them into the document's
 # generated blocks (scripts/fill-doc.sh): the paper's methods on each data set, the paper's profile
 # and canyon's additions one at a time, the replay scenarios with the stride scale held, the Berlin
-# sensitivity sweep, single-point positioning beside RTKLIB's rnx2rtkp, and the PDR figures of the
+# sensitivity sweep, the covariance consistency with and without the variance factor, single-point positioning beside RTKLIB's rnx2rtkp, and the PDR figures of the
 # real-IMU walk and the Oxford step-counter recordings; also the PDR, calibration and streaming blocks
 # of docs/pdr.md and docs/smoothers.md.
-#   scripts/results.sh [--only "methods profile replay berlin spp pdr gnss sim stream"]
+#   scripts/results.sh [--only "methods consistency profile replay berlin spp pdr gnss sim stream"]
 # Builds the tool and the test programs it needs in ${BUILD:-build-results}/; work files and the
 # fragments in ${OUT:-out/results}/. Needs rnx2rtkp (Debian package rtklib) for the spp block;
 # CANYON_OXFORD_DIR=<checkout of github.com/Oxford-step-counter/DataSet> adds the whole data set's
 # step counts (pdr-oxford-all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ONLY="methods profile replay berlin spp pdr gnss sim stream"
+ONLY="methods consistency profile replay berlin spp pdr gnss sim stream"
 if [[ ${1:-} == --only ]]; then ONLY=$2; fi
 want() { [[ " $ONLY " == *" $1 "* ]]; }
 BUILD=${BUILD:-build-results}
@@ -80,6 +80,33 @@ if want methods; then
     compare "$OUT/methods/$name" ${d#*|}
     methods_table "$OUT/methods/$name" > "$FRAG/methods-$name.md"
   done
+fi
+
+# summary.csv -> percentiles, vertical error and covariance consistency (by column name) of the
+# single-point, snapshot, filter and two smoothed methods
+consistency_rows() {  # dir, data set name, covariance setting
+  awk -F, -v d="$2" -v cv="$3" 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+    $c["rmse_m"] == "" || $1 !~ /^(WLS|FGO|EKF-PDR|FGO-CV-SMM|FGO-PDR-CV-SMM)$/ { next }
+    function f(x, p) { return x == "" ? "—" : sprintf(p, x) }
+    { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", d, $1, cv, f($c["p50_m"], "%.2f"),
+        f($c["p95_m"], "%.2f"), f($c["rmse_up_m"], "%.2f"), f($c["mean_up_m"], "%+.2f"),
+        f($c["within_1sigma_ellipse"] * 100, "%.1f %%"), f($c["within_2sigma_ellipse"] * 100, "%.1f %%"),
+        f($c["within_sigma_h"] * 100, "%.1f %%"), f($c["within_sigma_up"] * 100, "%.1f %%") }' "$1/summary.csv"
+}
+if want consistency; then
+  {
+    echo "| data set | method | covariance | P50 (m) | P95 (m) | RMSE up (m) | mean up (m) | in 1-σ ellipse | in 2-σ ellipse | error ≤ sigma_h | \|up\| ≤ sigma_up |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|"
+    for d in "${datasets[@]}"; do
+      name=${d%%|*}
+      echo "results: covariance consistency on $name" >&2
+      for cv in correlated variance_factor raw; do
+        # shellcheck disable=SC2086  # word lists
+        compare "$OUT/consistency/$name-$cv" ${d#*|} --set covariance=$cv
+        consistency_rows "$OUT/consistency/$name-$cv" "$name" "$cv"
+      done
+    done
+  } > "$FRAG/consistency.md"
 fi
 
 if want replay; then
