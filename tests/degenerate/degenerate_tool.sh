@@ -68,7 +68,7 @@ clock_reset)
   for m in FGO FGO-PDR-CV-SMM EKF-PDR; do
     run $m "$out/base.txt" "$out/base_$m.csv" || fail "$m on the unmodified excerpt"
     # the track does not notice the reset: < 1 m from the one without it (the jump pulled it 14-21 km off)
-    d=$(paste -d, "$out/base_$m.csv" "$out/$m.csv" | awk -F, 'NR>1{d=sqrt(($7-$22)^2+($8-$23)^2+($9-$24)^2); if(d>mx)mx=d} END{print mx+0}')
+    d=$(paste -d, "$out/base_$m.csv" "$out/$m.csv" | awk -F, 'NR>1{o=NF/2; d=sqrt(($7-$(7+o))^2+($8-$(8+o))^2+($9-$(9+o))^2); if(d>mx)mx=d} END{print mx+0}')
     awk -v d="$d" 'BEGIN{exit !(d < 1.0)}' || fail "$m: the clock reset moved the track by $d m"
   done
   ;;

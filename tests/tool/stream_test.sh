@@ -87,7 +87,7 @@ dense_urban_fixed_lag)
     --out "$out/long.csv" > /dev/null 2>&1 || fail "fixed-lag 1000 s exited non-zero"
   "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-scale 0.5 \
     --out "$out/inc.csv" > /dev/null 2>&1 || fail "incremental exited non-zero"
-  worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); if (d > m) m = d } END { printf "%.4f\n", m }')
+  worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { o = NF / 2; d = sqrt(($7-$(7+o))^2 + ($8-$(8+o))^2 + ($9-$(9+o))^2); if (d > m) m = d } END { printf "%.4f\n", m }')
   echo "fixed-lag (1000 s) vs incremental: max position difference $worst m"
   le "$worst" 0.01 || fail "long-window fixed-lag differs from incremental by $worst m"
   # A window of 200 s (of the 300): at the end its estimates match the whole-graph optimum (the
@@ -106,7 +106,7 @@ dense_urban_fixed_lag)
     rows=$(wc -l < "$out/inc_huber$tag.csv")
     [ "$rows" -eq 302 ] || fail "expected 301 epochs and a header, got $rows lines"
     worst=$(paste -d, "$out/lag200$tag.csv" "$out/inc_huber$tag.csv" | awk -F, -v n="$rows" \
-      'NR > n - 200 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); c++; if (d > m) m = d }
+      'NR > n - 200 && $7 != "" { o = NF / 2; d = sqrt(($7-$(7+o))^2 + ($8-$(8+o))^2 + ($9-$(9+o))^2); c++; if (d > m) m = d }
        END { if (c < 190) m = 99; printf "%.4f\n", m }')
     echo "fixed-lag (200 s) vs the whole-graph optimum over the window ($*): max position difference $worst m"
     le "$worst" "$limit" || fail "fixed-lag 200 s window ($*) differs from the whole-graph optimum by $worst m"
