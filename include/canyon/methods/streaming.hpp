@@ -54,6 +54,7 @@
 #include <canyon/methods/streaming_options.hpp>
 #include <canyon/smoothers/fixed_lag_smoother.hpp>
 #include <canyon/smoothers/incremental_smoother.hpp>
+#include <canyon/solvers/variance_factor.hpp>
 
 namespace canyon::methods {
 
@@ -381,6 +382,14 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   const SmoothedEstimate e = finish_smoother(r);
   write_smoothed_rows(r, e);
   write_smoothed_calibration(r, e);
+  // incremental: the whole graph's a-posteriori variance factor scales the smoothed covariances, as
+  // in the batch (fgo.hpp; the time-correlation inflation is the batch's alone)
+  if (!st.fl && !e.est.empty()) {
+    res.smoothed.variance_factor = variance_factor(st.sm->factors(), e.est).factor();
+    res.smoothed.covariance_scale = plan.cfg.covariance_scale(res.smoothed.variance_factor);
+    scale_position_covariances(res.smoothed.solutions, res.smoothed.covariance_scale);
+    scale_calibration_sigmas(res.smoothed.pdr_calibration, res.smoothed.covariance_scale);
+  }
   check_integrity(res.smoothed, in, plan.cfg, IntegrityMeasurements::Selected);
   // residuals of the GNSS factors at the smoothed solution (incremental: the whole graph)
   if (!st.fl && !e.est.empty()) append_gnss_residuals(st.sm->factors(), e.est, res.smoothed.residuals);
