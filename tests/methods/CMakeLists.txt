@@ -12,3 +12,6 @@ canyon_add_test(methods_pipeline_test paper_profile_test.cpp pdr_calibration_sim
 target_link_libraries(methods_pipeline_test PRIVATE canyon_test_pipeline)
 # The track writers for other tools (methods/track_export.hpp): .pos read back, KML/GPX segments, NMEA.
 canyon_add_test(track_export_test track_export_test.cpp)
+# The evaluation against truth (ENU errors, percentiles, vertical statistics, covariance consistency),
+# the a-posteriori variance factor and the time-correlation inflation of the covariances.
+canyon_add_test(evaluation_test evaluation_test.cpp covariance_test.cpp)

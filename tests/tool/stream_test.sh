@@ -35,7 +35,7 @@ dense_urban_incremental)
   d=$(batch_diff "$out/stdout.txt")
   le "$d" 0.01 || fail "incremental vs batch LM: $d m > 1 cm"
   for f in filtered smoothed; do
-    [ "$(head -1 "$out/$f.csv")" = "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status" ] ||
+    [ "$(head -1 "$out/$f.csv")" = "gps_week,gps_tow,unix_ms,lat_deg,lon_deg,height_m,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,sigma_h_m,num_sats,status,sigma_up_m" ] ||
       fail "$f.csv: unexpected header"
     rows=$(($(wc -l < "$out/$f.csv") - 1))
     [ "$rows" -eq 301 ] || fail "$f.csv: $rows rows, expected one per epoch (301)"
@@ -87,7 +87,7 @@ dense_urban_fixed_lag)
     --out "$out/long.csv" > /dev/null 2>&1 || fail "fixed-lag 1000 s exited non-zero"
   "$canyon" run --method FGO-PDR-CV-SMM --log "$du/gnss_log.txt" --nav "$nav_sim" --stream --relin-scale 0.5 \
     --out "$out/inc.csv" > /dev/null 2>&1 || fail "incremental exited non-zero"
-  worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); if (d > m) m = d } END { printf "%.4f\n", m }')
+  worst=$(paste -d, "$out/long.csv" "$out/inc.csv" | awk -F, 'NR > 1 && $7 != "" { o = NF / 2; d = sqrt(($7-$(7+o))^2 + ($8-$(8+o))^2 + ($9-$(9+o))^2); if (d > m) m = d } END { printf "%.4f\n", m }')
   echo "fixed-lag (1000 s) vs incremental: max position difference $worst m"
   le "$worst" 0.01 || fail "long-window fixed-lag differs from incremental by $worst m"
   # A window of 200 s (of the 300): at the end its estimates match the whole-graph optimum (the
@@ -106,7 +106,7 @@ dense_urban_fixed_lag)
     rows=$(wc -l < "$out/inc_huber$tag.csv")
     [ "$rows" -eq 302 ] || fail "expected 301 epochs and a header, got $rows lines"
     worst=$(paste -d, "$out/lag200$tag.csv" "$out/inc_huber$tag.csv" | awk -F, -v n="$rows" \
-      'NR > n - 200 && $7 != "" { d = sqrt(($7-$22)^2 + ($8-$23)^2 + ($9-$24)^2); c++; if (d > m) m = d }
+      'NR > n - 200 && $7 != "" { o = NF / 2; d = sqrt(($7-$(7+o))^2 + ($8-$(8+o))^2 + ($9-$(9+o))^2); c++; if (d > m) m = d }
        END { if (c < 190) m = 99; printf "%.4f\n", m }')
     echo "fixed-lag (200 s) vs the whole-graph optimum over the window ($*): max position difference $worst m"
     le "$worst" "$limit" || fail "fixed-lag 200 s window ($*) differs from the whole-graph optimum by $worst m"

@@ -35,6 +35,13 @@ inline MethodResult run_wls(const MethodInput& in, const MethodConfig& cfg = Met
     for (const auto& p : e.measurements)
       if (p.used && std::isfinite(p.residual_m)) r.residuals.add(ResidualKind::pseudorange, e.time, p.sat, p.residual_m);
   }
+  // the track's variance factor: Σχ² / Σ redundancy of the fixes that have redundancy
+  double chi2 = 0.0, dof = 0.0;
+  for (const auto& e : in.epochs)
+    if (e.has_position() && e.redundancy() > 0 && std::isfinite(e.chi2)) chi2 += e.chi2, dof += e.redundancy();
+  if (dof > 0.0) r.variance_factor = chi2 / dof;
+  r.covariance_scale = cfg.covariance_scale(r.variance_factor);
+  scale_position_covariances(r.solutions, r.covariance_scale);
   check_integrity(r, in, cfg, IntegrityMeasurements::SinglePoint);
   return r;
 }
