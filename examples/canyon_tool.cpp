@@ -438,7 +438,8 @@ std::string track_format(const std::string& given, const std::string& out) {
 }
 
 /// The `%` header of a .pos track written by `canyon run`: the program and method, the input files
-/// (observations, IMU, navigation), the elevation mask; obs start/end are the track's first and
+/// (observations, IMU, navigation), the elevation mask, the ephemeris and troposphere model of the
+/// front end when navigation files were given; obs start/end are the track's first and
 /// last epoch (write_solution_pos).
 methods::PosHeader pos_header(const Inputs& in, const methods::MethodConfig& cfg, const std::string& method_name) {
   methods::PosHeader h;
@@ -447,6 +448,10 @@ methods::PosHeader pos_header(const Inputs& in, const methods::MethodConfig& cfg
     if (!f->empty()) h.input_files.push_back(*f);
   h.input_files.insert(h.input_files.end(), in.nav.begin(), in.nav.end());
   h.elevation_mask_deg = cfg.elevation_mask_deg;
+  if (!in.nav.empty()) {  // satellites from the navigation files through the SPP front end (methods/prepare.hpp)
+    h.ephemeris = "broadcast";
+    h.troposphere = "saastamoinen";  // gnss::SppSettings' default model, which the tool does not change
+  }
   return h;
 }
 

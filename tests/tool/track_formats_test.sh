@@ -62,6 +62,8 @@ pos2kml)
   grep -q "^% inp file  : $nav\$" "$out/t.pos" || fail "no inp file line for the nav file"
   grep -q "^% obs start : .* GPST (week[0-9]* *[0-9.]*s)\$" "$out/t.pos" || fail "obs start line"
   grep -q "^% elev mask : 15.0 deg\$" "$out/t.pos" || fail "elev mask line"
+  grep -q "^% ephemeris : broadcast\$" "$out/t.pos" || fail "ephemeris line"
+  grep -q "^% tropo opt : saastamoinen\$" "$out/t.pos" || fail "tropo opt line"
   # the standard deviations come from the covariance: not all zero
   awk '!/^%/ && $8 > 0 && $9 > 0 && $10 > 0 {n++} END{exit !(n > 0)}' "$out/t.pos" || fail "sdn/sde/sdu all zero"
   pos2kml_same "$out/t.pos"
