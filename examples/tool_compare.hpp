@@ -21,16 +21,8 @@
 
 namespace canyon::tool {
 
-/// P-th quantile (0 < p <= 1) of `v` by nearest rank: the smallest value with at least p·n values at
-/// or below it. NaN for an empty `v` (which is sorted in place).
-inline double nearest_rank_quantile(std::vector<double>& v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * static_cast<double>(v.size()))));
-  return v[std::min(k, v.size()) - 1];
-}
-
-/// RMS, P50 and P95 of |x| over the finite values of `x`.
+/// RMS, P50 and P95 of |x| over the finite values of `x` (percentiles as summary.csv's error
+/// percentiles: methods::percentile).
 struct SpreadStats {
   double rms = NAN, p50 = NAN, p95 = NAN;
   int n = 0;
@@ -48,8 +40,8 @@ inline SpreadStats spread_stats(const std::vector<double>& x) {
   s.n = static_cast<int>(a.size());
   if (a.empty()) return s;
   s.rms = std::sqrt(sum2 / static_cast<double>(a.size()));
-  s.p50 = nearest_rank_quantile(a, 0.50);
-  s.p95 = nearest_rank_quantile(a, 0.95);
+  s.p50 = methods::percentile(a, 0.50);
+  s.p95 = methods::percentile(a, 0.95);
   return s;
 }
 

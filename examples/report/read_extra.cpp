@@ -32,13 +32,6 @@ double parse_or_nan(std::string_view s) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size() ? v : NAN;
 }
 
-/// Nearest-rank quantile of the sorted `v` (0 < p <= 1), NaN when empty.
-double quantile_sorted(const std::vector<double>& v, double p) {
-  if (v.empty()) return NAN;
-  const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * static_cast<double>(v.size()))));
-  return v[std::min(k, v.size()) - 1];
-}
-
 Eigen::Vector3d epoch_ecef(const TrackEpoch& e) {
   const double h = std::isfinite(e.height_m) ? e.height_m : 0.0;
   return gnss::geodetic_to_ecef({e.lat_deg * gnss::kDegToRad, e.lon_deg * gnss::kDegToRad, h});
@@ -103,9 +96,8 @@ void fill_error_percentiles(ReportData& d) {
     for (const auto& e : t->epochs)
       if (std::isfinite(e.error_h_m)) err.push_back(e.error_h_m);
     if (err.empty()) continue;
-    std::sort(err.begin(), err.end());
-    row.p50_m = quantile_sorted(err, 0.50);
-    row.p95_m = quantile_sorted(err, 0.95);
+    row.p50_m = methods::percentile(err, 0.50);  // as summary.csv's (methods::error_stats)
+    row.p95_m = methods::percentile(err, 0.95);
     row.gsdc_score_m = 0.5 * (row.p50_m + row.p95_m);
   }
 }
