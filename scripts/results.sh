@@ -110,19 +110,28 @@ if want consistency; then
 fi
 
 if want replay; then
+  # the control: the same walk in the open-sky preset (no buildings), made as the bundled replays are
+  "$CANYON" simulate --replay-imu data/walk-imu-rtk/imu_1730.csv --trajectory data/walk-imu-rtk/gnss_1730_sf.pos \
+    --preset open-sky --nav "$NAV" --seed 11 --rotate-deg 0 --out "$OUT/replay-open-sky" > "$OUT/replay-open-sky.txt"
+  datasets+=("replay-open-sky|--log $OUT/replay-open-sky/gnss_log.txt --nav $NAV --truth $OUT/replay-open-sky/truth.csv")
   {
     echo "| scenario | FGO-CV-SMM | FGO-PDR-CV-SMM | FGO-PDR-CV-SMM, \`pdr_calibration=heading\` | stride scale estimated (median) |"
     echo "|---|---|---|---|---|"
-    for name in replay-dense-urban replay-campus; do
+    for name in replay-dense-urban replay-campus replay-open-sky; do
       echo "results: replay $name with the stride scale held" >&2
       # shellcheck disable=SC2046
-      compare "$OUT/replay/$name" $(args_of "$name") --methods FGO-CV-SMM,FGO-PDR-CV-SMM
+      compare "$OUT/replay/$name" $(args_of "$name") --methods WLS,FGO-CV-SMM,FGO-PDR-CV-SMM
       compare "$OUT/replay/$name-heading" $(args_of "$name") --methods FGO-PDR-CV-SMM --set pdr_calibration=heading
       scale=$(median_scale "$OUT/replay/$name/pdr_calibration/FGO-PDR-CV-SMM.csv")
       echo "| $name | $(rmse_of "$OUT/replay/$name" FGO-CV-SMM) | $(rmse_of "$OUT/replay/$name" FGO-PDR-CV-SMM) |" \
            "$(rmse_of "$OUT/replay/$name-heading" FGO-PDR-CV-SMM) | ${scale:-—} |"
     done
   } > "$FRAG/replay-calibration.md"
+  for name in replay-dense-urban replay-campus replay-open-sky; do  # how much the GNSS-only tracks shrink
+    truth=$(args_of "$name" | sed 's/.*--truth \([^ ]*\).*/\1/')
+    python3 scripts/track_shrinkage.py "$truth" "$name/WLS=$OUT/replay/$name/tracks/WLS.csv" \
+      "$name/FGO-CV-SMM=$OUT/replay/$name/tracks/FGO-CV-SMM.csv" | sed 's/^/    /'
+  done > "$FRAG/replay-shrinkage.md"
 fi
 
 if want profile; then

@@ -8,6 +8,7 @@
 
 #include <canyon/methods/baselines.hpp>
 #include <canyon/methods/consistency.hpp>
+#include <canyon/methods/doppler_stride_scale.hpp>
 #include <canyon/methods/ekf_pdr.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/epoch_solution.hpp>

@@ -2,7 +2,8 @@
 // The calibrated PDR factor (factors/pdr_calibration_factor.hpp; its Jacobians are checked by the
 // typed suite, factor_jacobian_test.cpp): its model, and the calibration blocks of
 // methods/epoch_factors.hpp recovering a wrong stride scale and an unknown heading offset from
-// noisy positions.
+// noisy positions; the Doppler speed's stride-scale factor (methods/doppler_stride_scale.hpp): its
+// model, and the scale it holds where the positions cover less ground than the walker.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "random_noise.hpp"
 #include <canyon/factors.hpp>
+#include <canyon/methods/doppler_stride_scale.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/solvers/marginals.hpp>
 #include <canyon/solvers/optimizer.hpp>
@@ -58,6 +60,12 @@ struct Walk {
   double true_scale = 1.25, true_offset_rad = 1.0;
   int epochs = 600;
   bool calibrate = true;
+  /// GNSS positions that cover less ground than the walker: the prior's mean is the truth shrunk
+  /// by this factor towards the square's centre (what position-dependent NLOS delays do).
+  double gnss_shrink = 1.0;
+  /// Doppler stride-scale factors (add_doppler_stride_scale_factor) from the true velocity with
+  /// 0.1 m/s noise, σ 0.1 m/s.
+  bool doppler_speed = false;
 };
 struct WalkResult {
   double rmse_m = NAN;
@@ -88,7 +96,9 @@ WalkResult solve_walk(const Walk& w) {
   for (int k = 0; k < w.epochs; ++k) {
     const Eigen::Vector3d p = kOrigin + M * square_enu(k);
     truth.push_back(p);
-    const Eigen::Vector3d meas = p + 5.0 * in_order(rng, n01, 1.0, 1.0, 1.0);
+    const Eigen::Vector3d centre(30.0, 30.0, 0.0);
+    const Eigen::Vector3d meas =
+        kOrigin + M * (centre + w.gnss_shrink * (square_enu(k) - centre)) + 5.0 * in_order(rng, n01, 1.0, 1.0, 1.0);
     v.insert(position_key(k), meas);
     g.add(PriorFactor<Position>(position_key(k), meas, NoiseModel<3>::isotropic(5.0)));
     if (k == 0) continue;
@@ -114,6 +124,23 @@ WalkResult solve_walk(const Walk& w) {
     d.enu_to_ecef = M;
     d.delta_ecef_m = M * d_pdr;
     methods::add_calibrated_pdr_factor(g, k, b, d, kOrigin, 0.0, cfg);
+    if (w.doppler_speed) {
+      d.distance_m = d_pdr.head<2>().norm();
+      methods::MethodInput in;
+      for (int j : {k - 1, k}) {
+        gnss::SppEpochResult e;
+        e.time = gnss::GpsTime::from_week_tow(2300, 100.0 + j);
+        e.status = gnss::SppStatus::Ok;
+        e.position_ecef_m = p;
+        e.has_velocity = true;
+        const Eigen::Vector3d vel = square_enu(j + 0.5) - square_enu(j - 0.5);
+        e.velocity_ecef_mps = M * (vel + 0.1 * in_order(rng, n01, 1.0, 1.0, 0.0));
+        e.velocity_cov_m2ps2 = 0.01 * Eigen::Matrix3d::Identity();
+        in.epochs.push_back(e);
+      }
+      in.pdr = {methods::PdrDisplacement{}, d};
+      methods::add_doppler_stride_scale_factor(g, in, 1, b, mode, cfg);
+    }
   }
   OptimizerSettings os;
   os.max_iterations = 100;
@@ -168,6 +195,65 @@ TEST(PdrCalibration, RecoversWrongScaleAndDeviceHeadingOffset) {
     EXPECT_NEAR(right.scale[b], 1.0, 0.05);
     EXPECT_NEAR(right.offset[b], 0.0, 5.0 * gnss::kPi / 180);
   }
+}
+
+TEST(PdrCalibration, DopplerSpeedHoldsTheScaleWhenTheGnssTrackShrinks) {
+  // GNSS positions that cover 70 % of the walker's ground: the position differences alone fit the
+  // stride scale to the shrunk motion (1.25 × 0.7 = 0.875 in the limit); the Doppler speed, which the
+  // shrinkage does not touch, holds it at the truth. Bounds: 5 % (as the unshrunk recovery above)
+  // with the speed factors, and at least 10 % low without them (halfway to the shrunk 0.875).
+  const WalkResult pos_only = solve_walk({1.25, 1.0, 600, true, 0.7, false});
+  const WalkResult speed = solve_walk({1.25, 1.0, 600, true, 0.7, true});
+  ASSERT_EQ(speed.scale.size(), pos_only.scale.size());
+  double mean_pos = 0, mean_speed = 0;
+  for (std::size_t b = 0; b < speed.scale.size(); ++b) {
+    mean_pos += pos_only.scale[b] / speed.scale.size();
+    mean_speed += speed.scale[b] / speed.scale.size();
+    EXPECT_NEAR(speed.scale[b], 1.25, 0.05 * 1.25) << "block " << b;
+  }
+  std::printf("GNSS track shrunk to 70 %%: stride scale (mean over blocks) %.3f from positions alone, %.3f with the "
+              "Doppler speed (truth 1.25); rmse %.2f / %.2f m\n",
+              mean_pos, mean_speed, pos_only.rmse_m, speed.rmse_m);
+  EXPECT_LT(mean_pos, 0.9 * 1.25);
+  EXPECT_LT(speed.rmse_m, pos_only.rmse_m);
+}
+
+TEST(PdrCalibration, DopplerStrideScaleModel) {
+  // Two epochs 1 s apart moving at (1.2, 0.5) m/s East-North (1.3 m/s), velocity covariance
+  // diag(0.01, 0.04, 0.09) m²/s² in ENU, a PDR path of 1.04 m: the speed without the noise power is
+  // √(1.69 − 0.05), s = that / 1.04, and σ = ½ √(2 uᵀC u) / 1.04, uᵀC u = (1.44·0.01 + 0.25·0.04) / 1.69.
+  const Eigen::Matrix3d M = enu_to_ecef();
+  methods::MethodInput in;
+  for (int k = 0; k < 2; ++k) {
+    gnss::SppEpochResult e;
+    e.time = gnss::GpsTime::from_week_tow(2300, 100.0 + k);
+    e.status = gnss::SppStatus::Ok;
+    e.position_ecef_m = kOrigin;
+    e.has_velocity = true;
+    e.velocity_ecef_mps = M * Eigen::Vector3d(1.2, 0.5, 0.3);
+    e.velocity_cov_m2ps2 = M * Eigen::Vector3d(0.01, 0.04, 0.09).asDiagonal() * M.transpose();
+    in.epochs.push_back(e);
+  }
+  methods::PdrDisplacement d;
+  d.valid = true;
+  d.distance_m = 1.04;
+  in.pdr = {methods::PdrDisplacement{}, d};
+  const methods::MethodConfig cfg;
+  const methods::DopplerStrideScale r = methods::doppler_stride_scale(in, 1, cfg);
+  ASSERT_TRUE(r.valid());
+  EXPECT_NEAR(r.scale, std::sqrt(1.69 - 0.05) / 1.04, 1e-9);
+  EXPECT_NEAR(r.sigma, 0.5 * std::sqrt(2.0 * (1.44 * 0.01 + 0.25 * 0.04) / 1.69) / 1.04, 1e-9);
+  FactorGraph g;
+  EXPECT_TRUE(methods::add_doppler_stride_scale_factor(g, in, 1, 0, {true, true}, cfg));
+  EXPECT_FALSE(methods::add_doppler_stride_scale_factor(g, in, 1, 0, {false, true}, cfg));  // scale not estimated
+  EXPECT_FALSE(methods::doppler_stride_scale(in, 0, cfg).valid());                            // no interval
+  in.pdr[1].distance_m = 0.2;                                                                  // a standing walker
+  EXPECT_FALSE(methods::doppler_stride_scale(in, 1, cfg).valid());
+  in.pdr[1].distance_m = 1.04;
+  in.epochs[0].velocity_ecef_mps = M * Eigen::Vector3d(0.3, 0.3, 0.0);  // slower than 0.5 m/s
+  EXPECT_FALSE(methods::doppler_stride_scale(in, 1, cfg).valid());
+  in.epochs[0].has_velocity = false;
+  EXPECT_FALSE(methods::doppler_stride_scale(in, 1, cfg).valid());
 }
 
 TEST(PdrCalibration, HeadingOffsetPriorFromGnssCourse) {

@@ -87,6 +87,32 @@ replay_compare_dense_urban|replay_compare_campus)
   fgo=$(metric "$out" FGO rmse_m); wls=$(metric "$out" WLS rmse_m)
   le "$fgo" "$wls" || fail "FGO rmse $fgo >= WLS $wls"
   [ -s "$out/report.html" ] || fail "no report.html"
+  [ "$p" = campus ] || exit 0
+  # The stride scale: the RTK path fits 0.96 (the pipeline's distance is 3.9 % long). The Doppler speed
+  # holds the estimate where the positions shrink (docs/results.md, "Replay scenarios"): within 10 %
+  # on the campus replay (the Doppler speed is within 4 % of the truth's there and the position fit,
+  # which the open-sky control below puts 6 % low, still shares the estimate), and within 5 % in open sky.
+  scale_median() { awk -F, 'NR==1{for(i=1;i<=NF;i++) c[$i]=i; next} {print $c["stride_scale"]}' "$1" | sort -g |
+                   awk '{v[++n]=$1} END{if (n) print v[int((n+1)/2)]}'; }
+  within() { awk -v a="$1" -v b="$2" -v f="$3" 'BEGIN{d=a-b; if(d<0)d=-d; exit !(a != "" && d <= f*b)}'; }
+  s=$(scale_median "$out/pdr_calibration/FGO-PDR-CV-SMM.csv"); echo "campus replay: stride scale $s"
+  within "$s" 0.96 0.10 || fail "campus replay: stride scale $s not within 10 % of 0.96"
+  "$canyon" simulate --replay-imu "$imu" --trajectory "$pos" --preset open-sky --nav "$nav" --seed 11 --rotate-deg 0 \
+    --out "$out/open" > /dev/null || fail "simulate open-sky"
+  "$canyon" compare --log "$out/open/gnss_log.txt" --nav "$nav" --truth "$out/open/truth.csv" \
+    --methods WLS,FGO-CV-SMM,FGO-PDR-CV-SMM --out "$out/open-cmp" > /dev/null || fail "compare open-sky"
+  s=$(scale_median "$out/open-cmp/pdr_calibration/FGO-PDR-CV-SMM.csv"); echo "open-sky replay: stride scale $s"
+  within "$s" 0.96 0.05 || fail "open-sky replay: stride scale $s not within 5 % of 0.96"
+  # the shrinkage measurement: the open-sky GNSS track moves as the truth (along within 5 % of 1 at
+  # every window, the Doppler speed within 2 %), the campus one covers less ground (30 s along < 0.9)
+  shrink="$(dirname "$0")/../../scripts/track_shrinkage.py"
+  python3 "$shrink" "$out/open/truth.csv" "open=$out/open-cmp/tracks/FGO-CV-SMM.csv" > "$out/open-shrink.txt" || fail "track_shrinkage.py"
+  python3 "$shrink" "$dir/truth.csv" "campus=$out/tracks/FGO-CV-SMM.csv" > "$out/campus-shrink.txt" || fail "track_shrinkage.py"
+  cat "$out/open-shrink.txt" "$out/campus-shrink.txt"
+  [ "$(grep -c 'window' "$out/open-shrink.txt")" -eq 3 ] || fail "shrinkage: not three windows"
+  awk '/window/ {d=$6-1; if(d<0)d=-d; if(d>0.05) bad=1} /velocity/ {d=$7-1; if(d<0)d=-d; if(d>0.02) bad=1} END{exit bad}' \
+    "$out/open-shrink.txt" || fail "open-sky track measured as shrunk"
+  awk '/window 30 s/ {f=1; if($6 >= 0.9) bad=1} END{exit bad || !f}' "$out/campus-shrink.txt" || fail "campus track not measured as shrunk"
   ;;
 replay_inputs)
   # A GnssLogger log as the IMU and a truth CSV as the trajectory: replaying the bundled campus replay

@@ -39,6 +39,7 @@
 #include <canyon/gnss/frames.hpp>
 #include <canyon/methods/detail/covariance_inflation.hpp>
 #include <canyon/methods/detail/fgo_common.hpp>
+#include <canyon/methods/doppler_stride_scale.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/epoch_solution.hpp>
 #include <canyon/methods/integrity.hpp>
@@ -244,6 +245,7 @@ inline void add_batch_links(const BatchRun& r, const BatchLayout& L, std::size_t
       const PdrCalibrationBlocks::Use u = g.cal_blocks.use(in, t, cfg.pdr_calibration_block_s, cfg.max_gap_s);
       if (u.created) g.cal_new.push_back(u);
       add_calibrated_pdr_factor(g.graph, t, u.id, in.pdr[t], r.p0[t - 1], r.offset0, cfg);
+      add_doppler_stride_scale_factor(g.graph, in, t, u.id, r.cal, cfg);
     } else {
       add_pdr_factor(g.graph, t, in.pdr[t], cfg);
     }

@@ -15,6 +15,7 @@
 
 #include <canyon/factors.hpp>
 #include <canyon/methods/detail/fgo_common.hpp>
+#include <canyon/methods/doppler_stride_scale.hpp>
 #include <canyon/methods/epoch_factors.hpp>
 #include <canyon/methods/streaming_options.hpp>
 #include <canyon/smoothers/fixed_lag_smoother.hpp>
@@ -179,6 +180,7 @@ inline void add_stream_calibrated_pdr(StreamState& st, std::size_t t, const Stre
   }
   const double o = prev_value(st, nv, heading_offset_key(u.id))[0];
   add_calibrated_pdr_factor(nf, t, u.id, st.in.pdr[t], s.pp, o, cfg);
+  add_doppler_stride_scale_factor(nf, st.in, t, u.id, st.cal, cfg);
 }
 
 /// Variables and factors of epoch t into (nv, nf); `seed`: the epoch whose single-point fix starts
