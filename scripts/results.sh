@@ -184,6 +184,7 @@ if want pdr; then
   {
     printf '    '; "$BUILD/tests/methods/methods_pipeline_test" --gtest_filter='PdrCalibrationSim.*' 2>&1 | grep -E '^campus'
     printf '    '; "$BUILD/tests/factors/factors_test" --gtest_filter='PdrCalibration.Recovers*' 2>&1 | grep -E '^calibrated'
+    printf '    '; "$BUILD/tests/factors/factors_test" --gtest_filter='PdrCalibration.DopplerSpeed*' 2>&1 | grep -E '^GNSS track'
   } > "$FRAG/pdr-calibration-tests.md"
   pdr_methods=(FGO-PDR FGO-PDR-SMM FGO-PDR-CV FGO-PDR-CV-SMM)
   {
