@@ -21,8 +21,9 @@
 
 namespace canyon::methods {
 
-/// The stride scale that the Doppler speed gives for the PDR interval of epoch t: the path that the
-/// single-point Doppler velocities of t − 1 and t integrate to, L = ½ (|v_{t−1}| + |v_t|) Δt
+/// The stride scale that the Doppler speed gives for the PDR interval of epoch t (the interval of
+/// eq. (13)): the path that the single-point Doppler velocities (the range rates of eqs. (5)-(7))
+/// of t − 1 and t integrate to, L = ½ (|v_{t−1}| + |v_t|) Δt
 /// (horizontal speeds, each with the noise power removed: |v| = √max(0, |v̂|² − tr C_h), since
 /// E|v̂|² = |v|² + tr C_h), over the PDR's path length D (Σ f_i l_i): s_D = L / D, σ = σ_L / D with
 /// σ_L² = (Δt/2)² (σ²_{t−1} + σ²_t), σ² the velocity variance along the motion (at least
