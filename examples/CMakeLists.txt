@@ -11,7 +11,7 @@ add_executable(canyon_tool canyon_tool.cpp)
 set_target_properties(canyon_tool PROPERTIES OUTPUT_NAME canyon)
 # `canyon --version` prints the project version
 target_compile_definitions(canyon_tool PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
-target_link_libraries(canyon_tool PRIVATE canyon::canyon canyon::io_compressed canyon_report canyon_dev_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(canyon_tool PRIVATE canyon::canyon canyon::io_compressed canyon_pipeline canyon_report canyon_dev_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS canyon_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(NOT CANYON_BUILD_EXAMPLE_PROGRAMS)

@@ -46,11 +46,11 @@
 #include <canyon/methods/evaluation.hpp>
 #include <canyon/methods/method_config_json.hpp>
 #include <canyon/methods/prepare.hpp>
-#include <canyon/methods/run_method.hpp>
 #include <canyon/methods/solution_io.hpp>
-#include <canyon/methods/streaming.hpp>
+#include <canyon/methods/streaming_result.hpp>
 #include <canyon/sim/replay.hpp>
 #include <canyon/sim/simulator.hpp>
+#include "pipeline/compiled_pipeline.hpp"
 #include "report/report.hpp"
 #include "tool_compare.hpp"
 #include "tool_inputs.hpp"
@@ -356,8 +356,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
   std::optional<pdr::PdrResult> pdr_result;
   if (have_imu) {
     prog.say("pedestrian dead reckoning");
-    pdr::PdrPipeline pipeline(methods::pdr_pipeline_settings(cfg));
-    pdr_result = pipeline.run(imu);
+    pdr_result = compiled::run_pdr(methods::pdr_pipeline_settings(cfg), imu);
     const std::string imu_file = in.imu.empty() ? in.log : in.imu;
     const pdr::ImuPlausibility& plaus = pdr_result->report.plausibility;
     if (need_imu) pdr::require_usable(plaus, imu_file);
@@ -367,7 +366,7 @@ Loaded load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need
       have_imu = false;
     }
   }
-  L.input = methods::prepare_input(log, nav.ephemerides, spp, pdr_result ? &pdr_result->track : nullptr,
+  L.input = compiled::prepare_input(log, nav.ephemerides, spp, pdr_result ? &pdr_result->track : nullptr,
                                    have_imu ? &imu.accel_mps2 : nullptr);
   L.epochs = L.input.epochs.size();
   L.preprocess_s = since(t_prep);
@@ -583,7 +582,7 @@ int cmd_run_stream(const Inputs& in, const std::string& method_arg, const std::s
   const auto t_solve = std::chrono::steady_clock::now();
   const std::size_t n = L.input.epochs.size();
   const methods::StreamingResult r =
-      methods::run_streaming(L.input, m, cfg, opt, [&](std::size_t k, const methods::EpochSolution& s) {
+      compiled::run_streaming(L.input, m, cfg, opt, [&](std::size_t k, const methods::EpochSolution& s) {
         if (filtered) {
           methods::write_solution_row(*filtered, s);
           filtered->flush();
@@ -650,7 +649,7 @@ int cmd_run(const Inputs& in, const std::string& method_arg, const std::string& 
   if (truth) require_truth_covers(*truth, in.truth, L);
   prog.say(std::string("solving ") + method_name);
   const auto t_solve = std::chrono::steady_clock::now();
-  const methods::MethodResult r = methods::run_method(m, L.input, cfg);
+  const methods::MethodResult r = compiled::run_method(m, L.input, cfg);
   const double solve_s = since(t_solve);
   warn_suspect(method_name, r.integrity);
   std::size_t solved = 0;
@@ -712,12 +711,12 @@ CompareRow compare_one(methods::Method m, const Loaded& L, const methods::Method
     row.note = "not run: no IMU data";
     return row;
   }
-  if (const std::string why = methods::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
+  if (const std::string why = compiled::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
     row.note = "not run: " + why.substr(why.find(": ") + 2);  // device-relative PDR headings
     return row;
   }
   prog.say("solving " + row.name);
-  methods::MethodResult r = methods::run_method(m, L.input, cfg);
+  methods::MethodResult r = compiled::run_method(m, L.input, cfg);
   warn_suspect(row.name, r.integrity);
   row.run = true;
   row.rs = tool::run_stats(r);
@@ -1020,7 +1019,7 @@ int cmd_pdr(const PdrArgs& a) {
     imu = imu_of_android_log(l);
   }
   if (imu.accel_mps2.empty()) throw Error(in + ": no accelerometer samples");
-  const pdr::PdrResult r = pipeline.run(imu);
+  const pdr::PdrResult r = compiled::run_pdr(pipeline.settings(), imu);
   const pdr::ImuPlausibility& plaus = r.report.plausibility;
   if (const std::string w = pdr::imu_summary(plaus); !w.empty()) warn(in + ": " + w);
   pdr::require_usable(plaus, in);
@@ -1068,10 +1067,10 @@ int cmd_pdr(const PdrArgs& a) {
     for (double x : r.track.features())
       if (std::isfinite(x) && x > 0.0) f.push_back(x);
     const double k = pdr::WeinbergStrideLength::calibrate(f, distance);  // D / sum of eq. (10) features
-    pdr::PdrPipeline again = pipeline;
-    again.settings().stride.k = k;
-    again.settings().keep_signals = false;
-    const double d2 = again.run(imu).track.total_distance_m();
+    pdr::PdrPipeline::Settings again = pipeline.settings();
+    again.stride.k = k;
+    again.keep_signals = false;
+    const double d2 = compiled::run_pdr(again, imu).track.total_distance_m();
     const double kf = k * std::accumulate(f.begin(), f.end(), 0.0);  // = distance
     std::printf("calibrate: K %.4f gives %.2f m over the %zu accepted steps", k, d2, f.size());
     if (std::fabs(d2 - kf) > 0.005)

@@ -27,12 +27,9 @@ function(canyon_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# The whole-method entry points (methods::run_method, prepare_input, the PDR pipeline) compiled once
-# for the executables that run them (tests/support/compiled_pipeline.hpp): each unit that called
-# them compiled every method again. canyon_link_pipeline(<test>) links it.
-add_library(canyon_test_pipeline STATIC ${PROJECT_SOURCE_DIR}/tests/support/compiled_pipeline.cpp)
-target_link_libraries(canyon_test_pipeline PUBLIC canyon::canyon PRIVATE canyon_dev_flags canyon_test_flags)
-target_include_directories(canyon_test_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/tests/support)
+# The whole-method entry points (methods::run_method, prepare_input, run_streaming) compiled once for
+# the executables that run them: canyon_pipeline (examples/pipeline, shared with the tool), called
+# through tests/support/compiled_pipeline.hpp.
 
 # Bundled data kept .xz to stay small are decompressed once, at configure time, into one folder of
 # the build tree that every test shares (CANYON_TEST_XZ_DIR). canyon_decompress_data(<have_var>

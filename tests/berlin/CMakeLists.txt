@@ -5,7 +5,7 @@
 canyon_decompress_data(_berlin_have_xz "smartloc-berlin/Berlin_Potsdamer_Platz_Input.txt.xz"
                        "smartloc-berlin/Berlin_Potsdamer_Platz_GT.txt.xz")
 canyon_add_test(berlin_smartloc_test smartloc_test.cpp)
-target_link_libraries(berlin_smartloc_test PRIVATE canyon_test_pipeline)
+target_link_libraries(berlin_smartloc_test PRIVATE canyon_pipeline)
 target_compile_definitions(berlin_smartloc_test PRIVATE CANYON_BERLIN_XZ_DIR="${CANYON_TEST_XZ_DIR}"
                            CANYON_BERLIN_HAVE_XZ=${_berlin_have_xz})
 if(TARGET canyon_tool AND _berlin_have_xz)

@@ -2,7 +2,7 @@
 # Degenerate inputs (docs/reliability.md, "Degenerate inputs"): through the library API, and end to
 # end through `canyon run` when the tool is built.
 canyon_add_test(degenerate_test degenerate_test.cpp)
-target_link_libraries(degenerate_test PRIVATE canyon_test_pipeline)
+target_link_libraries(degenerate_test PRIVATE canyon_pipeline)
 # The Pixel 5 drive (decompressed at configure time, tests/CMakeLists.txt) for the time-shift case.
 canyon_decompress_data(_degenerate_have_xz "gsdc2021-pixel5/Pixel5_GnssLog.21o.xz")
 if(_degenerate_have_xz)

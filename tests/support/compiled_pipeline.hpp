@@ -1,39 +1,31 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// \file compiled_pipeline.hpp
-/// The whole-method entry points of canyon, compiled once (compiled_pipeline.cpp, the library
-/// canyon_test_pipeline) for the test executables that run them: canyon is header-only, so every
-/// translation unit that calls methods::run_method or methods::prepare_input compiles all eight
-/// methods, SPP and the optimiser again at -O3 (about 100 s of gcc each). The test units include
-/// only the headers of the types and call these. Same behaviour: each forwards to the function of
-/// the same name.
+/// The whole-method entry points the tests call, from canyon_pipeline (examples/pipeline: the methods
+/// compiled once for the tool and the tests), so that a test unit does not compile every method again.
 
-// headers for the types only: what they define inline is compiled only where it is called
-#include <canyon/gnss/ephemeris_store.hpp>
-#include <canyon/gnss/observation.hpp>
-#include <canyon/gnss/spp.hpp>
-#include <canyon/methods/epoch_solution.hpp>
-#include <canyon/methods/method.hpp>
-#include <canyon/methods/method_config.hpp>
-#include <canyon/methods/streaming_options.hpp>
-#include <canyon/pdr/pdr_pipeline.hpp>
+#include <utility>
+#include <vector>
+
+#include <pipeline/compiled_pipeline.hpp>  // examples/pipeline (canyon_pipeline)
 
 namespace canyon::test {
 
-/// methods::run_method.
-methods::MethodResult run_method(methods::Method m, const methods::MethodInput& in, const methods::MethodConfig& cfg);
-/// methods::prepare_input.
-methods::MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::EphemerisStore& eph,
-                                   const gnss::SppSettings& spp, const pdr::PdrTrack* track,
-                                   const pdr::ImuSeries* accel = nullptr);
-/// methods::run_streaming (without the per-epoch callback): the filtered rows and the smoothed track.
+using compiled::prepare_input;
+using compiled::run_method;
+
+/// methods::run_streaming without the per-epoch callback: the filtered rows and the smoothed track.
 struct StreamingRows {
   std::vector<methods::EpochSolution> filtered;
   methods::MethodResult smoothed;
 };
-StreamingRows run_streaming(const methods::MethodInput& in, methods::Method m, const methods::MethodConfig& cfg,
-                            const methods::StreamingOptions& opt);
+inline StreamingRows run_streaming(const methods::MethodInput& in, methods::Method m, const methods::MethodConfig& cfg,
+                                   const methods::StreamingOptions& opt) {
+  methods::StreamingResult r = compiled::run_streaming(in, m, cfg, opt);
+  return {std::move(r.filtered), std::move(r.smoothed)};
+}
+
 /// pdr::PdrPipeline().run(log): the PDR track of an IMU log with the default settings.
-pdr::PdrResult run_pdr(const pdr::ImuLog& log);
+inline pdr::PdrResult run_pdr(const pdr::ImuLog& log) { return compiled::run_pdr({}, log); }
 
 }  // namespace canyon::test

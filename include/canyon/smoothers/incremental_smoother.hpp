@@ -53,6 +53,7 @@
 #include <canyon/core/values.hpp>
 #include <canyon/smoothers/detail/elimination_tree.hpp>
 #include <canyon/smoothers/detail/smoother_state.hpp>
+#include <canyon/smoothers/smoother_update_stats.hpp>
 #include <canyon/solvers/optimizer_summary.hpp>
 #include <canyon/util/error.hpp>
 
@@ -105,18 +106,6 @@ struct IncrementalSmootherSettings {
     a.fill(std::numeric_limits<double>::quiet_NaN());
     return a;
   }();
-};
-
-/// What one update did.
-struct SmootherUpdateStats {
-  std::size_t variables_added = 0;
-  std::size_t factors_added = 0;
-  std::size_t variables_relinearized = 0;
-  std::size_t factors_relinearized = 0;
-  std::size_t nodes_reassembled = 0;     ///< nodes whose blocks of H were re-assembled from scratch
-  std::size_t rows_refactored = 0;       ///< nodes whose row of L was recomputed
-  std::size_t nodes_back_substituted = 0;
-  std::size_t variables_marginalized = 0;
 };
 
 /// The incremental smoother: the iSAM2-style update policy (validation, fluid relinearisation,
