@@ -27,6 +27,8 @@ function(canyon_example name component)
 endfunction()
 canyon_example(custom_factor engine)
 canyon_example(incremental_stream factors)
+# a GNSS graph by hand with only the headers it uses (its compile cost: docs/benchmarks.md)
+canyon_example(gnss_graph factors)
 # the simulated campus walk: docs/results.md gives FGO-PDR-CV-SMM a horizontal RMSE of 3.18 m on it
 canyon_example(fgo_from_gnss_logger canyon "${CANYON_DATA_DIR}/sim/campus/gnss_log.txt"
   "${CANYON_DATA_DIR}/nagoya-septentrio-static/base.nav" "${CANYON_DATA_DIR}/sim/campus/truth.csv" 3.5)

@@ -39,9 +39,12 @@ mkdir -p "$OUT" "$FRAG"
 [[ -f $BUILD/CMakeCache.txt ]] ||
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_BENCHMARKS=ON -DCANYON_BUILD_TESTS=OFF \
         -DCANYON_BUILD_EXAMPLES=ON > /dev/null
-targets=(canyon_bench)
+targets=()  # what the wanted sections run (the compile section compiles its own files)
+for section in solve solve-gnss backends smoothers smoothers-gnss frontend; do
+  want "$section" && { targets+=(canyon_bench); break; }
+done
 want walk1h && targets+=(canyon_tool)
-[[ $TABLES_ONLY == 1 ]] || cmake --build "$BUILD" -j2 --target "${targets[@]}" > /dev/null
+[[ $TABLES_ONLY == 1 || ${#targets[@]} == 0 ]] || cmake --build "$BUILD" -j2 --target "${targets[@]}" > /dev/null
 BENCH=$BUILD/benchmarks/canyon_bench
 CANYON=$BUILD/examples/canyon
 

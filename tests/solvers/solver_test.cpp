@@ -232,6 +232,28 @@ TEST(Solvers, AllBackendsAgreeOnNonlinearProblem) {
           << to_string(all_backends()[b]);
 }
 
+// Each backend's header registers its types with make_linear_solver (test_problems.hpp includes
+// canyon/engine.hpp, which includes them all); a type whose header no file includes is refused with
+// the header to include, not run with another backend.
+TEST(Solvers, MakeLinearSolverHasEveryBackendAndNamesTheHeaderOfAMissingOne) {
+  for (auto type : all_backends()) {
+    const auto solver = make_linear_solver(type, Ordering::BlockAmd);
+    ASSERT_NE(solver, nullptr) << to_string(type);
+  }
+  auto& factories = detail::linear_solver_factories();
+  const auto cholmod = static_cast<std::size_t>(LinearSolverType::CholmodSupernodal);
+  const detail::LinearSolverFactory saved = factories[cholmod];
+  factories[cholmod] = nullptr;  // as in a program that never includes cholmod_solver.hpp
+  try {
+    make_linear_solver(LinearSolverType::CholmodSupernodal, Ordering::Amd);
+    ADD_FAILURE() << "a backend without its factory was made";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("#include <canyon/linear/cholmod_solver.hpp>"), std::string::npos) << e.what();
+  }
+  factories[cholmod] = saved;
+  EXPECT_NE(make_linear_solver(LinearSolverType::BlockCholesky, Ordering::BlockAmd), nullptr);  // always there
+}
+
 TEST(Solvers, RankDeficiencyNamesTheVariable) {
   // Point 0 is fixed by a prior; point 1 only by one distance: its direction is free.
   // Point 2 by two ranges that determine it. The error must name Point2(1).

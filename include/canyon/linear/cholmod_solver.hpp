@@ -7,12 +7,14 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <cholmod.h>
 
 #include <canyon/linear/linear_solver.hpp>
+#include <canyon/linear/make_linear_solver.hpp>
 
 namespace canyon {
 
@@ -194,5 +196,22 @@ class CholmodSolver final : public LinearSolver {
   cholmod_dense* E_ = nullptr;
   std::vector<double> work_;
 };
+
+namespace detail {
+
+inline std::unique_ptr<LinearSolver> make_cholmod_solver(LinearSolverType type, Ordering ordering) {
+  const CholmodSolver::Mode mode = type == LinearSolverType::CholmodSupernodal   ? CholmodSolver::Mode::Supernodal
+                                   : type == LinearSolverType::CholmodSimplicial ? CholmodSolver::Mode::Simplicial
+                                                                                 : CholmodSolver::Mode::Auto;
+  return std::make_unique<CholmodSolver>(mode, ordering);
+}
+
+/// make_linear_solver's CHOLMOD types, registered in every program that includes this header.
+inline const bool kCholmodSolverRegistered =
+    register_linear_solver(LinearSolverType::CholmodAuto, &make_cholmod_solver) &&
+    register_linear_solver(LinearSolverType::CholmodSupernodal, &make_cholmod_solver) &&
+    register_linear_solver(LinearSolverType::CholmodSimplicial, &make_cholmod_solver);
+
+}  // namespace detail
 
 }  // namespace canyon

@@ -5,6 +5,7 @@
 /// dense pivoting LDLT for tiny problems and as a reference.
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -12,6 +13,7 @@
 #include <Eigen/SparseCore>
 
 #include <canyon/linear/linear_solver.hpp>
+#include <canyon/linear/make_linear_solver.hpp>
 
 namespace canyon {
 
@@ -129,5 +131,19 @@ class DenseLdltSolver final : public LinearSolver {
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
   std::vector<int> orig_;
 };
+
+namespace detail {
+
+inline std::unique_ptr<LinearSolver> make_eigen_solver(LinearSolverType type, Ordering ordering) {
+  if (type == LinearSolverType::DenseLDLT) return std::make_unique<DenseLdltSolver>();
+  return std::make_unique<EigenLdltSolver>(ordering);
+}
+
+/// make_linear_solver's Eigen types, registered in every program that includes this header.
+inline const bool kEigenSolverRegistered =
+    register_linear_solver(LinearSolverType::EigenSimplicialLDLT, &make_eigen_solver) &&
+    register_linear_solver(LinearSolverType::DenseLDLT, &make_eigen_solver);
+
+}  // namespace detail
 
 }  // namespace canyon
