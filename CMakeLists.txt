@@ -15,6 +15,7 @@ option(CANYON_BUILD_BENCHMARKS "Build canyon_bench (needs Google Benchmark)" ${_
 option(CANYON_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CANYON_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANYON_BUILD_FUZZERS "Build the libFuzzer targets of the readers (clang only; tests/fuzz)" OFF)
+option(CANYON_BUILD_PYTHON "Build the Python module canyon (pybind11; python/)" OFF)
 if(CANYON_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CANYON_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -81,6 +82,9 @@ endif()
 # examples first: the tool's end-to-end tests (tests/tool) refer to its target
 if(CANYON_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
   add_subdirectory(examples)
+endif()
+if(CANYON_BUILD_PYTHON)  # before tests: tests/python refers to the module's target
+  add_subdirectory(python)
 endif()
 if(CANYON_BUILD_TESTS)
   add_subdirectory(tests)

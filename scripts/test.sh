@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # canyon's test command: installs the dependencies, builds everything with -Wall -Wextra -Wpedantic,
-# runs the test suite through ctest (the examples included), then checks that downstream projects
-# build against the installed package (find_package, whole or by components) and against the
-# source tree (add_subdirectory).
+# runs the test suite through ctest (the examples and the Python module's pytest suite, tests/python,
+# included), then checks that downstream projects build against the installed package (find_package,
+# whole or by components) and against the source tree (add_subdirectory), and that the installed
+# Python package imports. The module is built for Debian's interpreter (/usr/bin/python3, which has
+# numpy and pytest), whatever `python3` is first on PATH.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 BUILD=${BUILD:-build}
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON \
-      -DCANYON_BUILD_BENCHMARKS=ON
+      -DCANYON_BUILD_BENCHMARKS=ON -DCANYON_BUILD_PYTHON=ON -DPython3_EXECUTABLE="${PYTHON:-/usr/bin/python3}"
 start=$SECONDS
 cmake --build "$BUILD" -j2
 echo "test: build $((SECONDS - start)) s"
@@ -60,5 +62,9 @@ refused() {  # <component> <expected message>: the components consumer asking fo
 }
 refused no_such_component "unknown component 'no_such_component'"  # refused by name
 refused engine "CMAKE_DISABLE_FIND_PACKAGE_CHOLMOD"  # the consumer would catch a component needing CHOLMOD
+site=$(sed -n 's/^CANYON_PYTHON_INSTALL_DIR:STRING=//p' "$BUILD/CMakeCache.txt")
+(cd / && PYTHONPATH="$PREFIX/$site" "${PYTHON:-/usr/bin/python3}" -c \
+  "import canyon, sys; assert canyon.__file__.startswith(sys.argv[1]), canyon.__file__; canyon.RobustKernel.huber(1.0)" \
+  "$PREFIX") || { echo "downstream: the installed Python package canyon does not import" >&2; exit 1; }
 rm -rf "$PREFIX"
-echo "downstream: find_package, components and add_subdirectory builds passed ($((SECONDS - start)) s)"
+echo "downstream: find_package, components, add_subdirectory builds and the Python package passed ($((SECONDS - start)) s)"

@@ -61,7 +61,7 @@ function(canyon_decompress_data have_var)
 endfunction()
 
 # One folder per layer; each folder's CMakeLists.txt adds its tests.
-foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods tool report fuzz degenerate berlin)
+foreach(area core linear solvers smoothers gnss io pdr factors spp sim methods tool report fuzz degenerate berlin python)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()
