@@ -10,6 +10,8 @@
 #include <pybind11/stl.h>
 
 #include <cstdint>
+#include <initializer_list>
+#include <type_traits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +33,14 @@ py::array_t<T> column(std::vector<T>&& v) {
   py::capsule base(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
   return py::array_t<T>({static_cast<py::ssize_t>(owned->size())}, {static_cast<py::ssize_t>(sizeof(T))},
                         owned->data(), base);
+}
+
+/// Sets `table[names[i]]` to column(std::move(columns_i)), in order: one numeric column a name.
+template <class... Columns>
+void add_columns(py::dict& table, std::initializer_list<const char*> names, Columns&&... columns) {
+  static_assert((!std::is_lvalue_reference_v<Columns> && ...), "add_columns takes the columns over: std::move them");
+  const char* const* name = names.begin();
+  ((table[*name++] = column(std::move(columns))), ...);
 }
 
 /// A numpy array of str (dtype '<U…') from `v`.

@@ -111,14 +111,11 @@ py::dict calibration_table(const std::vector<methods::PdrCalibrationSample>& cal
     h.push_back(c.heading_offset_rad * gnss::kRadToDeg), h_sigma.push_back(c.heading_offset_sigma_rad * gnss::kRadToDeg);
   }
   py::dict t;  // the columns of methods::pdr_calibration_csv_columns()
-  t["gps_week"] = column(std::move(week));
-  t["tow_begin_s"] = column(std::move(t0));
-  t["tow_end_s"] = column(std::move(t1));
-  t["epochs"] = column(std::move(epochs));
-  t["stride_scale"] = column(std::move(s));
-  t["stride_scale_sigma"] = column(std::move(s_sigma));
-  t["heading_offset_deg"] = column(std::move(h));
-  t["heading_offset_sigma_deg"] = column(std::move(h_sigma));
+  add_columns(t,
+              {"gps_week", "tow_begin_s", "tow_end_s", "epochs", "stride_scale", "stride_scale_sigma",
+               "heading_offset_deg", "heading_offset_sigma_deg"},
+              std::move(week), std::move(t0), std::move(t1), std::move(epochs), std::move(s), std::move(s_sigma),
+              std::move(h), std::move(h_sigma));
   return t;
 }
 
@@ -275,24 +272,16 @@ py::dict measurement_table(const methods::MethodInput& in) {
       el.push_back(p.elevation_rad * gnss::kRadToDeg), cn0.push_back(p.cn0_dbhz);
     }
   py::dict t;
-  t["epoch"] = column(std::move(epoch));
-  t["gps_tow"] = column(std::move(tow));
+  add_columns(t, {"epoch", "gps_tow"}, std::move(epoch), std::move(tow));
   t["sat"] = string_column(sat);
   t["signal"] = string_column(signal);
-  t["system"] = column(std::move(system));
-  t["spp_used"] = column(std::move(used));
-  t["corrected_pseudorange_m"] = column(std::move(rho));
-  t["sigma_m"] = column(std::move(sigma));
-  t["sat_x_m"] = column(std::move(sx));
-  t["sat_y_m"] = column(std::move(sy));
-  t["sat_z_m"] = column(std::move(sz));
-  t["sat_vx_mps"] = column(std::move(svx));
-  t["sat_vy_mps"] = column(std::move(svy));
-  t["sat_vz_mps"] = column(std::move(svz));
-  t["corrected_range_rate_mps"] = column(std::move(rate));
-  t["range_rate_sigma_mps"] = column(std::move(rate_sigma));
-  t["elevation_deg"] = column(std::move(el));
-  t["cn0_dbhz"] = column(std::move(cn0));
+  add_columns(
+      t,
+      {"system", "spp_used", "corrected_pseudorange_m", "sigma_m", "sat_x_m", "sat_y_m", "sat_z_m", "sat_vx_mps",
+       "sat_vy_mps", "sat_vz_mps", "corrected_range_rate_mps", "range_rate_sigma_mps", "elevation_deg", "cn0_dbhz"},
+      std::move(system), std::move(used), std::move(rho), std::move(sigma), std::move(sx), std::move(sy), std::move(sz),
+      std::move(svx), std::move(svy), std::move(svz), std::move(rate), std::move(rate_sigma), std::move(el),
+      std::move(cn0));
   return t;
 }
 
@@ -308,17 +297,11 @@ py::dict epoch_table(const methods::MethodInput& in) {
     drift.push_back(e.clock_drift_mps), used.push_back(e.num_used);
   }
   py::dict t;
-  t["gps_week"] = column(std::move(week));
-  t["gps_tow"] = column(std::move(tow));
+  add_columns(t, {"gps_week", "gps_tow"}, std::move(week), std::move(tow));
   t["spp_status"] = string_column(status);
-  t["x_m"] = column(std::move(x));
-  t["y_m"] = column(std::move(y));
-  t["z_m"] = column(std::move(z));
-  t["vx_mps"] = column(std::move(vx));
-  t["vy_mps"] = column(std::move(vy));
-  t["vz_mps"] = column(std::move(vz));
-  t["clock_drift_mps"] = column(std::move(drift));
-  t["num_used"] = column(std::move(used));
+  add_columns(t, {"x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "clock_drift_mps", "num_used"}, std::move(x),
+              std::move(y), std::move(z), std::move(vx), std::move(vy), std::move(vz), std::move(drift),
+              std::move(used));
   return t;
 }
 

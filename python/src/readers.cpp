@@ -58,21 +58,14 @@ py::dict observation_table(const gnss::ObservationLog& log) {
     }
   }
   py::dict t;
-  t["gps_week"] = column(std::move(week));
-  t["gps_tow"] = column(std::move(tow));
-  t["epoch"] = column(std::move(epoch));
+  add_columns(t, {"gps_week", "gps_tow", "epoch"}, std::move(week), std::move(tow), std::move(epoch));
   t["sat"] = string_column(sat);
   t["signal"] = string_column(signal);
-  t["pseudorange_m"] = column(std::move(pr));
-  t["carrier_phase_cycles"] = column(std::move(cp));
-  t["doppler_hz"] = column(std::move(dop));
-  t["pseudorange_rate_mps"] = column(std::move(prr));
-  t["cn0_dbhz"] = column(std::move(cn0));
-  t["carrier_frequency_hz"] = column(std::move(f));
-  t["pseudorange_sigma_m"] = column(std::move(pr_sigma));
-  t["pseudorange_rate_sigma_mps"] = column(std::move(prr_sigma));
-  t["glonass_channel"] = column(std::move(channel));
-  t["flags"] = column(std::move(flags));
+  add_columns(t,
+              {"pseudorange_m", "carrier_phase_cycles", "doppler_hz", "pseudorange_rate_mps", "cn0_dbhz",
+               "carrier_frequency_hz", "pseudorange_sigma_m", "pseudorange_rate_sigma_mps", "glonass_channel", "flags"},
+              std::move(pr), std::move(cp), std::move(dop), std::move(prr), std::move(cn0), std::move(f),
+              std::move(pr_sigma), std::move(prr_sigma), std::move(channel), std::move(flags));
   return t;
 }
 
@@ -104,20 +97,12 @@ py::dict track_table(const std::vector<methods::EpochSolution>& sol) {
     sup[i] = s.sigma_up_m();
   }
   py::dict t;
-  t["gps_week"] = column(std::move(week));
-  t["gps_tow"] = column(std::move(tow));
-  t["unix_ms"] = column(std::move(unix_ms));
-  t["lat_deg"] = column(std::move(lat));
-  t["lon_deg"] = column(std::move(lon));
-  t["height_m"] = column(std::move(h));
-  t["x_m"] = column(std::move(x));
-  t["y_m"] = column(std::move(y));
-  t["z_m"] = column(std::move(z));
-  t["vx_mps"] = column(std::move(vx));
-  t["vy_mps"] = column(std::move(vy));
-  t["vz_mps"] = column(std::move(vz));
-  t["sigma_h_m"] = column(std::move(sh));
-  t["num_sats"] = column(std::move(num_sats));
+  add_columns(t,
+              {"gps_week", "gps_tow", "unix_ms", "lat_deg", "lon_deg", "height_m", "x_m", "y_m", "z_m", "vx_mps",
+               "vy_mps", "vz_mps", "sigma_h_m", "num_sats"},
+              std::move(week), std::move(tow), std::move(unix_ms), std::move(lat), std::move(lon), std::move(h),
+              std::move(x), std::move(y), std::move(z), std::move(vx), std::move(vy), std::move(vz), std::move(sh),
+              std::move(num_sats));
   t["status"] = string_column(status);
   t["sigma_up_m"] = column(std::move(sup));
   return t;
@@ -135,17 +120,10 @@ py::dict truth_table(const io::TruthTrack& tr) {
     ve[i] = p.vel_enu_mps.x(), vn[i] = p.vel_enu_mps.y(), vu[i] = p.vel_enu_mps.z();
   }
   py::dict t;
-  t["gps_week"] = column(std::move(week));
-  t["gps_tow"] = column(std::move(tow));
-  t["lat_deg"] = column(std::move(lat));
-  t["lon_deg"] = column(std::move(lon));
-  t["height_m"] = column(std::move(h));
-  t["x_m"] = column(std::move(x));
-  t["y_m"] = column(std::move(y));
-  t["z_m"] = column(std::move(z));
-  t["ve_mps"] = column(std::move(ve));
-  t["vn_mps"] = column(std::move(vn));
-  t["vu_mps"] = column(std::move(vu));
+  add_columns(
+      t, {"gps_week", "gps_tow", "lat_deg", "lon_deg", "height_m", "x_m", "y_m", "z_m", "ve_mps", "vn_mps", "vu_mps"},
+      std::move(week), std::move(tow), std::move(lat), std::move(lon), std::move(h), std::move(x), std::move(y),
+      std::move(z), std::move(ve), std::move(vn), std::move(vu));
   return t;
 }
 
@@ -200,16 +178,10 @@ py::dict imu_series_table(const pdr::ImuSeries& s) {
     if (i < s.bias.size()) bx[i] = s.bias[i].x(), by[i] = s.bias[i].y(), bz[i] = s.bias[i].z();
   }
   py::dict d;
-  d["t_s"] = column(std::move(t));
-  d["gps_week"] = column(std::move(week));
-  d["gps_tow"] = column(std::move(tow));
-  d["x"] = column(std::move(x));
-  d["y"] = column(std::move(y));
-  d["z"] = column(std::move(z));
+  add_columns(d, {"t_s", "gps_week", "gps_tow", "x", "y", "z"}, std::move(t), std::move(week), std::move(tow),
+              std::move(x), std::move(y), std::move(z));
   if (!s.bias.empty()) {
-    d["bias_x"] = column(std::move(bx));
-    d["bias_y"] = column(std::move(by));
-    d["bias_z"] = column(std::move(bz));
+    add_columns(d, {"bias_x", "bias_y", "bias_z"}, std::move(bx), std::move(by), std::move(bz));
   }
   return d;
 }
@@ -231,12 +203,8 @@ py::dict nav_table(const io::RinexNavData& nav) {
   py::dict t;
   t["sat"] = string_column(sat);
   t["kind"] = string_column(kind);
-  t["toe_week"] = column(std::move(week));
-  t["toe_tow"] = column(std::move(tow));
-  t["health"] = column(std::move(health));
-  t["iode"] = column(std::move(iode));
-  t["ura_m"] = column(std::move(ura));
-  t["sqrt_a"] = column(std::move(sqrt_a));
+  add_columns(t, {"toe_week", "toe_tow", "health", "iode", "ura_m", "sqrt_a"}, std::move(week), std::move(tow),
+              std::move(health), std::move(iode), std::move(ura), std::move(sqrt_a));
   return t;
 }
 

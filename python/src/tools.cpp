@@ -73,13 +73,9 @@ py::dict steps_table(const pdr::PdrResult& r, const gnss::GpsTime& t0) {
     stationary.push_back(suppressed ? 1 : 0);
   }
   py::dict d;
-  d["t_s"] = column(std::move(t));
-  d["gps_week"] = column(std::move(week));
-  d["gps_tow"] = column(std::move(tow));
-  d["length_m"] = column(std::move(len));
-  d["heading_deg"] = column(std::move(heading));
-  d["feature"] = column(std::move(feature));
-  d["stationary"] = column(std::move(stationary));
+  add_columns(d, {"t_s", "gps_week", "gps_tow", "length_m", "heading_deg", "feature", "stationary"}, std::move(t),
+              std::move(week), std::move(tow), std::move(len), std::move(heading), std::move(feature),
+              std::move(stationary));
   return d;
 }
 
