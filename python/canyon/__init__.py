@@ -23,6 +23,8 @@ docs/python.md describes the whole API.
 
 import os as _os
 
+import numpy as _numpy  # noqa: F401  (every table is numpy: imported with the package, not by the first call)
+
 from . import _canyon
 from ._canyon import *  # noqa: F401,F403  (the compiled classes and functions)
 from ._canyon import Error, IndeterminateSystemError, METHODS  # noqa: F401

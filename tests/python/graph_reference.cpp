@@ -11,10 +11,15 @@
 //   smm   EPOCH0 EPOCH1 dt sigma
 //   clk   EPOCH0 EPOCH1 SYSTEM dt sigma
 //   drift EPOCH0 EPOCH1 sigma                   (between factor on ClockDrift)
-// Output: `cost INITIAL FINAL ITERATIONS`, then `EPOCH x y z vx vy vz bias drift` per epoch; on stderr
-// `timing build_s B solve_s S` (building the graph from the parsed lines, and the LM solve).
+// With REPEAT (graph_reference GRAPH.txt REPEAT) the graph is built and solved that many times and the
+// last run reported, timed in a warm process. Output: `cost INITIAL FINAL ITERATIONS`, then `EPOCH x y z vx vy vz bias drift` per epoch; on stderr
+// `timing build_s B solve_s S build_cpu_s ... solve_cpu_s ...` (building the graph from the parsed
+// lines, and the LM solve: wall and CPU time).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -60,14 +65,25 @@ std::vector<Line> parse(std::istream& in) {
 Eigen::Vector3d vec3(const std::vector<double>& x, std::size_t i) { return {x[i], x[i + 1], x[i + 2]}; }
 Eigen::Matrix<double, 1, 1> scalar(double v) { return Eigen::Matrix<double, 1, 1>(v); }
 
-/// Adds the factor or the initial values of one line; false for an unknown kind.
-bool add(const Line& l, FactorGraph& g, Values& v) {
+/// The initial values of the `init` lines, kind by kind (every position, then every velocity, clock
+/// bias and drift): the layout Values.insert_many gives the Python graph, so that both graphs have the
+/// same variable order and so the same elimination order.
+void insert_initial_values(const std::vector<Line>& lines, Values& v) {
+  for (int kind = 0; kind < 4; ++kind)
+    for (const Line& l : lines) {
+      if (l.kind != "init") continue;
+      if (kind == 0) v.insert(position_key(l.e), vec3(l.x, 0));
+      if (kind == 1) v.insert(velocity_key(l.e), vec3(l.x, 3));
+      if (kind == 2) v.insert(clock_bias_key(l.e, l.sys), scalar(l.x[6]));
+      if (kind == 3) v.insert(clock_drift_key(l.e), scalar(l.x[7]));
+    }
+}
+
+/// Adds the factor of one line (nothing for an `init` line); false for an unknown kind.
+bool add(const Line& l, FactorGraph& g) {
   const auto sys = static_cast<gnss::System>(l.sys);
   if (l.kind == "init") {
-    v.insert(position_key(l.e), vec3(l.x, 0));
-    v.insert(velocity_key(l.e), vec3(l.x, 3));
-    v.insert(clock_bias_key(l.e, l.sys), scalar(l.x[6]));
-    v.insert(clock_drift_key(l.e), scalar(l.x[7]));
+    return true;  // insert_initial_values
   } else if (l.kind == "pr") {
     g.add(PseudorangeFactor(position_key(l.e), clock_bias_key(l.e, l.sys), l.x[0], vec3(l.x, 1), sys, l.x[4],
                             RobustKernel::huber(1.345)));
@@ -95,27 +111,42 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+/// CPU time of this process since `c` (the machine may be shared: wall time then includes waiting).
+double cpu_seconds_since(std::clock_t c) { return static_cast<double>(std::clock() - c) / CLOCKS_PER_SEC; }
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s GRAPH.txt\n", argv[0]);
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: %s GRAPH.txt [REPEAT]\n", argv[0]);
     return 2;
   }
   std::ifstream in(argv[1]);
   const std::vector<Line> lines = parse(in);
-  const auto t_build = std::chrono::steady_clock::now();
+  const int repeat = argc == 3 ? std::max(1, std::atoi(argv[2])) : 1;
   FactorGraph g;
   Values v;
-  for (const Line& l : lines)
-    if (!add(l, g, v)) {
-      std::fprintf(stderr, "%s: unknown line kind '%s'\n", argv[1], l.kind.c_str());
-      return 1;
-    }
-  const double build_s = seconds_since(t_build);
-  const auto t_solve = std::chrono::steady_clock::now();
-  const OptimizerSummary sum = optimize_levenberg_marquardt(g, v);
-  const double solve_s = seconds_since(t_solve);
+  OptimizerSummary sum;
+  double build_s = 0, solve_s = 0, build_cpu_s = 0, solve_cpu_s = 0;
+  for (int r = 0; r < repeat; ++r) {  // the last run is timed in a warm process (its memory touched before)
+    const auto t_build = std::chrono::steady_clock::now();
+    const std::clock_t c_build = std::clock();
+    g = FactorGraph();
+    v = Values();
+    insert_initial_values(lines, v);
+    for (const Line& l : lines)
+      if (!add(l, g)) {
+        std::fprintf(stderr, "%s: unknown line kind '%s'\n", argv[1], l.kind.c_str());
+        return 1;
+      }
+    build_s = seconds_since(t_build);
+    build_cpu_s = cpu_seconds_since(c_build);
+    const auto t_solve = std::chrono::steady_clock::now();
+    const std::clock_t c_solve = std::clock();
+    sum = optimize_levenberg_marquardt(g, v);
+    solve_s = seconds_since(t_solve);
+    solve_cpu_s = cpu_seconds_since(c_solve);
+  }
   std::printf("cost %.17g %.17g %zu\n", sum.initial_cost, sum.final_cost, sum.iterations.size());
   for (const Line& l : lines) {
     if (l.kind != "init") continue;
@@ -124,6 +155,7 @@ int main(int argc, char** argv) {
                 p.y(), p.z(), vel.x(), vel.y(), vel.z(), v.get(clock_bias_key(l.e, l.sys))[0],
                 v.get(clock_drift_key(l.e))[0]);
   }
-  std::fprintf(stderr, "timing build_s %.6f solve_s %.6f\n", build_s, solve_s);
+  std::fprintf(stderr, "timing build_s %.6f solve_s %.6f build_cpu_s %.6f solve_cpu_s %.6f\n", build_s, solve_s,
+               build_cpu_s, solve_cpu_s);
   return 0;
 }
