@@ -21,11 +21,14 @@ class CMakeBuild(build_ext):
         subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
                         "-DCANYON_BUILD_PYTHON=ON", "-DCANYON_BUILD_TESTS=OFF", "-DCANYON_BUILD_EXAMPLES=OFF",
                         "-DCANYON_BUILD_BENCHMARKS=OFF", f"-DPython3_EXECUTABLE={sys.executable}"], check=True)
-        jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", "2")
+        jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 1))
         subprocess.run(["cmake", "--build", str(build), "--target", "canyon_python", "-j", jobs], check=True)
         built = next((build / "python" / "canyon").glob("_canyon*.so"))
         out.mkdir(parents=True, exist_ok=True)
         self.copy_file(str(built), str(out / built.name))
 
 
-setup(ext_modules=[Extension("canyon._canyon", sources=[])], cmdclass={"build_ext": CMakeBuild})
+# build-pip/ for setuptools' files, not build/ (the README's CMake build) nor python/ (the package)
+(ROOT / "build-pip").mkdir(exist_ok=True)
+setup(ext_modules=[Extension("canyon._canyon", sources=[])], cmdclass={"build_ext": CMakeBuild},
+      options={"build": {"build_base": "build-pip"}, "egg_info": {"egg_base": "build-pip"}})

@@ -9,6 +9,18 @@ import canyon
 from conftest import read_csv
 
 
+def log_column(path, record, name):
+    """The values of column `name` of the `record` rows of a GnssLogger log, read here as text."""
+    header, out = None, []
+    with open(path) as f:
+        for line in f:
+            if line.startswith(f"# {record},"):
+                header = line[2:].strip().split(",")
+            elif line.startswith(f"{record},"):
+                out.append(float(line.strip().split(",")[header.index(name)]))
+    return out
+
+
 def test_rinex_obs_pixel5_as_the_cpp_reader(pixel5):
     t = canyon.read_rinex_obs(pixel5["obs"])
     # tests/io/rinex_obs_test.cpp: 1985 epochs; G05 1C of the first epoch 23738869.070 m, -16670.847
@@ -34,14 +46,7 @@ def test_rinex_obs_pixel5_as_the_cpp_reader(pixel5):
 
 def test_gnss_log_campus_against_its_raw_rows(campus):
     t = canyon.read_gnss_log(campus["log"])
-    header = None
-    cn0 = []
-    with open(campus["log"]) as f:
-        for line in f:
-            if line.startswith("# Raw,"):
-                header = line[2:].strip().split(",")
-            elif line.startswith("Raw,"):
-                cn0.append(float(line.strip().split(",")[header.index("Cn0DbHz")]))
+    cn0 = log_column(campus["log"], "Raw", "Cn0DbHz")
     # every Raw row of the simulated log is one measurement, its C/N0 as written; 301 epochs (README)
     assert len(t["sat"]) == len(cn0)
     assert len(np.unique(t["epoch"])) == 301
@@ -87,14 +92,8 @@ def test_truth_against_the_file(pixel5):
 
 def test_imu_of_a_gnss_logger_log(campus):
     imu = canyon.read_imu(campus["log"])
-    header, x, n_mag = None, [], 0
-    with open(campus["log"]) as f:
-        for line in f:
-            if line.startswith("# UncalAccel,"):
-                header = line[2:].strip().split(",")
-            elif line.startswith("UncalAccel,"):
-                x.append(float(line.strip().split(",")[header.index("UncalAccelXMps2")]))
-            n_mag += line.startswith("UncalMag,")
+    x = log_column(campus["log"], "UncalAccel", "UncalAccelXMps2")
+    n_mag = len(log_column(campus["log"], "UncalMag", "UncalMagXMicroT"))
     # the Uncal* rows (preferred, as `canyon run` takes them), each sample as written
     assert len(imu["accel_mps2"]["x"]) == len(x) > 0
     assert math.isclose(float(np.sum(imu["accel_mps2"]["x"])), math.fsum(x), rel_tol=1e-12, abs_tol=1e-9)
