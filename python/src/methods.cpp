@@ -61,6 +61,22 @@ std::optional<pdr::PdrResult> run_pdr(const pdr::ImuLog& imu, const methods::Met
   return r;
 }
 
+/// The counts of the prepared input the tool warns about: implausible values, clock restarts, epoch
+/// intervals the IMU does not cover.
+void warn_counts(const methods::MethodInput& input, const std::string& obs_file, Warnings& w) {
+  std::size_t implausible = 0, resets = 0;
+  for (const auto& e : input.epochs) implausible += static_cast<std::size_t>(e.num_implausible);
+  for (auto r : input.clock_reset) resets += r;
+  if (implausible)
+    w.add(obs_file + ": " + std::to_string(implausible) + " physically impossible measurement value(s) ignored");
+  if (resets)
+    w.add(obs_file + ": receiver clock restart at " + std::to_string(resets) +
+          " epoch(s): no clock-bias continuity assumed there");
+  if (input.has_imu() && input.pdr_uncovered > 0)
+    w.add("the IMU samples leave " + std::to_string(input.pdr_uncovered) + " of the " +
+          std::to_string(input.epochs.size() - 1) + " epoch intervals of " + obs_file + " uncovered: no PDR there");
+}
+
 /// The prepared input of a run: the files read, sorted and merged, SPP and PDR as in `canyon run`.
 methods::MethodInput load_inputs(const Inputs& in, const methods::MethodConfig& cfg, bool need_imu, Warnings& w) {
   const auto [obs_file, kind] = observation_file(in);
@@ -92,6 +108,7 @@ methods::MethodInput load_inputs(const Inputs& in, const methods::MethodConfig& 
   if (no_eph > 0)
     w.add("the navigation data do not cover " + std::to_string(no_eph) + " of the " +
           std::to_string(input.epochs.size()) + " epochs of " + obs_file + ": those epochs have no GNSS solution");
+  warn_counts(input, obs_file, w);
   return input;
 }
 

@@ -63,3 +63,16 @@ def test_graph_errors_name_the_variable():
     g.add_prior(canyon.VelocityKey(3), [0, 0, 0], canyon.Noise.isotropic(1.0, 3))
     with pytest.raises(canyon.Error, match=r"Velocity\(3\)"):
         canyon.optimize_levenberg_marquardt(g, v)
+
+
+def test_input_problems_arrive_as_warnings(tmp_path, campus):
+    lines = campus["log"].read_text().split("\n")
+    raw = [i for i, line in enumerate(lines) if line.startswith("Raw,")]
+    lines[raw[100]] = "Raw,not,a,number"
+    bad = tmp_path / "bad_row.txt"
+    bad.write_text("\n".join(lines))
+    with pytest.warns(UserWarning, match=r"bad_row.txt: 1 malformed row\(s\) skipped"):
+        t = canyon.read_gnss_log(bad)
+    assert len(t["sat"]) == len(raw) - 1
+    with pytest.warns(UserWarning, match="malformed"):
+        canyon.run("WLS", log=bad, nav=campus["nav"])
