@@ -80,7 +80,7 @@ if(CANYON_BUILD_TESTS)
   enable_testing()  # before examples: ctest runs them too
 endif()
 # the methods compiled once for the tool, the tests and the Python module (examples/pipeline)
-if((CANYON_BUILD_EXAMPLES OR CANYON_BUILD_TESTS) AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/pipeline/CMakeLists.txt")
+if((CANYON_BUILD_EXAMPLES OR CANYON_BUILD_TESTS OR CANYON_BUILD_PYTHON) AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/pipeline/CMakeLists.txt")
   add_subdirectory(examples/pipeline)
 endif()
 # examples first: the tool's end-to-end tests (tests/tool) refer to its target

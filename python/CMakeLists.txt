@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # The Python module `canyon` (pybind11): the package python/canyon/ with its compiled part _canyon,
 # built from the same headers as the C++ library. The module is split into translation units that
-# compile in parallel: readers, methods (the whole pipeline), graph (engine and factors), smoothers.
+# compile in parallel: readers, methods (calling the pipeline canyon_pipeline compiles once for the
+# tool, the tests and this module), graph (engine and factors), smoothers.
 if(NOT TARGET canyon::canyon OR NOT TARGET canyon::io_compressed OR NOT TARGET canyon::methods_json)
   message(FATAL_ERROR "CANYON_BUILD_PYTHON needs CHOLMOD, Threads, zlib, liblzma and nlohmann-json "
                       "(the module reads every input like the canyon tool)")
@@ -17,7 +18,7 @@ set(CANYON_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_BINARY_DIR}/canyon" CACHE INTERNA
 set_target_properties(canyon_python PROPERTIES OUTPUT_NAME _canyon
                       LIBRARY_OUTPUT_DIRECTORY "${CANYON_PYTHON_PACKAGE_DIR}")
 target_include_directories(canyon_python PRIVATE src)
-target_link_libraries(canyon_python PRIVATE canyon::canyon canyon::io_compressed canyon::methods_json canyon_dev_flags)
+target_link_libraries(canyon_python PRIVATE canyon::canyon canyon::io_compressed canyon::methods_json canyon_pipeline canyon_dev_flags)
 set(_canyon_py_files __init__.py)
 foreach(_f ${_canyon_py_files})
   configure_file(canyon/${_f} "${CANYON_PYTHON_PACKAGE_DIR}/${_f}" COPYONLY)

@@ -16,6 +16,9 @@
 #include <canyon/factors/doppler_factor.hpp>
 #include <canyon/factors/motion_factors.hpp>
 #include <canyon/factors/pseudorange_factor.hpp>
+// every backend that canyon.LinearSolverType names is compiled in (make_linear_solver.hpp)
+#include <canyon/linear/cholmod_solver.hpp>
+#include <canyon/linear/eigen_solver.hpp>
 #include <canyon/solvers/marginals.hpp>
 #include <canyon/solvers/optimizer.hpp>
 

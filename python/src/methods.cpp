@@ -15,8 +15,7 @@
 #include <canyon/methods/evaluation.hpp>
 #include <canyon/methods/method_config_json.hpp>
 #include <canyon/methods/prepare.hpp>
-#include <canyon/methods/run_method.hpp>
-#include <canyon/methods/streaming.hpp>
+#include <pipeline/compiled_pipeline.hpp>  // the methods, compiled once (examples/pipeline)
 
 namespace canyon::python {
 namespace {
@@ -52,8 +51,7 @@ std::pair<std::string, std::string> observation_file(const Inputs& in) {
 /// (refused with canyon::Error when the method needs it).
 std::optional<pdr::PdrResult> run_pdr(const pdr::ImuLog& imu, const methods::MethodConfig& cfg, bool need_imu,
                                       const std::string& imu_file, Warnings& w) {
-  pdr::PdrPipeline pipeline(methods::pdr_pipeline_settings(cfg));
-  std::optional<pdr::PdrResult> r = pipeline.run(imu);
+  std::optional<pdr::PdrResult> r = compiled::run_pdr(methods::pdr_pipeline_settings(cfg), imu);
   const pdr::ImuPlausibility& plaus = r->report.plausibility;
   if (need_imu) pdr::require_usable(plaus, imu_file);
   if (const std::string s = pdr::imu_summary(plaus); !s.empty()) w.add(imu_file + ": " + s);
@@ -98,7 +96,7 @@ methods::MethodInput load_inputs(const Inputs& in, const methods::MethodConfig& 
   std::optional<pdr::PdrResult> pdr_result;
   if (have_imu) pdr_result = run_pdr(imu, cfg, need_imu, in.imu.empty() ? obs_file : in.imu, w);
   have_imu = pdr_result.has_value();
-  methods::MethodInput input = methods::prepare_input(log, nav.ephemerides, spp, have_imu ? &pdr_result->track : nullptr,
+  methods::MethodInput input = compiled::prepare_input(log, nav.ephemerides, spp, have_imu ? &pdr_result->track : nullptr,
                                                       have_imu ? &imu.accel_mps2 : nullptr);
   const std::size_t no_eph = static_cast<std::size_t>(std::count_if(
       input.epochs.begin(), input.epochs.end(), [](const auto& e) { return e.status == gnss::SppStatus::NoEphemeris; }));
@@ -163,7 +161,7 @@ py::tuple run(const std::string& method, const Inputs& in, const ConfigPairs& co
     py::gil_scoped_release nogil;
     const methods::MethodConfig cfg = make_config(config);
     const methods::MethodInput input = load_inputs(in, cfg, methods::needs_imu(m), w);
-    r = methods::run_method(m, input, cfg);
+    r = compiled::run_method(m, input, cfg);
     if (const std::string s = methods::integrity_summary(r.integrity); !s.empty())
       w.add(std::string(methods::method_name(m)) + ": " + s);
   }
@@ -238,9 +236,9 @@ std::vector<CompareRow> compare_rows(const std::vector<std::string>& only, const
     if (!picked.empty() && std::find(picked.begin(), picked.end(), m) == picked.end()) continue;
     CompareRow row{methods::method_name(m), "", false, {}, 0, NAN, {}};
     if (methods::needs_imu(m) && !input.has_imu()) row.note = "not run: no IMU data";
-    else if (const std::string why = methods::pdr_heading_refusal(m, input, cfg); !why.empty()) row.note = "not run: " + why;
+    else if (const std::string why = compiled::pdr_heading_refusal(m, input, cfg); !why.empty()) row.note = "not run: " + why;
     if (row.note.empty()) {
-      methods::MethodResult r = methods::run_method(m, input, cfg);
+      methods::MethodResult r = compiled::run_method(m, input, cfg);
       row.run = true;
       row.suspect = methods::count_status(r.solutions, methods::SolutionStatus::Suspect);
       row.solve_s = r.solve_s;
