@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -33,7 +34,7 @@ namespace canyon::methods {
 /// Invalid (NaN) unless both epochs have a Doppler velocity, both move faster than
 /// pdr_heading_init_min_speed_mps and D ≥ 0.3 m (the "moving" epochs of the heading-offset prior).
 struct DopplerStrideScale {
-  double scale = NAN, sigma = NAN;
+  double scale = std::numeric_limits<double>::quiet_NaN(), sigma = std::numeric_limits<double>::quiet_NaN();
   bool valid() const { return std::isfinite(scale) && std::isfinite(sigma) && sigma > 0.0; }
 };
 inline DopplerStrideScale doppler_stride_scale(const MethodInput& in, std::size_t t, const MethodConfig& cfg) {
