@@ -11,6 +11,7 @@
 #include <canyon/factors/motion_factors.hpp>
 #include <canyon/factors/pdr_calibration_factor.hpp>
 #include <canyon/factors/pseudorange_factor.hpp>
+#include <canyon/factors/tdcp_factor.hpp>
 #include <canyon/factors/variables.hpp>
 
 namespace canyon {
@@ -26,6 +27,6 @@ struct FactorTypeList {
 /// the headers of include/canyon and fails when a factor class there is missing from it.
 using PaperFactorTypes = FactorTypeList<PseudorangeFactor, DopplerFactor, DopplerVelocityFactor, PdrFactor,
                                         CalibratedPdrFactor, ConstantVelocityFactor, SmoothnessFactor,
-                                        ClockBiasFactor>;
+                                        ClockBiasFactor, TdcpFactor>;
 
 }  // namespace canyon

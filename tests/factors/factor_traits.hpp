@@ -305,6 +305,31 @@ struct FactorTraits<ClockBiasFactor> : TraitsDefaults<FactorTraits<ClockBiasFact
   static std::vector<Eigen::VectorXd> point(Rng& rng) { return consecutive_values<ClockBias, ClockDrift>(rng); }
 };
 
+/// Two satellites positions 1 s apart (3.9 km/s along the orbit), a phase change equal to the
+/// range change at the nominal receiver plus the nominal clock step and U(±0.5) m; σ in [0.02, 0.2] m.
+template <>
+struct FactorTraits<TdcpFactor> : TraitsDefaults<FactorTraits<TdcpFactor>> {
+  static constexpr const char* name = "TdcpFactor";
+  static TdcpFactor make(Rng& rng, RobustKernel kernel) {
+    const Eigen::Vector3d sat0 = random_satellite(rng);
+    const Eigen::Vector3d sat1 = sat0 + uniform_vector<3>(rng, -2250.0, 2250.0);
+    const double sigma = uniform(rng, 0.02, 0.2);
+    const double offset = uniform(rng, -0.5, 0.5);
+    const double clock = uniform(rng, -1.0, 1.0);
+    const double dphi = (sat1 - nominal_receiver()).norm() - (sat0 - nominal_receiver()).norm() + offset - clock;
+    return TdcpFactor(position_key(0), position_key(1), clock_bias_key(0, 0), clock_bias_key(1, 0), dphi, clock, sat0,
+                      sat1, gnss::System::GPS, sigma, kernel);
+  }
+  static std::vector<Eigen::VectorXd> point(Rng& rng) {
+    std::vector<Eigen::VectorXd> x = consecutive_values<Position>(rng);
+    for (Eigen::VectorXd& v : consecutive_values<ClockBias>(rng)) x.push_back(std::move(v));
+    return x;
+  }
+  /// The range model's check (range_check): two ranges of 2.6e7 m formed and subtracted; over
+  /// σ ≥ 0.02 m the rounding (≤ 4e-9 m) whitens to ≤ 2e-7, so the tolerance is 50 × range_check's.
+  static JacobianCheck check() { return {1e-6, 5e-7, 1e-8, 1.0}; }
+};
+
 // ---- core's factors (core/*.hpp) -----------------------------------------------------------------
 
 template <class V>
