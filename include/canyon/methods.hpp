@@ -22,3 +22,4 @@
 #include <canyon/methods/solution_io.hpp>
 #include <canyon/methods/streaming.hpp>
 #include <canyon/methods/streaming_options.hpp>
+#include <canyon/methods/tdcp_factors.hpp>

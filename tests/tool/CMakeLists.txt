@@ -11,8 +11,8 @@ endif()
 if(TARGET canyon_tool)
   canyon_decompress_data(_tool_have_xz "gsdc2021-pixel5/Pixel5_GnssLog.21o.xz")
   set(_pixel5 "${CANYON_TEST_XZ_DIR}/Pixel5_GnssLog.21o")
-  foreach(_case paper_findings_dense_urban paper_findings_campus pixel5_real_drive run_outputs pdr_calibration bad_input
-                compare_no_truth)
+  foreach(_case paper_findings_dense_urban paper_findings_campus pixel5_real_drive pixel5_tdcp run_outputs pdr_calibration
+                bad_input compare_no_truth)
     add_test(NAME tool.${_case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_test.sh ${_case} $<TARGET_FILE:canyon_tool> ${CANYON_DATA_DIR}
                      ${_pixel5} ${CMAKE_CURRENT_BINARY_DIR}/out_${_case})

@@ -85,6 +85,39 @@ pixel5_real_drive)
   # every epoch of the drive has usable measurements: the motion factors give a solution everywhere
   a=$(metric "$out" FGO-CV availability); le 1 "$a" || fail "FGO-CV availability $a < 1"
   ;;
+pixel5_tdcp)
+  # Time-differenced carrier phase (docs/tdcp.md) on the Pixel 5 drive: measured RMSE 4.36 m against
+  # FGO-CV-SMM's 4.82 m (ratio 0.90); the bound asks for a real improvement (ratio <= 0.97) with room
+  # for numerical noise. tdcp=off gives FGO-CV-SMM's graph: the same row.
+  [ -f "$pixel5" ] || fail "decompressed Pixel 5 RINEX missing: $pixel5"
+  nav="$data/gsdc-excerpts/rinex/nav/brdc1180.21n" truth="$data/gsdc2021-pixel5/ground_truth.csv"
+  "$canyon" compare --obs "$pixel5" --nav "$nav" --truth "$truth" --methods FGO-CV-SMM,FGO-TDCP-CV-SMM \
+    --out "$out/on" || fail "compare exited non-zero"
+  cat "$out/on/summary.csv"
+  base=$(metric "$out/on" FGO-CV-SMM rmse_m); tdcp=$(metric "$out/on" FGO-TDCP-CV-SMM rmse_m)
+  le "$tdcp" "$base" 0.97 || fail "FGO-TDCP-CV-SMM rmse $tdcp is not below 0.97 x FGO-CV-SMM's $base"
+  le "$(metric "$out/on" FGO-TDCP-CV-SMM p95_m)" "$(metric "$out/on" FGO-CV-SMM p95_m)" || fail "TDCP worsens P95"
+  a=$(metric "$out/on" FGO-TDCP-CV-SMM availability); le 1 "$a" || fail "FGO-TDCP-CV-SMM availability $a < 1"
+  "$canyon" compare --obs "$pixel5" --nav "$nav" --truth "$truth" --methods FGO-TDCP-CV-SMM --set tdcp=off \
+    --out "$out/off" || fail "compare tdcp=off exited non-zero"
+  [ "$(metric "$out/off" FGO-TDCP-CV-SMM rmse_m)" = "$base" ] || fail "tdcp=off is not FGO-CV-SMM"
+  "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --out "$out/t.csv" --verbose 2> "$out/run.txt" \
+    || fail "run exited non-zero"
+  grep -Eq "^[1-9][0-9]{3,} TDCP factors; carrier links: continuous [0-9]+" "$out/run.txt" || fail "no TDCP factor count"
+  "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --stream --out "$out/s.csv" 2> "$out/stream.txt" \
+    && fail "--stream accepted tdcp"
+  grep -q "tdcp=off" "$out/stream.txt" || fail "the --stream refusal does not name the key: $(cat "$out/stream.txt")"
+  # A static receiver (Nagoya, Septentrio, 1 Hz): with TDCP, plain FGO's epoch-to-epoch displacement
+  # is mm (measured 3.5 mm RMS against 60 mm without); the bound is 2 cm.
+  xz -dc "$data/nagoya-septentrio-static/rover.obs.xz" > "$out/rover.obs" || fail "xz"
+  "$canyon" run --method FGO --obs "$out/rover.obs" --nav "$data/nagoya-septentrio-static/base.nav" --set tdcp=on \
+    --out "$out/static.csv" || fail "static run exited non-zero"
+  step=$(awk -F, 'NR==1{for(i=1;i<=NF;i++){if($i=="x_m")x=i;if($i=="y_m")y=i;if($i=="z_m")z=i};next}
+                  $x!=""{if(n++){d=($x-px)^2+($y-py)^2+($z-pz)^2;s+=d;k++} px=$x;py=$y;pz=$z}
+                  END{if(k) printf "%.4f", sqrt(s/k)}' "$out/static.csv")
+  echo "static epoch-to-epoch displacement RMS: $step m"
+  le "$step" 0.02 || fail "static receiver moves $step m RMS between epochs with TDCP"
+  ;;
 run_outputs)
   log="$data/sim/dense-urban/gnss_log.txt" nav="$data/nagoya-septentrio-static/base.nav"
   "$canyon" run --method FGO-PDR-CV-SMM --log "$log" --nav "$nav" --out "$out/t.csv" || fail "run csv"

@@ -439,6 +439,7 @@ inline std::map<std::string, std::size_t> count_factors(const FactorGraph& g) {
   add("clock_bias", g.factors<ClockBiasFactor>());                      // clock model (canyon)
   add("clock_drift", g.factors<BetweenFactor<ClockDrift>>());           // clock model (canyon)
   add("drift_anchor", g.factors<PriorFactor<ClockDrift>>());            // weak prior, see add_drift_anchor
+  add("tdcp", g.factors<TdcpFactor>());                                 // carrier phase (canyon, tdcp_factors.hpp)
   return n;
 }
 

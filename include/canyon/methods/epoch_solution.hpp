@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <canyon/gnss/carrier_continuity.hpp>
 #include <canyon/gnss/frames.hpp>
 #include <canyon/gnss/satellite.hpp>
 #include <canyon/gnss/spp.hpp>
@@ -121,6 +122,9 @@ struct MethodInput {
   /// pdr::HeadingReference::device): their directions are not geographic and enter a method only
   /// through an estimated heading offset (pdr_calibration with heading; methods/epoch_factors.hpp).
   bool pdr_device_heading = false;
+  /// The carrier-phase links between consecutive epochs (gnss/carrier_continuity.hpp: links of
+  /// epoch t to t − 1 at carrier.begin_of(t)..end_of(t)); empty when not computed (no TDCP factors).
+  gnss::CarrierLinkSeries carrier;
   bool has_imu() const { return !pdr.empty(); }
   bool clock_reset_at(std::size_t k) const { return k < clock_reset.size() && clock_reset[k] != 0; }
   /// Change of clock_steering_m from epoch j to epoch k (0 when the source steers nothing).

@@ -2,7 +2,7 @@
 #pragma once
 /// \file fgo.hpp
 /// The paper's factor-graph methods (FGO, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV,
-/// FGO-PDR-CV-SMM), solved in batch with Levenberg-Marquardt (eq. (19)) and a robust kernel (canyon's addition: eq. (19) has none).
+/// FGO-PDR-CV-SMM; and canyon's FGO-TDCP-CV-SMM and FGO-PDR-TDCP-CV-SMM), solved in batch with Levenberg-Marquardt (eq. (19)) and a robust kernel (canyon's addition: eq. (19) has none).
 ///
 /// Graph per epoch t: Position, Velocity, ClockDrift, one ClockBias per constellation seen;
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared
@@ -44,6 +44,7 @@
 #include <canyon/methods/integrity.hpp>
 #include <canyon/methods/method.hpp>
 #include <canyon/methods/method_config.hpp>
+#include <canyon/methods/tdcp_factors.hpp>
 #include <canyon/solvers/marginals.hpp>
 #include <canyon/solvers/optimizer.hpp>
 #include <canyon/solvers/variance_factor.hpp>
@@ -225,7 +226,7 @@ inline void add_batch_epochs(const BatchRun& r, const BatchLayout& L, BatchGraph
 }
 
 /// The links of epoch t to t − 1: clock model, [16]'s Doppler velocity, PDR (eq. (13), calibrated
-/// or fixed), CV and SMM.
+/// or fixed), CV, SMM and (key tdcp) the time-differenced carrier phase (tdcp_factors.hpp).
 inline void add_batch_links(const BatchRun& r, const BatchLayout& L, std::size_t t, BatchGraph& g) {
   const MethodInput& in = r.in;
   const FgoPlan& p = r.p;
@@ -253,6 +254,8 @@ inline void add_batch_links(const BatchRun& r, const BatchLayout& L, std::size_t
                                              r.sel[t - 1].range_rates, r.sel[t].range_rates, r.p0[t], cfg);
   if (v.cv) ++g.pos_factors[t - 1], ++g.pos_factors[t], ++g.vel_factors[t - 1], ++g.vel_factors[t];
   if (v.smm) ++g.vel_factors[t - 1], ++g.vel_factors[t];
+  if (p.tdcp && add_tdcp_factors(g.graph, t, in, L.has_clk[t - 1], L.has_clk[t], cfg, r.kernel) > 0)
+    ++g.pos_factors[t - 1], ++g.pos_factors[t];
 }
 
 /// One attempt's graph: variables, GNSS factors, links, and the calibration blocks' variables and
@@ -368,6 +371,14 @@ inline void write_batch_results(const BatchRun& r, const BatchLayout& L, const B
   res.factor_counts = count_factors(g.graph);
 }
 
+/// One line of a run's summary when it has TDCP factors: their number and the carrier links by status.
+inline std::string tdcp_note(const FgoPlan& p, const MethodInput& in, const MethodResult& res) {
+  if (!p.tdcp) return {};
+  const auto it = res.factor_counts.find("tdcp");
+  return std::to_string(it == res.factor_counts.end() ? 0 : it->second) +
+         " TDCP factors; carrier links: " + in.carrier.counts.report() + "\n";
+}
+
 inline void set_all_details(MethodResult& res, const char* detail, const char* summary) {
   for (auto& s : res.solutions) s.detail = detail;
   res.summary = summary;
@@ -430,7 +441,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     }
     const auto t_marg = clock::now();
     write_batch_results(r, L, g, excluded, res);
-    res.summary = sum.report() + covariance_note(res) + "marginal covariances and results: " +
+    res.summary = sum.report() + covariance_note(res) + tdcp_note(plan, in, res) + "marginal covariances and results: " +
                   std::to_string(std::chrono::duration<double>(clock::now() - t_marg).count() * 1e3) + " ms\n";
     res.solve_s = std::chrono::duration<double>(clock::now() - t0).count();
     return res;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// \file method.hpp
-/// The methods of the paper (Section IV.B) and the two baselines, with exactly the paper's names.
+/// The methods of the paper (Section IV.B) and the two baselines, with exactly the paper's names, and
+/// canyon's two with time-differenced carrier phase (FGO-TDCP-CV-SMM, FGO-PDR-TDCP-CV-SMM).
 
 #include <algorithm>
 #include <array>
@@ -21,13 +22,16 @@ enum class Method {
   FGO_PDR,        ///< + PDR factor
   FGO_PDR_SMM,    ///< + PDR and SMM
   FGO_PDR_CV,     ///< + PDR and CV
-  FGO_PDR_CV_SMM  ///< + PDR, CV and SMM (the paper's full method)
+  FGO_PDR_CV_SMM,  ///< + PDR, CV and SMM (the paper's full method)
+  FGO_TDCP_CV_SMM,     ///< FGO-CV-SMM + time-differenced carrier phase (canyon's addition)
+  FGO_PDR_TDCP_CV_SMM  ///< FGO-PDR-CV-SMM + time-differenced carrier phase (canyon's addition)
 };
 
-inline constexpr std::array<Method, 10> kAllMethods{Method::WLS,        Method::PDR,        Method::FGO,
+inline constexpr std::array<Method, 12> kAllMethods{Method::WLS,        Method::PDR,        Method::FGO,
                                                     Method::EKF_PDR,    Method::FGO_CV,     Method::FGO_CV_SMM,
                                                     Method::FGO_PDR,    Method::FGO_PDR_SMM, Method::FGO_PDR_CV,
-                                                    Method::FGO_PDR_CV_SMM};
+                                                    Method::FGO_PDR_CV_SMM, Method::FGO_TDCP_CV_SMM,
+                                                    Method::FGO_PDR_TDCP_CV_SMM};
 
 inline const char* method_name(Method m) {
   switch (m) {
@@ -41,6 +45,8 @@ inline const char* method_name(Method m) {
     case Method::FGO_PDR_SMM: return "FGO-PDR-SMM";
     case Method::FGO_PDR_CV: return "FGO-PDR-CV";
     case Method::FGO_PDR_CV_SMM: return "FGO-PDR-CV-SMM";
+    case Method::FGO_TDCP_CV_SMM: return "FGO-TDCP-CV-SMM";
+    case Method::FGO_PDR_TDCP_CV_SMM: return "FGO-PDR-TDCP-CV-SMM";
   }
   return "?";
 }
@@ -71,6 +77,7 @@ struct MethodFactors {
   bool pdr = false;
   bool cv = false;
   bool smm = false;
+  bool tdcp = false;  ///< time-differenced carrier phase by default (methods/tdcp_factors.hpp; key `tdcp`)
 };
 inline MethodFactors factors_of(Method m) {
   switch (m) {
@@ -81,6 +88,8 @@ inline MethodFactors factors_of(Method m) {
     case Method::FGO_PDR_SMM: return {true, true, false, true};
     case Method::FGO_PDR_CV: return {true, true, true, false};
     case Method::FGO_PDR_CV_SMM: return {true, true, true, true};
+    case Method::FGO_TDCP_CV_SMM: return {true, false, true, true, true};
+    case Method::FGO_PDR_TDCP_CV_SMM: return {true, true, true, true, true};
     default: return {};
   }
 }

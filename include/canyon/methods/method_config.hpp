@@ -90,6 +90,12 @@ struct MethodConfig {
   double clock_bias_sigma_m = 3.0;       ///< σ of the clock-bias model between epochs (integrated drift)
   double clock_drift_sigma_mps = 0.3;    ///< random walk of the clock drift per epoch
   double max_gap_s = 30.0;               ///< no motion factor across a larger time gap
+  // --- time-differenced carrier phase (methods/tdcp_factors.hpp; canyon's addition) ---
+  /// TDCP factors between consecutive epochs: method (the method's own choice: on for FGO-TDCP-CV-SMM
+  /// and FGO-PDR-TDCP-CV-SMM, off for the paper's methods), on (every FGO method) or off.
+  std::string tdcp = "method";
+  double tdcp_sigma_m = 0.05;            ///< σ0 of a TDCP factor (× √q, the goGPS cofactor), m
+  std::string tdcp_signals = "one";      ///< one TDCP factor per satellite (one) or per continuous signal (all)
   // --- solver ---
   int max_iterations = 50;
   /// LM stops when an accepted step lowers the cost by less than this fraction. With robust kernels
@@ -371,6 +377,11 @@ struct MethodConfig {
     add(t, "clock_bias_sigma_m", &MethodConfig::clock_bias_sigma_m, positive());
     add(t, "clock_drift_sigma_mps", &MethodConfig::clock_drift_sigma_mps, positive());
     add(t, "max_gap_s", &MethodConfig::max_gap_s, positive());
+    static const char* const tdcp_modes[] = {"method", "on", "off", nullptr};
+    static const char* const tdcp_signal_sets[] = {"one", "all", nullptr};
+    add(t, "tdcp", &MethodConfig::tdcp, any(), tdcp_modes);
+    add(t, "tdcp_sigma_m", &MethodConfig::tdcp_sigma_m, positive());
+    add(t, "tdcp_signals", &MethodConfig::tdcp_signals, any(), tdcp_signal_sets);
     add(t, "max_iterations", &MethodConfig::max_iterations, Range{1.0, HUGE_VAL});
     add(t, "relative_cost_tolerance", &MethodConfig::relative_cost_tolerance, non_negative());
     add(t, "ekf_position_process_sigma_m", &MethodConfig::ekf_position_process_sigma_m, positive());

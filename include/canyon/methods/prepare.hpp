@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include <canyon/gnss/carrier_continuity.hpp>
 #include <canyon/gnss/constants.hpp>
 #include <canyon/gnss/spp.hpp>
 #include <canyon/methods/epoch_solution.hpp>
@@ -120,6 +121,9 @@ inline MethodInput prepare_input(const gnss::ObservationLog& log, const gnss::Ep
     }
     in.clock_reset[t] = reset ? 1 : 0;
   }
+  std::vector<std::size_t> epoch_index(in.epochs.size());
+  for (std::size_t t = 0; t < in.epochs.size(); ++t) epoch_index[t] = in.epochs[t].epoch_index;
+  in.carrier = gnss::carrier_link_series(log, epoch_index, in.clock_reset);  // for the TDCP factors
   if (track && track->usable()) {  // a refused IMU series gives no PDR at all (methods needing it refuse)
     std::vector<double> accel_t;  // sorted sample times (a log's records may be out of order)
     if (accel) {

@@ -77,6 +77,7 @@ struct FgoPlan {
   bool with_drift = false;                 ///< a drift variable per epoch (Doppler factors or clock model)
   bool link_pos = false;                   ///< motion factors link consecutive positions
   bool link_vel = false;                   ///< CV or SMM links consecutive velocities
+  bool tdcp = false;                       ///< TDCP factors between consecutive epochs (key tdcp)
 };
 
 /// The plan of `method`; throws canyon::Error for a method that is no factor graph (`not_fgo_note`
@@ -94,6 +95,7 @@ inline FgoPlan fgo_plan(const MethodInput& in, Method method, const MethodConfig
     throw Error(std::string("canyon: ") + method_name(method) + " needs IMU data (--imu or a log with accelerometer records)");
   p.link_pos = p.mf.pdr || p.mf.cv || p.doppler_between_positions;
   p.link_vel = p.mf.cv || p.mf.smm;
+  p.tdcp = p.cfg.tdcp == "on" || (p.cfg.tdcp == "method" && p.mf.tdcp);
   return p;
 }
 
