@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # EKF-PDR baseline (include/canyon/methods/ekf_pdr.hpp) on synthetic inputs; the streaming options;
-# the method configuration and its JSON file; the integrity checks and the .pos quality flag.
-canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp)
+# the method configuration and its JSON file; the integrity checks and the .pos quality flag; the
+# TDCP factors of a method on a hand-built input.
+canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp tdcp_factors_test.cpp)
 # The whole-method tests on bundled recordings, one executable (one unity unit: the methods are
 # compiled once for all of them, canyon_test_pipeline): the paper profile's factor set per method on
 # the simulated campus walk; the PDR calibration in the graph on a simulated walk with a wrong stride
