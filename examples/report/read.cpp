@@ -232,7 +232,7 @@ void read_tracks(ReportData& d, const fs::path& base) {
   for (fs::directory_iterator it(tracks_dir, ec), end; !ec && it != end; it.increment(ec)) {
     const fs::path& p = it->path();
     if (p.extension() == ".csv" && !is_method_name(p.stem().string()))
-      d.notes.push_back("tracks/" + p.filename().string() + " ignored: not one of the paper's method names");
+      d.notes.push_back("tracks/" + p.filename().string() + " ignored: not one of canyon's method names");
   }
 }
 

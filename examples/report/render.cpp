@@ -280,16 +280,18 @@ std::string files_read(const ReportData& d) {
 const std::vector<std::string>& method_names() {
   static const std::vector<std::string> names{"WLS",        "PDR",         "FGO",        "EKF-PDR",
                                               "FGO-CV",     "FGO-CV-SMM",  "FGO-PDR",    "FGO-PDR-SMM",
-                                              "FGO-PDR-CV", "FGO-PDR-CV-SMM"};
+                                              "FGO-PDR-CV", "FGO-PDR-CV-SMM", "FGO-TDCP-CV-SMM",
+                                              "FGO-PDR-TDCP-CV-SMM"};
   return names;
 }
 
 std::string method_colour(std::string_view method) {
-  static const std::array<std::pair<std::string_view, std::string_view>, 11> colours{{
+  static const std::array<std::pair<std::string_view, std::string_view>, 13> colours{{
       {"WLS", "#8c8c8c"},        {"PDR", "#8c564b"},         {"FGO", "#d62728"},
       {"EKF-PDR", "#2ca02c"},    {"FGO-CV", "#f7a8c8"},      {"FGO-CV-SMM", "#e7298a"},
       {"FGO-PDR", "#fdbf6f"},    {"FGO-PDR-SMM", "#ff7f00"}, {"FGO-PDR-CV", "#74b9e8"},
-      {"FGO-PDR-CV-SMM", "#1f3fd1"}, {"truth", "#000000"}}};
+      {"FGO-PDR-CV-SMM", "#1f3fd1"}, {"FGO-TDCP-CV-SMM", "#7b2d8e"}, {"FGO-PDR-TDCP-CV-SMM", "#17becf"},
+      {"truth", "#000000"}}};
   for (const auto& [name, colour] : colours)
     if (name == method) return std::string(colour);
   return "#444444";

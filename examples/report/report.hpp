@@ -82,12 +82,13 @@ struct ReportOptions {
   std::size_t max_run_json_bytes = std::size_t{1} << 20;
 };
 
-/// The methods in the paper's order (Tables 2-5) with the two baselines first.
+/// The methods in the paper's order (Tables 2-5) with the two baselines first, then canyon's two with TDCP.
 const std::vector<std::string>& method_names();
 
 /// The paper's colours (Figs. 6, 7, 9, 10: FGO red, EKF-PDR green, FGO-CV light pink, FGO-CV-SMM pink,
 /// FGO-PDR light orange, FGO-PDR-SMM orange, FGO-PDR-CV light blue, FGO-PDR-CV-SMM blue); truth black;
-/// the baselines WLS grey and PDR brown (our choice). Unknown names: dark grey.
+/// the baselines WLS grey and PDR brown, FGO-TDCP-CV-SMM purple and FGO-PDR-TDCP-CV-SMM cyan (our
+/// choice). Unknown names: dark grey.
 std::string method_colour(std::string_view method);
 
 /// Solution status of one epoch of a track.
