@@ -2,7 +2,9 @@
 #pragma once
 /// \file fgo.hpp
 /// The paper's factor-graph methods (FGO, FGO-CV, FGO-CV-SMM, FGO-PDR, FGO-PDR-SMM, FGO-PDR-CV,
-/// FGO-PDR-CV-SMM; and canyon's FGO-TDCP-CV-SMM and FGO-PDR-TDCP-CV-SMM), solved in batch with Levenberg-Marquardt (eq. (19)) and a robust kernel (canyon's addition: eq. (19) has none).
+/// FGO-PDR-CV-SMM; and canyon's FGO-TDCP-CV-SMM and FGO-PDR-TDCP-CV-SMM, with the time-differenced
+/// carrier phase of tdcp_factors.hpp), solved in batch with Levenberg-Marquardt (eq. (19)) and a
+/// robust kernel (canyon's addition: eq. (19) has none).
 ///
 /// Graph per epoch t: Position, Velocity, ClockDrift, one ClockBias per constellation seen;
 /// pseudorange factors (eqs. (3)-(4)) and Doppler factors (eqs. (5)-(7)) from the prepared

@@ -11,7 +11,7 @@
 /// prepared measurements; the signal's own phase is the link's.
 ///
 /// σ = tdcp_sigma_m · √q. The phase's thermal noise on a phone is mm (Android's ADR uncertainty),
-/// but the difference of two phones' phases 1 s apart also carries the change of multipath and of
+/// but its difference over 1 s also carries the change of multipath and of
 /// the antenna's phase pattern as the phone moves: that is cm, and it grows at low C/N0 and
 /// elevation the way the pseudorange noise does, hence the same cofactor.
 ///
