@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// Tests of canyon::report::write_html_report (the tool's report, examples/report): the reader of the
-/// `canyon compare --out DIR` layout on a synthetic result directory (10 methods, 300 epochs, truth,
+/// `canyon compare --out DIR` layout on a synthetic result directory (12 methods, 300 epochs, truth,
 /// residuals, no_solution rows), the page's error figures against summary.csv on a `canyon compare`
 /// run of the bundled campus scenario, and the page itself loaded in a real headless browser (Debian
 /// `chromium`): no console output or script error, one SVG path per method on the map, the charts and
@@ -306,10 +306,10 @@ TEST(Report, ReadsTheLayoutAndComputesErrorsAgainstTruth) {
   const fs::path dir = test_root() / "full";
   make_result_dir(dir, true, rep::method_names());
   const rep::ReportData d = rep::read_report_data(dir.string());
-  ASSERT_EQ(d.tracks.size(), 10u);
-  ASSERT_EQ(d.summary.size(), 10u);
+  ASSERT_EQ(d.tracks.size(), 12u);
+  ASSERT_EQ(d.summary.size(), 12u);
   EXPECT_EQ(d.truth.size(), static_cast<std::size_t>(kEpochs));
-  EXPECT_EQ(d.residuals.size(), 7u);  // the seven FGO methods
+  EXPECT_EQ(d.residuals.size(), 9u);  // the nine FGO methods
   ASSERT_TRUE(d.run_json.has_value());
   for (std::size_t i = 0; i < d.tracks.size(); ++i) EXPECT_EQ(d.tracks[i].method, rep::method_names()[i]);
 
@@ -443,7 +443,7 @@ TEST(Report, LoadsInHeadlessChromiumWithoutErrors) {
   for (const auto& m : rep::method_names())
     EXPECT_NE(legend.find("data-method=\"" + m + "\""), std::string::npos) << m;
 
-  // Charts: every method's error and satellite curve; histograms of the seven FGO methods.
+  // Charts: every method's error and satellite curve; histograms of the nine FGO methods.
   const auto err_paths = paths(between(r.dom, "id=\"chart-error\"", "id=\"chart-sats\""));
   const auto sat_paths = paths(between(r.dom, "id=\"chart-sats\"", "</svg>"));
   for (const auto& m : rep::method_names()) {
@@ -452,7 +452,7 @@ TEST(Report, LoadsInHeadlessChromiumWithoutErrors) {
   }
   for (const char* kind : {"hist-pseudorange_m", "hist-doppler_mps"}) {
     const auto hp = paths(between(r.dom, std::string("id=\"") + kind + "\"", "</svg>"));
-    EXPECT_EQ(hp.size(), 7u) << kind;
+    EXPECT_EQ(hp.size(), 9u) << kind;
     for (const auto& [m, d] : hp) EXPECT_EQ(m.rfind("FGO", 0), 0u) << m;
   }
   // Statistics table: a row per method, with its numbers.
@@ -954,10 +954,10 @@ TEST(Report, NewPanelsRenderInHeadlessChromium) {
   rep::write_html_report(dir.string());
   const BrowserRun r = load_page(chromium, dir / "report.html", root);
   // one CDF curve per method; east/north/up curves; the consistency dots and the 1:1 line
-  EXPECT_EQ(count_in_svg(r.dom, "chart-cdf", "<path data-method"), 10u);
-  for (const char* id : {"chart-err-e", "chart-err-n", "chart-err-u"}) EXPECT_EQ(count_in_svg(r.dom, id, "<path data-method"), 10u) << id;
+  EXPECT_EQ(count_in_svg(r.dom, "chart-cdf", "<path data-method"), 12u);
+  for (const char* id : {"chart-err-e", "chart-err-n", "chart-err-u"}) EXPECT_EQ(count_in_svg(r.dom, id, "<path data-method"), 12u) << id;
   EXPECT_EQ(count_in_svg(r.dom, "chart-consistency", "class=\"one-to-one\""), 1u);
-  EXPECT_GT(count_in_svg(r.dom, "chart-consistency", "<circle"), 1000u);  // ~300 dots a method, 10 methods
+  EXPECT_GT(count_in_svg(r.dom, "chart-consistency", "<circle"), 1000u);  // ~300 dots a method, 12 methods
   // sky plot and C/N0: each satellite drawn; G07 and C23 change LOS -> NLOS: two runs each, in both colours
   EXPECT_EQ(count_in_svg(r.dom, "chart-sky", "<path data-sat"), 8u);
   EXPECT_EQ(count_in_svg(r.dom, "chart-cn0", "<path data-sat"), 8u);
