@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -191,9 +192,15 @@ TEST(CarrierContinuity, Pixel5DriveHasContinuousLinksThatAgreeWithTheDoppler) {
     }
   ASSERT_GT(misfit.size(), 10000u);
   ASSERT_GT(gf.size(), 3000u);
-  std::nth_element(misfit.begin(), misfit.begin() + misfit.size() / 2, misfit.end());
-  std::nth_element(gf.begin(), gf.begin() + gf.size() / 2, gf.end());
-  EXPECT_LT(misfit[misfit.size() / 2], 0.3);
-  EXPECT_LT(gf[gf.size() / 2], 0.02);
+  std::sort(misfit.begin(), misfit.end());
+  std::sort(gf.begin(), gf.end());
+  const auto pct = [](const std::vector<double>& v, double p) { return v[static_cast<std::size_t>(p * (v.size() - 1))]; };
+  // the distributions the thresholds were set from (docs/tdcp.md)
+  std::printf("Doppler misfit of %zu links: P50 %.3f m, P99 %.3f m; geometry-free change of %zu pairs: P50 %.4f m, "
+              "P99 %.4f m\ncarrier links: %s\n",
+              misfit.size(), pct(misfit, 0.5), pct(misfit, 0.99), gf.size(), pct(gf, 0.5), pct(gf, 0.99),
+              s.counts.report().c_str());
+  EXPECT_LT(pct(misfit, 0.5), 0.3);
+  EXPECT_LT(pct(gf, 0.5), 0.02);
 }
 #endif
