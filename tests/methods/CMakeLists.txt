@@ -3,6 +3,8 @@
 # the method configuration and its JSON file; the integrity checks and the .pos quality flag; the
 # TDCP factors of a method on a hand-built input.
 canyon_add_test(ekf_test ekf_test.cpp streaming_options_test.cpp config_test.cpp integrity_test.cpp tdcp_factors_test.cpp)
+# its FGO and streaming runs of the PDR calibration call canyon_pipeline (tests/support/compiled_pipeline.hpp)
+target_link_libraries(ekf_test PRIVATE canyon_pipeline)
 # The whole-method tests on bundled recordings, one executable (one unity unit: the methods are
 # compiled once for all of them, canyon_pipeline): the paper profile's factor set per method on
 # the simulated campus walk; the PDR calibration in the graph on a simulated walk with a wrong stride

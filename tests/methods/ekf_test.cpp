@@ -21,8 +21,8 @@
 #include <canyon/factors/pseudorange_factor.hpp>
 #include <canyon/gnss/frames.hpp>
 #include <canyon/methods/ekf_pdr.hpp>
-#include <canyon/methods/fgo.hpp>
-#include <canyon/methods/streaming.hpp>
+#include <canyon/methods/gnss_models.hpp>
+#include "compiled_pipeline.hpp"  // the FGO methods and the streaming run, compiled once
 
 namespace {
 using canyon::test::in_order;
@@ -572,8 +572,8 @@ TEST(FgoPdrCalibration, RecoversStrideScaleAndHeadingOffset) {
   miscalibrate(s, 1.25, 0.7);  // steps 20 % short, headings 40° off
   MethodConfig none;
   none.set("pdr_calibration", "none");
-  const MethodResult ref = canyon::methods::run_fgo(clean.input, Method::FGO_PDR_CV_SMM, none);
-  const MethodResult r = canyon::methods::run_fgo(s.input, Method::FGO_PDR_CV_SMM, MethodConfig{});
+  const MethodResult ref = canyon::test::run_method(Method::FGO_PDR_CV_SMM, clean.input, none);
+  const MethodResult r = canyon::test::run_method(Method::FGO_PDR_CV_SMM, s.input, MethodConfig{});
   ASSERT_EQ(r.pdr_calibration.size(), 10u);  // 300 s in blocks of 30 s
   // The PDR noise (σ 0.32 m per axis and epoch, on 1.3 m steps) attenuates a least-squares scale
   // (errors in the regressor): regressing the true horizontal displacements on the noisy ones gives
@@ -612,8 +612,8 @@ TEST(FgoPdrCalibration, RecoversStrideScaleAndHeadingOffset) {
   EXPECT_LT(rms_cal, rms_ref + 0.5);
   EXPECT_LT(out_cal, out_ref + 1.0);
   // Streaming (incremental smoother): the same calibration, causally.
-  const canyon::methods::StreamingResult st =
-      canyon::methods::run_streaming(s.input, Method::FGO_PDR_CV_SMM, MethodConfig{}, canyon::methods::StreamingOptions{});
+  const canyon::test::StreamingRows st =
+      canyon::test::run_streaming(s.input, Method::FGO_PDR_CV_SMM, MethodConfig{}, canyon::methods::StreamingOptions{});
   ASSERT_FALSE(st.smoothed.pdr_calibration.empty());
   for (const auto& c : st.smoothed.pdr_calibration) {
     EXPECT_TRUE(scale_ok(c)) << "scale " << c.stride_scale << " ± " << c.stride_scale_sigma << ", bounds " << lower << "-1.25";
@@ -629,8 +629,8 @@ TEST(FgoPdrCalibration, DeviceHeadingsRefusedWithoutTheOffset) {
   for (const char* mode : {"none", "scale"}) {
     MethodConfig c;
     c.set("pdr_calibration", mode);
-    EXPECT_THROW(canyon::methods::run_fgo(s.input, Method::FGO_PDR, c), canyon::Error) << mode;
-    EXPECT_THROW(canyon::methods::run_streaming(s.input, Method::FGO_PDR, c, canyon::methods::StreamingOptions{}),
+    EXPECT_THROW(canyon::test::run_method(Method::FGO_PDR, s.input, c), canyon::Error) << mode;
+    EXPECT_THROW(canyon::test::run_streaming(s.input, Method::FGO_PDR, c, canyon::methods::StreamingOptions{}),
                  canyon::Error)
         << mode;
   }
@@ -638,8 +638,8 @@ TEST(FgoPdrCalibration, DeviceHeadingsRefusedWithoutTheOffset) {
   // Methods without PDR are unaffected.
   MethodConfig none;
   none.set("pdr_calibration", "none");
-  EXPECT_NO_THROW(canyon::methods::run_fgo(s.input, Method::FGO_CV_SMM, none));
+  EXPECT_NO_THROW(canyon::test::run_method(Method::FGO_CV_SMM, s.input, none));
   // Geographic headings with the calibration off: the paper's factor, no calibration output.
   s.input.pdr_device_heading = false;
-  EXPECT_TRUE(canyon::methods::run_fgo(s.input, Method::FGO_PDR, none).pdr_calibration.empty());
+  EXPECT_TRUE(canyon::test::run_method(Method::FGO_PDR, s.input, none).pdr_calibration.empty());
 }
