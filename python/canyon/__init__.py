@@ -80,8 +80,9 @@ def run(method, log=None, obs=None, gsdc=None, nav=None, imu=None, config=None):
     """Run one method on a recording, as ``canyon run --method METHOD ... --out x.csv``.
 
     Arguments:
-        method: one of canyon.METHODS ("WLS", "PDR", "FGO", "EKF-PDR", "FGO-CV", "FGO-CV-SMM",
-            "FGO-PDR", "FGO-PDR-SMM", "FGO-PDR-CV", "FGO-PDR-CV-SMM"), any case.
+        method: one of canyon.METHODS, any case: the paper's ("WLS", "PDR", "FGO", "EKF-PDR",
+            "FGO-CV", "FGO-CV-SMM", "FGO-PDR", "FGO-PDR-SMM", "FGO-PDR-CV", "FGO-PDR-CV-SMM") and
+            canyon's with carrier phase ("FGO-TDCP-CV-SMM", "FGO-PDR-TDCP-CV-SMM", docs/tdcp.md).
         log: an Android GnssLogger log (its Raw rows; its Accel/UncalAccel and Mag rows for PDR).
         obs: a RINEX 2.11/3.0x observation file (instead of log).
         gsdc: a GSDC 2022/2023 device_gnss.csv (instead of log).
@@ -89,7 +90,7 @@ def run(method, log=None, obs=None, gsdc=None, nav=None, imu=None, config=None):
         imu: an IMU file (GSDC device_imu.csv, canyon plain CSV t_s,ax,ay,az[,mx,my,mz], or a
             GnssLogger log); default: the log's own IMU rows.
         config: a dict of configuration keys (docs/methods.md), e.g. {"profile": "paper",
-            "pdr_sigma_m": 0.5, "robust_kernel": "huber:1.345"}; values may be str, numbers or bool.
+            "pdr_sigma2_m2": 0.25, "kernel": "huber:1.345"}; values may be str, numbers or bool.
 
     Every file may be gzip or xz compressed. Input problems canyon works around are issued as
     warnings (UserWarning), bad input raises canyon.Error naming the file, line and field.
