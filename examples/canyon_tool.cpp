@@ -707,12 +707,8 @@ struct CompareRow {
 CompareRow compare_one(methods::Method m, const Loaded& L, const methods::MethodConfig& cfg, const io::TruthTrack* truth,
                        const std::string& out_dir, const Progress& prog) {
   CompareRow row{methods::method_name(m), false, "", {}, {}, {}};
-  if (methods::needs_imu(m) && !L.input.has_imu()) {
-    row.note = "not run: no IMU data";
-    return row;
-  }
-  if (const std::string why = compiled::pdr_heading_refusal(m, L.input, cfg); !why.empty()) {
-    row.note = "not run: " + why.substr(why.find(": ") + 2);  // device-relative PDR headings
+  if (const std::string why = compiled::not_run_reason(m, L.input, cfg); !why.empty()) {
+    row.note = "not run: " + why;
     return row;
   }
   prog.say("solving " + row.name);
@@ -760,7 +756,7 @@ void write_compare_summary(const std::string& path, const std::vector<CompareRow
     s.add(std::string_view(r.name));
     if (r.run) {
       s.add(r.st.rmse_m).add(r.st.mean_m).add(r.st.std_m).add(r.st.max_m).add(r.st.availability);
-      s.add(r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse);
+      s.add(r.name == "FGO" ? NAN : methods::rmse_improvement_pct(fgo_rmse, r.st.rmse_m));
       s.add(r.rs.suspect);
       s.add(r.st.p50_m).add(r.st.p95_m).add(r.st.gsdc_score_m).add(r.st.rmse_up_m).add(r.st.mean_up_m).add(r.st.max_up_m);
       const methods::Consistency& c = r.st.consistency;
@@ -808,7 +804,7 @@ void print_compare_table(const std::vector<CompareRow>& rows, double fgo_rmse, b
                   f(r.rs.diff_m.p95, 2).c_str());
       continue;
     }
-    const double impr = r.name == "FGO" ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
+    const double impr = r.name == "FGO" ? NAN : methods::rmse_improvement_pct(fgo_rmse, r.st.rmse_m);
     std::printf("%-16s %8.2f %8.2f %8.2f %8.2f %8.3f %12.2f %8.2f %8.2f %9.2f %8.3f\n", r.name.c_str(), r.st.rmse_m,
                 r.st.mean_m, r.st.std_m, r.st.max_m, r.st.availability, impr, r.st.p50_m, r.st.p95_m, r.st.rmse_up_m,
                 r.st.consistency.within_1sigma_ellipse);

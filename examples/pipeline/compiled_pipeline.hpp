@@ -46,6 +46,16 @@ methods::StreamingResult run_streaming(const methods::MethodInput& in, methods::
 /// geographic), empty when it may.
 std::string pdr_heading_refusal(methods::Method m, const methods::MethodInput& in, const methods::MethodConfig& cfg);
 
+/// Why `canyon compare` (the tool's, the Python module's) does not run `m` on `in`: "no IMU data",
+/// or pdr_heading_refusal's reason without its "canyon: " prefix (it starts with the method's name);
+/// empty when it runs.
+inline std::string not_run_reason(methods::Method m, const methods::MethodInput& in, const methods::MethodConfig& cfg) {
+  if (methods::needs_imu(m) && !in.has_imu()) return "no IMU data";
+  const std::string why = pdr_heading_refusal(m, in, cfg);
+  const std::string prefix = "canyon: ";
+  return why.compare(0, prefix.size(), prefix) == 0 ? why.substr(prefix.size()) : why;
+}
+
 /// pdr::PdrPipeline(settings).run(log): the PDR track of an IMU log.
 pdr::PdrResult run_pdr(const pdr::PdrPipeline::Settings& settings, const pdr::ImuLog& log);
 

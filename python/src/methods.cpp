@@ -201,7 +201,7 @@ py::dict compare_table(const std::vector<CompareRow>& rows) {
   stat("max_m", [](const CompareRow& r) { return r.st.max_m; });
   stat("availability", [](const CompareRow& r) { return r.st.availability; });
   stat("improvement_rmse_pct", [&](const CompareRow& r) {
-    return r.name == "FGO" || !std::isfinite(fgo_rmse) ? NAN : 100.0 * (fgo_rmse - r.st.rmse_m) / fgo_rmse;
+    return r.name == "FGO" ? NAN : methods::rmse_improvement_pct(fgo_rmse, r.st.rmse_m);
   });
   t["epochs_suspect"] = column(std::move(suspect));
   stat("p50_m", [](const CompareRow& r) { return r.st.p50_m; });
@@ -235,8 +235,7 @@ std::vector<CompareRow> compare_rows(const std::vector<std::string>& only, const
   for (methods::Method m : methods::kAllMethods) {
     if (!picked.empty() && std::find(picked.begin(), picked.end(), m) == picked.end()) continue;
     CompareRow row{methods::method_name(m), "", false, {}, 0, NAN, {}};
-    if (methods::needs_imu(m) && !input.has_imu()) row.note = "not run: no IMU data";
-    else if (const std::string why = compiled::pdr_heading_refusal(m, input, cfg); !why.empty()) row.note = "not run: " + why;
+    if (const std::string why = compiled::not_run_reason(m, input, cfg); !why.empty()) row.note = "not run: " + why;
     if (row.note.empty()) {
       methods::MethodResult r = compiled::run_method(m, input, cfg);
       row.run = true;

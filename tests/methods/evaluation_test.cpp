@@ -96,6 +96,15 @@ TEST(Evaluation, PercentilesAndVerticalStatistics) {
   EXPECT_NEAR(sh.p50_m, 50.5, 1e-3);
 }
 
+// The paper's "RMSE improvement over FGO": 10 m -> 4 m is 60 %; a worse method is negative; no
+// reference (NaN, 0) gives NaN rather than an infinity.
+TEST(Evaluation, RmseImprovementOverAReference) {
+  EXPECT_DOUBLE_EQ(methods::rmse_improvement_pct(10.0, 4.0), 60.0);
+  EXPECT_DOUBLE_EQ(methods::rmse_improvement_pct(4.0, 5.0), -25.0);
+  EXPECT_TRUE(std::isnan(methods::rmse_improvement_pct(NAN, 4.0)));
+  EXPECT_TRUE(std::isnan(methods::rmse_improvement_pct(0.0, 4.0)));
+}
+
 TEST(Evaluation, PercentileEdgeCases) {
   std::vector<double> none, one{4.0}, two{3.0, 1.0};
   EXPECT_TRUE(std::isnan(methods::percentile(none, 0.5)));

@@ -41,6 +41,13 @@ struct ErrorStats {
   int epochs_with_up = 0;    ///< ... of them with a vertical error (truth with a height)
 };
 
+/// The "RMSE improvement over FGO" of the paper's tables: 100 (reference − rmse) / reference, %;
+/// NaN where the reference is not a positive finite RMSE.
+inline double rmse_improvement_pct(double reference_rmse_m, double rmse_m) {
+  if (!(reference_rmse_m > 0.0) || !std::isfinite(reference_rmse_m)) return NAN;
+  return 100.0 * (reference_rmse_m - rmse_m) / reference_rmse_m;
+}
+
 /// Truth is interpolated (io::TruthTrack::interpolate) between two points at most this far apart (s);
 /// an epoch with no truth within reach has no error.
 inline constexpr double kMaxTruthGap_s = 1.5;
