@@ -51,7 +51,7 @@ std::string pdr_heading_refusal(methods::Method m, const methods::MethodInput& i
 /// empty when it runs.
 inline std::string not_run_reason(methods::Method m, const methods::MethodInput& in, const methods::MethodConfig& cfg) {
   if (methods::needs_imu(m) && !in.has_imu()) return "no IMU data";
-  const std::string why = pdr_heading_refusal(m, in, cfg);
+  const std::string why = compiled::pdr_heading_refusal(m, in, cfg);
   const std::string prefix = "canyon: ";
   return why.compare(0, prefix.size(), prefix) == 0 ? why.substr(prefix.size()) : why;
 }
