@@ -90,6 +90,22 @@ TEST_F(OutputFileTest, BadOutputPathsAreRefusedBeforeWriting) {
             std::string::npos);
 }
 
+// `--out results` and `--out results/sub` name folders in the working directory that do not exist yet.
+TEST_F(OutputFileTest, ANewRelativeFolderInTheWorkingDirectoryIsAccepted) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir_);
+  const std::string one = error_of([] { io::check_output_directory("results", "--out"); });
+  const std::string two = error_of([] { io::check_output_directory("results/sub", "--out"); });
+  const std::string file = error_of([] { io::check_output("results/t.csv", "--out", true); });
+  put(at("plain"), "x");
+  const std::string under_file = error_of([] { io::check_output_directory("plain/sub", "--out"); });
+  fs::current_path(cwd);
+  EXPECT_EQ(one, "");
+  EXPECT_EQ(two, "");
+  EXPECT_EQ(file, "");
+  EXPECT_NE(under_file.find("plain is not a directory"), std::string::npos) << under_file;
+}
+
 TEST_F(OutputFileTest, RegularFileAppearsOnlyWhenComplete) {
   put(at("t.csv"), "old");
   ::chmod(at("t.csv").c_str(), 0640);

@@ -84,7 +84,15 @@ inline fs::path follow_dangling_links(fs::path p, const std::string& what) {
 inline void check_writable_directory(const fs::path& dir, const std::string& what) {
   std::error_code ec;
   fs::path d = dir.empty() ? fs::path(".") : dir;
-  while (!fs::exists(d, ec) && d.has_parent_path() && d.parent_path() != d) d = d.parent_path();
+  while (!fs::exists(d, ec)) {
+    const fs::path parent = d.parent_path();
+    if (parent.empty()) {  // a relative path of one component: the working directory
+      d = ".";
+      break;
+    }
+    if (parent == d) break;
+    d = parent;
+  }
   if (!fs::is_directory(d, ec)) throw Error(what + ": " + d.string() + " is not a directory");
   if (::access(d.c_str(), W_OK | X_OK) != 0)
     throw Error(what + ": cannot write in the directory " + d.string() + ": " + os_reason());
