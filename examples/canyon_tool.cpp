@@ -450,6 +450,8 @@ methods::PosHeader pos_header(const Inputs& in, const methods::MethodConfig& cfg
   if (!in.nav.empty()) {  // satellites from the navigation files through the SPP front end (methods/prepare.hpp)
     h.ephemeris = "broadcast";
     h.troposphere = "saastamoinen";  // gnss::SppSettings' default model, which the tool does not change
+    // RTKLIB's names where it has the model ("broadcast", "off"); the dual-frequency fit is canyon's
+    h.ionosphere = cfg.ionosphere == "klobuchar" ? "broadcast" : cfg.ionosphere == "off" ? "off" : "dual-frequency code";
   }
   return h;
 }

@@ -107,6 +107,10 @@ pixel5_tdcp)
   "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --stream --out "$out/s.csv" 2> "$out/stream.txt" \
     && fail "--stream accepted tdcp"
   grep -q "tdcp=off" "$out/stream.txt" || fail "the --stream refusal does not name the key: $(cat "$out/stream.txt")"
+  # the dual-frequency ionosphere is fitted over a window reaching into later epochs: batch only
+  "$canyon" run --method FGO-CV-SMM --obs "$pixel5" --nav "$nav" --stream --set ionosphere=dual_frequency \
+    --out "$out/s.csv" 2> "$out/stream_iono.txt" && fail "--stream accepted ionosphere=dual_frequency"
+  grep -q "ionosphere=klobuchar" "$out/stream_iono.txt" || fail "the --stream refusal does not name the key"
   # A static receiver (Nagoya, Septentrio, 1 Hz): with TDCP, plain FGO's epoch-to-epoch displacement
   # is mm (measured 3.5 mm RMS against 60 mm without); the bound is 2 cm.
   xz -dc "$data/nagoya-septentrio-static/rover.obs.xz" > "$out/rover.obs" || fail "xz"

@@ -64,6 +64,7 @@ pos2kml)
   grep -q "^% elev mask : 15.0 deg\$" "$out/t.pos" || fail "elev mask line"
   grep -q "^% ephemeris : broadcast\$" "$out/t.pos" || fail "ephemeris line"
   grep -q "^% tropo opt : saastamoinen\$" "$out/t.pos" || fail "tropo opt line"
+  grep -q "^% ionos opt : broadcast\$" "$out/t.pos" || fail "ionos opt line"
   # the standard deviations come from the covariance: not all zero
   awk '!/^%/ && $8 > 0 && $9 > 0 && $10 > 0 {n++} END{exit !(n > 0)}' "$out/t.pos" || fail "sdn/sde/sdu all zero"
   pos2kml_same "$out/t.pos"

@@ -77,6 +77,10 @@ struct PreparedMeasurement {
   SatelliteState satellite{};             ///< position/velocity (transmit-epoch ECEF), clock, group delay
   double satellite_clock_m = kNaN;        ///< c (dt^s - TGD) added to the pseudorange
   double iono_m = 0.0;                    ///< ionospheric delay removed (on this carrier)
+  /// The satellite's dual-frequency slant delay on L1 and its σ (gnss/dual_frequency_ionosphere.hpp),
+  /// NaN without one; used for iono_m under IonosphereModel::DualFrequency.
+  double dual_frequency_iono_l1_m = kNaN;
+  double dual_frequency_iono_sigma_m = kNaN;
   double tropo_m = 0.0;                   ///< tropospheric delay removed
   double elevation_rad = kNaN, azimuth_rad = kNaN;  ///< at the receiver position used
   double cn0_dbhz = kNaN;                 ///< as measured (NaN if not given)
@@ -144,10 +148,25 @@ inline void update_corrections(std::vector<PreparedMeasurement>& meas, const Gps
     m.azimuth_rad = ae.azimuth_rad;
     m.iono_m = 0.0;
     m.tropo_m = 0.0;
+    double iono_sigma_m = 0.0;  // model σ of iono_m
     if (rx_known) {
-      if (s.correct_ionosphere && s.klobuchar.valid()) {
+      if (s.ionosphere != IonosphereModel::None && s.klobuchar.valid()) {
         // IS-GPS-200 §20.3.3.5.2.5 (L1 delay), scaled by (f_L1 / f)^2 (first-order group delay).
         m.iono_m = scale_iono_delay(klobuchar_delay_m(s.klobuchar, geo, ae, time), kFreqL1_hz, m.frequency_hz);
+        iono_sigma_m = s.iono_error_fraction * m.iono_m;
+      }
+      if (s.ionosphere == IonosphereModel::DualFrequency && std::isfinite(m.dual_frequency_iono_l1_m)) {
+        // inverse-variance combination with Klobuchar (gnss/dual_frequency_ionosphere.hpp)
+        const double d = scale_iono_delay(m.dual_frequency_iono_l1_m, kFreqL1_hz, m.frequency_hz);
+        const double sd = scale_iono_delay(m.dual_frequency_iono_sigma_m, kFreqL1_hz, m.frequency_hz);
+        if (iono_sigma_m > 0.0) {
+          const double vk = iono_sigma_m * iono_sigma_m, vd = sd * sd;
+          m.iono_m += vk / (vk + vd) * (d - m.iono_m);
+          iono_sigma_m = std::sqrt(vk * vd / (vk + vd));
+        } else {
+          m.iono_m = d;
+          iono_sigma_m = sd;
+        }
       }
       switch (s.troposphere) {
         case TroposphereModel::None: break;
@@ -174,8 +193,7 @@ inline void update_corrections(std::vector<PreparedMeasurement>& meas, const Gps
     m.receiver_sigma_m = std::sqrt(var);
     if (s.add_model_variance) {
       const double ti = s.tropo_error_m / std::sin(el);
-      const double ii = s.iono_error_fraction * m.iono_m;
-      var += m.ura_m * m.ura_m + ii * ii + ti * ti;
+      var += m.ura_m * m.ura_m + iono_sigma_m * iono_sigma_m + ti * ti;
     }
     m.sigma_m = std::sqrt(var);
     if (std::isfinite(m.corrected_range_rate_mps)) {

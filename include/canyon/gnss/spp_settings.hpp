@@ -23,6 +23,27 @@ enum class TroposphereModel : std::uint8_t {
   SaastamoinenNiell,  ///< Saastamoinen zenith delays with the Niell mapping functions
 };
 
+/// Ionospheric delay model of the SPP front end.
+enum class IonosphereModel : std::uint8_t {
+  None,
+  Klobuchar,      ///< the broadcast model (GPS coefficients, scaled by (f_L1 / f)^2), as RTKLIB's "broadcast"
+  /// each satellite's delay from its two carriers' codes, smoothed along its track, Klobuchar where a
+  /// satellite has one carrier (gnss/dual_frequency_ionosphere.hpp)
+  DualFrequency,
+};
+
+/// Settings of the dual-frequency ionosphere (gnss/dual_frequency_ionosphere.hpp). Not fitted to a
+/// data set: the window follows from how slowly the ionosphere over a satellite changes (minutes)
+/// against how fast code multipath decorrelates (seconds to tens of seconds).
+struct DualFrequencyIonosphereSettings {
+  double window_s = 120.0;  ///< span of the local line fitted along a satellite's track, s
+  double max_gap_s = 10.0;  ///< a longer gap in a satellite's dual-frequency samples starts a new track, s
+  int min_samples = 10;     ///< fewer samples kept in the window: no estimate (Klobuchar is used)
+  /// Floor of the robust spread (MAD) below which no sample is dropped, m: the geometry-free code
+  /// noise of a good receiver.
+  double min_spread_m = 0.1;
+};
+
 /// How the measurement variance is formed.
 enum class SppWeighting : std::uint8_t {
   GoGps,      ///< goGPS C/N0-elevation cofactor (paper eq. (4)) x sigma0^2, plus model terms
@@ -52,7 +73,7 @@ struct SppSettings {
   /// Broadcast-model error terms added to the receiver variance (set all to 0 for pure goGPS):
   /// the ephemeris URA (m, as broadcast; a Galileo SISA "no prediction" uses `ura_default_m`),
   /// `iono_error_fraction` of the Klobuchar delay (Klobuchar removes ~50 % rms: IS-GPS-200
-  /// §20.3.3.5.2.5) and `tropo_error_m` / sin(E) for the troposphere model.
+  /// §20.3.3.5.2.5; a dual-frequency estimate adds its own σ instead) and `tropo_error_m` / sin(E) for the troposphere model.
   bool add_model_variance = true;
   double ura_default_m = 3.0;
   /// GLONASS navigation messages carry no URA in RINEX; its broadcast orbits and clocks are about
@@ -66,7 +87,8 @@ struct SppSettings {
   /// system scaled by (f_L1 / f)^2, as Google's and RTKLIB's broadcast options do. Invalid (all zero)
   /// coefficients: no ionospheric correction.
   KlobucharCoefficients klobuchar{};
-  bool correct_ionosphere = true;
+  IonosphereModel ionosphere = IonosphereModel::Klobuchar;
+  DualFrequencyIonosphereSettings dual_frequency{};
   TroposphereModel troposphere = TroposphereModel::SaastamoinenNiell;
   double humidity = 0.7;  ///< relative humidity (0..1) of the standard atmosphere (RTKLIB: 0.7)
 

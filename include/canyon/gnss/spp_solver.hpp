@@ -10,12 +10,14 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include <canyon/gnss/detail/spp_wls.hpp>
+#include <canyon/gnss/dual_frequency_ionosphere.hpp>
 #include <canyon/gnss/ephemeris_store.hpp>
 #include <canyon/gnss/observation.hpp>
 #include <canyon/gnss/spp_measurements.hpp>
@@ -30,15 +32,24 @@ inline void solve_prepared_epoch(SppEpochResult& r, const SppSettings& s, const 
 
 /// SPP of one epoch. `initial_ecef_m` (may be the Earth's centre) starts the iteration; if it
 /// does not converge from there, the iteration is restarted from the Earth's centre.
-/// `initial_clock_m` (optional) starts the clocks. `r.measurements` keeps its capacity across calls.
+/// `initial_clock_m` (optional) starts the clocks. `iono` (optional) gives the satellites'
+/// dual-frequency delays (used with IonosphereModel::DualFrequency). `r.measurements` keeps its
+/// capacity across calls.
 inline void solve_spp_epoch(const ObservationLog& log, std::size_t epoch, const EphemerisStore& eph,
                             const SppSettings& s, const Eigen::Vector3d& initial_ecef_m, SppEpochResult& r,
-                            const std::array<double, kNumSystems>* initial_clock_m = nullptr) {
+                            const std::array<double, kNumSystems>* initial_clock_m = nullptr,
+                            const DualFrequencyIonosphere* iono = nullptr) {
   std::vector<PreparedMeasurement> meas = std::move(r.measurements);
   r = SppEpochResult{};
   r.epoch_index = epoch;
   r.time = log.epochs[epoch].time;
   const PrepareCounts pc = select_signals(log, epoch, eph, s, meas);
+  if (iono)
+    for (PreparedMeasurement& m : meas)
+      if (const IonosphereEstimate* est = iono->find(epoch, m.sat)) {
+        m.dual_frequency_iono_l1_m = est->l1_delay_m;
+        m.dual_frequency_iono_sigma_m = est->sigma_m;
+      }
   r.measurements = std::move(meas);
   r.num_implausible = pc.implausible;
   auto& M = r.measurements;
@@ -133,15 +144,24 @@ inline void solve_prepared_epoch(SppEpochResult& r, const SppSettings& s, const 
 
 /// SPP of every epoch of `log`: exactly one result per epoch, in order (epochs without a solution
 /// carry their status). Each epoch starts from the previous epoch's position (settings.warm_start).
+/// With IonosphereModel::DualFrequency the log is solved twice: first with Klobuchar, whose fixes
+/// level the dual-frequency estimates (gnss/dual_frequency_ionosphere.hpp), then with them.
 inline std::vector<SppEpochResult> solve_spp(const ObservationLog& log, const EphemerisStore& eph,
                                              const SppSettings& s = {}) {
   std::vector<SppEpochResult> out(log.size());
+  std::optional<DualFrequencyIonosphere> iono;
+  if (s.ionosphere == IonosphereModel::DualFrequency) {
+    SppSettings klobuchar = s;
+    klobuchar.ionosphere = IonosphereModel::Klobuchar;
+    out = solve_spp(log, eph, klobuchar);
+    iono = estimate_dual_frequency_ionosphere(log, eph, s, &out);
+  }
   Eigen::Vector3d last = Eigen::Vector3d::Zero();
   std::array<double, kNumSystems> last_clock{};
   bool have_last = false;
   for (std::size_t i = 0; i < log.size(); ++i) {
     solve_spp_epoch(log, i, eph, s, s.warm_start && have_last ? last : Eigen::Vector3d::Zero(), out[i],
-                    s.warm_start && have_last ? &last_clock : nullptr);
+                    s.warm_start && have_last ? &last_clock : nullptr, iono ? &*iono : nullptr);
     if (out[i].has_position()) {
       last = out[i].position_ecef_m;
       last_clock = out[i].clock_bias_m;

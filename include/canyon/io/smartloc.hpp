@@ -373,7 +373,7 @@ inline SmartLocInput read_smartloc_input(const std::string& path) {
 /// Epochs without a single-point position keep elevations and sigmas computed at the nearest
 /// earlier (else later) single-point position, so the factor graph can still use their measurements.
 inline std::vector<gnss::SppEpochResult> prepare_smartloc_epochs(const SmartLocInput& in, gnss::SppSettings s) {
-  s.correct_ionosphere = false;
+  s.ionosphere = gnss::IonosphereModel::None;
   s.troposphere = gnss::TroposphereModel::None;
   s.add_model_variance = false;
   std::vector<gnss::SppEpochResult> out(in.epochs.size());

@@ -26,6 +26,11 @@ struct MethodConfig {
   // --- measurement selection (paper Section II) ---
   double elevation_mask_deg = 15.0;  ///< satellites below are excluded
   double cn0_mask_dbhz = 20.0;       ///< "SNR below 20 will be excluded"
+  /// Ionospheric delay of the pseudoranges: klobuchar (the paper: the broadcast model), dual_frequency
+  /// (canyon: each satellite's delay from its two carriers' codes, smoothed along its track, Klobuchar
+  /// for satellites with one carrier; gnss/dual_frequency_ionosphere.hpp) or off.
+  std::string ionosphere = "klobuchar";
+  double ionosphere_window_s = 120.0;  ///< dual_frequency: span of the line fitted along a satellite's track, s
   // --- GNSS factors (eqs. (3)-(7)) ---
   std::string kernel = "cauchy:2";   ///< robust kernel on pseudorange and Doppler factors (canyon's choice; the
                                      ///< paper names none): none | huber:k | cauchy:k | geman-mcclure:k | tukey:k | dcs:k
@@ -333,6 +338,9 @@ struct MethodConfig {
       else throw Error("expected one of canyon | paper");
     };
     t["profile"].get = [](const MethodConfig& c) { return c.profile; };
+    static const char* const ionospheres[] = {"klobuchar", "dual_frequency", "off", nullptr};
+    add(t, "ionosphere", &MethodConfig::ionosphere, any(), ionospheres);
+    add(t, "ionosphere_window_s", &MethodConfig::ionosphere_window_s, positive());
     add(t, "kernel", &MethodConfig::kernel);
     add(t, "fgo_kernel", &MethodConfig::fgo_kernel, any(), nullptr, true);
     add(t, "pseudorange_model_variance", &MethodConfig::pseudorange_model_variance);

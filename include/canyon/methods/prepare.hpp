@@ -32,12 +32,17 @@
 
 namespace canyon::methods {
 
-/// The SPP settings implied by a method configuration (its masks; everything else SPP's defaults).
+/// The SPP settings implied by a method configuration (its masks and ionosphere; everything else
+/// SPP's defaults).
 inline gnss::SppSettings spp_settings(const MethodConfig& cfg, const gnss::KlobucharCoefficients& klobuchar) {
   gnss::SppSettings s;
   s.mask.min_elevation_rad = cfg.elevation_mask_deg * gnss::kPi / 180.0;
   s.mask.min_cn0_dbhz = cfg.cn0_mask_dbhz;
   s.klobuchar = klobuchar;
+  s.ionosphere = cfg.ionosphere == "off"              ? gnss::IonosphereModel::None
+                 : cfg.ionosphere == "dual_frequency" ? gnss::IonosphereModel::DualFrequency
+                                                      : gnss::IonosphereModel::Klobuchar;
+  s.dual_frequency.window_s = cfg.ionosphere_window_s;
   return s;
 }
 

@@ -348,6 +348,10 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   if (plan.tdcp)
     throw Error(std::string("canyon: ") + method_name(method) +
                 ": time-differenced carrier phase (tdcp) runs in batch only; --stream needs --set tdcp=off");
+  if (config.ionosphere == "dual_frequency")
+    throw Error(std::string("canyon: ") + method_name(method) +
+                ": the dual-frequency ionosphere is fitted over a window that reaches into later epochs, so it "
+                "runs in batch only; --stream needs --set ionosphere=klobuchar");
   const std::size_t n = in.epochs.size();
   StreamingResult res;
   res.filtered.resize(n);
