@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Batch solves of realistic GNSS graphs (gnss_graph_problem.hpp) by canyon and by Ceres:
+// Batch solves of realistic GNSS graphs (gnss_graph_problem.hpp) by canyon and by Ceres, and the
+// assembly's scaling with threads (assembly_gnss_threads/<T>/3600):
 //   canyon_solve_gnss/<N>, ceres_solve_gnss/<N> : the simulated dense-urban walk, N epochs
 //   canyon_solve_smartloc, ceres_solve_smartloc : the smartLoc Berlin Potsdamer Platz drive
 // Both start from the same values and report iterations, initial_cost and final_cost. canyon's
@@ -79,6 +80,21 @@ void bm_canyon_solve_gnss(benchmark::State& state, int n) {
   state.counters["assembly_ms"] = assembly_s * 1e3;
 }
 
+/// One assembly of the linearised system (Jacobians, Hessian and gradient) of the realistic graph with
+/// `threads` threads: what OptimizerSettings::threads parallelises. The machine's core count is in
+/// the benchmark's context; more threads than cores only measures the scheduler.
+void bm_assembly_gnss_threads(benchmark::State& state, int threads, int n) {
+  const GnssGraphProblem& p = gnss_problem(n);
+  NormalEquations ne;
+  ne.set_threads(threads);
+  ne.bind(p.graph, p.initial, true);
+  double c = ne.assemble(p.graph, p.initial);  // workers started, buffers sized
+  for (auto _ : state) benchmark::DoNotOptimize(c = ne.assemble(p.graph, p.initial));
+  problem_counters(state, p);
+  state.counters["threads"] = threads;
+  state.counters["cost"] = c;
+}
+
 #ifdef CANYON_HAVE_CERES
 void bm_ceres_solve_gnss(benchmark::State& state, int n) {
   const GnssGraphProblem& p = gnss_problem(n);
@@ -99,6 +115,11 @@ void bm_ceres_solve_gnss(benchmark::State& state, int n) {
 }  // namespace
 
 void register_gnss_graph_benchmarks() {
+  for (int threads : {1, 2, 4})
+    benchmark::RegisterBenchmark(("assembly_gnss_threads/" + std::to_string(threads) + "/3600").c_str(),
+                                 bm_assembly_gnss_threads, threads, 3600)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   for (int n : {600, 3600, 36000, 0}) {
     const std::string suffix = n > 0 ? "_gnss/" + std::to_string(n) : "_smartloc";
     auto* c = benchmark::RegisterBenchmark(("canyon_solve" + suffix).c_str(), bm_canyon_solve_gnss, n)->Unit(benchmark::kMillisecond);

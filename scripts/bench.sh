@@ -8,7 +8,7 @@
 # one translation unit.
 #   scripts/bench.sh [--quick]      (--quick: one repetition instead of five, for a smoke run)
 #   scripts/bench.sh --tables       (only rewrite the tables from the last run's files in OUT)
-#   scripts/bench.sh [--quick] --only SECTION...   (only these tables: solve solve-gnss backends
+#   scripts/bench.sh [--quick] --only SECTION...   (only these tables: solve solve-gnss threads backends
 #                                   smoothers smoothers-gnss frontend walk1h compile; the machine line is kept)
 # REPS=N overrides the number of repetitions.
 # Builds in ${BUILD:-build-bench}/ (Release, benchmarks on); raw Google Benchmark JSON and the
@@ -40,7 +40,7 @@ mkdir -p "$OUT" "$FRAG"
   cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCANYON_BUILD_BENCHMARKS=ON -DCANYON_BUILD_TESTS=OFF \
         -DCANYON_BUILD_EXAMPLES=ON > /dev/null
 targets=()  # what the wanted sections run (the compile section compiles its own files)
-for section in solve solve-gnss backends smoothers smoothers-gnss frontend; do
+for section in solve solve-gnss threads backends smoothers smoothers-gnss frontend; do
   want "$section" && { targets+=(canyon_bench); break; }
 done
 want walk1h && targets+=(canyon_tool)
@@ -115,6 +115,25 @@ run solve-gnss '^(canyon|ceres)_solve_(gnss/(600|3600|36000)|smartloc)(/iteratio
   echo
   echo "Medians over $(cat "$OUT/solve-gnss.load") (36 000 epochs: one solve per repetition)."
 } > "$FRAG/bench-solve-gnss.md"
+fi
+
+if want threads; then
+echo "bench: assembly with 1, 2 and 4 threads"
+run threads '^assembly_gnss_threads/[0-9]+/3600/real_time$'
+{
+  j=$OUT/threads.json
+  one=$(median "$j" "assembly_gnss_threads/1/3600/real_time" real_time)
+  echo "| threads | assembly of the 3 600-epoch graph (wall) | CPU time | speed-up |"
+  echo "|---|---|---|---|"
+  for t in 1 2 4; do
+    n="assembly_gnss_threads/$t/3600/real_time"
+    w=$(median "$j" "$n" real_time) c=$(median "$j" "$n" cpu_time) u=$(median "$j" "$n" time_unit)
+    [[ -n $w ]] || continue
+    printf "| %s | %s | %s | %s |\n" "$t" "$(ms "$w" "$u")" "$(ms "$c" "$u")" "$(ratio "$w" "$one")"
+  done
+  echo
+  echo "Medians over $(cat "$OUT/threads.load"); the CPU time is the calling thread's."
+} > "$FRAG/bench-threads.md"
 fi
 
 if want backends; then

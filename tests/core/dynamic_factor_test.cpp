@@ -184,7 +184,7 @@ TEST(DynamicFactor, AssemblyEqualsFixedSizeFactors) {
     for (int k = 0; k < 3; ++k) c += ne.assemble(dynamic, v) + ne.cost(dynamic, v.data());
     EXPECT_EQ(canyon::bench::allocation_count().load() - before, 0) << c;
   }
-  for (int threads : {1, 2}) {
+  for (int threads : {1, 2, 3}) {
     NormalEquations a, b;
     a.set_threads(threads);
     b.set_threads(threads);

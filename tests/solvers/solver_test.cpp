@@ -346,8 +346,8 @@ TEST(Solvers, SummaryReportsIterations) {
   EXPECT_NE(r.find("final cost"), std::string::npos);
 }
 
-// The two-thread assembly (graphs of >= 20 000 factors) gives the serial system up to rounding,
-// and the same solution.
+// The multi-threaded assembly (graphs of >= 20 000 factors) gives the serial system up to rounding,
+// and the same solution, for any thread count (3 and 5 do not divide the factor counts evenly).
 TEST(Solvers, ParallelAssemblyEqualsSerial) {
   std::mt19937 rng(9);
   std::normal_distribution<double> N01;
@@ -362,29 +362,39 @@ TEST(Solvers, ParallelAssemblyEqualsSerial) {
     if (i % 10 == 0) g.add(PriorFactor<Point2>(Key<Point2>(i), Eigen::Vector2d(i, 0), NoiseModel<2>::isotropic(1.0)));
   }
   ASSERT_GE(g.size(), 20000u);
-  NormalEquations serial, parallel;
+  NormalEquations serial;
   serial.set_threads(1);
-  parallel.set_threads(2);
   serial.bind(g, v, true);
-  parallel.bind(g, v, true);
-  const double c1 = serial.assemble(g, v), c2 = parallel.assemble(g, v);
-  EXPECT_NEAR(c1, c2, 1e-9 * c1);
-  const auto H1 = serial.hessian(), H2 = parallel.hessian();
-  ASSERT_EQ(H1.nnz(), H2.nnz());
-  double hmax = 0, dmax = 0;
-  for (int k = 0; k < H1.nnz(); ++k) {
-    hmax = std::max(hmax, std::abs(H1.values[k]));
-    dmax = std::max(dmax, std::abs(H1.values[k] - H2.values[k]));
-  }
-  EXPECT_LE(dmax, 1e-12 * hmax);  // only the order of the additions differs
-  for (int j = 0; j < serial.n(); ++j) EXPECT_NEAR(serial.gradient()[j], parallel.gradient()[j], 1e-9);
-  OptimizerSettings s1, s2;
+  const double c1 = serial.assemble(g, v);
+  const auto H1 = serial.hessian();
+  OptimizerSettings s1;
   s1.threads = 1;
-  s2.threads = 2;
-  Values v1 = v, v2 = v;
+  Values v1 = v;
   Optimizer(OptimizerType::LevenbergMarquardt, s1).optimize(g, v1);
-  Optimizer(OptimizerType::LevenbergMarquardt, s2).optimize(g, v2);
-  double diff = 0;
-  for (int i = 0; i < n; ++i) diff = std::max(diff, (v1.get(Key<Point2>(i)) - v2.get(Key<Point2>(i))).norm());
-  EXPECT_LT(diff, 1e-6);
+  for (int threads : {2, 3, 5}) {
+    NormalEquations parallel;
+    parallel.set_threads(threads);
+    EXPECT_EQ(parallel.threads(), threads);
+    parallel.bind(g, v, true);
+    for (int round = 0; round < 2; ++round) {  // the second reuses the workers and their buffers
+      const double c2 = parallel.assemble(g, v);
+      EXPECT_NEAR(c1, c2, 1e-9 * c1) << threads;
+      const auto H2 = parallel.hessian();
+      ASSERT_EQ(H1.nnz(), H2.nnz());
+      double hmax = 0, dmax = 0;
+      for (int k = 0; k < H1.nnz(); ++k) {
+        hmax = std::max(hmax, std::abs(H1.values[k]));
+        dmax = std::max(dmax, std::abs(H1.values[k] - H2.values[k]));
+      }
+      EXPECT_LE(dmax, 1e-12 * hmax) << threads;  // only the order of the additions differs
+      for (int j = 0; j < serial.n(); ++j) EXPECT_NEAR(serial.gradient()[j], parallel.gradient()[j], 1e-9) << threads;
+    }
+    OptimizerSettings s2;
+    s2.threads = threads;
+    Values v2 = v;
+    Optimizer(OptimizerType::LevenbergMarquardt, s2).optimize(g, v2);
+    double diff = 0;
+    for (int i = 0; i < n; ++i) diff = std::max(diff, (v1.get(Key<Point2>(i)) - v2.get(Key<Point2>(i))).norm());
+    EXPECT_LT(diff, 1e-6) << threads;
+  }
 }

@@ -167,11 +167,12 @@ class NormalEquations {
     }
   };
 
-  // Assembly of one buffer. Large graphs are split in two halves of every factor type: a worker
-  // thread zeroes a private buffer and accumulates the second halves into it while the caller
-  // zeroes and fills the first halves into `buffer`; the private buffer is then added in, each
-  // thread adding half of the entries. Each thread writes only its own buffer (or its own half in
-  // the reduction), so no synchronisation is needed inside the loops.
+  // Assembly of one buffer. With T threads a large graph is split into T parts of every factor
+  // type (part j: slots [cap·j/T, cap·(j+1)/T) of each store): the caller fills part 0 into
+  // `buffer` while worker j zeroes a private buffer and accumulates part j into it; then each thread
+  // adds the private buffers into its own T-th of the Hessian entries (the caller also the
+  // gradient). Each thread writes only its own buffer or its own range, so the loops need no
+  // synchronisation. Nothing is allocated once the private buffers have their size.
   double assemble_into(const FactorGraph& graph, const double* x, int buffer) {
     std::vector<double>& H = Hx_[buffer];
     std::vector<double>& g = g_[buffer];
@@ -180,7 +181,8 @@ class NormalEquations {
     std::size_t total = 0;
     for (const auto& st : stores)
       if (st) total += st->alive_count();
-    if (threads_ < 2 || total < kParallelMinFactors) {
+    const std::size_t T = static_cast<std::size_t>(threads_);
+    if (T < 2 || total < kParallelMinFactors) {
       std::fill(H.begin(), H.end(), 0.0);
       std::fill(g.begin(), g.end(), 0.0);
       double c = 0.0;
@@ -189,40 +191,76 @@ class NormalEquations {
           c += stores[i]->accumulate(x, caches_[i], t, 0, stores[i]->capacity());
       return c;
     }
-    if (!worker_) worker_ = std::make_unique<Worker>();
-    Worker& w = *worker_;
-    double c_worker = 0.0;
-    auto second_halves = [&] {
-      w.H.assign(H.size(), 0.0);  // no allocation after the first call: same size
-      w.g.assign(g.size(), 0.0);
-      const AssemblyTarget tw{colptr_.data(), w.H.data(), w.g.data()};
-      for (std::size_t i = 0; i < stores.size(); ++i)
-        if (stores[i] && stores[i]->alive_count()) {
-          const std::size_t cap = stores[i]->capacity();
-          c_worker += stores[i]->accumulate(x, caches_[i], tw, cap / 2, cap);
-        }
-    };
-    w.run(second_halves);
+    while (workers_.size() + 1 < T) workers_.push_back(std::make_unique<Worker>());
+    parts_.resize(T);
+    for (std::size_t j = 0; j < T; ++j) parts_[j] = Part{this, &graph, x, buffer, j, T, Part::Phase::accumulate, 0.0};
+    for (std::size_t j = 1; j < T; ++j) workers_[j - 1]->run(parts_[j]);
     std::fill(H.begin(), H.end(), 0.0);
     std::fill(g.begin(), g.end(), 0.0);
     double c = 0.0;
     for (std::size_t i = 0; i < stores.size(); ++i)
-      if (stores[i] && stores[i]->alive_count()) c += stores[i]->accumulate(x, caches_[i], t, 0, stores[i]->capacity() / 2);
-    w.wait();
-    const std::size_t half = H.size() / 2;
-    auto add_upper_half = [&] {
-      for (std::size_t k = half; k < H.size(); ++k) H[k] += w.H[k];
-    };
-    w.run(add_upper_half);
-    for (std::size_t k = 0; k < half; ++k) H[k] += w.H[k];
-    for (std::size_t k = 0; k < g.size(); ++k) g[k] += w.g[k];
-    w.wait();
-    return c + c_worker;
+      if (stores[i] && stores[i]->alive_count()) {
+        const std::size_t cap = stores[i]->capacity();
+        c += stores[i]->accumulate(x, caches_[i], t, 0, cap / T);
+      }
+    for (std::size_t j = 1; j < T; ++j) workers_[j - 1]->wait();
+    for (std::size_t j = 1; j < T; ++j) {
+      c += parts_[j].cost;
+      parts_[j].phase = Part::Phase::reduce;
+      workers_[j - 1]->run(parts_[j]);
+    }
+    reduce_range(H, 0, T);
+    for (std::size_t j = 1; j < T; ++j) {
+      const std::vector<double>& gw = workers_[j - 1]->g;
+      for (std::size_t k = 0; k < g.size(); ++k) g[k] += gw[k];
+    }
+    for (std::size_t j = 1; j < T; ++j) workers_[j - 1]->wait();
+    return c;
+  }
+
+  class Worker;
+  /// One thread's share of assemble_into: accumulate its part of the factors into its worker's
+  /// buffers, or add every worker's buffer into its range of the Hessian entries.
+  struct Part {
+    enum class Phase { accumulate, reduce };
+    NormalEquations* self = nullptr;
+    const FactorGraph* graph = nullptr;
+    const double* x = nullptr;
+    int buffer = 0;
+    std::size_t index = 0, count = 1;
+    Phase phase = Phase::accumulate;
+    double cost = 0.0;
+    void operator()() {
+      if (phase == Phase::reduce) {
+        self->reduce_range(self->Hx_[buffer], index, count);
+        return;
+      }
+      Worker& w = *self->workers_[index - 1];
+      w.H.assign(self->Hx_[buffer].size(), 0.0);  // no allocation after the first call: same size
+      w.g.assign(self->g_[buffer].size(), 0.0);
+      const AssemblyTarget tw{self->colptr_.data(), w.H.data(), w.g.data()};
+      const auto& stores = graph->stores();
+      cost = 0.0;
+      for (std::size_t i = 0; i < stores.size(); ++i)
+        if (stores[i] && stores[i]->alive_count()) {
+          const std::size_t cap = stores[i]->capacity();
+          cost += stores[i]->accumulate(x, self->caches_[i], tw, cap * index / count, cap * (index + 1) / count);
+        }
+    }
+  };
+  /// H[k] += every worker's H[k] for k in the j-th of `parts` equal ranges.
+  void reduce_range(std::vector<double>& H, std::size_t j, std::size_t parts) const {
+    const std::size_t lo = H.size() * j / parts, hi = H.size() * (j + 1) / parts;
+    for (std::size_t w = 0; w + 1 < parts; ++w) {
+      const std::vector<double>& Hw = workers_[w]->H;
+      for (std::size_t k = lo; k < hi; ++k) H[k] += Hw[k];
+    }
   }
 
  public:
-  /// Threads used by assemble() (1 or 2; a second thread only for graphs of ≥ 20 000 factors).
-  void set_threads(int threads) noexcept { threads_ = std::max(1, std::min(2, threads)); }
+  /// Threads used by assemble() (any count ≥ 1; more than one only for graphs of ≥ 20 000 factors).
+  /// Each extra thread keeps a private copy of the Hessian's entries.
+  void set_threads(int threads) noexcept { threads_ = std::max(1, threads); }
   int threads() const noexcept { return threads_; }
 
  private:
@@ -394,7 +432,8 @@ class NormalEquations {
   bool bound_ = false;
   bool fill_reducing_ = false;
   int threads_ = 1;
-  std::unique_ptr<Worker> worker_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::vector<Part> parts_;
   std::uint64_t graph_version_ = 0, values_version_ = 0;
   const FactorGraph* graph_ptr_ = nullptr;
   const Values* values_ptr_ = nullptr;

@@ -61,8 +61,8 @@ struct OptimizerSettings {
   double min_lambda = 1e-12;  ///< floor of the damping after successful steps
   bool diagonal_scaling = true;  ///< false: D = I
   bool verbose = false;          ///< print the summary table to stderr as it goes
-  /// Threads of the assembly: 1 (as Ceres) or 2, the second used for graphs of >= 20 000 factors
-  /// (NormalEquations::set_threads).
+  /// Threads of the assembly: 1 (as Ceres) or more, used for graphs of >= 20 000 factors
+  /// (NormalEquations::set_threads; docs/benchmarks.md, "Threads").
   int threads = 1;
   /// Stop with Termination::Diverged when a step would take any state component beyond ±this
   /// (0: no limit). 1e15 is far above any quantity canyon estimates (ECEF coordinates are ~6.4e6 m)
