@@ -175,23 +175,16 @@ inline bool fit_line(const std::vector<GeometryFreeSample>& s, std::size_t lo, s
 
 }  // namespace detail
 
-/// The dual-frequency ionosphere of `log`: raw geometry-free samples of every satellite with a
-/// usable pair (both codes plausible, above the C/N0 mask, an ephemeris for the group delays),
-/// tracks broken at gaps longer than `settings.dual_frequency.max_gap_s`, a robust local line over
-/// `settings.dual_frequency.window_s` per sample, and each constellation's level from `klobuchar_fixes`
-/// (single-point results of the same log with Klobuchar: their measurements' iono_m at used
-/// fixes). Without them, or without valid Klobuchar coefficients, the level is left at zero.
-inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const ObservationLog& log, const EphemerisStore& eph,
-                                                                  const SppSettings& settings,
-                                                                  const std::vector<SppEpochResult>* klobuchar_fixes) {
-  const DualFrequencyIonosphereSettings& d = settings.dual_frequency;
-  DualFrequencyIonosphere out;
-  out.first_.assign(log.size() + 1, 0);
-  if (log.size() == 0) return out;
-  const GpsTime t0 = log.epochs.front().time;
+namespace detail {
 
-  // 1. Raw samples per satellite slot, in time order.
-  std::vector<std::vector<detail::GeometryFreeSample>> tracks(static_cast<std::size_t>(kNumSatSlots));
+/// The raw geometry-free samples of every satellite with a usable pair (both codes plausible, above
+/// the C/N0 mask, an ephemeris for the group delays), per satellite slot in time order.
+inline std::vector<std::vector<GeometryFreeSample>> geometry_free_samples(const ObservationLog& log,
+                                                                         const EphemerisStore& eph,
+                                                                         const SppSettings& settings) {
+  std::vector<std::vector<GeometryFreeSample>> tracks(static_cast<std::size_t>(kNumSatSlots));
+  if (log.size() == 0) return tracks;
+  const GpsTime t0 = log.epochs.front().time;
   for (std::size_t e = 0; e < log.size(); ++e) {
     const SignalSpan sig = log.signals_of(e);
     const GpsTime t = log.epochs[e].time;
@@ -202,7 +195,7 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
     for (std::size_t i = 0; i < sig.size(); ++i) {
       const SignalObservation& a = sig[i];
       const int slot = dense_index(a.sat);
-      const char* second = detail::second_bands(a.sat.system);
+      const char* second = second_bands(a.sat.system);
       if (slot < 0 || !*second || !settings.use_system[static_cast<int>(a.sat.system)] || !usable(a)) continue;
       // a must be the satellite's best-ranked signal of the priority list (one sample per epoch)
       const int rank = signal_rank(settings, a.sat.system, a.code);
@@ -234,14 +227,23 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
       tracks[static_cast<std::size_t>(slot)].push_back({t - t0, gf / k, e, b->code.band});
     }
   }
+  return tracks;
+}
 
-  // 2. A robust local line per sample, within its track.
-  struct Pending {
-    IonosphereEstimate est;
-    std::size_t track = 0;
-  };
-  std::vector<std::vector<Pending>> per_epoch(log.size());
-  std::size_t tracks_found = 0;
+/// An estimate before its level, with the track it belongs to.
+struct PendingEstimate {
+  IonosphereEstimate est;
+  std::size_t track = 0;
+};
+
+/// A robust local line per sample within its track (tracks broken at gaps longer than
+/// `d.max_gap_s` or where the second band changes): the estimates of each of `epochs` epochs;
+/// `tracks_found` the number of tracks.
+inline std::vector<std::vector<PendingEstimate>> fit_tracks(const std::vector<std::vector<GeometryFreeSample>>& tracks,
+                                                            const DualFrequencyIonosphereSettings& d, std::size_t epochs,
+                                                            std::size_t& tracks_found) {
+  std::vector<std::vector<PendingEstimate>> per_epoch(epochs);
+  tracks_found = 0;
   std::vector<std::uint8_t> keep;
   std::vector<double> dev, sorted;  // reused: no allocation per sample once grown
   const double half = 0.5 * d.window_s;
@@ -260,7 +262,7 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
         keep.assign(hi - lo, 1);
         double value = 0.0, rms = 0.0, rho = 0.0;
         int n = 0;
-        if (!detail::fit_line(s, lo, hi, keep, s[i].t_s, value, rms, n, rho)) continue;
+        if (!fit_line(s, lo, hi, keep, s[i].t_s, value, rms, n, rho)) continue;
         // drop samples beyond 3 MADs of the first line's residuals, then refit
         dev.clear();
         for (std::size_t j = lo; j < hi; ++j) dev.push_back(std::fabs(s[j].raw_l1_m - value));
@@ -268,7 +270,7 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
         std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
         const double mad = std::max(sorted[sorted.size() / 2], d.min_spread_m);
         for (std::size_t j = lo; j < hi; ++j) keep[j - lo] = dev[j - lo] <= 3.0 * 1.4826 * mad;
-        if (!detail::fit_line(s, lo, hi, keep, s[i].t_s, value, rms, n, rho) || n < d.min_samples) continue;
+        if (!fit_line(s, lo, hi, keep, s[i].t_s, value, rms, n, rho) || n < d.min_samples) continue;
         // multipath keeps neighbouring samples alike: the independent samples of a first-order
         // autoregressive series with lag-one correlation rho, n (1 - rho) / (1 + rho)
         const double n_eff = std::max(1.0, n * (1.0 - rho) / (1.0 + rho));
@@ -282,8 +284,29 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
       begin = end;
     }
   }
+  return per_epoch;
+}
 
-  // 3. Each constellation's level against Klobuchar at the single-point fixes, and each track's
+}  // namespace detail
+
+/// The dual-frequency ionosphere of `log`: the geometry-free samples, a robust local line over
+/// `settings.dual_frequency.window_s` per sample, and each constellation's level from `klobuchar_fixes`
+/// (single-point results of the same log with Klobuchar: their measurements' iono_m at used
+/// fixes). Without them, or without valid Klobuchar coefficients, the level is left at zero.
+inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const ObservationLog& log, const EphemerisStore& eph,
+                                                                  const SppSettings& settings,
+                                                                  const std::vector<SppEpochResult>* klobuchar_fixes) {
+  const DualFrequencyIonosphereSettings& d = settings.dual_frequency;
+  DualFrequencyIonosphere out;
+  out.first_.assign(log.size() + 1, 0);
+  if (log.size() == 0) return out;
+  const GpsTime t0 = log.epochs.front().time;
+  std::size_t tracks_found = 0;
+  std::vector<std::vector<detail::PendingEstimate>> per_epoch =
+      detail::fit_tracks(detail::geometry_free_samples(log, eph, settings), d, log.size(), tracks_found);
+  std::vector<std::uint8_t> keep;
+
+  // Each constellation's level against Klobuchar at the single-point fixes, and each track's
   // scatter about Klobuchar: both follow the ionosphere's slow change along a track, so what a
   // straight line through (estimate − Klobuchar) leaves is the estimate's own error, including
   // multipath slower than the window, which the window's σ cannot see.
@@ -295,7 +318,7 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
       if (!r.passed_checks() || r.epoch_index >= per_epoch.size()) continue;
       for (const PreparedMeasurement& m : r.measurements) {
         if (!m.used || !(m.iono_m > 0.0) || !std::isfinite(m.frequency_hz)) continue;
-        for (const Pending& p : per_epoch[r.epoch_index])
+        for (const detail::PendingEstimate& p : per_epoch[r.epoch_index])
           if (p.est.sat == m.sat) {
             const double klob_l1 = m.iono_m * (m.frequency_hz / kFreqL1_hz) * (m.frequency_hz / kFreqL1_hz);
             diff[static_cast<std::size_t>(m.sat.system)]
@@ -323,13 +346,13 @@ inline DualFrequencyIonosphere estimate_dual_frequency_ionosphere(const Observat
     }
   }
 
-  // 4. The table, sorted by satellite within each epoch.
+  // The table, sorted by satellite within each epoch.
   for (std::size_t e = 0; e < log.size(); ++e) {
     auto& v = per_epoch[e];
     std::sort(v.begin(), v.end(),
-              [](const Pending& a, const Pending& b) { return dense_index(a.est.sat) < dense_index(b.est.sat); });
+              [](const detail::PendingEstimate& a, const detail::PendingEstimate& b) { return dense_index(a.est.sat) < dense_index(b.est.sat); });
     out.first_[e] = out.entries_.size();
-    for (const Pending& p : v) {
+    for (const detail::PendingEstimate& p : v) {
       IonosphereEstimate est = p.est;
       est.l1_delay_m -= out.level_shift_m(est.sat.system, est.second_band);
       est.sigma_m = std::max(est.sigma_m, track_sigma[p.track]);
