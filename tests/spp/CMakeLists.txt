@@ -6,7 +6,7 @@
 set(CANYON_SPP_XZ_DIR "${CANYON_TEST_XZ_DIR}")
 canyon_decompress_data(_spp_have_xz "gsdc2021-pixel5/Pixel5_GnssLog.21o.xz" "nagoya-septentrio-static/rover.obs.xz")
 
-canyon_add_test(spp_test spp_test.cpp dual_frequency_test.cpp)
+canyon_add_test(spp_test spp_test.cpp dual_frequency_test.cpp weighting_test.cpp)
 target_compile_definitions(spp_test PRIVATE CANYON_SPP_XZ_DIR="${CANYON_SPP_XZ_DIR}" CANYON_SPP_HAVE_XZ=${_spp_have_xz})
 
 # Not a test: prints canyon's (and optionally rnx2rtkp's) statistics for one dataset.

@@ -183,15 +183,20 @@ inline void update_corrections(std::vector<PreparedMeasurement>& meas, const Gps
     const double el = std::max(ae.elevation_rad, 1.0 * kDegToRad);  // sin(E) -> 0 guard below the horizon
     const double s0 = s.weighting.sigma0_m;
     double q = 1.0;
+    double var = 0.0;
     switch (s.weighting_model) {
       case SppWeighting::GoGps: q = s.weighting.cofactor(cn0, el); break;
       case SppWeighting::Elevation: q = 1.0 / (std::sin(el) * std::sin(el)); break;
       case SppWeighting::Equal: q = 1.0; break;
+      case SppWeighting::Cn0:
+        var = s.cn0_weighting.variance_m2(cn0);
+        q = var / (s.cn0_weighting.floor_m * s.cn0_weighting.floor_m);
+        break;
     }
-    double var = s0 * s0 * q;
+    if (s.weighting_model != SppWeighting::Cn0) var = s0 * s0 * q;
     m.cofactor = q;
     m.receiver_sigma_m = std::sqrt(var);
-    if (s.add_model_variance) {
+    if (s.add_model_variance && s.weighting_model != SppWeighting::Cn0) {
       const double ti = s.tropo_error_m / std::sin(el);
       var += m.ura_m * m.ura_m + iono_sigma_m * iono_sigma_m + ti * ti;
     }

@@ -49,6 +49,9 @@ enum class SppWeighting : std::uint8_t {
   GoGps,      ///< goGPS C/N0-elevation cofactor (paper eq. (4)) x sigma0^2, plus model terms
   Elevation,  ///< sigma0^2 / sin^2(E), plus model terms (C/N0 ignored)
   Equal,      ///< sigma0^2 for all (plus model terms)
+  /// Cn0Weighting's σ² from the C/N0 alone, fitted on a phone; the whole σ (no model terms: the fit
+  /// includes them). Cofactor q = σ² / floor².
+  Cn0,
 };
 
 /// Settings of prepare_epoch and the SPP solver. Defaults: the paper's masks (15 deg, 20 dB-Hz),
@@ -70,6 +73,7 @@ struct SppSettings {
 
   SppWeighting weighting_model = SppWeighting::GoGps;
   GoGpsWeighting weighting{};     ///< goGPS parameters; weighting.sigma0_m scales the cofactor
+  Cn0Weighting cn0_weighting{};   ///< parameters of SppWeighting::Cn0
   /// Broadcast-model error terms added to the receiver variance (set all to 0 for pure goGPS):
   /// the ephemeris URA (m, as broadcast; a Galileo SISA "no prediction" uses `ura_default_m`),
   /// `iono_error_fraction` of the Klobuchar delay (Klobuchar removes ~50 % rms: IS-GPS-200

@@ -55,4 +55,23 @@ struct GoGpsWeighting {
   }
 };
 
+/// A phone's pseudorange σ from its C/N0 alone (canyon's alternative to goGPS, SppWeighting::Cn0):
+///   σ² = floor² + noise² · 10^(−C/N0 / 10)
+/// The second term is the form of a delay-lock loop's thermal noise (variance ∝ 1 / (C/N0) in
+/// linear units); in a street it also stands for the multipath and reflections that arrive weak.
+/// The floor holds what does not depend on the signal's strength (broadcast orbit and clock,
+/// atmosphere residuals, strong multipath). Fitted on the GSDC 2021 Pixel 5 drive (Mountain View,
+/// phone in a car, GPS L1): its pseudorange errors at the true horizontal position (a clock and a
+/// height offset fitted per epoch, the truth's heights being off), robust σ (1.4826 MAD) in 2 dB-Hz
+/// bins from 22 to 44 dB-Hz, best fit in log σ (`ctest -R Cn0Weighting -V` prints the bins and the
+/// fit; docs/weighting.md). The errors fall from 17.1 m at 23 dB-Hz to 4.2 m above 36 dB-Hz, and
+/// within a C/N0 band they hardly depend on elevation, so unlike goGPS there is no 1/sin²E.
+struct Cn0Weighting {
+  double floor_m = 3.5;
+  double noise_m = 197.0;  ///< σ of the C/N0 term at 0 dB-Hz, m (10^(−C/N0/20) times this at C/N0)
+  double variance_m2(double cn0_dbhz) const noexcept {
+    return floor_m * floor_m + noise_m * noise_m * std::pow(10.0, -cn0_dbhz / 10.0);
+  }
+};
+
 }  // namespace canyon::gnss

@@ -38,6 +38,10 @@ struct MethodConfig {
   /// Pseudorange σ: true (canyon): the goGPS σ of eq. (4) plus the broadcast-model terms (URA²,
   /// (0.5 · iono)², (0.3 m / sin E)², gnss/spp.hpp); false (paper): the goGPS elevation/C/N0 σ alone.
   bool pseudorange_model_variance = true;
+  /// Pseudorange σ model: gogps (the paper's eq. (4), C/N0 and elevation) or cn0 (canyon's phone
+  /// model from C/N0 alone, fitted on the Pixel 5 drive: gnss::Cn0Weighting, docs/weighting.md; the
+  /// whole σ, so pseudorange_model_variance does not apply).
+  std::string pseudorange_weighting = "gogps";
   double doppler_weight_factor = 10.0;   ///< paper: "Σ^D is multiplied by a fixed coefficient valued at 10" (info ×10)
   /// Where the σ of a pseudorange rate comes from, before doppler_weight_factor:
   /// reported (canyon): the source's own (Android PseudorangeRateUncertaintyMetersPerSecond), else gogps;
@@ -344,6 +348,8 @@ struct MethodConfig {
     add(t, "kernel", &MethodConfig::kernel);
     add(t, "fgo_kernel", &MethodConfig::fgo_kernel, any(), nullptr, true);
     add(t, "pseudorange_model_variance", &MethodConfig::pseudorange_model_variance);
+    static const char* const weightings[] = {"gogps", "cn0", nullptr};
+    add(t, "pseudorange_weighting", &MethodConfig::pseudorange_weighting, any(), weightings);
     add(t, "doppler_sigma_source", &MethodConfig::doppler_sigma_source, any(), rate_sources);
     add(t, "clock_model", &MethodConfig::clock_model, any(), clock_models);
     add(t, "fgo_doppler", &MethodConfig::fgo_doppler, any(), fgo_dopplers);

@@ -32,8 +32,8 @@
 
 namespace canyon::methods {
 
-/// The SPP settings implied by a method configuration (its masks and ionosphere; everything else
-/// SPP's defaults).
+/// The SPP settings implied by a method configuration (its masks, ionosphere and pseudorange
+/// weighting; everything else SPP's defaults).
 inline gnss::SppSettings spp_settings(const MethodConfig& cfg, const gnss::KlobucharCoefficients& klobuchar) {
   gnss::SppSettings s;
   s.mask.min_elevation_rad = cfg.elevation_mask_deg * gnss::kPi / 180.0;
@@ -43,6 +43,7 @@ inline gnss::SppSettings spp_settings(const MethodConfig& cfg, const gnss::Klobu
                  : cfg.ionosphere == "dual_frequency" ? gnss::IonosphereModel::DualFrequency
                                                       : gnss::IonosphereModel::Klobuchar;
   s.dual_frequency.window_s = cfg.ionosphere_window_s;
+  if (cfg.pseudorange_weighting == "cn0") s.weighting_model = gnss::SppWeighting::Cn0;
   return s;
 }
 
