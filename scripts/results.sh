@@ -5,15 +5,16 @@
 # and canyon's additions one at a time, the replay scenarios with the stride scale held, the Berlin
 # sensitivity sweep, the covariance consistency with and without the variance factor, single-point positioning beside RTKLIB's rnx2rtkp, and the PDR figures of the
 # real-IMU walk and the Oxford step-counter recordings; also the PDR, calibration and streaming blocks
-# of docs/pdr.md and docs/smoothers.md.
-#   scripts/results.sh [--only "methods consistency profile replay berlin spp pdr gnss sim stream"]
+# of docs/pdr.md and docs/smoothers.md, and the ionosphere and weighting options' tables of
+# docs/ionosphere.md and docs/weighting.md.
+#   scripts/results.sh [--only "methods consistency profile replay berlin spp pdr gnss sim stream options"]
 # Builds the tool and the test programs it needs in ${BUILD:-build-results}/; work files and the
 # fragments in ${OUT:-out/results}/. Needs rnx2rtkp (Debian package rtklib) for the spp block;
 # CANYON_OXFORD_DIR=<checkout of github.com/Oxford-step-counter/DataSet> adds the whole data set's
 # step counts (pdr-oxford-all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ONLY="methods consistency profile replay berlin spp pdr gnss sim stream"
+ONLY="methods consistency profile replay berlin spp pdr gnss sim stream options"
 if [[ ${1:-} == --only ]]; then ONLY=$2; fi
 want() { [[ " $ONLY " == *" $1 "* ]]; }
 BUILD=${BUILD:-build-results}
@@ -29,6 +30,7 @@ want spp && targets+=(spp_compare)
 want pdr && targets+=(pdr_test methods_pipeline_test factors_test)
 want gnss && targets+=(gnss_test)
 want sim && targets+=(sim_test)
+want options && targets+=(spp_test)
 cmake --build "$BUILD" -j2 --target "${targets[@]}" > /dev/null
 CANYON=$BUILD/examples/canyon
 NAV=data/nagoya-septentrio-static/base.nav
@@ -227,10 +229,47 @@ if want sim; then
   printed "$BUILD/tests/sim/sim_test" '*' > "$FRAG/sim-checks.md"
 fi
 
+# the options of docs/ionosphere.md and docs/weighting.md against the defaults: horizontal RMSE and
+# GSDC score per method, one column pair per setting
+option_table() {  # key, value, data set names...
+  local key=$1 value=$2 name
+  shift 2
+  echo "| data | method | RMSE, default | RMSE, $key=$value | GSDC score, default | GSDC score, $key=$value |"
+  echo "|---|---|---|---|---|---|"
+  for name in "$@"; do
+    awk -F, -v d="$name" 'FNR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+      $c["rmse_m"] == "" { next }
+      FILENAME == ARGV[1] { r[$1] = $c["rmse_m"]; g[$1] = $c["gsdc_score_m"]; order[++n] = $1; next }
+      { r2[$1] = $c["rmse_m"]; g2[$1] = $c["gsdc_score_m"] }
+      END { for (k = 1; k <= n; ++k) { m = order[k]
+              printf "| %s | %s | %.2f m | %.2f m | %.2f m | %.2f m |\n", (k == 1 ? d : ""), m, r[m], r2[m], g[m], g2[m] } }' \
+      "$OUT/options/$name-default/summary.csv" "$OUT/options/$name-$key/summary.csv"
+  done
+}
+if want options; then
+  echo "results: the ionosphere and pseudorange-weighting options"
+  for run in "pixel5|WLS,FGO,FGO-CV,FGO-CV-SMM,FGO-TDCP-CV-SMM" "berlin|WLS,FGO,FGO-CV" \
+             "sim-dense-urban|WLS,FGO-CV-SMM,FGO-PDR-CV-SMM"; do
+    name=${run%%|*}
+    # shellcheck disable=SC2046  # word lists
+    compare "$OUT/options/$name-default" $(args_of "$name") --methods "${run#*|}"
+    [[ $name == pixel5 ]] &&
+      compare "$OUT/options/$name-ionosphere" $(args_of "$name") --methods "${run#*|}" --set ionosphere=dual_frequency
+    compare "$OUT/options/$name-pseudorange_weighting" $(args_of "$name") --methods "${run#*|}" \
+      --set pseudorange_weighting=cn0
+  done
+  option_table ionosphere dual_frequency pixel5 > "$FRAG/options-ionosphere.md"
+  option_table pseudorange_weighting cn0 pixel5 berlin sim-dense-urban > "$FRAG/options-weighting.md"
+  printed "$BUILD/tests/spp/spp_test" 'DualFrequencyIonosphere.*' > "$FRAG/options-ionosphere-spp.md"
+  printed "$BUILD/tests/spp/spp_test" 'Cn0Weighting.*' > "$FRAG/options-weighting-fit.md"
+fi
+
 if want stream; then
   echo "results: the streaming smoothers on the bundled logs (scripts/stream_sweep.sh)"
   bash scripts/stream_sweep.sh "$BUILD" 2 1 0 | sed 's/^/    /' > "$FRAG/stream-sweep.md"
 fi
 
-for doc in docs/results.md docs/pdr.md docs/smoothers.md; do bash scripts/fill-doc.sh "$doc" "$FRAG"; done
-echo "results: fragments in $FRAG; docs/results.md, docs/pdr.md and docs/smoothers.md updated"
+for doc in docs/results.md docs/pdr.md docs/smoothers.md docs/ionosphere.md docs/weighting.md; do
+  bash scripts/fill-doc.sh "$doc" "$FRAG"
+done
+echo "results: fragments in $FRAG; docs/results.md, pdr.md, smoothers.md, ionosphere.md and weighting.md updated"

@@ -64,8 +64,9 @@ struct GoGpsWeighting {
 /// phone in a car, GPS L1): its pseudorange errors at the true horizontal position (a clock and a
 /// height offset fitted per epoch, the truth's heights being off), robust σ (1.4826 MAD) in 2 dB-Hz
 /// bins from 22 to 44 dB-Hz, best fit in log σ (`ctest -R Cn0Weighting -V` prints the bins and the
-/// fit; docs/weighting.md). The errors fall from 17.1 m at 23 dB-Hz to 4.2 m above 36 dB-Hz, and
-/// within a C/N0 band they hardly depend on elevation, so unlike goGPS there is no 1/sin²E.
+/// fit; docs/weighting.md). The errors fall from 17.1 m at 23 dB-Hz to 4.2 m above 36 dB-Hz. Unlike
+/// goGPS there is no 1/sin²E: a phone's C/N0 already falls with elevation (antenna gain, blockage),
+/// and the model takes the error's growth from the C/N0 alone.
 struct Cn0Weighting {
   double floor_m = 3.5;
   double noise_m = 197.0;  ///< σ of the C/N0 term at 0 dB-Hz, m (10^(−C/N0/20) times this at C/N0)
