@@ -101,6 +101,11 @@ pixel5_tdcp)
   "$canyon" compare --obs "$pixel5" --nav "$nav" --truth "$truth" --methods FGO-TDCP-CV-SMM --set tdcp=off \
     --out "$out/off" || fail "compare tdcp=off exited non-zero"
   [ "$(metric "$out/off" FGO-TDCP-CV-SMM rmse_m)" = "$base" ] || fail "tdcp=off is not FGO-CV-SMM"
+  # the Pixel 5 graph has ~40 000 factors: threads=3 assembles it on three threads, the same solution
+  # up to the order of the additions (far below the three written decimals)
+  "$canyon" compare --obs "$pixel5" --nav "$nav" --truth "$truth" --methods FGO-CV-SMM --set threads=3 \
+    --out "$out/threads" || fail "compare threads=3 exited non-zero"
+  [ "$(metric "$out/threads" FGO-CV-SMM rmse_m)" = "$base" ] || fail "threads=3 changes FGO-CV-SMM's RMSE"
   "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --out "$out/t.csv" --verbose 2> "$out/run.txt" \
     || fail "run exited non-zero"
   grep -Eq "^[1-9][0-9]{3,} TDCP factors; carrier links: continuous [0-9]+" "$out/run.txt" || fail "no TDCP factor count"

@@ -429,6 +429,7 @@ inline MethodResult run_fgo(const MethodInput& in, Method method, const MethodCo
     OptimizerSettings os;
     os.max_iterations = cfg.max_iterations;
     os.relative_cost_tolerance = cfg.relative_cost_tolerance;
+    os.threads = cfg.threads;
     os.check_rank = true;
     OptimizerSummary sum;
     try {

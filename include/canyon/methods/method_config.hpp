@@ -110,6 +110,9 @@ struct MethodConfig {
   /// LM stops when an accepted step lowers the cost by less than this fraction. With robust kernels
   /// the last iterations only re-balance the IRLS weights (cm-level changes): 1e-6 stops there.
   double relative_cost_tolerance = 1e-6;
+  /// Threads assembling the batch methods' normal equations (OptimizerSettings::threads; graphs of
+  /// >= 20 000 factors). The solution is the same up to the order of floating-point additions.
+  int threads = 1;
   // --- EKF-PDR ---
   double ekf_position_process_sigma_m = 1.0;   ///< per second, on the PDR prediction
   double ekf_velocity_process_sigma_mps = 0.5; ///< per second
@@ -398,6 +401,7 @@ struct MethodConfig {
     add(t, "tdcp_signals", &MethodConfig::tdcp_signals, any(), tdcp_signal_sets);
     add(t, "max_iterations", &MethodConfig::max_iterations, Range{1.0, HUGE_VAL});
     add(t, "relative_cost_tolerance", &MethodConfig::relative_cost_tolerance, non_negative());
+    add(t, "threads", &MethodConfig::threads, Range{1.0, 1024.0});
     add(t, "ekf_position_process_sigma_m", &MethodConfig::ekf_position_process_sigma_m, positive());
     add(t, "ekf_velocity_process_sigma_mps", &MethodConfig::ekf_velocity_process_sigma_mps, positive());
     add(t, "ekf_clock_process_sigma_m", &MethodConfig::ekf_clock_process_sigma_m, positive());
