@@ -189,7 +189,7 @@ inline std::vector<std::vector<GeometryFreeSample>> geometry_free_samples(const 
     const SignalSpan sig = log.signals_of(e);
     const GpsTime t = log.epochs[e].time;
     auto usable = [&](const SignalObservation& o) {
-      return o.has_pseudorange() && o.pseudorange_m > 0.0 && o.pseudorange_m < 1e8 &&
+      return o.has_pseudorange() && o.pseudorange_m > 0.0 && o.pseudorange_m <= kMaxPlausiblePseudorange_m &&
              !(o.flags & kObsPseudorangeAmbiguous) && !(std::isfinite(o.cn0_dbhz) && o.cn0_dbhz < settings.mask.min_cn0_dbhz);
     };
     for (std::size_t i = 0; i < sig.size(); ++i) {
