@@ -303,6 +303,31 @@ TEST(IncrementalSmoother, RelinearizeSkipDefersPastEpochs) {
                Error);
 }
 
+// A node moves as a whole: a variable whose own threshold is never crossed (velocity, 1e9 m/s) is
+// relinearised with its epoch's position, so no factor stays linearised at a stale velocity.
+TEST(IncrementalSmoother, RelinearisationMovesTheWholeNode) {
+  IncrementalSmootherSettings is;
+  is.set_relinearize_threshold<Position>(0.05);
+  is.set_relinearize_threshold<Velocity>(1e9);
+  IncrementalSmoother sm(is);
+  StreamingChain c;
+  std::vector<Values> initial;
+  for (int t = 0; t < 100; ++t) {
+    test::StreamingEpoch e = c.next();
+    initial.push_back(e.values);
+    sm.update(std::move(e.factors), e.values);
+  }
+  int moved_positions = 0;
+  for (int t = 0; t < 100; ++t) {
+    const Values& lin = sm.linearization_point();
+    if (!initial[t].exists(velocity_key(t))) continue;
+    if (lin.get(position_key(t)) == initial[t].get(position_key(t))) continue;
+    ++moved_positions;
+    EXPECT_NE(lin.get(velocity_key(t)), initial[t].get(velocity_key(t))) << "epoch " << t;
+  }
+  EXPECT_GT(moved_positions, 50);
+}
+
 TEST(IncrementalSmoother, NewVariableWithoutFactorIsNamed) {
   IncrementalSmoother sm;
   Values v;

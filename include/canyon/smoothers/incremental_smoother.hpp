@@ -8,8 +8,13 @@
 /// Why this design (docs/smoothers.md has the measurements): on a positioning chain the newest
 /// variables come last, so a new epoch changes only the last rows of L — exactly the part an
 /// up-looking Cholesky recomputes from the rows above it, which are kept. Each update therefore
-///  1. relinearises the variables whose linearisation point moved by more than a per-kind threshold
-///     (fluid relinearisation): their factors are linearised again at the new point (robust-kernel
+///  1. relinearises the nodes with a variable whose linearisation point moved by more than its
+///     per-kind threshold (fluid relinearisation), all the node's variables together, as GTSAM's
+///     whole-state variables move: relinearising each variable on its own threshold left an epoch's
+///     other variables (a velocity just below its threshold beside a drift just above) linearised
+///     at stale points for good, which kept old epochs oscillating between two points and ended
+///     streams 0.25 % above the batch cost on the benchmark's GNSS graph, against 0.02 % this way
+///     (docs/smoothers.md). The factors are linearised again at the new point (robust-kernel
 ///     weights refreshed); a node most of whose factors moved has its blocks of H and g re-assembled
 ///     from scratch, elsewhere the factors' old terms are subtracted and the new ones added. Past
 ///     epochs are checked every relinearize_skip updates, the newest at every one;
@@ -60,8 +65,9 @@
 namespace canyon {
 
 struct IncrementalSmootherSettings {
-  /// A variable is relinearised when a component of its solution Δ (distance of the estimate from the
-  /// linearisation point, in the variable's units) exceeds this. Per-kind values override it.
+  /// A node is relinearised when a component of one of its variables' solution Δ (distance of the
+  /// estimate from the linearisation point, in the variable's units) exceeds this. Per-kind values
+  /// override it.
   double relinearize_threshold = 0.1;
   /// Back-substitution continues into older variables only while their Δ changes by more than this
   /// (largest component). 0 gives the exact solution at every update.
@@ -280,7 +286,7 @@ class IncrementalSmoother {
   double threshold_factor_ = 1.0;
   // scratch (reused: no allocation once sizes are reached)
   std::vector<std::uint8_t> touched_new_;
-  std::vector<std::uint64_t> relin_vars_, relin_candidates_, other_candidates_, deferred_, reassembled_;
+  std::vector<std::uint64_t> relin_vars_, relin_nodes_, relin_candidates_, other_candidates_, deferred_, reassembled_;
   std::vector<FactorRef> relin_factors_, reassembly_factors_;
   std::vector<std::uint32_t> relin_terms_;
   std::vector<double> undo_theta_;

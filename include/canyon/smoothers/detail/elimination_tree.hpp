@@ -73,6 +73,7 @@ class EliminationTree {
     std::uint64_t forced = 0;       ///< refactored: the back-substitution must visit its children
     std::uint64_t reassembled = 0;  ///< free marks for the caller's own passes
     std::uint64_t considered = 0;
+    std::uint64_t relinearized = 0;
     bool stale = false;             ///< row of L not recomputed since H changed (mark_stale)
     std::uint32_t ws = 0;           ///< workspace offset during a row solve
     const double* pivots() const { return Lkk.data() + static_cast<std::ptrdiff_t>(dim) * dim; }

@@ -125,7 +125,9 @@ inline void IncrementalSmoother::validate_new(const FactorGraph& new_factors, co
 /// (relinearize_skip). Keeps an undo log (undo_theta_, Var::theta_shift) for rollback().
 inline void IncrementalSmoother::relinearize_moved(SmootherUpdateStats& st) {
   relin_vars_.clear();
+  relin_nodes_.clear();
   deferred_.clear();
+  const std::uint64_t pass = s_.tree.pass();
   for (std::uint64_t v : relin_candidates_) {
     if (!s_.var_alive(v)) continue;
     Var& var = s_.var(v);
@@ -138,12 +140,19 @@ inline void IncrementalSmoother::relinearize_moved(SmootherUpdateStats& st) {
     const double thr = threshold_factor_ * settings_.relinearize_threshold_of(var.key);
     bool move = false;
     for (int c = 0; c < var.dim; ++c) move |= std::abs(d[c]) > thr;
-    if (move) relin_vars_.push_back(v);
+    Node& nk = s_.tree.node(var.node);
+    if (move && nk.relinearized != pass) {
+      nk.relinearized = pass;
+      relin_nodes_.push_back(var.node);
+    }
   }
   relin_candidates_.swap(deferred_);
   undo_theta_.clear();
+  // the whole node moves with any of its variables (see the class comment)
+  for (std::uint64_t k : relin_nodes_)
+    for (std::uint64_t u : s_.tree.node(k).vars)
+      if (s_.var_alive(u)) relin_vars_.push_back(u);
   if (relin_vars_.empty()) return;
-  const std::uint64_t pass = s_.tree.pass();
   relin_factors_.clear();
   relin_terms_.clear();
   for (std::uint64_t v : relin_vars_)
