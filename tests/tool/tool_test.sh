@@ -109,9 +109,19 @@ pixel5_tdcp)
   "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --out "$out/t.csv" --verbose 2> "$out/run.txt" \
     || fail "run exited non-zero"
   grep -Eq "^[1-9][0-9]{3,} TDCP factors; carrier links: continuous [0-9]+" "$out/run.txt" || fail "no TDCP factor count"
-  "$canyon" run --method FGO-TDCP-CV-SMM --obs "$pixel5" --nav "$nav" --stream --out "$out/s.csv" 2> "$out/stream.txt" \
-    && fail "--stream accepted tdcp"
-  grep -q "tdcp=off" "$out/stream.txt" || fail "the --stream refusal does not name the key: $(cat "$out/stream.txt")"
+  # streamed (each carrier link joins two consecutive epochs, judged from those two alone): measured
+  # smoothed RMSE 4.34 m against FGO-CV-SMM's 4.81 m (0.90), filtered 4.30 m against 5.00 m (0.86);
+  # the bound is 0.97 for both
+  truth_rmse() { sed -n "s/^truth $2: rmse_m=\([0-9.]*\).*/\1/p" "$1"; }
+  for m in FGO-TDCP-CV-SMM FGO-CV-SMM; do
+    "$canyon" run --method $m --obs "$pixel5" --nav "$nav" --stream --truth "$truth" --out "$out/s.csv" \
+      > "$out/stream-$m.txt" 2>&1 || { cat "$out/stream-$m.txt"; fail "--stream $m failed"; }
+    grep "^truth" "$out/stream-$m.txt"
+  done
+  for kind in smoothed filtered; do
+    s1=$(truth_rmse "$out/stream-FGO-TDCP-CV-SMM.txt" $kind); s0=$(truth_rmse "$out/stream-FGO-CV-SMM.txt" $kind)
+    le "$s1" "$s0" 0.97 || fail "streamed FGO-TDCP-CV-SMM $kind rmse '$s1' is not below 0.97 x FGO-CV-SMM's '$s0'"
+  done
   # the dual-frequency ionosphere is fitted over a window reaching into later epochs: batch only
   "$canyon" run --method FGO-CV-SMM --obs "$pixel5" --nav "$nav" --stream --set ionosphere=dual_frequency \
     --out "$out/s.csv" 2> "$out/stream_iono.txt" && fail "--stream accepted ionosphere=dual_frequency"

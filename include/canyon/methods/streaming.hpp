@@ -345,9 +345,6 @@ inline StreamingResult run_streaming(const MethodInput& in, Method method, const
   using clock = std::chrono::steady_clock;
   using namespace detail;
   const FgoPlan plan = fgo_plan(in, method, config, "; --stream runs FGO methods");
-  if (plan.tdcp)
-    throw Error(std::string("canyon: ") + method_name(method) +
-                ": time-differenced carrier phase (tdcp) runs in batch only; --stream needs --set tdcp=off");
   if (config.ionosphere == "dual_frequency")
     throw Error(std::string("canyon: ") + method_name(method) +
                 ": the dual-frequency ionosphere is fitted over a window that reaches into later epochs, so it "

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <canyon/factors.hpp>
+#include <canyon/methods/tdcp_factors.hpp>
 #include <canyon/methods/detail/fgo_common.hpp>
 #include <canyon/methods/doppler_stride_scale.hpp>
 #include <canyon/methods/epoch_factors.hpp>
@@ -210,6 +211,8 @@ inline void build_stream_epoch(StreamState& st, std::size_t t, Values& nv, Facto
     if (l.doppler_velocity) add_doppler_velocity_factor(nf, t, l.dt, in.epochs[t - 1].velocity_ecef_mps, cfg, st.kernel);
     add_velocity_links(nf, t, l.dt, p.mf, st.has_vel[t] && st.has_vel[t - 1], st.range_rates[t - 1], st.range_rates[t],
                        s.p0, cfg);
+    // causal: a carrier link joins epochs t − 1 and t and is judged from those two alone
+    if (p.tdcp) add_tdcp_factors(nf, t, in, st.has_clk[t - 1], st.has_clk[t], cfg, st.kernel);
   }
   if (!drift_touched) add_drift_anchor(nf, t, s.d0);
 }
