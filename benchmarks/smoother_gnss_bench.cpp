@@ -20,6 +20,7 @@
 #include <memory>
 #include <numeric>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -91,6 +92,9 @@ std::vector<double> stream_updates(Smoother& sm, int n) {
   for (std::size_t t = 0; t < p.epoch_factors.size(); ++t) {
     const auto t0 = std::chrono::steady_clock::now();
     sm.update(std::move(p.epoch_factors[t]), p.epoch_values[t], in.epochs[t].time - in.epochs.front().time);
+    // as `canyon run --stream` does: the incremental smoother keeps everything, so it reserves the
+    // stream after its first update (in that update's time)
+    if (t == 0 && !std::is_same_v<Smoother, FixedLagSmoother>) sm.reserve(p.epoch_factors.size() - 1);
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
   return us;

@@ -328,6 +328,22 @@ TEST(IncrementalSmoother, RelinearisationMovesTheWholeNode) {
   EXPECT_GT(moved_positions, 50);
 }
 
+// reserve() sets room aside and changes no result: the same stream with and without it gives the
+// same estimates to the last bit, also past the reservation.
+TEST(IncrementalSmoother, ReserveChangesNoEstimate) {
+  IncrementalSmoother plain, reserved;
+  StreamingChain a, b;
+  for (int t = 0; t < 120; ++t) {
+    test::StreamingEpoch ea = a.next(), eb = b.next();
+    plain.update(std::move(ea.factors), ea.values);
+    reserved.update(std::move(eb.factors), eb.values);
+    if (t == 0) reserved.reserve(80);  // less than the stream: it grows by doubling after that
+    if (t == 0) reserved.reserve(0);   // no-op
+  }
+  const Values x = plain.estimate(), y = reserved.estimate();
+  for (int t = 0; t < 120; ++t) EXPECT_EQ(x.get(position_key(t)), y.get(position_key(t))) << "epoch " << t;
+}
+
 TEST(IncrementalSmoother, NewVariableWithoutFactorIsNamed) {
   IncrementalSmoother sm;
   Values v;

@@ -286,6 +286,7 @@ class DynamicFactorStore final : public FactorStoreBase, public detail::FactorSl
 
  public:
   const char* type_name() const override { return typeid(F).name(); }
+  void reserve(std::size_t n) override { this->reserve_slots(n); }
   std::size_t capacity() const override { return factors_.size(); }
   std::size_t alive_count() const override { return alive_count_; }
   bool alive(std::size_t i) const override { return alive_[i] != 0; }

@@ -97,6 +97,9 @@ class FactorStoreBase {
   virtual std::vector<RawKey> keys_of(std::size_t i) const = 0;
   virtual std::uint32_t generation(std::size_t i) const = 0;
   virtual void remove(std::uint32_t i) = 0;
+  /// Room for `n` factors in all (places included), so that adding up to that many reallocates
+  /// nothing (IncrementalSmoother::reserve).
+  virtual void reserve(std::size_t n) = 0;
   /// Number of variables every factor of this type connects, and their dimensions.
   virtual int arity() const = 0;
   virtual int var_dim(int j) const = 0;
@@ -170,6 +173,12 @@ class FactorSlots {
     ++alive_count_;
     return i;
   }
+  /// Room for `n` factors in all: no reallocation (and copy of the whole array) until then.
+  void reserve_slots(std::size_t n) {
+    factors_.reserve(n);
+    alive_.reserve(n);
+    generation_.reserve(n);
+  }
   void remove_slot(std::uint32_t i) {
     alive_[i] = 0;
     free_.push_back(i);
@@ -208,6 +217,7 @@ class FactorStore final : public FactorStoreBase, public detail::FactorSlots<F> 
 
  public:
   const char* type_name() const override { return typeid(F).name(); }
+  void reserve(std::size_t n) override { this->reserve_slots(n); }
   std::size_t capacity() const override { return factors_.size(); }
   std::size_t alive_count() const override { return alive_count_; }
   bool alive(std::size_t i) const override { return alive_[i] != 0; }

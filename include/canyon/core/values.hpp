@@ -155,6 +155,14 @@ class Values {
     std::copy(other.data_.begin(), other.data_.end(), data_.begin());
   }
 
+  /// Room for `variables` variables of `scalars` numbers in all: inserting up to that many
+  /// reallocates and rehashes nothing.
+  void reserve(std::size_t variables, std::size_t scalars) {
+    data_.reserve(scalars);
+    slots_.reserve(variables);
+    index_.reserve(variables);
+  }
+
   void insert_raw(RawKey key, int dim, const double* value) {
     if (index_.count(key)) throw Error("canyon::Values: variable " + key_to_string(key) + " was added twice");
     require_finite(key, value, dim);

@@ -228,6 +228,8 @@ inline void update_stream_epoch(StreamRun& r, std::size_t t) {
   const auto t0 = clock::now();
   try {
     add_update_stats(r.res.totals, st.sm->update(std::move(nf), nv, ep.time - st.in.epochs.front().time));
+    // the whole history stays: room for the rest of the input, so no array is copied mid-stream
+    if (!st.fl && !st.reserved) st.sm->reserve(st.in.epochs.size() - t - 1), st.reserved = true;
   } catch (const IndeterminateSystemError& e) {
     r.res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
     out.status = SolutionStatus::NoSolution;

@@ -39,6 +39,7 @@ struct StreamState {
   RobustKernel kernel;
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;  ///< sm as a fixed-lag smoother (nullptr: incremental)
+  bool reserved = false;           ///< the incremental smoother has room for the whole input
   // PDR calibration (epoch_factors.hpp), made causal
   PdrCalibrationMode cal;
   double block_s = 0.0;

@@ -101,6 +101,9 @@ class EliminationTree {
   /// The pool the node arrays come from (for the caller's arrays of the same lifetime).
   BlockPool* pool() const noexcept { return pool_.get(); }
 
+  /// Room for `n` nodes in all (the node array is not moved until then).
+  void reserve(std::size_t n) { nodes_.reserve(n); }
+
   /// Appends an empty node (dim 0): the caller adds its variables (vars, dim), then size_new_nodes().
   Node& add_node(double time, std::uint64_t serial) {
     nodes_.emplace_back(pool_.get());

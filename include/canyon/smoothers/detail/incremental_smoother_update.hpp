@@ -68,8 +68,44 @@ inline SmootherUpdateStats IncrementalSmoother::update(FactorGraph new_factors, 
   }
   st.nodes_back_substituted += back_substitute(settings_.wildfire_threshold);
   exact_valid_ = settings_.wildfire_threshold == 0.0;
+  if (reserve_to_ > update_serial_) reserve_new_stores();
   after_update(st, time);
   return st;
+}
+
+inline void IncrementalSmoother::reserve(std::size_t updates) {
+  if (update_serial_ == 0 || updates == 0) return;
+  reserve_to_ = update_serial_ + updates;
+  reserved_stores_.clear();
+  const std::size_t n = room(s_.tree.size());
+  s_.vars.reserve(room(s_.vars.size()));
+  s_.var_index.reserve(room(s_.var_index.size()));
+  s_.theta.reserve(room(s_.theta.slots().size()), room(s_.theta.buffer_size()));
+  s_.tree.reserve(n);
+  reserve_new_stores();
+}
+
+/// `now` plus the room for the updates still reserved (reserve_to_) at the mean rate so far, and a
+/// quarter more for the variation between updates.
+inline std::size_t IncrementalSmoother::room(std::size_t now) const {
+  if (reserve_to_ <= update_serial_ || update_serial_ == 0) return now;
+  const double f = 1.25 * static_cast<double>(reserve_to_ - update_serial_) / static_cast<double>(update_serial_);
+  return now + static_cast<std::size_t>(std::ceil(f * static_cast<double>(now)));
+}
+
+/// Reserves the factor stores that have no reservation yet (a factor type may first appear after
+/// reserve(): the links between epochs come with the second).
+inline void IncrementalSmoother::reserve_new_stores() {
+  const auto& stores = s_.graph.stores();
+  if (reserved_stores_.size() < stores.size()) reserved_stores_.resize(stores.size(), 0);
+  for (std::size_t k = 0; k < stores.size(); ++k) {
+    if (!stores[k] || reserved_stores_[k] || k >= s_.fvars.size()) continue;
+    const std::size_t n = room(stores[k]->capacity());
+    stores[k]->reserve(n);
+    s_.fvars[k].reserve(n * static_cast<std::size_t>(s_.farity[k]));
+    s_.fstamp[k].reserve(n);
+    reserved_stores_[k] = 1;
+  }
 }
 
 /// Throws unless every new variable is new, of the dimension its factors expect and touched by a

@@ -214,10 +214,13 @@ inline void SmootherState::register_factor(const FactorId& id) {
     farity.resize(id.store + 1, 0);
   }
   farity[id.store] = n;
+  // grown by doubling, or exactly while within what reserve() set aside (nothing is copied then)
   const std::size_t need = (static_cast<std::size_t>(id.index) + 1) * n;
-  if (fvars[id.store].size() < need) fvars[id.store].resize(std::max(need, 2 * fvars[id.store].size()));
-  if (fstamp[id.store].size() <= id.index)
-    fstamp[id.store].resize(std::max<std::size_t>(id.index + 1, 2 * fstamp[id.store].size()), 0);
+  GrowingArray<std::uint64_t>& fv_all = fvars[id.store];
+  GrowingArray<std::uint64_t>& fs_all = fstamp[id.store];
+  if (fv_all.size() < need) fv_all.resize(need <= fv_all.capacity() ? need : std::max(need, 2 * fv_all.size()));
+  if (fs_all.size() <= id.index)
+    fs_all.resize(id.index < fs_all.capacity() ? id.index + 1 : std::max<std::size_t>(id.index + 1, 2 * fs_all.size()), 0);
   fstamp[id.store][id.index] = 0;
   keys.resize(n);
   store.keys_into(id.index, keys.data());
