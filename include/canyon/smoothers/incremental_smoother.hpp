@@ -144,14 +144,6 @@ class IncrementalSmoother {
   /// moves beyond them (at most `max_updates` rounds, each an update without new factors), so the
   /// whole track reaches the batch optimum. Returns the number of rounds.
   int finish() { return finish(settings_.finish_max_rounds, settings_.finish_threshold_factor); }
-
-  /// Sets aside room for `updates` more updates the size of the mean one so far, plus a quarter for
-  /// their variation: the factors of every type seen, the variables and their scalars, the nodes.
-  /// Without it the arrays grow by doubling, and the update in which one doubles copies it whole: an
-  /// hour at 10 Hz takes the pseudorange store to 262 144 factors, and that update ~100 ms
-  /// (docs/benchmarks.md). Call it after the first update; the room is address space, its pages
-  /// are touched as it fills. `canyon run --stream` reserves the input's epochs.
-  void reserve(std::size_t updates);
   int finish(int max_updates, double threshold_factor) {
     threshold_factor_ = threshold_factor;
     int n = 0;
@@ -169,6 +161,14 @@ class IncrementalSmoother {
     threshold_factor_ = 1.0;
     return n;
   }
+
+  /// Sets aside room for `updates` more updates the size of the mean one so far, plus a quarter for
+  /// their variation: the factors of every type seen, the variables and their scalars, the nodes.
+  /// Without it the arrays grow by doubling, and the update in which one doubles copies it whole: an
+  /// hour at 10 Hz takes the pseudorange store to 262 144 factors, and that update ~100 ms
+  /// (docs/benchmarks.md). Call it after the first update; the room is address space, its pages
+  /// are touched as it fills. `canyon run --stream` reserves the input's epochs.
+  void reserve(std::size_t updates);
 
   /// Current estimate of one variable: linearisation point + Δ (Δ from the wildfire back-substitution).
   template <class V>
