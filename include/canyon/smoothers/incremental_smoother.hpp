@@ -253,8 +253,9 @@ class IncrementalSmoother {
   /// Shifts a linear term's gradient for the change of its variables' linearisation points:
   /// g += P Δθ, added (sign) to the nodes' g.
   void shift_linear_term(std::uint32_t t, double sign);
+  /// Whether the last relinearize_moved() moved v (its node is stamped with that pass).
   bool relinearized_now(std::uint64_t v) const {
-    return std::find(relin_vars_.begin(), relin_vars_.end(), v) != relin_vars_.end();
+    return relin_pass_ != 0 && s_.tree.node(s_.var(v).node).relinearized == relin_pass_;
   }
   /// Refactorises the changed rows; throws IndeterminateSystemError naming the variables of the
   /// node whose pivot failed.
@@ -290,6 +291,7 @@ class IncrementalSmoother {
   std::uint64_t update_serial_ = 0;
   std::uint64_t update_count_ = 0;  // calls of update()
   bool check_all_ = true;           // relinearize_moved checks every candidate (relinearize_skip)
+  std::uint64_t relin_pass_ = 0;    // the pass of the last relinearize_moved (Node::relinearized)
   bool exact_valid_ = true;
   double threshold_factor_ = 1.0;
   // scratch (reused: no allocation once sizes are reached)

@@ -164,6 +164,7 @@ inline void IncrementalSmoother::relinearize_moved(SmootherUpdateStats& st) {
   relin_nodes_.clear();
   deferred_.clear();
   const std::uint64_t pass = s_.tree.pass();
+  relin_pass_ = pass;
   for (std::uint64_t v : relin_candidates_) {
     if (!s_.var_alive(v)) continue;
     Var& var = s_.var(v);
