@@ -13,7 +13,8 @@
 // whole graph's cost at the estimate after the last update, against the batch Levenberg-Marquardt
 // optimum of the same graph from the same start (cost_gap_pct = 100 (cost - batch) / batch; the
 // batch solve runs to convergence, up to 1000 iterations), and the same after finish()
-// (finish_gap_pct, finish_ms). The timed figure is the whole stream.
+// (finish_gap_pct, finish_ms), and the time of its one reserve() call (reserve_ms, after
+// StreamingOptions::reserve_after_updates updates; not among the update times). The timed figure is the whole stream.
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -82,9 +83,10 @@ double quantile(std::vector<double> us, double q) {
 }
 
 /// Feeds the whole stream of `n` epochs to `sm` (its graphs built before the first update), timing
-/// each update.
+/// each update; `reserve_ms` (incremental smoother): the time of its reserve() call, which is not an
+/// update and not in the update times.
 template <class Smoother>
-std::vector<double> stream_updates(Smoother& sm, int n) {
+std::vector<double> stream_updates(Smoother& sm, int n, double* reserve_ms = nullptr) {
   const methods::MethodInput& in = stream_input(n);
   GnssGraphProblem p = make_fgo_cv_graph(in, gnss_graph_config(), true);
   std::vector<double> us;
@@ -92,10 +94,16 @@ std::vector<double> stream_updates(Smoother& sm, int n) {
   for (std::size_t t = 0; t < p.epoch_factors.size(); ++t) {
     const auto t0 = std::chrono::steady_clock::now();
     sm.update(std::move(p.epoch_factors[t]), p.epoch_values[t], in.epochs[t].time - in.epochs.front().time);
+    const auto t1 = std::chrono::steady_clock::now();
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     // as `canyon run --stream` does: the incremental smoother keeps everything, so it reserves the
-    // stream after its first update (in that update's time)
-    if (t == 0 && !std::is_same_v<Smoother, FixedLagSmoother>) sm.reserve(p.epoch_factors.size() - 1);
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    // rest of the stream once the first updates show its sizes
+    if constexpr (!std::is_same_v<Smoother, FixedLagSmoother>) {
+      if (t + 1 == static_cast<std::size_t>(methods::StreamingOptions{}.reserve_after_updates)) {
+        sm.reserve(p.epoch_factors.size() - t - 1);
+        if (reserve_ms) *reserve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+      }
+    }
   }
   return us;
 }
@@ -126,10 +134,10 @@ void bm_incremental_gnss(benchmark::State& state, int n, double scale) {
   o.drift_threshold_mps *= scale;
   const FactorGraph& graph = batch.problem.graph;
   std::vector<double> us;
-  double gap = NAN, finish_gap = NAN, finish_ms = NAN;
+  double gap = NAN, finish_gap = NAN, finish_ms = NAN, reserve_ms = NAN;
   for (auto _ : state) {
     IncrementalSmoother sm(methods::smoother_settings(o));
-    us = stream_updates(sm, n);
+    us = stream_updates(sm, n, &reserve_ms);
     state.SetIterationTime(std::accumulate(us.begin(), us.end(), 0.0) * 1e-6);
     gap = 100.0 * (graph.error(sm.estimate()) - batch.cost) / batch.cost;
     const auto t0 = std::chrono::steady_clock::now();
@@ -142,6 +150,7 @@ void bm_incremental_gnss(benchmark::State& state, int n, double scale) {
   state.counters["cost_gap_pct"] = gap;
   state.counters["finish_gap_pct"] = finish_gap;
   state.counters["finish_ms"] = finish_ms;
+  state.counters["reserve_ms"] = reserve_ms;
   state.counters["batch_iterations"] = batch.iterations;
 }
 

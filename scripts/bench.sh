@@ -178,8 +178,8 @@ if want smoothers-gnss; then
 echo "bench: streaming smoothers on the realistic GNSS graph"
 run smoothers-gnss '^smoother_gnss(_thresholds)?/(incremental|fixed_lag)/(3600|36000)(/[0-9]+)?/'
 {
-  echo "| smoother | epochs | thresholds | update median | p95 | p99 | max | last 100: median | last 100: max | cost above batch, no finish() | after finish() | finish() |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| smoother | epochs | thresholds | update median | p95 | p99 | max | last 100: median | last 100: max | cost above batch, no finish() | after finish() | finish() | reserve() |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
   for v in incremental/3600 incremental/36000 fixed_lag/3600 fixed_lag/36000 thresholds/300 thresholds/100 \
            thresholds/30 thresholds/10; do
     s=${v%%/*} n=${v#*/} scale=1
@@ -190,12 +190,14 @@ run smoothers-gnss '^smoother_gnss(_thresholds)?/(incremental|fixed_lag)/(3600|3
     {
       [[ -n $(median "$j" "$r" median_us) ]] || continue
       gap=$(median "$j" "$r" cost_gap_pct) fgap=$(median "$j" "$r" finish_gap_pct) fms=$(median "$j" "$r" finish_ms)
-      printf "| %s | %s | × %s | %.1f µs | %.1f µs | %.1f µs | %.0f µs | %.1f µs | %.0f µs | %s | %s | %s |\n" "$s" "$n" "$scale" \
+      rms=$(median "$j" "$r" reserve_ms)
+      printf "| %s | %s | × %s | %.1f µs | %.1f µs | %.1f µs | %.0f µs | %.1f µs | %.0f µs | %s | %s | %s | %s |\n" "$s" "$n" "$scale" \
         "$(median "$j" "$r" median_us)" "$(median "$j" "$r" p95_us)" "$(median "$j" "$r" p99_us)" \
         "$(median "$j" "$r" max_us)" "$(median "$j" "$r" last100_median_us)" "$(median "$j" "$r" last100_max_us)" \
         "$([[ -n $gap ]] && awk -v g="$gap" 'BEGIN { printf "%.4f %%", g }' || echo "—")" \
         "$([[ -n $fgap ]] && awk -v g="$fgap" 'BEGIN { printf "%.5f %%", g }' || echo "—")" \
-        "$([[ -n $fms ]] && awk -v g="$fms" 'BEGIN { printf "%.0f ms", g }' || echo "—")"
+        "$([[ -n $fms ]] && awk -v g="$fms" 'BEGIN { printf "%.0f ms", g }' || echo "—")" \
+        "$([[ -n $rms ]] && awk -v g="$rms" 'BEGIN { printf "%.0f ms", g }' || echo "—")"
     }
   done
   echo

@@ -137,3 +137,31 @@ TEST(BlockPool, ContainersCarryTheirPool) {
 }
 
 }  // namespace
+
+// reserve(bytes) maps the slabs up front: carving that many bytes afterwards maps no slab, and the
+// blocks carved are counted (carved_bytes, with the tail of a slab too short for the next block)
+// whether they come from a reserved slab or not.
+TEST(BlockPool, ReservedSlabsServeTheRequestsThatFollow) {
+  if (!BlockPool::kPooling) GTEST_SKIP() << "pooling is off in this build (sanitizer or CANYON_NO_BLOCK_POOL)";
+  BlockPool pool;
+  EXPECT_EQ(pool.carved_bytes(), 0u);
+  pool.allocate(648);  // class 656
+  EXPECT_EQ(pool.carved_bytes(), 656u);
+  const std::size_t want = 3 * BlockPool::kSlabBytes + 1000;
+  pool.reserve(want);
+  const std::size_t slabs = pool.slab_bytes();
+  EXPECT_GE(slabs, 656 + want);
+  EXPECT_LT(slabs, 656 + want + 2 * BlockPool::kSlabBytes);  // no more than the request needs
+  std::size_t carved = 0;
+  while (carved + 1024 <= want) {
+    pool.allocate(1024);
+    carved += 1024;
+  }
+  EXPECT_EQ(pool.slab_bytes(), slabs);  // no slab mapped while the reservation lasts
+  EXPECT_GE(pool.carved_bytes(), 656 + carved);
+  EXPECT_LT(pool.carved_bytes(), 656 + carved + 4 * 1024);  // at most a block's tail per slab
+  pool.reserve(0);  // nothing more is needed: no-op
+  EXPECT_EQ(pool.slab_bytes(), slabs);
+  while (pool.slab_bytes() == slabs) pool.allocate(1024);  // past it a slab is mapped as before
+  EXPECT_EQ(pool.slab_bytes(), slabs + BlockPool::kSlabBytes);
+}

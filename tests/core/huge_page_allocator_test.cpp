@@ -13,6 +13,11 @@
 #include <string>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
+
 namespace {
 
 using canyon::HugePageAllocator;
@@ -55,6 +60,46 @@ TEST(HugePageAllocator, VectorGrowthAcrossTheThresholdKeepsContents) {
   EXPECT_EQ(v.size(), n - n / 2);
   EXPECT_EQ(v.back(), (n - 1) * 2654435761u);
 }
+
+#if defined(__linux__)
+/// Pages of [p, p + bytes) resident in memory (mincore).
+std::size_t resident_pages(const void* p, std::size_t bytes) {
+  const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  std::vector<unsigned char> in((bytes + page - 1) / page);
+  if (mincore(const_cast<void*>(p), bytes, in.data()) != 0) return static_cast<std::size_t>(-1);
+  std::size_t n = 0;
+  for (unsigned char c : in) n += c & 1;
+  return n;
+}
+
+// A mapping made inside a PrefaultScope is resident when allocate() returns (what
+// IncrementalSmoother::reserve relies on to keep page faults out of the updates); one made outside
+// is not, until touched. Scopes nest and restore the previous state.
+TEST(HugePageAllocator, PrefaultScopeFaultsMappingsInAtOnce) {
+  if (!canyon::detail::kHugePagesAvailable) GTEST_SKIP() << "no huge-page mappings in this build";
+  HugePageAllocator<char> a;
+  const std::size_t bytes = std::size_t{8} << 20;
+  const std::size_t pages = bytes / static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  char* lazy = a.allocate(bytes);
+  EXPECT_EQ(resident_pages(lazy, bytes), 0u);
+  EXPECT_FALSE(canyon::detail::prefault_mappings());
+  char* eager = nullptr;
+  {
+    const canyon::detail::PrefaultScope outer;
+    {
+      const canyon::detail::PrefaultScope inner;
+    }
+    EXPECT_TRUE(canyon::detail::prefault_mappings());
+    eager = a.allocate(bytes);
+  }
+  EXPECT_FALSE(canyon::detail::prefault_mappings());
+  EXPECT_EQ(resident_pages(eager, bytes), pages);
+  EXPECT_EQ(eager[0], 0);
+  EXPECT_EQ(eager[bytes - 1], 0);  // still zero: touching wrote nothing visible
+  a.deallocate(eager, bytes);
+  a.deallocate(lazy, bytes);
+}
+#endif
 
 // Over-aligned types keep their alignment on both paths.
 TEST(HugePageAllocator, OverAlignedTypes) {

@@ -228,8 +228,6 @@ inline void update_stream_epoch(StreamRun& r, std::size_t t) {
   const auto t0 = clock::now();
   try {
     add_update_stats(r.res.totals, st.sm->update(std::move(nf), nv, ep.time - st.in.epochs.front().time));
-    // the whole history stays: room for the rest of the input, so no array is copied mid-stream
-    if (!st.fl && !st.reserved) st.sm->reserve(st.in.epochs.size() - t - 1), st.reserved = true;
   } catch (const IndeterminateSystemError& e) {
     r.res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
     out.status = SolutionStatus::NoSolution;
@@ -240,6 +238,10 @@ inline void update_stream_epoch(StreamRun& r, std::size_t t) {
     return;
   }
   r.res.update_us.push_back(std::chrono::duration<double, std::micro>(clock::now() - t0).count());
+  // the whole history stays: room for the rest of the input, so no array is copied mid-stream (not
+  // an update: not in update_us)
+  if (!st.fl && !st.reserved && ++st.updates_before_reserve >= std::max(1, r.opt.reserve_after_updates))
+    st.sm->reserve(st.in.epochs.size() - t - 1), st.reserved = true;
   if (r.opt.check_batch && !st.fl)
     for (const Slot& sl : nv.slots()) r.initial_all.insert_raw(sl.key, sl.dim, nv.data() + sl.offset);
   out.position_ecef_m = st.sm->estimate(position_key(t));

@@ -44,6 +44,11 @@ struct StreamingOptions {
   /// The final relinearisation (IncrementalSmoother::finish): thresholds × this, at most this many rounds.
   double finish_threshold_factor = IncrementalSmootherSettings{}.finish_threshold_factor;
   int finish_max_rounds = IncrementalSmootherSettings{}.finish_max_rounds;
+  /// Incremental only: after this many updates (or the whole input, if shorter) the smoother sets
+  /// aside and faults in the room for the rest of the input (IncrementalSmoother::reserve): by then
+  /// the mean update is a fair guide to the sizes (after one it undershot the hour-long 10 Hz
+  /// stream's pseudorange store by a third).
+  int reserve_after_updates = 100;
   /// Incremental only: also solve the smoother's final graph in batch with LM from the same initial
   /// values and report the largest position difference (StreamingResult::batch_max_difference_m).
   bool check_batch = false;

@@ -166,8 +166,12 @@ class IncrementalSmoother {
   /// their variation: the factors of every type seen, the variables and their scalars, the nodes.
   /// Without it the arrays grow by doubling, and the update in which one doubles copies it whole: an
   /// hour at 10 Hz takes the pseudorange store to 262 144 factors, and that update ~100 ms
-  /// (docs/benchmarks.md). Call it after the first update; the room is address space, its pages
-  /// are touched as it fills. `canyon run --stream` reserves the input's epochs.
+  /// (docs/benchmarks.md). The room includes the block pool's slabs (the per-node arrays), and all
+  /// of it is faulted in by this call (util/huge_page_allocator.hpp, PrefaultScope): the first touch
+  /// of a huge page costs up to a few ms, which then falls here rather than in some later update.
+  /// Call it once the updates so far are a fair sample of the rest: the sizes of the first are
+  /// not (satellites come and go; links between epochs start with the second). `canyon run
+  /// --stream` reserves the rest of its input after StreamingOptions::reserve_after_updates.
   void reserve(std::size_t updates);
 
   /// Current estimate of one variable: linearisation point + Δ (Δ from the wildfire back-substitution).

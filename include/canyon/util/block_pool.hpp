@@ -80,8 +80,28 @@ class BlockPool {
     free_[c] = b;
   }
 
-  /// Bytes held in slabs (handed out, free or not yet carved).
+  /// Bytes held in slabs (handed out, free, not yet carved or set aside by reserve()).
   std::size_t slab_bytes() const noexcept { return slabs_.size() * kSlabBytes; }
+  /// Bytes used up from the slabs so far: handed out, on a free list, or left at the end of a slab
+  /// too short for the block that followed.
+  std::size_t carved_bytes() const noexcept {
+    const std::size_t in_use = slabs_.size() - spare_.size();
+    return in_use == 0 ? 0 : (in_use - 1) * kSlabBytes + static_cast<std::size_t>(cur_ - (end_ - kSlabBytes));
+  }
+  /// Maps slabs now until `bytes` more can be carved without mapping one (none under
+  /// CANYON_BLOCK_POOL_OFF); with a detail::PrefaultScope alive they are faulted in now too.
+  void reserve(std::size_t bytes) {
+    if (!kPooling) return;
+    std::size_t room = static_cast<std::size_t>(end_ - cur_) + spare_.size() * kSlabBytes;
+    while (room < bytes) {
+      spare_.reserve(spare_.size() + 1);
+      slabs_.reserve(slabs_.size() + 1);
+      void* s = map_slab();
+      slabs_.push_back(s);
+      spare_.push_back(s);
+      room += kSlabBytes;
+    }
+  }
 
   /// The size class of a request of 1 ≤ bytes ≤ kLargestPooled.
   static constexpr int size_class(std::size_t bytes) noexcept {
@@ -105,11 +125,23 @@ class BlockPool {
   };
 
   void new_slab() {
-    slabs_.reserve(slabs_.size() + 1);  // before mapping: no leak if this throws
-    void* s = detail::kHugePagesAvailable ? detail::huge_map(kSlabBytes) : ::operator new(kSlabBytes);
-    slabs_.push_back(s);
+    void* s;
+    if (!spare_.empty()) {
+      s = spare_.back();  // mapped by reserve()
+      spare_.pop_back();
+    } else {
+      slabs_.reserve(slabs_.size() + 1);  // before mapping: no leak if this throws
+      s = map_slab();
+      slabs_.push_back(s);
+    }
     cur_ = static_cast<char*>(s);
     end_ = cur_ + kSlabBytes;
+  }
+  static void* map_slab() {
+    if (detail::kHugePagesAvailable) return detail::huge_map(kSlabBytes);
+    void* s = ::operator new(kSlabBytes);
+    if (detail::prefault_mappings()) detail::touch_pages(s, kSlabBytes);
+    return s;
   }
   static void release_slab(void* s) noexcept {
     if (detail::kHugePagesAvailable)
@@ -122,6 +154,7 @@ class BlockPool {
   char* cur_ = nullptr;
   char* end_ = nullptr;
   std::vector<void*> slabs_;
+  std::vector<void*> spare_;  ///< slabs mapped by reserve(), not carved yet (also in slabs_)
 };
 
 static_assert(BlockPool::size_class(BlockPool::kLargestPooled) == BlockPool::kClasses - 1);

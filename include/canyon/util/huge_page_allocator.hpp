@@ -13,6 +13,10 @@
 // growth was half of the faults of an update, and the huge-page mapping removes almost all of them
 // (docs/smoothers.md, "Page faults"). With transparent huge pages set to "never" the advice is
 // ignored and the behaviour is that of 4 KiB pages.
+//
+// The price: the first touch of a huge page zeroes 2 MiB at once, from a fraction of a millisecond
+// to a few (the most on a virtual machine's never-touched memory), in whichever update touches it. Mappings made inside a PrefaultScope are touched when they are made
+// (IncrementalSmoother::reserve), so that cost moves out of the stream.
 
 #include <cstddef>
 #include <cstdint>
@@ -41,6 +45,19 @@ namespace canyon {
 namespace detail {
 inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
+/// Whether mappings made now are touched at once (PrefaultScope), per thread.
+inline bool& prefault_mappings() noexcept {
+  thread_local bool on = false;
+  return on;
+}
+
+/// Writes one byte of every 4 KiB page of [p, p + len), so each page (each huge page, where the
+/// kernel gives one) is faulted in now.
+inline void touch_pages(void* p, std::size_t len) noexcept {
+  volatile char* c = static_cast<char*>(p);
+  for (std::size_t o = 0; o < len; o += 4096) c[o] = 0;
+}
+
 #if defined(__linux__) && !defined(CANYON_HUGE_PAGES_OFF)
 inline constexpr bool kHugePagesAvailable = true;
 /// Bytes actually mapped for a request of `bytes` (a multiple of the huge-page size).
@@ -61,6 +78,7 @@ inline void* huge_map(std::size_t bytes) {
 #if defined(MADV_HUGEPAGE)
   ::madvise(p, len, MADV_HUGEPAGE);  // advice only: without THP the mapping works with 4 KiB pages
 #endif
+  if (prefault_mappings()) touch_pages(p, len);
   return p;
 }
 inline void huge_unmap(void* p, std::size_t bytes) { ::munmap(p, huge_mapping_size(bytes)); }
@@ -69,6 +87,18 @@ inline constexpr bool kHugePagesAvailable = false;
 inline void* huge_map(std::size_t) { throw std::bad_alloc(); }
 inline void huge_unmap(void*, std::size_t) {}
 #endif
+/// While one lives, the huge-page mappings this thread makes (HugePageAllocator, BlockPool slabs)
+/// are faulted in as they are made. Scopes nest.
+class PrefaultScope {
+ public:
+  PrefaultScope() noexcept : was_(prefault_mappings()) { prefault_mappings() = true; }
+  ~PrefaultScope() { prefault_mappings() = was_; }
+  PrefaultScope(const PrefaultScope&) = delete;
+  PrefaultScope& operator=(const PrefaultScope&) = delete;
+
+ private:
+  bool was_;
+};
 }  // namespace detail
 
 /// std::allocator-compatible and stateless (all instances are equal). Blocks of at least

@@ -40,6 +40,7 @@ struct StreamState {
   std::unique_ptr<IncrementalSmoother> sm;
   FixedLagSmoother* fl = nullptr;  ///< sm as a fixed-lag smoother (nullptr: incremental)
   bool reserved = false;           ///< the incremental smoother has room for the whole input
+  int updates_before_reserve = 0;  ///< successful updates so far, until reserved
   // PDR calibration (epoch_factors.hpp), made causal
   PdrCalibrationMode cal;
   double block_s = 0.0;

@@ -77,6 +77,9 @@ inline void IncrementalSmoother::reserve(std::size_t updates) {
   if (update_serial_ == 0 || updates == 0) return;
   reserve_to_ = update_serial_ + updates;
   reserved_stores_.clear();
+  const detail::PrefaultScope prefault;  // the room is touched now, not by the updates that fill it
+  const std::size_t carved = s_.tree.pool()->carved_bytes();
+  s_.tree.pool()->reserve(room(carved) - carved);
   const std::size_t n = room(s_.tree.size());
   s_.vars.reserve(room(s_.vars.size()));
   s_.var_index.reserve(room(s_.var_index.size()));

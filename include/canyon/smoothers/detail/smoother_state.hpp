@@ -134,6 +134,12 @@ struct SmootherState {
   }
 
   void remember_marginalized(RawKey k) {
+    if (marginalized_fifo.capacity() == 0) {
+      // sized for the bound at the first one: the set never rehashes mid-stream (a rehash of 10^5
+      // keys took one fixed-lag update 22 ms) and the list is compacted in place
+      marginalized.reserve(kRememberMarginalized + 1);
+      marginalized_fifo.reserve(2 * kRememberMarginalized + 2);
+    }
     marginalized.insert(k);
     marginalized_fifo.push_back(k);
     if (marginalized_fifo.size() - marginalized_head > kRememberMarginalized) {
