@@ -14,7 +14,7 @@
 // The problem is tests/support/streaming_chain.hpp: per epoch Position, Velocity, ClockDrift and two
 // ClockBias, 20 pseudoranges and 20 Dopplers (Huber, 10 % NLOS-like outliers), CV, SMM and clock
 // factors to the previous epoch. Settings of `canyon run --stream` (methods/streaming_options.hpp):
-// wildfire threshold 0.01, 0.5 m (position, clock bias),
+// wildfire threshold a tenth of each relinearisation threshold, 0.5 m (position, clock bias),
 // 0.05 m/s (velocity, drift), half those for the fixed-lag smoother, past epochs checked for
 // relinearisation every 10 updates (relinearize_skip). Each benchmark reports the median, p95, p99 and maximum of the timed
 // updates (counters median_us, p95_us, p99_us, max_us), the memory held (rss_mb after building

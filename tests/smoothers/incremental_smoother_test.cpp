@@ -43,6 +43,49 @@ double max_position_difference(const Values& a, const Values& b, int epochs) {
   return worst;
 }
 
+// The wildfire test is relative to each kind's relinearisation threshold: on the same linear chain,
+// a position threshold 100 times larger stops the back-substitution sooner (fewer nodes solved, the
+// older estimates left further from the exact solution), and the staleness it leaves is bounded by
+// what the fraction allows.
+TEST(IncrementalSmoother, WildfireTestIsInEachKindsUnits) {
+  struct Run {
+    std::size_t solved = 0;
+    double stale_m = 0.0;
+  };
+  auto run = [](double position_threshold) {
+    IncrementalSmootherSettings is;
+    is.set_relinearize_threshold<Position>(position_threshold);
+    IncrementalSmoother sm(is);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> N;
+    Run r;
+    constexpr int kEpochs = 80;
+    for (int t = 0; t < kEpochs; ++t) {
+      FactorGraph nf;
+      Values nv;
+      nv.insert(position_key(t), Eigen::Vector3d(N(rng), N(rng), N(rng)));
+      nf.add(PriorFactor<Position>(position_key(t), Eigen::Vector3d(t + N(rng), 2.0 * N(rng), N(rng)),
+                                   NoiseModel<3>::isotropic(3.0)));
+      if (t > 0)
+        nf.add(BetweenFactor<Position>(position_key(t - 1), position_key(t), Eigen::Vector3d(1.0 + 0.1 * N(rng), 0.0, 0.0),
+                                       NoiseModel<3>::isotropic(0.2)));
+      r.solved += sm.update(std::move(nf), nv).nodes_back_substituted;
+    }
+    std::vector<Eigen::Vector3d> wildfire;
+    for (int t = 0; t < kEpochs; ++t) wildfire.push_back(sm.estimate(position_key(t)));
+    const Values exact = sm.estimate();  // full back-substitution
+    for (int t = 0; t < kEpochs; ++t)
+      r.stale_m = std::max(r.stale_m, (wildfire[t] - exact.get(position_key(t))).cwiseAbs().maxCoeff());
+    return r;
+  };
+  const Run fine = run(0.1), coarse = run(10.0);
+  std::printf("nodes solved: threshold 0.1 m %zu, 10 m %zu; largest staleness %.2e m and %.2e m\n", fine.solved,
+              coarse.solved, fine.stale_m, coarse.stale_m);
+  EXPECT_GT(fine.solved, 2 * coarse.solved);
+  EXPECT_GT(coarse.stale_m, 10.0 * fine.stale_m);
+  EXPECT_LT(fine.stale_m, 0.05);  // unvisited changes of < 1 mm each (0.01 × 0.1 m), over 80 updates
+}
+
 // A linear problem: one update with the exact settings (no relinearisation needed, Δ exact) equals the
 // batch solution at every step to round-off.
 TEST(IncrementalSmoother, LinearChainEqualsBatchAfterEveryUpdate) {

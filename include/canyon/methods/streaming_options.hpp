@@ -36,11 +36,15 @@ struct StreamingOptions {
   /// The fixed-lag smoother's thresholds are the ones above times this: its priors freeze the
   /// estimates of the variables that leave, which must be the more converged (FixedLagSmootherSettings).
   double fixed_lag_threshold_scale = 0.5;
-  /// Back-substitution stops where Δ changes by less than this (m, m/s): 1 cm instead of the
-  /// library's 1 mm. The epoch just added is exact either way (it is solved first) and finish()
-  /// solves in full; on the streaming chain 35.8 instead of 61 nodes solved per update, filtered
-  /// RMSE unchanged to 10 µm (docs/smoothers.md).
-  double wildfire_threshold = 0.01;
+  /// Back-substitution stops where Δ changes by less than this fraction of each variable's
+  /// threshold above (IncrementalSmootherSettings::wildfire_threshold): a tenth, 5 cm and 5 mm/s,
+  /// instead of the library's hundredth. The epoch just added is exact either way (it is solved
+  /// first), estimate() and finish() solve in full and the fixed-lag smoother solves exactly before
+  /// it marginalises, so what the fraction changes is how soon an older epoch that keeps moving is
+  /// found past its threshold. On the benchmark's 10 Hz hour the median update took 137 µs at the
+  /// earlier 1 cm (a hundredth for position, a fifth for velocity), 61.5 µs now, and the final
+  /// cost was the same to 1e-4 % (docs/benchmarks.md).
+  double wildfire_threshold = 0.1;
   /// The final relinearisation (IncrementalSmoother::finish): thresholds × this, at most this many rounds.
   double finish_threshold_factor = IncrementalSmootherSettings{}.finish_threshold_factor;
   int finish_max_rounds = IncrementalSmootherSettings{}.finish_max_rounds;

@@ -69,9 +69,11 @@ struct IncrementalSmootherSettings {
   /// estimate from the linearisation point, in the variable's units) exceeds this. Per-kind values
   /// override it.
   double relinearize_threshold = 0.1;
-  /// Back-substitution continues into older variables only while their Δ changes by more than this
-  /// (largest component). 0 gives the exact solution at every update.
-  double wildfire_threshold = 1e-3;
+  /// Back-substitution continues into an older node only while its Δ changes by more than this
+  /// fraction of the relinearisation threshold of the variable the component belongs to, in some
+  /// component (0.01: 1 mm at the default 0.1 threshold), so the test is in each kind's units like
+  /// the thresholds. 0 gives the exact solution at every update.
+  double wildfire_threshold = 0.01;
   /// Largest node (the dense unit of the factorisation): variables added in one update are split into
   /// nodes of at most this many scalars.
   int max_node_dim = 32;

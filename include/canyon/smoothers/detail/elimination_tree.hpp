@@ -17,7 +17,8 @@
 /// changed nodes and of their elimination-tree ancestors, each by a sparse block triangular solve
 /// against the rows above (up-looking Cholesky): on a chain whose new variables come last, the last
 /// row or two. back_substitute() solves Lᵀ Δ = y from the newest node back and, with a threshold,
-/// stops in every branch whose Δ changed by less ("wildfire"). marginal_covariance() gives a block
+/// stops in every branch whose Δ changed by less, each scalar's change times its node's
+/// wildfire_weight ("wildfire"). marginal_covariance() gives a block
 /// of H⁻¹ from L. Kernels: linear/dense_kernels.hpp; the workspaces have a fixed capacity
 /// (kMaxNodeDim), so no row solve allocates. Node arrays come from one BlockPool
 /// (util/block_pool.hpp), which the caller may share for arrays of the same lifetime (pool()).
@@ -52,7 +53,7 @@ class EliminationTree {
           hcols(PoolAllocator<std::uint64_t>(p)), hoff(PoolAllocator<std::uint32_t>(p)), hpool(PoolAllocator<double>(p)),
           Lkk(PoolAllocator<double>(p)), lcols(PoolAllocator<std::uint64_t>(p)), loff(PoolAllocator<std::uint32_t>(p)),
           lpool(PoolAllocator<double>(p)), parents(PoolAllocator<std::uint64_t>(p)), y(PoolAllocator<double>(p)),
-          delta(PoolAllocator<double>(p)) {}
+          delta(PoolAllocator<double>(p)), wildfire_weight(PoolAllocator<double>(p)) {}
     int dim = 0;
     double time = std::numeric_limits<double>::quiet_NaN();  ///< the caller's time stamp
     std::uint64_t serial = 0;                                ///< the caller's update number
@@ -68,6 +69,9 @@ class EliminationTree {
     PoolVector<std::uint64_t> parents;  ///< later nodes i whose row has a block in this column
     std::uint64_t etree_parent = kNone;
     PoolVector<double> y, delta;
+    /// Per scalar, what a change of Δ is multiplied by before back_substitute() compares it with its
+    /// threshold (the caller's units; all 1 after size_new_nodes()).
+    PoolVector<double> wildfire_weight;
     std::uint64_t stamp = 0;        ///< workspace mark of the row solve and the back-substitution
     std::uint64_t queued = 0;       ///< == pass(): among the changed nodes of this pass
     std::uint64_t forced = 0;       ///< refactored: the back-substitution must visit its children
@@ -119,6 +123,7 @@ class EliminationTree {
       n.g.assign(n.dim, 0.0);
       n.y.assign(n.dim, 0.0);
       n.delta.assign(n.dim, 0.0);
+      n.wildfire_weight.assign(n.dim, 1.0);
       mark_changed(k);
     }
     first_unsized_node_ = end();

@@ -39,8 +39,9 @@ inline double EliminationTree::solve_node(std::uint64_t k) {
   }
   detail::small::solve_lower_transposed(nk.Lkk.data(), nk.pivots(), dk, r);
   double change = 0.0;
+  const double* w = nk.wildfire_weight.data();
   for (int c = 0; c < dk; ++c) {
-    change = std::max(change, std::abs(r[c] - nk.delta[c]));
+    change = std::max(change, std::abs(r[c] - nk.delta[c]) * w[c]);
     nk.delta[c] = r[c];
   }
   return change;

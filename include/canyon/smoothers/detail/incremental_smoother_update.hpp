@@ -27,6 +27,12 @@ inline SmootherUpdateStats IncrementalSmoother::update(FactorGraph new_factors, 
   if (!new_values.empty()) ++update_serial_;
   s_.add_variables(new_values, time, update_serial_, settings_.max_node_dim);
   st.variables_added = s_.vars_end() - first_new_var;
+  for (std::uint64_t v = first_new_var; v < s_.vars_end(); ++v) {  // the wildfire test in each kind's units
+    const Var& var = s_.var(v);
+    const double thr = settings_.relinearize_threshold_of(var.key);
+    double* w = s_.tree.node(var.node).wildfire_weight.data() + var.offset;
+    for (int c = 0; c < var.dim; ++c) w[c] = thr > 0.0 ? 1.0 / thr : 1e300;  // threshold 0: always onwards
+  }
 
   // ---- 3. new factors ----
   std::vector<FactorId>& ids = new_ids_;  // scratch kept between updates
