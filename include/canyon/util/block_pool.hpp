@@ -92,14 +92,15 @@ class BlockPool {
   /// CANYON_BLOCK_POOL_OFF); with a detail::PrefaultScope alive they are faulted in now too.
   void reserve(std::size_t bytes) {
     if (!kPooling) return;
-    std::size_t room = static_cast<std::size_t>(end_ - cur_) + spare_.size() * kSlabBytes;
-    while (room < bytes) {
-      spare_.reserve(spare_.size() + 1);
-      slabs_.reserve(slabs_.size() + 1);
+    const std::size_t room = static_cast<std::size_t>(end_ - cur_) + spare_.size() * kSlabBytes;
+    if (room >= bytes) return;
+    const std::size_t more = (bytes - room + kSlabBytes - 1) / kSlabBytes;
+    slabs_.reserve(slabs_.size() + more);  // before mapping: no leak if this throws
+    spare_.reserve(spare_.size() + more);
+    for (std::size_t i = 0; i < more; ++i) {
       void* s = map_slab();
       slabs_.push_back(s);
       spare_.push_back(s);
-      room += kSlabBytes;
     }
   }
 
