@@ -12,10 +12,16 @@
 /// Exits non-zero when fewer than half the epochs are solved, or when the horizontal RMSE against
 /// the truth exceeds max_rmse_m (default 10 m).
 
-// The whole library (target canyon::canyon). What this program uses lives in
-// io/android_gnss_logger, io/rinex_nav, io/observation_order, io/truth, pdr/pdr_pipeline,
-// methods/prepare, methods/fgo and methods/evaluation.
-#include <canyon/canyon.hpp>
+// Target canyon::canyon; only the headers this program uses (canyon/canyon.hpp would bring the
+// whole library: smoothers, simulator, streaming methods).
+#include <canyon/io/android_gnss_logger.hpp>
+#include <canyon/io/observation_order.hpp>
+#include <canyon/io/rinex_nav.hpp>
+#include <canyon/io/truth.hpp>
+#include <canyon/methods/evaluation.hpp>
+#include <canyon/methods/fgo.hpp>
+#include <canyon/methods/prepare.hpp>
+#include <canyon/pdr/pdr_pipeline.hpp>
 
 #include <cstdio>
 #include <cstdlib>
