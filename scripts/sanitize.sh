@@ -27,7 +27,12 @@ if [ -f "$BUILD/CMakeCache.txt" ] && ! grep -q "^CMAKE_CXX_COMPILER:.*$(command 
   echo "sanitize: $BUILD was configured with another compiler than $SANITIZE_CXX; remove it or set BUILD" >&2
   exit 2
 fi
-CXX=$SANITIZE_CXX CC=$SANITIZE_CC cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
+# Ninja for a new build folder: it builds the named targets side by side, where the Makefile
+# generator's top level (.NOTPARALLEL) builds one target after the other, each on one core (every
+# test executable is one unity translation unit). An existing folder keeps its generator.
+generator=()
+if [ ! -f "$BUILD/CMakeCache.txt" ] && command -v ninja > /dev/null; then generator=(-G Ninja); fi
+CXX=$SANITIZE_CXX CC=$SANITIZE_CC cmake "${generator[@]}" -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" -DCANYON_SANITIZE=ON -DCANYON_WARNINGS_AS_ERRORS=OFF \
       -DCANYON_BUILD_TESTS=ON -DCANYON_BUILD_EXAMPLES=ON -DCANYON_BUILD_EXAMPLE_PROGRAMS=OFF \
       -DCANYON_BUILD_BENCHMARKS=OFF > /dev/null
